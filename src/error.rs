@@ -1,0 +1,56 @@
+//! Error types. Bad input is a [`crate::config::CaseError`]; a failure while running is a
+//! [`RunError`]. Both name what went wrong, where, and how to fix it.
+
+use std::path::PathBuf;
+
+/// A run that had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(
+        "particle {id} has a non-finite position or velocity at step {step} (t = {time:.6} s). \
+         Likely cause: the time step is too large for the stiffness, so contacts gain energy \
+         until they explode. Fix: lower [simulation] dt (see `tumble check` for the stable \
+         limits) or lower youngs_modulus"
+    )]
+    NonFinite { id: u64, step: u64, time: f64 },
+    #[error(
+        "particle {id} left the domain at step {step} (t = {time:.6} s), at {position:?} m with \
+         velocity {velocity:?} m/s. Likely cause: a gap in the walls, a particle inserted \
+         outside them, or a blow-up (time step too large). Fix: check the walls enclose the \
+         particles (`tumble check`), or lower [simulation] dt"
+    )]
+    Escaped {
+        id: u64,
+        step: u64,
+        time: f64,
+        position: [f64; 3],
+        velocity: [f64; 3],
+    },
+    #[error(
+        "an overlap reached {ratio:.3} of the particle radius (limit {limit}) at step {step} \
+         (t = {time:.6} s). Likely cause: the stiffness is too low for the impact speeds, or the \
+         time step is too large. Fix: raise youngs_modulus or lower [simulation] dt"
+    )]
+    Overlap {
+        ratio: f64,
+        limit: f64,
+        step: u64,
+        time: f64,
+    },
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl RunError {
+    /// Wraps an I/O error with the path it concerns.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        RunError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! # tumble
+//!
+//! Soft-sphere discrete element method (DEM) for particulate flows in rotating drums and
+//! tumbling mills, after Angeles, Velez & Celis (2024). The physics reference is
+//! `docs/physics.md`; equation numbers (Eq. N) and tables refer to the paper.
+//!
+//! Data flows one way: case file ([`config`]) -> validated [`scene::Scene`] ->
+//! [`sim::Simulation`] (particles, walls, neighbour list, a force kernel chosen once per scene)
+//! -> observers ([`observe`]) -> outputs ([`output`]).
+
+pub mod contact;
+pub mod error;
+pub mod integrate;
+pub mod kinematics;
+pub mod material;
+pub mod neighbor;
+pub mod particles;
+pub mod rng;
+pub mod sim;
+pub mod wall;
+
+/// The vector type used throughout: glam's `DVec3` (the same type `parry3d-f64` uses).
+pub type Vec3 = glam::DVec3;
+/// Rotations.
+pub type Quat = glam::DQuat;

@@ -1,0 +1,262 @@
+//! The step loop: neighbour list upkeep, force evaluation, integration, wall motion.
+
+use crate::Vec3;
+use crate::contact::kernel::{ContactStats, ForceInput, ForceKernel, StoredDisplacement};
+use crate::error::RunError;
+use crate::integrate::{self, Integrator};
+use crate::kinematics::Motion;
+use crate::neighbor::{NeighborList, NeighborSettings};
+use crate::particles::Particles;
+use crate::wall::{Wall, WallLoad};
+
+/// An axis-aligned box that particles must stay inside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Domain {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Domain {
+    pub fn contains(&self, x: Vec3) -> bool {
+        x.cmpge(self.min).all() && x.cmple(self.max).all()
+    }
+}
+
+/// Everything a [`Simulation`] is made of.
+pub struct SimulationParts {
+    pub particles: Particles,
+    pub walls: Vec<Wall>,
+    pub kernel: Box<dyn ForceKernel>,
+    pub integrator: Integrator,
+    pub gravity: Vec3,
+    pub dt: f64,
+    pub neighbor: NeighborSettings,
+    /// Particles outside this box stop the run (`None`: no check).
+    pub domain: Option<Domain>,
+    /// Largest overlap over radius tolerated before the run is stopped.
+    pub max_overlap_ratio: f64,
+}
+
+/// A running DEM system.
+pub struct Simulation {
+    particles: Particles,
+    walls: Vec<Wall>,
+    wall_loads: Vec<WallLoad>,
+    neighbors: NeighborList,
+    kernel: Box<dyn ForceKernel>,
+    integrator: Integrator,
+    gravity: Vec3,
+    dt: f64,
+    time: f64,
+    step: u64,
+    stats: ContactStats,
+    /// Forces in `particles` belong to the current positions (velocity Verlet).
+    forces_current: bool,
+    domain: Option<Domain>,
+    max_overlap_ratio: f64,
+    rotation: bool,
+}
+
+impl Simulation {
+    pub fn new(parts: SimulationParts) -> Self {
+        let rotation = parts.kernel.rotation();
+        let mut sim = Self {
+            wall_loads: vec![WallLoad::default(); parts.walls.len()],
+            particles: parts.particles,
+            walls: parts.walls,
+            neighbors: NeighborList::new(parts.neighbor),
+            kernel: parts.kernel,
+            integrator: parts.integrator,
+            gravity: parts.gravity,
+            dt: parts.dt,
+            time: 0.0,
+            step: 0,
+            stats: ContactStats::default(),
+            forces_current: false,
+            domain: parts.domain,
+            max_overlap_ratio: parts.max_overlap_ratio,
+            rotation,
+        };
+        sim.set_wall_time(0.0);
+        sim
+    }
+
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Mutable access to the particles. Changing positions invalidates the forces of a
+    /// velocity Verlet step, which are then recomputed.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        self.forces_current = false;
+        &mut self.particles
+    }
+
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Loads of the last force evaluation, one per wall.
+    pub fn wall_loads(&self) -> &[WallLoad] {
+        &self.wall_loads
+    }
+
+    /// Contact counts of the last force evaluation.
+    pub fn contact_stats(&self) -> ContactStats {
+        self.stats
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    pub fn gravity(&self) -> Vec3 {
+        self.gravity
+    }
+
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Neighbour list builds so far.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.neighbors.builds()
+    }
+
+    /// `normal + tangential + history` of the kernel.
+    pub fn model_description(&self) -> String {
+        self.kernel.describe()
+    }
+
+    /// Whether angular velocities are integrated.
+    pub fn rotation_enabled(&self) -> bool {
+        self.rotation
+    }
+
+    /// The tangential displacement of every live contact.
+    pub fn stored_displacements(&self) -> Vec<StoredDisplacement> {
+        self.kernel.stored_displacements(&self.neighbors)
+    }
+
+    fn set_wall_time(&mut self, t: f64) {
+        for w in &mut self.walls {
+            w.set_time(t);
+        }
+    }
+
+    /// Evaluates all contact forces of the current state with the walls at time `t`.
+    fn evaluate_forces(&mut self, t: f64) {
+        self.set_wall_time(t);
+        if self.neighbors.needs_rebuild(&self.particles.position) {
+            self.neighbors
+                .build(&self.particles.position, &self.particles.radius);
+            self.kernel.carry_over(&self.neighbors);
+        }
+        self.particles.clear_loads();
+        self.wall_loads.fill(WallLoad::default());
+        self.stats = self.kernel.compute(ForceInput {
+            particles: &mut self.particles,
+            neighbors: &self.neighbors,
+            walls: &self.walls,
+            wall_loads: &mut self.wall_loads,
+            dt: self.dt,
+        });
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) {
+        self.step_with(|_| {});
+    }
+
+    /// Advances one time step, calling `external` after each force evaluation so that it can
+    /// add loads to `particles.force` and `particles.torque` (the coupling hook).
+    pub fn step_with(&mut self, mut external: impl FnMut(&mut Particles)) {
+        let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
+        match self.integrator {
+            Integrator::ForwardEuler => {
+                self.evaluate_forces(self.time);
+                external(&mut self.particles);
+                integrate::forward_euler(&mut self.particles, g, dt, rot);
+            }
+            Integrator::SymplecticEuler => {
+                self.evaluate_forces(self.time);
+                external(&mut self.particles);
+                integrate::symplectic_euler(&mut self.particles, g, dt, rot);
+            }
+            Integrator::VelocityVerlet => {
+                if !self.forces_current {
+                    self.evaluate_forces(self.time);
+                    external(&mut self.particles);
+                }
+                integrate::half_kick(&mut self.particles, g, dt, rot);
+                integrate::drift(&mut self.particles, dt);
+                self.evaluate_forces(self.time + dt);
+                external(&mut self.particles);
+                integrate::half_kick(&mut self.particles, g, dt, rot);
+                self.forces_current = true;
+            }
+        }
+        self.step += 1;
+        self.time = self.step as f64 * self.dt;
+    }
+
+    /// Checks the state for a blow-up: non-finite values, particles outside the domain,
+    /// overlaps beyond the tolerated fraction of the radius.
+    pub fn check_health(&self) -> Result<(), RunError> {
+        let p = &self.particles;
+        for i in 0..p.len() {
+            let finite = p.position[i].is_finite()
+                && p.velocity[i].is_finite()
+                && p.angular_velocity[i].is_finite();
+            if !finite {
+                return Err(RunError::NonFinite {
+                    id: p.id[i],
+                    step: self.step,
+                    time: self.time,
+                });
+            }
+            if let Some(d) = &self.domain {
+                if !d.contains(p.position[i]) {
+                    return Err(RunError::Escaped {
+                        id: p.id[i],
+                        step: self.step,
+                        time: self.time,
+                        position: p.position[i].to_array(),
+                        velocity: p.velocity[i].to_array(),
+                    });
+                }
+            }
+        }
+        if self.stats.max_overlap_ratio > self.max_overlap_ratio {
+            return Err(RunError::Overlap {
+                ratio: self.stats.max_overlap_ratio,
+                limit: self.max_overlap_ratio,
+                step: self.step,
+                time: self.time,
+            });
+        }
+        Ok(())
+    }
+
+    /// The drive: the first rotating wall's rotation, if any.
+    pub fn drive(&self) -> Option<&crate::kinematics::Rotation> {
+        self.walls.iter().find_map(|w| match &w.motion {
+            Motion::Rotating(r) => Some(r),
+            Motion::Fixed => None,
+        })
+    }
+
+    /// Torque of wall `w`'s load about its load axis.
+    pub fn wall_axial_torque(&self, w: usize) -> f64 {
+        let (_, axis) = self.walls[w].load_axis();
+        self.wall_loads[w].moment.dot(axis)
+    }
+}

@@ -1,0 +1,62 @@
+//! Flat disc or annulus: the end cap of a drum.
+
+use super::ShapeHit;
+use crate::Vec3;
+
+/// A disc (or an annulus when `inner_radius > 0`) centred at `centre` in the plane of unit
+/// `normal`, which points into the particles' side.
+///
+/// A sphere facing the disc face touches it with the face normal; one beyond the rim (or inside
+/// the hole) touches the rim edge at its closest point, with the normal from the sphere centre
+/// to that point. A centre up to one radius behind the face still feels the face.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    pub centre: Vec3,
+    pub normal: Vec3,
+    pub radius: f64,
+    pub inner_radius: f64,
+}
+
+impl Disc {
+    #[inline]
+    pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
+        let rel = centre - self.centre;
+        let h = rel.dot(self.normal);
+        if h >= radius || h <= -radius {
+            return;
+        }
+        let in_plane = rel - h * self.normal;
+        let rho = in_plane.length();
+        if rho <= self.radius && rho >= self.inner_radius {
+            out.push(ShapeHit {
+                point: centre - h * self.normal,
+                normal: -self.normal,
+                overlap: radius - h,
+            });
+            return;
+        }
+        if rho <= 0.0 {
+            return;
+        }
+        let rim = if rho > self.radius {
+            self.radius
+        } else {
+            self.inner_radius
+        };
+        let closest = self.centre + in_plane * (rim / rho);
+        let to_rim = closest - centre;
+        let distance = to_rim.length();
+        if distance < radius && distance > 0.0 {
+            out.push(ShapeHit {
+                point: closest,
+                normal: to_rim / distance,
+                overlap: radius - distance,
+            });
+        }
+    }
+
+    /// Unchanged by a rotation about its own normal through its centre.
+    pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
+        super::parallel(self.normal, axis) && super::on_line(self.centre, pivot, axis, self.radius)
+    }
+}
