@@ -37,6 +37,8 @@ pub enum RunError {
         step: u64,
         time: f64,
     },
+    #[error("cannot build the force laws: {0}")]
+    Model(#[from] crate::contact::select::ModelError),
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,

@@ -8,14 +8,21 @@
 //! [`sim::Simulation`] (particles, walls, neighbour list, a force kernel chosen once per scene)
 //! -> observers ([`observe`]) -> outputs ([`output`]).
 
+pub mod config;
 pub mod contact;
 pub mod error;
+pub mod insert;
 pub mod integrate;
 pub mod kinematics;
 pub mod material;
 pub mod neighbor;
+pub mod observe;
+pub mod output;
 pub mod particles;
+pub mod report;
 pub mod rng;
+pub mod run;
+pub mod scene;
 pub mod sim;
 pub mod wall;
 

@@ -223,16 +223,16 @@ impl Simulation {
                     time: self.time,
                 });
             }
-            if let Some(d) = &self.domain {
-                if !d.contains(p.position[i]) {
-                    return Err(RunError::Escaped {
-                        id: p.id[i],
-                        step: self.step,
-                        time: self.time,
-                        position: p.position[i].to_array(),
-                        velocity: p.velocity[i].to_array(),
-                    });
-                }
+            if let Some(d) = &self.domain
+                && !d.contains(p.position[i])
+            {
+                return Err(RunError::Escaped {
+                    id: p.id[i],
+                    step: self.step,
+                    time: self.time,
+                    position: p.position[i].to_array(),
+                    velocity: p.velocity[i].to_array(),
+                });
             }
         }
         if self.stats.max_overlap_ratio > self.max_overlap_ratio {

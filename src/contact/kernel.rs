@@ -304,15 +304,15 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
         for i in 0..neighbors.rows() {
             let (first, row) = neighbors.row(i);
             for (k, &j) in row.iter().enumerate() {
-                if let Some(state) = self.pair_history.get(first + k) {
-                    if *state != H::State::default() {
-                        out.push(StoredDisplacement {
-                            particle: i,
-                            partner: Some(j as usize),
-                            wall: None,
-                            displacement: H::displacement(state),
-                        });
-                    }
+                if let Some(state) = self.pair_history.get(first + k)
+                    && *state != H::State::default()
+                {
+                    out.push(StoredDisplacement {
+                        particle: i,
+                        partner: Some(j as usize),
+                        wall: None,
+                        displacement: H::displacement(state),
+                    });
                 }
             }
         }

@@ -1,0 +1,209 @@
+//! Case files: TOML in, a validated [`Scene`](crate::scene::Scene) out.
+//!
+//! Parsing rejects unknown keys with the key and its line (serde's `deny_unknown_fields`).
+//! Validation then checks every value and every cross-reference, collecting all problems
+//! before it gives up, and reports each with the file, the line, the key, what is wrong and how
+//! to fix it.
+
+mod schema;
+mod validate;
+
+pub use schema::*;
+pub use validate::{MAX_DT_FRACTION_OF_RAYLEIGH, MIN_STEPS_PER_CONTACT, build_scene};
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// One problem in a case file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseProblem {
+    /// The key, as a TOML path (`wall[1].radius`).
+    pub key: String,
+    /// 1-based line of the key in the file, when it could be located.
+    pub line: Option<usize>,
+    pub message: String,
+    /// How to fix it.
+    pub fix: Option<String>,
+}
+
+/// Everything wrong with a case file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseError {
+    /// The case file (or `<string>` for text without a file).
+    pub file: PathBuf,
+    pub problems: Vec<CaseProblem>,
+}
+
+impl CaseError {
+    /// A single problem not tied to a key.
+    pub fn single(file: &Path, message: impl Into<String>) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            problems: vec![CaseProblem {
+                key: String::new(),
+                line: None,
+                message: message.into(),
+                fix: None,
+            }],
+        }
+    }
+
+    /// Whether any problem's message contains `text` (for tests and tools).
+    pub fn mentions(&self, text: &str) -> bool {
+        self.problems
+            .iter()
+            .any(|p| p.message.contains(text) || p.key.contains(text))
+    }
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.problems.len();
+        writeln!(
+            f,
+            "{}: {} problem{} in the case file",
+            self.file.display(),
+            n,
+            if n == 1 { "" } else { "s" }
+        )?;
+        for p in &self.problems {
+            let at = match p.line {
+                Some(l) => format!("{}:{}", self.file.display(), l),
+                None => self.file.display().to_string(),
+            };
+            if p.key.is_empty() {
+                writeln!(f, "  {at}: {}", p.message)?;
+            } else {
+                writeln!(f, "  {at}: `{}`: {}", p.key, p.message)?;
+            }
+            if let Some(fix) = &p.fix {
+                writeln!(f, "      fix: {fix}")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+/// One step of a key path.
+#[derive(Clone, Debug, PartialEq)]
+pub enum KeySeg {
+    Key(String),
+    Index(usize),
+}
+
+/// Renders a key path as `wall[1].radius`.
+pub fn key_string(path: &[KeySeg]) -> String {
+    let mut s = String::new();
+    for seg in path {
+        match seg {
+            KeySeg::Key(k) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(k);
+            }
+            KeySeg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// 1-based line of the deepest part of `path` present in the TOML `text`.
+pub fn locate(text: &str, path: &[KeySeg]) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let mut span = None;
+    let mut value: Option<&toml::Spanned<DeValue<'_>>> = None;
+    let mut table: Option<&DeTable<'_>> = Some(doc.get_ref());
+    for seg in path {
+        let next = match (seg, table, value) {
+            (KeySeg::Key(k), Some(t), _) => {
+                let found = t.iter().find(|(key, _)| key.get_ref() == k);
+                match found {
+                    Some((key, v)) => {
+                        span = Some(key.span());
+                        Some(v)
+                    }
+                    None => None,
+                }
+            }
+            (KeySeg::Index(i), _, Some(v)) => match v.get_ref() {
+                DeValue::Array(a) => a.get(*i),
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some(v) = next else { break };
+        if !matches!(v.get_ref(), DeValue::Table(_)) || matches!(seg, KeySeg::Index(_)) {
+            span = Some(v.span());
+        }
+        value = Some(v);
+        table = match v.get_ref() {
+            DeValue::Table(t) => Some(t),
+            _ => None,
+        };
+    }
+    let offset = span?.start;
+    Some(text[..offset.min(text.len())].matches('\n').count() + 1)
+}
+
+/// Parses case-file text. `file` is only used in messages (and to resolve relative paths).
+pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
+    toml::from_str::<CaseFile>(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        CaseError {
+            file: file.to_path_buf(),
+            problems: vec![CaseProblem {
+                key: String::new(),
+                line,
+                message: e.message().to_string(),
+                fix: Some(
+                    "see docs/case-file.md for every table and key a case file may contain".into(),
+                ),
+            }],
+        }
+    })
+}
+
+/// Reads, parses and validates a case file.
+pub fn load(path: &Path) -> Result<crate::scene::Scene, CaseError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CaseError::single(path, format!("cannot read the case file: {e}")))?;
+    load_str(&text, path)
+}
+
+/// Parses and validates case-file text; relative paths in it are resolved against `file`'s
+/// folder.
+pub fn load_str(text: &str, file: &Path) -> Result<crate::scene::Scene, CaseError> {
+    let case = parse(text, file)?;
+    build_scene(&case, text, file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locate_finds_keys_in_arrays_of_tables() {
+        let text =
+            "[simulation]\ndt = 1\n\n[[wall]]\nname = 'a'\n\n[[wall]]\nname = 'b'\nradius = -1\n";
+        let path = [
+            KeySeg::Key("wall".into()),
+            KeySeg::Index(1),
+            KeySeg::Key("radius".into()),
+        ];
+        assert_eq!(locate(text, &path), Some(9));
+        assert_eq!(key_string(&path), "wall[1].radius");
+        assert_eq!(
+            locate(
+                text,
+                &[KeySeg::Key("simulation".into()), KeySeg::Key("dt".into())]
+            ),
+            Some(2)
+        );
+    }
+}

@@ -1,0 +1,274 @@
+//! The case-file schema (TOML). Every table rejects keys it does not know; `docs/case-file.md`
+//! documents each key.
+
+use crate::contact::select::{DampingMethod, HistoryKind, NormalKind, TangentialKind};
+use crate::integrate::Integrator;
+use serde::Deserialize;
+
+/// A whole case file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub simulation: SimulationSection,
+    pub model: ModelSection,
+    #[serde(default)]
+    pub neighbor: NeighborSection,
+    #[serde(rename = "material", default)]
+    pub materials: Vec<MaterialEntry>,
+    #[serde(rename = "pair", default)]
+    pub pairs: Vec<PairEntry>,
+    #[serde(rename = "particles", default)]
+    pub particles: Vec<ParticleGroup>,
+    #[serde(rename = "wall", default)]
+    pub walls: Vec<WallEntry>,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// Time step in s.
+    pub dt: f64,
+    /// Simulated time in s.
+    pub duration: f64,
+    #[serde(default = "default_integrator")]
+    pub integrator: Integrator,
+    /// Gravity vector in m/s^2.
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Steps between rows of `timeseries.csv`.
+    #[serde(default = "default_output_every")]
+    pub output_every: u64,
+    /// Steps between VTK particle snapshots (0: none).
+    #[serde(default)]
+    pub vtk_every: u64,
+    /// Seed of the random filling.
+    #[serde(default)]
+    pub seed: u64,
+    /// Run even if `dt` exceeds the stable limit (SPEC section 6).
+    #[serde(default)]
+    pub allow_large_dt: bool,
+    /// Allow particles to start overlapping walls or each other.
+    #[serde(default)]
+    pub allow_initial_overlap: bool,
+    /// Typical impact speed in m/s, for the Hertz contact time and for calibrating
+    /// speed-dependent damping; estimated from the scene when absent.
+    pub impact_velocity: Option<f64>,
+    /// Box the particles must stay in; derived from the walls when absent.
+    pub domain: Option<DomainEntry>,
+    /// Largest overlap over radius before the run stops as a blow-up (default 0.3).
+    pub max_overlap_ratio: Option<f64>,
+}
+
+fn default_integrator() -> Integrator {
+    Integrator::VelocityVerlet
+}
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, -9.81, 0.0]
+}
+
+fn default_output_every() -> u64 {
+    1000
+}
+
+/// `domain = { min = [...], max = [...] }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainEntry {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// `[model]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    pub normal: NormalKind,
+    pub tangential: TangentialKind,
+    #[serde(default = "default_history")]
+    pub history: HistoryKind,
+    #[serde(default = "default_true")]
+    pub clip_tensile: bool,
+    /// How the normal damping follows from restitution; default per model.
+    pub damping: Option<DampingMethod>,
+    /// LSD normal stiffness in N/m.
+    pub normal_stiffness: Option<f64>,
+    /// LSD tangential stiffness in N/m.
+    pub tangential_stiffness: Option<f64>,
+    /// LSD tangential stiffness as a fraction of `normal_stiffness` (default 2/7).
+    pub kt_over_kn: Option<f64>,
+}
+
+fn default_history() -> HistoryKind {
+    HistoryKind::Vector
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// `[neighbor]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NeighborSection {
+    /// Verlet skin in m (default: half the smallest radius).
+    pub skin: Option<f64>,
+    /// Linked-cell edge in m (default: `2 R_max + skin`).
+    pub cell_size: Option<f64>,
+}
+
+/// `[[material]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialEntry {
+    pub name: String,
+    /// Young's modulus in Pa (omit for a rigid material).
+    pub youngs_modulus: Option<f64>,
+    pub poisson: f64,
+    /// Density in kg/m^3 (needed by particle materials).
+    pub density: Option<f64>,
+    /// An infinitely stiff material (walls only).
+    #[serde(default)]
+    pub rigid: bool,
+}
+
+/// `[[pair]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairEntry {
+    pub materials: [String; 2],
+    pub friction: f64,
+    pub restitution: f64,
+    /// Tangential damping `eta_t` (Table 2; units depend on the model), default 0.
+    #[serde(default)]
+    pub tangential_damping: f64,
+}
+
+/// `[[particles]]`: either a random fill (`count`) or an explicit list (`positions`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleGroup {
+    pub material: String,
+    /// Radius of every sphere in m.
+    pub radius: Option<f64>,
+    /// Fill: radii uniform in `[min, max]`.
+    pub radius_range: Option<[f64; 2]>,
+    /// Fill: number of spheres.
+    pub count: Option<usize>,
+    /// Fill: where to put them.
+    pub region: Option<RegionEntry>,
+    /// Fill: seed (default: `[simulation] seed` plus the group's index).
+    pub seed: Option<u64>,
+    /// Tag of every sphere (default 0).
+    pub tag: Option<u32>,
+    /// Fill: tag by side of a plane.
+    pub split: Option<SplitEntry>,
+    /// Fill: initial velocity of every sphere.
+    pub velocity: Option<[f64; 3]>,
+    /// List: centres.
+    pub positions: Option<Vec<[f64; 3]>>,
+    /// List: radii, one per position (instead of `radius`).
+    pub radii: Option<Vec<f64>>,
+    /// List: velocities, one per position.
+    pub velocities: Option<Vec<[f64; 3]>>,
+    /// List: angular velocities, one per position.
+    pub angular_velocities: Option<Vec<[f64; 3]>>,
+    /// List: tags, one per position.
+    pub tags: Option<Vec<u32>>,
+    /// List: read spheres from a CSV file written by `tumble run` (`final.csv`), relative to
+    /// the case file.
+    pub file: Option<String>,
+}
+
+/// `region = { kind = "box" | "cylinder" | "inside_wall", ... }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionEntry {
+    pub kind: RegionKind,
+    pub min: Option<[f64; 3]>,
+    pub max: Option<[f64; 3]>,
+    pub centre: Option<[f64; 3]>,
+    pub axis: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub length: Option<f64>,
+    /// `inside_wall`: the name of a cylinder wall whose interior is filled.
+    pub wall: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegionKind {
+    Box,
+    Cylinder,
+    InsideWall,
+}
+
+/// `split = { point = [...], normal = [...], tags = [behind, in_front] }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SplitEntry {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub tags: [u32; 2],
+}
+
+/// `[[wall]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallEntry {
+    pub name: String,
+    pub kind: WallKind,
+    pub material: String,
+    /// Plane: a point on it.
+    pub point: Option<[f64; 3]>,
+    /// Plane and disc: unit normal towards the particles.
+    pub normal: Option<[f64; 3]>,
+    /// Cylinder and disc: centre.
+    pub centre: Option<[f64; 3]>,
+    /// Cylinder: axis direction.
+    pub axis: Option<[f64; 3]>,
+    /// Cylinder and disc: radius in m.
+    pub radius: Option<f64>,
+    /// Cylinder: length in m.
+    pub length: Option<f64>,
+    /// Disc: inner radius of an annulus (default 0).
+    pub inner_radius: Option<f64>,
+    pub rotation: Option<RotationEntry>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    Plane,
+    Cylinder,
+    Disc,
+}
+
+/// `rotation = { rpm = ..., start = ..., ramp = ..., axis = [...], axis_point = [...] }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationEntry {
+    /// Revolutions per minute (positive: counter-clockwise about `axis`).
+    pub rpm: f64,
+    /// Start time in s (default 0).
+    #[serde(default)]
+    pub start: f64,
+    /// Ramp duration in s (default 0).
+    #[serde(default)]
+    pub ramp: f64,
+    /// Rotation axis (default: the wall's axis or normal).
+    pub axis: Option<[f64; 3]>,
+    /// A point on the axis (default: the wall's centre or point).
+    pub axis_point: Option<[f64; 3]>,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Wall whose axial force is `force_end_z` (default: the first disc wall).
+    pub end_wall: Option<String>,
+}

@@ -1,0 +1,1305 @@
+//! From a parsed [`CaseFile`] to a [`Scene`]: every value and cross-reference checked.
+
+use super::schema::*;
+use super::{CaseError, CaseProblem, KeySeg, key_string, locate};
+use crate::Vec3;
+use crate::contact::select::{
+    DampingMethod, ModelError, ModelSpec, NormalKind, PairUse, TangentialKind, build_kernel,
+};
+use crate::insert::{self, Fill, RadiusSpec, Region, TagRule};
+use crate::kinematics::{Motion, Rotation};
+use crate::material::{
+    Material, PairProps, PairTable, effective_mass, effective_radius, effective_youngs_modulus,
+    hertz_contact_time, linear_contact_time, rayleigh_time, sphere_mass,
+};
+use crate::neighbor::{NeighborList, NeighborSettings};
+use crate::particles::ParticleInit;
+use crate::scene::{Scene, TimeStepReport};
+use crate::sim::Domain;
+use crate::wall::{CylinderShell, Disc, Plane, Shape, ShapeHit, Wall, WallHit};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// SPEC section 6: `dt` may be at most this fraction of the Rayleigh time.
+pub const MAX_DT_FRACTION_OF_RAYLEIGH: f64 = 0.3;
+/// SPEC section 6: an elastic contact at the impact speed must last at least this many steps.
+pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
+
+impl From<&str> for KeySeg {
+    fn from(s: &str) -> Self {
+        KeySeg::Key(s.to_string())
+    }
+}
+
+impl From<usize> for KeySeg {
+    fn from(i: usize) -> Self {
+        KeySeg::Index(i)
+    }
+}
+
+/// `k!["wall", 2, "radius"]` is the key path `wall[2].radius`.
+macro_rules! k {
+    ($($seg:expr),* $(,)?) => { vec![$(KeySeg::from($seg)),*] };
+}
+
+/// Collects problems with their lines.
+struct Problems<'a> {
+    text: &'a str,
+    list: Vec<CaseProblem>,
+}
+
+impl Problems<'_> {
+    fn add(&mut self, path: Vec<KeySeg>, message: impl Into<String>, fix: Option<String>) {
+        self.list.push(CaseProblem {
+            key: key_string(&path),
+            line: locate(self.text, &path),
+            message: message.into(),
+            fix,
+        });
+    }
+
+    fn fix(&mut self, path: Vec<KeySeg>, message: impl Into<String>, fix: impl Into<String>) {
+        self.add(path, message, Some(fix.into()));
+    }
+
+    /// Requires `v > 0` and finite.
+    fn positive(&mut self, path: Vec<KeySeg>, v: f64, what: &str) -> bool {
+        if v.is_finite() && v > 0.0 {
+            true
+        } else {
+            self.fix(
+                path,
+                format!("{what} must be a positive number, got {v}"),
+                format!("give {what} a value > 0"),
+            );
+            false
+        }
+    }
+
+    /// Requires a finite vector of non-zero length; returns it normalised.
+    fn direction(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
+        let d = Vec3::from_array(v);
+        if d.is_finite() && d.length() > 0.0 {
+            Some(d.normalize())
+        } else {
+            self.fix(
+                path,
+                format!("a direction must be finite and non-zero, got {v:?}"),
+                "give a vector such as [0, 0, 1]",
+            );
+            None
+        }
+    }
+
+    fn finite_point(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
+        let p = Vec3::from_array(v);
+        if p.is_finite() {
+            Some(p)
+        } else {
+            self.fix(
+                path,
+                format!("coordinates must be finite, got {v:?}"),
+                "give three finite numbers",
+            );
+            None
+        }
+    }
+
+    fn required<T: Copy>(&mut self, path: Vec<KeySeg>, v: Option<T>, what: &str) -> Option<T> {
+        if v.is_none() {
+            self.fix(
+                path,
+                format!("missing key: {what}"),
+                format!("add `{}`", what.split(' ').next().unwrap_or(what)),
+            );
+        }
+        v
+    }
+}
+
+/// Builds and validates the scene of a parsed case file. `text` is the file's text (for line
+/// numbers), `file` its path (for messages and relative paths).
+pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
+    let mut pr = Problems {
+        text,
+        list: Vec::new(),
+    };
+    let fail = |list: Vec<CaseProblem>| CaseError {
+        file: file.to_path_buf(),
+        problems: list,
+    };
+
+    let sim = &case.simulation;
+    pr.positive(k!["simulation", "dt"], sim.dt, "dt");
+    pr.positive(k!["simulation", "duration"], sim.duration, "duration");
+    if sim.output_every == 0 {
+        pr.fix(
+            k!["simulation", "output_every"],
+            "output_every must be at least 1 step",
+            "set output_every = 1000 (steps between timeseries rows)",
+        );
+    }
+    let gravity = Vec3::from_array(sim.gravity);
+    if !gravity.is_finite() {
+        pr.fix(
+            k!["simulation", "gravity"],
+            "gravity must be finite",
+            "gravity = [0, -9.81, 0]",
+        );
+    }
+    if let Some(v) = sim.impact_velocity {
+        pr.positive(k!["simulation", "impact_velocity"], v, "impact_velocity");
+    }
+    let max_overlap_ratio = sim.max_overlap_ratio.unwrap_or(0.3);
+    if !(max_overlap_ratio > 0.0 && max_overlap_ratio <= 1.0) {
+        pr.fix(
+            k!["simulation", "max_overlap_ratio"],
+            format!("max_overlap_ratio must be in (0, 1], got {max_overlap_ratio}"),
+            "leave it out (default 0.3)",
+        );
+    }
+
+    // Materials.
+    let mut materials = Vec::new();
+    let mut material_index: HashMap<&str, u16> = HashMap::new();
+    if case.materials.is_empty() {
+        pr.fix(
+            k!["material"],
+            "no [[material]] is defined",
+            "add [[material]] with name, youngs_modulus, poisson and density",
+        );
+    }
+    for (i, m) in case.materials.iter().enumerate() {
+        if material_index.insert(m.name.as_str(), i as u16).is_some() {
+            pr.fix(
+                k!["material", i, "name"],
+                format!("material name \"{}\" is used twice", m.name),
+                "give each [[material]] its own name",
+            );
+        }
+        if !(m.poisson > -1.0 && m.poisson < 0.5) {
+            pr.fix(
+                k!["material", i, "poisson"],
+                format!("poisson must lie in (-1, 0.5), got {}", m.poisson),
+                "glass is about 0.25, steel 0.3",
+            );
+        }
+        match (m.youngs_modulus, m.rigid) {
+            (Some(_), true) => pr.fix(
+                k!["material", i, "rigid"],
+                format!(
+                    "material \"{}\" is rigid and also has a youngs_modulus",
+                    m.name
+                ),
+                "remove one of the two",
+            ),
+            (None, false) => pr.fix(
+                k!["material", i, "name"],
+                format!("material \"{}\" has no youngs_modulus", m.name),
+                "add youngs_modulus (Pa), or rigid = true for a wall material",
+            ),
+            (Some(e), false) => {
+                pr.positive(k!["material", i, "youngs_modulus"], e, "youngs_modulus");
+            }
+            (None, true) => {}
+        }
+        if let Some(d) = m.density {
+            pr.positive(k!["material", i, "density"], d, "density");
+        }
+        materials.push(Material {
+            name: m.name.clone(),
+            youngs_modulus: m.youngs_modulus,
+            poisson: m.poisson,
+            density: m.density,
+        });
+    }
+    let n_mat = materials.len();
+    let lookup = |pr: &mut Problems, path: Vec<KeySeg>, name: &str| -> Option<u16> {
+        let found = material_index.get(name).copied();
+        if found.is_none() {
+            let known: Vec<&str> = case.materials.iter().map(|m| m.name.as_str()).collect();
+            pr.fix(
+                path,
+                format!("unknown material \"{name}\""),
+                format!("use one of {known:?}, or add a [[material]] named \"{name}\""),
+            );
+        }
+        found
+    };
+
+    // Pairs.
+    let mut pairs: PairTable<Option<PairProps>> = PairTable::new(n_mat, None);
+    for (i, p) in case.pairs.iter().enumerate() {
+        let a = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[0]);
+        let b = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[1]);
+        if !(p.friction >= 0.0 && p.friction.is_finite()) {
+            pr.fix(
+                k!["pair", i, "friction"],
+                format!("friction must be >= 0, got {}", p.friction),
+                "a glass-glass pair is about 0.15",
+            );
+        }
+        if !(p.restitution > 0.0 && p.restitution <= 1.0) {
+            pr.fix(
+                k!["pair", i, "restitution"],
+                format!("restitution must lie in (0, 1], got {}", p.restitution),
+                "1 is elastic; glass beads are about 0.97",
+            );
+        }
+        if !(p.tangential_damping >= 0.0 && p.tangential_damping.is_finite()) {
+            pr.fix(
+                k!["pair", i, "tangential_damping"],
+                format!(
+                    "tangential_damping must be >= 0, got {}",
+                    p.tangential_damping
+                ),
+                "leave it out for no tangential damping",
+            );
+        }
+        if let (Some(a), Some(b)) = (a, b) {
+            if pairs.get(a as usize, b as usize).is_some() {
+                pr.fix(
+                    k!["pair", i, "materials"],
+                    format!("pair {:?} is defined twice", p.materials),
+                    "keep one [[pair]] per pair of materials",
+                );
+            }
+            pairs.set(
+                a as usize,
+                b as usize,
+                Some(PairProps {
+                    friction: p.friction,
+                    restitution: p.restitution,
+                    tangential_damping: p.tangential_damping,
+                }),
+            );
+        }
+    }
+
+    // Walls.
+    let mut walls = Vec::new();
+    let mut wall_index: HashMap<&str, usize> = HashMap::new();
+    for (i, w) in case.walls.iter().enumerate() {
+        if wall_index.insert(w.name.as_str(), i).is_some() {
+            pr.fix(
+                k!["wall", i, "name"],
+                format!("wall name \"{}\" is used twice", w.name),
+                "give each [[wall]] its own name",
+            );
+        }
+        let material = lookup(&mut pr, k!["wall", i, "material"], &w.material);
+        if let (Some(shape), Some(material)) = (wall_shape(&mut pr, i, w), material) {
+            let motion = wall_motion(&mut pr, i, w, &shape);
+            walls.push(Wall::new(w.name.clone(), shape, material, motion));
+        }
+    }
+    for w in walls.iter_mut() {
+        w.set_time(0.0);
+    }
+
+    // Particles.
+    let mut particles: Vec<ParticleInit> = Vec::new();
+    let mut group_of: Vec<usize> = Vec::new();
+    for (g, group) in case.particles.iter().enumerate() {
+        let Some(material) = lookup(&mut pr, k!["particles", g, "material"], &group.material)
+        else {
+            continue;
+        };
+        let m = &materials[material as usize];
+        if m.youngs_modulus.is_none() {
+            pr.fix(
+                k!["particles", g, "material"],
+                format!(
+                    "particles cannot be made of the rigid material \"{}\"",
+                    m.name
+                ),
+                "give the material a youngs_modulus",
+            );
+        }
+        if m.density.is_none() {
+            pr.fix(
+                k!["particles", g, "material"],
+                format!("material \"{}\" has no density", m.name),
+                "add density (kg/m^3) to its [[material]]",
+            );
+        }
+        let added = particle_group(
+            &mut pr,
+            g,
+            group,
+            material,
+            sim.seed,
+            &particles,
+            &walls,
+            &wall_index,
+            case,
+            file,
+        );
+        group_of.extend(std::iter::repeat_n(g, added.len()));
+        particles.extend(added);
+    }
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+
+    // Which pairs meet, and are they all defined?
+    let mut count_of = vec![0usize; n_mat];
+    let mut radius_sum = vec![0.0; n_mat];
+    let mut radius_min = vec![f64::INFINITY; n_mat];
+    for p in &particles {
+        count_of[p.material as usize] += 1;
+        radius_sum[p.material as usize] += p.radius;
+        radius_min[p.material as usize] = radius_min[p.material as usize].min(p.radius);
+    }
+    let wall_materials: Vec<usize> = walls.iter().map(|w| w.material as usize).collect();
+    let mut uses: PairTable<Option<PairUse>> = PairTable::new(n_mat, None);
+    let mut min_sizes: Vec<(usize, usize, f64, f64)> = Vec::new(); // (a, b, R*, m*) at the smallest radii
+    let nominal = |a: usize| -> (f64, f64) {
+        let r = radius_sum[a] / count_of[a] as f64;
+        (r, sphere_mass(materials[a].density.unwrap_or(f64::NAN), r))
+    };
+    let smallest = |a: usize| -> (f64, f64) {
+        let r = radius_min[a];
+        (r, sphere_mass(materials[a].density.unwrap_or(f64::NAN), r))
+    };
+    let missing = |pr: &mut Problems, a: usize, b: usize, what: &str| {
+        pr.fix(
+            k!["pair"],
+            format!(
+                "no [[pair]] for materials \"{}\" and \"{}\", which meet ({what})",
+                materials[a].name, materials[b].name
+            ),
+            format!(
+                "add [[pair]] materials = [\"{}\", \"{}\"] with friction and restitution",
+                materials[a].name, materials[b].name
+            ),
+        );
+    };
+    for a in 0..n_mat {
+        for b in a..n_mat {
+            let meet = if a == b {
+                count_of[a] >= 2
+            } else {
+                count_of[a] > 0 && count_of[b] > 0
+            };
+            if !meet {
+                continue;
+            }
+            let Some(props) = *pairs.get(a, b) else {
+                missing(&mut pr, a, b, "particle-particle");
+                continue;
+            };
+            let ((ra, ma), (rb, mb)) = (nominal(a), nominal(b));
+            uses.set(
+                a,
+                b,
+                Some(PairUse {
+                    props,
+                    r_eff: effective_radius(ra, rb),
+                    m_eff: effective_mass(ma, mb),
+                }),
+            );
+            let ((ra, ma), (rb, mb)) = (smallest(a), smallest(b));
+            min_sizes.push((a, b, effective_radius(ra, rb), effective_mass(ma, mb)));
+        }
+    }
+    for a in (0..n_mat).filter(|&a| count_of[a] > 0) {
+        for &w in &wall_materials {
+            // A pair already in use (an earlier wall, or particles of the wall's own material)
+            // keeps its entry: one law per material pair.
+            if uses.get(a, w).is_some() {
+                continue;
+            }
+            let Some(props) = *pairs.get(a, w) else {
+                missing(&mut pr, a, w, "particle-wall");
+                continue;
+            };
+            let (ra, ma) = nominal(a);
+            uses.set(
+                a,
+                w,
+                Some(PairUse {
+                    props,
+                    r_eff: ra,
+                    m_eff: ma,
+                }),
+            );
+            let (ra, ma) = smallest(a);
+            min_sizes.push((a, w, ra, ma));
+        }
+    }
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+
+    // Force laws.
+    let md = &case.model;
+    if md.normal == NormalKind::Lsd {
+        match md.normal_stiffness {
+            Some(kn) => {
+                pr.positive(k!["model", "normal_stiffness"], kn, "normal_stiffness");
+            }
+            None => pr.fix(
+                k!["model", "normal"],
+                "normal = \"lsd\" needs a spring stiffness",
+                "add [model] normal_stiffness = <N/m>",
+            ),
+        }
+    }
+    if let Some(kt) = md.tangential_stiffness {
+        pr.positive(
+            k!["model", "tangential_stiffness"],
+            kt,
+            "tangential_stiffness",
+        );
+    }
+    if let Some(r) = md.kt_over_kn {
+        pr.positive(k!["model", "kt_over_kn"], r, "kt_over_kn");
+    }
+    if md.tangential == TangentialKind::Lsd
+        && md.tangential_stiffness.is_none()
+        && md.normal != NormalKind::Lsd
+    {
+        pr.fix(
+            k!["model", "tangential"],
+            "tangential = \"lsd\" with a Hertz normal law needs its own stiffness",
+            "add [model] tangential_stiffness = <N/m>",
+        );
+    }
+    let (impact_velocity, estimated) = match sim.impact_velocity {
+        Some(v) => (v, false),
+        None => (estimate_impact_velocity(gravity, &particles, &walls), true),
+    };
+    let spec = ModelSpec {
+        normal: md.normal,
+        tangential: md.tangential,
+        history: md.history,
+        clip_tensile: md.clip_tensile,
+        damping: md.damping.unwrap_or(DampingMethod::default_for(md.normal)),
+        normal_stiffness: md.normal_stiffness,
+        tangential_stiffness: md.tangential_stiffness,
+        kt_over_kn: md.kt_over_kn.unwrap_or(2.0 / 7.0),
+        impact_velocity,
+    };
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    let summaries = match build_kernel(&spec, &materials, &uses) {
+        Ok((_, s)) => s,
+        Err(e) => {
+            let key = match &e {
+                ModelError::DampingUnavailable { .. } => k!["model", "damping"],
+                ModelError::MissingNormalStiffness => k!["model", "normal_stiffness"],
+                ModelError::MissingTangentialStiffness => k!["model", "tangential_stiffness"],
+                ModelError::Calibration { .. } => k!["pair"],
+            };
+            pr.add(key, e.to_string(), None);
+            return Err(fail(pr.list));
+        }
+    };
+
+    // Time step (SPEC section 6).
+    let hertz = spec.normal != NormalKind::Lsd;
+    let rayleigh = hertz.then(|| {
+        (0..n_mat)
+            .filter(|&a| count_of[a] > 0)
+            .map(|a| rayleigh_time(radius_min[a], &materials[a]))
+            .fold(f64::INFINITY, f64::min)
+    });
+    let contact_time = min_sizes
+        .iter()
+        .map(|&(a, b, r_eff, m_eff)| match spec.normal {
+            NormalKind::Lsd => {
+                linear_contact_time(m_eff, spec.normal_stiffness.unwrap_or(f64::NAN))
+            }
+            _ => hertz_contact_time(
+                m_eff,
+                r_eff,
+                effective_youngs_modulus(&materials[a], &materials[b]),
+                impact_velocity,
+            ),
+        })
+        .fold(f64::INFINITY, f64::min);
+    let limit = (contact_time / MIN_STEPS_PER_CONTACT)
+        .min(rayleigh.map_or(f64::INFINITY, |t| MAX_DT_FRACTION_OF_RAYLEIGH * t));
+    if sim.dt > limit && !sim.allow_large_dt {
+        let rayleigh_text = rayleigh.map_or("not used (linear spring)".to_string(), |t| {
+            format!("{t:.4e} s")
+        });
+        pr.fix(
+            k!["simulation", "dt"],
+            format!(
+                "dt = {:.4e} s is above the stable limit {limit:.4e} s: Rayleigh time t_R = {rayleigh_text} \
+                 (limit {MAX_DT_FRACTION_OF_RAYLEIGH} t_R), shortest Hertz contact time t_c = {contact_time:.4e} s at an impact speed of \
+                 {impact_velocity:.3} m/s{} (limit t_c/{MIN_STEPS_PER_CONTACT})",
+                sim.dt,
+                if estimated { " (estimated; set [simulation] impact_velocity)" } else { "" }
+            ),
+            format!("set dt <= {limit:.3e}, lower youngs_modulus, or set allow_large_dt = true if you know better"),
+        );
+    }
+
+    // Initial overlaps.
+    if !sim.allow_initial_overlap {
+        initial_overlaps(&mut pr, &particles, &group_of, &walls);
+    }
+
+    // Domain.
+    let domain = match &sim.domain {
+        Some(d) => {
+            let (min, max) = (Vec3::from_array(d.min), Vec3::from_array(d.max));
+            if !(min.cmplt(max).all() && min.is_finite() && max.is_finite()) {
+                pr.fix(
+                    k!["simulation", "domain"],
+                    "domain min must be below max on every axis",
+                    "domain = { min = [x0, y0, z0], max = [x1, y1, z1] }",
+                );
+            }
+            Some(Domain { min, max })
+        }
+        None => derived_domain(
+            &walls,
+            particles.iter().map(|p| p.radius).fold(0.0, f64::max),
+        ),
+    };
+    if let Some(d) = &domain
+        && let Some((i, p)) = particles
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !d.contains(p.position))
+    {
+        pr.fix(
+            k!["particles", group_of[i]],
+            format!(
+                "a sphere starts at {:?}, outside the domain {:?} .. {:?}",
+                p.position.to_array(),
+                d.min.to_array(),
+                d.max.to_array()
+            ),
+            "move it inside the walls, or widen [simulation] domain",
+        );
+    }
+
+    // Output.
+    let end_wall = match &case.output.end_wall {
+        Some(name) => match wall_index.get(name.as_str()) {
+            Some(&w) => Some(w),
+            None => {
+                pr.fix(
+                    k!["output", "end_wall"],
+                    format!("no wall is named \"{name}\""),
+                    format!(
+                        "use one of {:?}",
+                        case.walls.iter().map(|w| &w.name).collect::<Vec<_>>()
+                    ),
+                );
+                None
+            }
+        },
+        None => walls.iter().position(|w| matches!(w.shape, Shape::Disc(_))),
+    };
+
+    let skin = case.neighbor.skin.unwrap_or_else(|| {
+        0.5 * radius_min
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .min(1.0)
+    });
+    if !(skin >= 0.0 && skin.is_finite()) {
+        pr.fix(
+            k!["neighbor", "skin"],
+            format!("skin must be >= 0, got {skin}"),
+            "leave it out for half the smallest radius",
+        );
+    }
+    if let Some(c) = case.neighbor.cell_size {
+        pr.positive(k!["neighbor", "cell_size"], c, "cell_size");
+    }
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+
+    Ok(Scene {
+        source: file.to_path_buf(),
+        dt: sim.dt,
+        duration: sim.duration,
+        integrator: sim.integrator,
+        gravity,
+        output_every: sim.output_every,
+        vtk_every: sim.vtk_every,
+        seed: sim.seed,
+        model: spec,
+        materials,
+        pair_uses: uses,
+        particles,
+        walls,
+        neighbor: NeighborSettings {
+            skin,
+            cell_size: case.neighbor.cell_size,
+        },
+        domain,
+        max_overlap_ratio,
+        end_wall,
+        time_step: TimeStepReport {
+            rayleigh,
+            contact_time,
+            limit,
+            impact_velocity,
+            impact_velocity_estimated: estimated,
+        },
+        pair_summaries: summaries,
+    })
+}
+
+/// Keys each wall kind takes, for the message about a key that does not belong.
+fn wall_keys(kind: WallKind) -> &'static [&'static str] {
+    match kind {
+        WallKind::Plane => &["point", "normal"],
+        WallKind::Cylinder => &["centre", "axis", "radius", "length"],
+        WallKind::Disc => &["centre", "normal", "radius", "inner_radius"],
+    }
+}
+
+fn wall_shape(pr: &mut Problems, i: usize, w: &WallEntry) -> Option<Shape> {
+    let present: [(&str, bool); 7] = [
+        ("point", w.point.is_some()),
+        ("normal", w.normal.is_some()),
+        ("centre", w.centre.is_some()),
+        ("axis", w.axis.is_some()),
+        ("radius", w.radius.is_some()),
+        ("length", w.length.is_some()),
+        ("inner_radius", w.inner_radius.is_some()),
+    ];
+    let allowed = wall_keys(w.kind);
+    let kind_name = match w.kind {
+        WallKind::Plane => "plane",
+        WallKind::Cylinder => "cylinder",
+        WallKind::Disc => "disc",
+    };
+    let mut ok = true;
+    for (key, is) in present {
+        if is && !allowed.contains(&key) {
+            pr.fix(
+                k!["wall", i, key],
+                format!("`{key}` is not a key of a {kind_name} wall"),
+                format!("a {kind_name} takes {allowed:?}"),
+            );
+            ok = false;
+        }
+    }
+    let need = |pr: &mut Problems, v: Option<[f64; 3]>, key: &str| -> Option<[f64; 3]> {
+        pr.required(
+            k!["wall", i, key],
+            v,
+            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
+        )
+    };
+    let need_len = |pr: &mut Problems, v: Option<f64>, key: &str| -> Option<f64> {
+        let v = pr.required(
+            k!["wall", i, key],
+            v,
+            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
+        )?;
+        pr.positive(k!["wall", i, key], v, key).then_some(v)
+    };
+    let shape = match w.kind {
+        WallKind::Plane => {
+            let point =
+                need(pr, w.point, "point").and_then(|p| pr.finite_point(k!["wall", i, "point"], p));
+            let normal =
+                need(pr, w.normal, "normal").and_then(|n| pr.direction(k!["wall", i, "normal"], n));
+            Some(Shape::Plane(Plane {
+                point: point?,
+                normal: normal?,
+            }))
+        }
+        WallKind::Cylinder => {
+            let centre = need(pr, w.centre, "centre")
+                .and_then(|p| pr.finite_point(k!["wall", i, "centre"], p));
+            let axis =
+                need(pr, w.axis, "axis").and_then(|n| pr.direction(k!["wall", i, "axis"], n));
+            let radius = need_len(pr, w.radius, "radius");
+            let length = need_len(pr, w.length, "length");
+            Some(Shape::Cylinder(CylinderShell {
+                centre: centre?,
+                axis: axis?,
+                radius: radius?,
+                half_length: 0.5 * length?,
+            }))
+        }
+        WallKind::Disc => {
+            let centre = need(pr, w.centre, "centre")
+                .and_then(|p| pr.finite_point(k!["wall", i, "centre"], p));
+            let normal =
+                need(pr, w.normal, "normal").and_then(|n| pr.direction(k!["wall", i, "normal"], n));
+            let radius = need_len(pr, w.radius, "radius");
+            let inner = w.inner_radius.unwrap_or(0.0);
+            if let Some(r) = radius
+                && !(inner >= 0.0 && inner < r)
+            {
+                pr.fix(
+                    k!["wall", i, "inner_radius"],
+                    format!("inner_radius must lie in [0, radius), got {inner}"),
+                    "leave it out for a full disc",
+                );
+            }
+            Some(Shape::Disc(Disc {
+                centre: centre?,
+                normal: normal?,
+                radius: radius?,
+                inner_radius: inner,
+            }))
+        }
+    };
+    if ok { shape } else { None }
+}
+
+fn wall_motion(pr: &mut Problems, i: usize, w: &WallEntry, shape: &Shape) -> Motion {
+    let Some(r) = &w.rotation else {
+        return Motion::Fixed;
+    };
+    if !r.rpm.is_finite() {
+        pr.fix(
+            k!["wall", i, "rotation", "rpm"],
+            "rpm must be finite",
+            "rpm = 20",
+        );
+    }
+    if !(r.start >= 0.0 && r.start.is_finite()) {
+        pr.fix(
+            k!["wall", i, "rotation", "start"],
+            format!("start must be >= 0, got {}", r.start),
+            "start = 0 starts at once",
+        );
+    }
+    if !(r.ramp >= 0.0 && r.ramp.is_finite()) {
+        pr.fix(
+            k!["wall", i, "rotation", "ramp"],
+            format!("ramp must be >= 0, got {}", r.ramp),
+            "ramp = 0 is a step to full speed",
+        );
+    }
+    let (point, axis) = shape.natural_axis();
+    let axis = match r.axis {
+        Some(a) => pr
+            .direction(k!["wall", i, "rotation", "axis"], a)
+            .unwrap_or(axis),
+        None => axis,
+    };
+    let axis_point = match r.axis_point {
+        Some(p) => pr
+            .finite_point(k!["wall", i, "rotation", "axis_point"], p)
+            .unwrap_or(point),
+        None => point,
+    };
+    Motion::Rotating(Rotation {
+        axis_point,
+        axis,
+        omega: r.rpm * std::f64::consts::TAU / 60.0,
+        start: r.start,
+        ramp: r.ramp,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn particle_group(
+    pr: &mut Problems,
+    g: usize,
+    group: &ParticleGroup,
+    material: u16,
+    scene_seed: u64,
+    existing: &[ParticleInit],
+    walls: &[Wall],
+    wall_index: &HashMap<&str, usize>,
+    case: &CaseFile,
+    file: &Path,
+) -> Vec<ParticleInit> {
+    let is_fill = group.count.is_some() || group.region.is_some();
+    let is_list = group.positions.is_some();
+    let is_file = group.file.is_some();
+    if [is_fill, is_list, is_file].iter().filter(|&&b| b).count() != 1 {
+        pr.fix(
+            k!["particles", g],
+            "a [[particles]] group must be exactly one of: a fill (count + region), a list (positions), or a file",
+            "give `count` and `region` to fill, `positions` to list spheres, or `file` to read a final.csv",
+        );
+        return Vec::new();
+    }
+    let tag = group.tag.unwrap_or(0);
+    let fill_only: [(&str, bool); 5] = [
+        ("radius_range", group.radius_range.is_some()),
+        ("seed", group.seed.is_some()),
+        ("split", group.split.is_some()),
+        ("velocity", group.velocity.is_some()),
+        ("region", group.region.is_some()),
+    ];
+    let list_only: [(&str, bool); 4] = [
+        ("radii", group.radii.is_some()),
+        ("velocities", group.velocities.is_some()),
+        ("angular_velocities", group.angular_velocities.is_some()),
+        ("tags", group.tags.is_some()),
+    ];
+    if !is_fill {
+        for (key, is) in fill_only {
+            if is {
+                pr.fix(
+                    k!["particles", g, key],
+                    format!("`{key}` only applies to a fill (count + region)"),
+                    "remove it, or fill instead of listing",
+                );
+            }
+        }
+    }
+    if !is_list {
+        for (key, is) in list_only {
+            if is {
+                pr.fix(
+                    k!["particles", g, key],
+                    format!("`{key}` only applies to a list of positions"),
+                    "remove it",
+                );
+            }
+        }
+    }
+    if is_file {
+        return particles_from_file(pr, g, group, material, file);
+    }
+    if is_list {
+        let positions = group.positions.as_deref().unwrap_or(&[]);
+        let n = positions.len();
+        if n == 0 {
+            pr.fix(
+                k!["particles", g, "positions"],
+                "positions is empty",
+                "list at least one [x, y, z]",
+            );
+        }
+        let check_len = |pr: &mut Problems, key: &str, len: Option<usize>| {
+            if let Some(len) = len
+                && len != n
+            {
+                pr.fix(
+                    k!["particles", g, key],
+                    format!("{key} has {len} entries but positions has {n}"),
+                    "give one entry per position",
+                );
+            }
+        };
+        check_len(pr, "radii", group.radii.as_ref().map(Vec::len));
+        check_len(pr, "velocities", group.velocities.as_ref().map(Vec::len));
+        check_len(
+            pr,
+            "angular_velocities",
+            group.angular_velocities.as_ref().map(Vec::len),
+        );
+        check_len(pr, "tags", group.tags.as_ref().map(Vec::len));
+        let radii: Vec<f64> = match (&group.radii, group.radius) {
+            (Some(r), None) => r.clone(),
+            (None, Some(r)) => vec![r; n],
+            _ => {
+                pr.fix(
+                    k!["particles", g],
+                    "give either `radius` (one for all) or `radii` (one per position)",
+                    "add radius = <m>",
+                );
+                return Vec::new();
+            }
+        };
+        let mut out = Vec::new();
+        for (i, pos) in positions.iter().enumerate() {
+            let r = radii.get(i).copied().unwrap_or(f64::NAN);
+            if !(r > 0.0 && r.is_finite()) {
+                let key = if group.radii.is_some() {
+                    k!["particles", g, "radii", i]
+                } else {
+                    k!["particles", g, "radius"]
+                };
+                pr.fix(
+                    key,
+                    format!("radius must be positive, got {r}"),
+                    "radii are in metres, e.g. 0.005",
+                );
+                continue;
+            }
+            let Some(position) = pr.finite_point(k!["particles", g, "positions", i], *pos) else {
+                continue;
+            };
+            let vec_at = |v: &Option<Vec<[f64; 3]>>| {
+                v.as_ref()
+                    .and_then(|v| v.get(i))
+                    .map_or(Vec3::ZERO, |a| Vec3::from_array(*a))
+            };
+            let velocity = vec_at(&group.velocities);
+            let angular_velocity = vec_at(&group.angular_velocities);
+            if !(velocity.is_finite() && angular_velocity.is_finite()) {
+                pr.fix(
+                    k!["particles", g, "velocities", i],
+                    "velocities must be finite",
+                    "give finite numbers",
+                );
+                continue;
+            }
+            out.push(ParticleInit {
+                position,
+                velocity,
+                angular_velocity,
+                radius: r,
+                material,
+                tag: group
+                    .tags
+                    .as_ref()
+                    .and_then(|t| t.get(i))
+                    .copied()
+                    .unwrap_or(tag),
+            });
+        }
+        return out;
+    }
+    // Fill.
+    let Some(count) = pr.required(
+        k!["particles", g],
+        group.count,
+        "count (number of spheres to insert)",
+    ) else {
+        return Vec::new();
+    };
+    if count == 0 {
+        pr.fix(
+            k!["particles", g, "count"],
+            "count must be at least 1",
+            "remove the group or give count >= 1",
+        );
+        return Vec::new();
+    }
+    let radius = match (group.radius, group.radius_range) {
+        (Some(r), None) => pr
+            .positive(k!["particles", g, "radius"], r, "radius")
+            .then_some(RadiusSpec::Fixed(r)),
+        (None, Some([a, b])) => {
+            if a > 0.0 && b >= a && b.is_finite() {
+                Some(RadiusSpec::Uniform(a, b))
+            } else {
+                pr.fix(
+                    k!["particles", g, "radius_range"],
+                    format!("radius_range must be [min, max] with 0 < min <= max, got [{a}, {b}]"),
+                    "radius_range = [0.004, 0.006]",
+                );
+                None
+            }
+        }
+        _ => {
+            pr.fix(
+                k!["particles", g],
+                "a fill needs either `radius` or `radius_range`",
+                "add radius = <m>",
+            );
+            None
+        }
+    };
+    let Some(region_entry) = pr.required(
+        k!["particles", g],
+        group.region.as_ref(),
+        "region (where to insert)",
+    ) else {
+        return Vec::new();
+    };
+    let region = fill_region(pr, g, region_entry, walls, wall_index, case);
+    let tags = match &group.split {
+        Some(s) => match pr.direction(k!["particles", g, "split", "normal"], s.normal) {
+            Some(normal) => TagRule::Split {
+                point: Vec3::from_array(s.point),
+                normal,
+                tags: s.tags,
+            },
+            None => TagRule::Fixed(tag),
+        },
+        None => TagRule::Fixed(tag),
+    };
+    let velocity = Vec3::from_array(group.velocity.unwrap_or([0.0; 3]));
+    let (Some(radius), Some(region)) = (radius, region) else {
+        return Vec::new();
+    };
+    let request = Fill {
+        count,
+        radius,
+        region,
+        material,
+        tags,
+        velocity,
+        seed: group.seed.unwrap_or(scene_seed.wrapping_add(g as u64)),
+    };
+    match insert::fill(&request, existing, walls) {
+        Ok(p) => p,
+        Err(e) => {
+            pr.add(k!["particles", g, "count"], e.to_string(), None);
+            Vec::new()
+        }
+    }
+}
+
+fn fill_region(
+    pr: &mut Problems,
+    g: usize,
+    r: &RegionEntry,
+    walls: &[Wall],
+    wall_index: &HashMap<&str, usize>,
+    case: &CaseFile,
+) -> Option<Region> {
+    let key = |name: &str| k!["particles", g, "region", name];
+    match r.kind {
+        RegionKind::Box => {
+            let min = pr.required(key("min"), r.min, "min (box corner)")?;
+            let max = pr.required(key("max"), r.max, "max (box corner)")?;
+            let (min, max) = (Vec3::from_array(min), Vec3::from_array(max));
+            if !(min.cmplt(max).all() && min.is_finite() && max.is_finite()) {
+                pr.fix(
+                    key("max"),
+                    "a box's max must exceed its min on every axis",
+                    "region = { kind = \"box\", min = [...], max = [...] }",
+                );
+                return None;
+            }
+            Some(Region::Box { min, max })
+        }
+        RegionKind::Cylinder => {
+            let centre = pr.required(key("centre"), r.centre, "centre")?;
+            let axis = pr.required(key("axis"), r.axis, "axis")?;
+            let axis = pr.direction(key("axis"), axis)?;
+            let radius = pr.required(key("radius"), r.radius, "radius")?;
+            let length = pr.required(key("length"), r.length, "length")?;
+            if !(pr.positive(key("radius"), radius, "radius")
+                && pr.positive(key("length"), length, "length"))
+            {
+                return None;
+            }
+            Some(Region::Cylinder {
+                centre: Vec3::from_array(centre),
+                axis,
+                radius,
+                half_length: 0.5 * length,
+            })
+        }
+        RegionKind::InsideWall => {
+            let name = pr.required(
+                key("wall"),
+                r.wall.as_deref(),
+                "wall (name of a cylinder wall)",
+            )?;
+            let Some(&w) = wall_index.get(name) else {
+                let names: Vec<&str> = case.walls.iter().map(|w| w.name.as_str()).collect();
+                pr.fix(
+                    key("wall"),
+                    format!("no wall is named \"{name}\""),
+                    format!("use one of {names:?}"),
+                );
+                return None;
+            };
+            match walls.get(w).map(|w| &w.shape) {
+                Some(Shape::Cylinder(c)) => Some(Region::Cylinder {
+                    centre: c.centre,
+                    axis: c.axis,
+                    radius: c.radius,
+                    half_length: c.half_length,
+                }),
+                _ => {
+                    pr.fix(
+                        key("wall"),
+                        format!("wall \"{name}\" is not a cylinder"),
+                        "inside_wall fills the interior of a cylinder wall",
+                    );
+                    None
+                }
+            }
+        }
+    }
+}
+
+/// Reads spheres from a `final.csv` written by `tumble run`.
+fn particles_from_file(
+    pr: &mut Problems,
+    g: usize,
+    group: &ParticleGroup,
+    material: u16,
+    case_file: &Path,
+) -> Vec<ParticleInit> {
+    let name = group.file.as_deref().unwrap_or("");
+    let path = case_file.parent().unwrap_or(Path::new(".")).join(name);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) => {
+            pr.fix(
+                k!["particles", g, "file"],
+                format!("cannot read {}: {e}", path.display()),
+                "the path is relative to the case file",
+            );
+            return Vec::new();
+        }
+    };
+    match crate::output::csv::read_particles(&text, material) {
+        Ok(p) => p,
+        Err((line, msg)) => {
+            pr.fix(
+                k!["particles", g, "file"],
+                format!("{}:{line}: {msg}", path.display()),
+                "the file must have the columns of final.csv",
+            );
+            Vec::new()
+        }
+    }
+}
+
+/// The largest plausible approach speed: twice the fastest initial sphere, the fastest wall
+/// surface, and free fall across the scene's height (SPEC section 6).
+fn estimate_impact_velocity(gravity: Vec3, particles: &[ParticleInit], walls: &[Wall]) -> f64 {
+    let v_particles = particles
+        .iter()
+        .map(|p| p.velocity.length())
+        .fold(0.0, f64::max)
+        * 2.0;
+    let mut v_walls: f64 = 0.0;
+    let g = gravity.length();
+    let down = if g > 0.0 { gravity / g } else { Vec3::ZERO };
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for p in particles {
+        let h = p.position.dot(down);
+        lo = lo.min(h - p.radius);
+        hi = hi.max(h + p.radius);
+    }
+    for w in walls {
+        let (reach, interval) = match &w.shape {
+            Shape::Cylinder(c) => {
+                let c_d = c.axis.dot(down);
+                let half = c.radius * (1.0 - c_d * c_d).max(0.0).sqrt() + c.half_length * c_d.abs();
+                (
+                    c.radius,
+                    Some((c.centre.dot(down) - half, c.centre.dot(down) + half)),
+                )
+            }
+            Shape::Disc(d) => {
+                let n_d = d.normal.dot(down);
+                let half = d.radius * (1.0 - n_d * n_d).max(0.0).sqrt();
+                (
+                    d.radius,
+                    Some((d.centre.dot(down) - half, d.centre.dot(down) + half)),
+                )
+            }
+            Shape::Plane(p) => (
+                0.0,
+                (p.normal.dot(down).abs() > 0.99).then(|| (p.point.dot(down), p.point.dot(down))),
+            ),
+        };
+        if let Motion::Rotating(r) = &w.motion {
+            v_walls = v_walls.max(r.omega.abs() * reach);
+        }
+        if let Some((a, b)) = interval
+            && !particles.is_empty()
+        {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+    }
+    let height = if hi > lo { hi - lo } else { 0.0 };
+    let v_fall = (2.0 * g * height).sqrt();
+    v_particles.max(v_walls).max(v_fall).max(0.1)
+}
+
+/// A box around the finite walls with a margin of a few radii, or `None` when an infinite or
+/// moving-out-of-place wall makes the extent unknown.
+fn derived_domain(walls: &[Wall], r_max: f64) -> Option<Domain> {
+    let mut lo = Vec3::splat(f64::INFINITY);
+    let mut hi = Vec3::splat(f64::NEG_INFINITY);
+    let mut any_bounded = false;
+    for w in walls {
+        let (centre, axis, radius, half) = match &w.shape {
+            Shape::Cylinder(c) => (c.centre, c.axis, c.radius, c.half_length),
+            Shape::Disc(d) => (d.centre, d.normal, d.radius, 0.0),
+            Shape::Plane(_) => continue,
+        };
+        if let Motion::Rotating(r) = &w.motion
+            && !w.shape.invariant_under(r.axis_point, r.axis)
+        {
+            return None;
+        }
+        // Extent of a cylinder along each world axis: half |a_k| + R sqrt(1 - a_k^2).
+        let ext = Vec3::new(
+            half * axis.x.abs() + radius * (1.0 - axis.x * axis.x).max(0.0).sqrt(),
+            half * axis.y.abs() + radius * (1.0 - axis.y * axis.y).max(0.0).sqrt(),
+            half * axis.z.abs() + radius * (1.0 - axis.z * axis.z).max(0.0).sqrt(),
+        );
+        lo = lo.min(centre - ext);
+        hi = hi.max(centre + ext);
+        any_bounded = true;
+    }
+    let enclosed = walls.iter().any(|w| matches!(w.shape, Shape::Cylinder(_)));
+    if !any_bounded || !enclosed || walls.iter().any(|w| matches!(w.shape, Shape::Plane(_))) {
+        return None;
+    }
+    let margin = Vec3::splat(4.0 * r_max + 1e-3 * (hi - lo).max_element());
+    Some(Domain {
+        min: lo - margin,
+        max: hi + margin,
+    })
+}
+
+fn initial_overlaps(
+    pr: &mut Problems,
+    particles: &[ParticleInit],
+    group_of: &[usize],
+    walls: &[Wall],
+) {
+    let (mut scratch, mut hits): (Vec<ShapeHit>, Vec<WallHit>) = (Vec::new(), Vec::new());
+    let mut reported = 0;
+    for (i, p) in particles.iter().enumerate() {
+        for w in walls {
+            hits.clear();
+            w.contacts(p.position, p.radius, &mut scratch, &mut hits);
+            if let Some(h) = hits.first() {
+                if reported < 5 {
+                    pr.fix(
+                        k!["particles", group_of[i]],
+                        format!(
+                            "a sphere at {:?} (radius {}) starts overlapping wall \"{}\" by {:.3e} m ({:.1}% of its radius)",
+                            p.position.to_array(), p.radius, w.name, h.overlap, 100.0 * h.overlap / p.radius
+                        ),
+                        "move it clear of the wall, or set [simulation] allow_initial_overlap = true",
+                    );
+                }
+                reported += 1;
+            }
+        }
+    }
+    let positions: Vec<Vec3> = particles.iter().map(|p| p.position).collect();
+    let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
+    let mut list = NeighborList::new(NeighborSettings {
+        skin: 0.0,
+        cell_size: None,
+    });
+    list.build(&positions, &radii);
+    for i in 0..particles.len() {
+        let (_, row) = list.row(i);
+        for &j in row {
+            let j = j as usize;
+            if reported < 5 {
+                pr.fix(
+                    k!["particles", group_of[i]],
+                    format!(
+                        "spheres at {:?} and {:?} start overlapping",
+                        positions[i].to_array(),
+                        positions[j].to_array()
+                    ),
+                    "move them apart, or set [simulation] allow_initial_overlap = true",
+                );
+            }
+            reported += 1;
+        }
+    }
+    if reported > 5 {
+        pr.add(
+            k!["particles"],
+            format!("... and {} more initial overlaps", reported - 5),
+            None,
+        );
+    }
+}

@@ -1,0 +1,144 @@
+//! `tumble`: the command-line front end of the tumble library.
+//!
+//! Exit codes: 0 success, 2 bad input (the case file), 1 failure while running.
+
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "tumble",
+    version,
+    about = "Soft-sphere DEM for rotating drums and tumbling mills"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case file and write its outputs.
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a case file and print what is derived from it, without running.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+    },
+}
+
+fn format_duration(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    if s >= 3600 {
+        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
+    } else if s >= 60 {
+        format!("{}m{:02}s", s / 60, s % 60)
+    } else {
+        format!("{s}s")
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { case } => match tumble::config::load(&case) {
+            Ok(scene) => {
+                print!("{}", tumble::report::check_report(&scene));
+                println!("\nok: {} is valid", case.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprint!("{e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Run { case, out, quiet } => {
+            let scene = match tumble::config::load(&case) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprint!("{e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let steps = scene.steps();
+            let terminal = std::io::stderr().is_terminal() && !quiet;
+            let bar = terminal.then(|| {
+                let bar = indicatif::ProgressBar::new(steps);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{bar:40.cyan/blue} {percent:>3}% {msg} ETA {eta}",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                bar
+            });
+            if !quiet {
+                eprintln!(
+                    "tumble: {} spheres, {} walls, {} steps of {:.3e} s -> {}",
+                    scene.particles.len(),
+                    scene.walls.len(),
+                    steps,
+                    scene.dt,
+                    out.display()
+                );
+            }
+            let mut last_line = Instant::now();
+            let result = tumble::run::run(&scene, &out, |p| {
+                let msg = format!(
+                    "t = {:.4}/{} s, {:.0} steps/s, {} contacts",
+                    p.time,
+                    p.duration,
+                    p.steps_per_second(),
+                    p.sample.contacts_all
+                );
+                if let Some(bar) = &bar {
+                    bar.set_position(p.step);
+                    bar.set_message(msg);
+                } else if !quiet && (last_line.elapsed().as_secs_f64() > 10.0 || p.step == p.steps)
+                {
+                    last_line = Instant::now();
+                    eprintln!(
+                        "{:5.1}% {msg}, ETA {}",
+                        100.0 * p.step as f64 / p.steps as f64,
+                        format_duration(p.eta())
+                    );
+                }
+            });
+            if let Some(bar) = &bar {
+                bar.finish_and_clear();
+            }
+            match result {
+                Ok(summary) => {
+                    if !quiet {
+                        eprintln!(
+                            "done: {} steps in {} ({:.3e} particle-steps/s), {} neighbour list builds, model {}",
+                            summary.steps,
+                            format_duration(summary.wall_seconds),
+                            summary.particle_steps_per_second(),
+                            summary.neighbor_builds,
+                            summary.model
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("tumble: run stopped: {e}");
+                    eprintln!("the last state is in {}", out.join("final.csv").display());
+                    ExitCode::from(1)
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! VTK XML PolyData particle snapshots (`.vtp`, written with `vtkio`) and the ParaView series
+//! file (`.pvd`) that lists them with their times.
+
+use crate::particles::Particles;
+use std::path::{Path, PathBuf};
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, DataArray, DataSet, ElementType, IOBuffer, PolyDataPiece,
+    Version, VertexNumbers, Vtk,
+};
+
+/// Writes numbered snapshots into a folder and keeps the `.pvd` index current.
+pub struct SnapshotSeries {
+    dir: PathBuf,
+    pvd: PathBuf,
+    entries: Vec<(f64, String)>,
+}
+
+impl SnapshotSeries {
+    /// Snapshots go to `dir/vtk/particles_NNNNNN.vtp`, the index to `dir/particles.pvd`.
+    pub fn create(dir: &Path) -> std::io::Result<Self> {
+        let vtk = dir.join("vtk");
+        std::fs::create_dir_all(&vtk)?;
+        Ok(Self {
+            dir: vtk,
+            pvd: dir.join("particles.pvd"),
+            entries: Vec::new(),
+        })
+    }
+
+    /// Writes the particles at time `t` and rewrites the index.
+    pub fn write(&mut self, p: &Particles, t: f64) -> std::io::Result<PathBuf> {
+        let name = format!("particles_{:06}.vtp", self.entries.len());
+        let path = self.dir.join(&name);
+        write_vtp(&path, p)?;
+        self.entries.push((t, format!("vtk/{name}")));
+        let mut xml = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+        );
+        for (t, file) in &self.entries {
+            xml.push_str(&format!(
+                "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+            ));
+        }
+        xml.push_str("  </Collection>\n</VTKFile>\n");
+        super::write_atomic(&self.pvd, xml.as_bytes())?;
+        Ok(path)
+    }
+}
+
+fn scalars(name: &str, data: IOBuffer) -> Attribute {
+    Attribute::DataArray(DataArray {
+        name: name.into(),
+        elem: ElementType::Scalars {
+            num_comp: 1,
+            lookup_table: None,
+        },
+        data,
+    })
+}
+
+fn vectors(name: &str, v: &[crate::Vec3]) -> Attribute {
+    Attribute::DataArray(DataArray {
+        name: name.into(),
+        elem: ElementType::Vectors,
+        data: IOBuffer::F64(v.iter().flat_map(|x| x.to_array()).collect()),
+    })
+}
+
+/// One particle snapshot as XML PolyData: a vertex per sphere with `radius`, `velocity`,
+/// `angular_velocity`, `tag` and `id` point data (use ParaView's Glyph filter with
+/// `radius` as scale, factor 2 for a sphere of unit diameter).
+pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
+    let n = p.len();
+    let points: Vec<f64> = p.position.iter().flat_map(|x| x.to_array()).collect();
+    let piece = PolyDataPiece {
+        points: IOBuffer::F64(points),
+        verts: Some(VertexNumbers::XML {
+            connectivity: (0..n as u64).collect(),
+            offsets: (1..=n as u64).collect(),
+        }),
+        data: Attributes {
+            point: vec![
+                scalars("radius", IOBuffer::F64(p.radius.clone())),
+                vectors("velocity", &p.velocity),
+                vectors("angular_velocity", &p.angular_velocity),
+                scalars("tag", IOBuffer::U32(p.tag.clone())),
+                scalars("id", IOBuffer::U64(p.id.clone())),
+            ],
+            cell: Vec::new(),
+        },
+        ..Default::default()
+    };
+    let vtk = Vtk {
+        version: Version::new_xml(1, 0),
+        byte_order: ByteOrder::LittleEndian,
+        title: String::from("tumble particles"),
+        file_path: None,
+        data: DataSet::inline(piece),
+    };
+    let mut bytes = Vec::new();
+    vtk.write_xml(&mut bytes)
+        .map_err(|e| std::io::Error::other(format!("VTK encoding failed: {e}")))?;
+    super::write_atomic(path, &bytes)
+}

@@ -1,0 +1,203 @@
+//! The derived numbers of a scene, as `tumble check` prints them.
+
+use crate::kinematics::Motion;
+use crate::material::{sphere_inertia, sphere_mass};
+use crate::scene::Scene;
+use crate::wall::Shape;
+use std::fmt::Write;
+
+/// Froude number `Fr = W^2 R / g` and critical speed `n_c = (60/2 pi) sqrt(g/R)` (RPM) of a
+/// drum of radius `r` turning at `omega` rad/s under gravity `g`.
+pub fn froude(omega: f64, r: f64, g: f64) -> (f64, f64) {
+    (
+        omega * omega * r / g,
+        60.0 / std::f64::consts::TAU * (g / r).sqrt(),
+    )
+}
+
+/// A human-readable report of everything derived from the case file.
+pub fn check_report(scene: &Scene) -> String {
+    let mut s = String::new();
+    let m = &scene.model;
+    let _ = writeln!(s, "case: {}", scene.source.display());
+    let _ = writeln!(
+        s,
+        "model: normal {:?}, tangential {:?}, history {:?}, damping {:?}, clip_tensile {}",
+        m.normal, m.tangential, m.history, m.damping, m.clip_tensile
+    );
+    let _ = writeln!(
+        s,
+        "integrator: {:?}; dt = {:.4e} s; duration = {} s ({} steps); output every {} steps{}",
+        scene.integrator,
+        scene.dt,
+        scene.duration,
+        scene.steps(),
+        scene.output_every,
+        if scene.vtk_every > 0 {
+            format!(", VTK every {} steps", scene.vtk_every)
+        } else {
+            String::new()
+        }
+    );
+    let frictionless = scene.pair_summaries.iter().all(|p| {
+        scene
+            .pair_uses
+            .get(p.materials.0, p.materials.1)
+            .is_none_or(|u| u.props.friction == 0.0)
+    });
+    if frictionless {
+        let _ = writeln!(
+            s,
+            "friction is zero for every pair: tangential forces and rotation are not computed"
+        );
+    }
+
+    let _ = writeln!(s, "\nparticles: {}", scene.particles.len());
+    for (k, mat) in scene.materials.iter().enumerate() {
+        let radii: Vec<f64> = scene
+            .particles
+            .iter()
+            .filter(|p| p.material as usize == k)
+            .map(|p| p.radius)
+            .collect();
+        if radii.is_empty() {
+            continue;
+        }
+        let rho = mat.density.unwrap_or(f64::NAN);
+        let (lo, hi) = radii
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        let total: f64 = radii.iter().map(|&r| sphere_mass(rho, r)).sum();
+        let m_lo = sphere_mass(rho, lo);
+        let _ = writeln!(
+            s,
+            "  {}: {} spheres, radius {:.4e} .. {:.4e} m, mass {:.4e} kg (smallest), inertia {:.4e} kg m^2, total mass {:.4e} kg",
+            mat.name,
+            radii.len(),
+            lo,
+            hi,
+            m_lo,
+            sphere_inertia(m_lo, lo),
+            total
+        );
+    }
+
+    let _ = writeln!(
+        s,
+        "\npairs (at the mean sizes, impact speed {:.3} m/s{}):",
+        scene.time_step.impact_velocity,
+        if scene.time_step.impact_velocity_estimated {
+            ", estimated"
+        } else {
+            ""
+        }
+    );
+    for p in &scene.pair_summaries {
+        let (a, b) = p.materials;
+        let u = scene.pair_uses.get(a, b);
+        let (mu, e) = u.map_or((f64::NAN, f64::NAN), |u| {
+            (u.props.friction, u.props.restitution)
+        });
+        let _ = writeln!(
+            s,
+            "  {} - {}: friction {}, restitution {} (realised {:.4}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
+            scene.materials[a].name,
+            scene.materials[b].name,
+            mu,
+            e,
+            p.realised_restitution,
+            p.stiffness,
+            p.damping,
+            p.damping_meaning,
+            p.contact_time
+        );
+    }
+
+    let ts = &scene.time_step;
+    let _ = writeln!(s, "\ntime step:");
+    match ts.rayleigh {
+        Some(t) => {
+            let _ = writeln!(
+                s,
+                "  Rayleigh time t_R = {t:.4e} s (dt = {:.3} t_R)",
+                scene.dt / t
+            );
+        }
+        None => {
+            let _ = writeln!(s, "  Rayleigh time: not used (linear spring)");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  shortest contact time t_c = {:.4e} s ({:.1} steps per contact)",
+        ts.contact_time,
+        ts.contact_time / scene.dt
+    );
+    let _ = writeln!(
+        s,
+        "  stable limit {:.4e} s; dt = {:.4e} s is {}",
+        ts.limit,
+        scene.dt,
+        if scene.dt <= ts.limit {
+            "within it"
+        } else {
+            "ABOVE it (allow_large_dt)"
+        }
+    );
+
+    let _ = writeln!(s, "\nwalls: {}", scene.walls.len());
+    let g = scene.gravity.length();
+    for w in &scene.walls {
+        let mut line = format!(
+            "  {}: {} of {}",
+            w.name,
+            w.shape.kind(),
+            scene.materials[w.material as usize].name
+        );
+        if let Motion::Rotating(r) = &w.motion {
+            let _ = write!(
+                line,
+                ", rotating at {:.3} RPM from t = {} s (ramp {} s)",
+                r.omega * 60.0 / std::f64::consts::TAU,
+                r.start,
+                r.ramp
+            );
+            let radius = match &w.shape {
+                Shape::Cylinder(c) => Some(c.radius),
+                Shape::Disc(d) => Some(d.radius),
+                Shape::Plane(_) => None,
+            };
+            if let (Some(radius), true) = (radius, g > 0.0) {
+                let (fr, nc) = froude(r.omega, radius, g);
+                let _ = write!(line, "; Froude number {fr:.4}, critical speed {nc:.2} RPM");
+            }
+        }
+        let _ = writeln!(s, "{line}");
+    }
+    if let Some(d) = &scene.domain {
+        let _ = writeln!(
+            s,
+            "domain: {:?} .. {:?} m",
+            d.min.to_array(),
+            d.max.to_array()
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn froude_of_the_validation_drum() {
+        // ../shared/reference/chung_ooi.toml, drum_froude_xu2010_geometry: R = 0.1205 m,
+        // Fr = 0.0539 at 20 RPM, 0.8621 at 80 RPM, critical speed 86.161 RPM.
+        let r = 0.241 / 2.0;
+        let (fr20, nc) = froude(20.0 * std::f64::consts::TAU / 60.0, r, 9.81);
+        let (fr80, _) = froude(80.0 * std::f64::consts::TAU / 60.0, r, 9.81);
+        assert!((fr20 - 0.0539).abs() < 1e-4);
+        assert!((fr80 - 0.8621).abs() < 1e-4);
+        assert!((nc - 86.161).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,86 @@
+//! A validated scene: everything a run needs, every value checked, nothing left to parse.
+
+use crate::Vec3;
+use crate::contact::select::{ModelError, ModelSpec, PairSummary, PairUse, build_kernel};
+use crate::integrate::Integrator;
+use crate::material::{Material, PairTable};
+use crate::neighbor::NeighborSettings;
+use crate::particles::{ParticleInit, Particles};
+use crate::sim::{Domain, Simulation, SimulationParts};
+use crate::wall::Wall;
+use std::path::PathBuf;
+
+/// Time-step limits of SPEC section 6, as found for this scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeStepReport {
+    /// Smallest Rayleigh time over the particle materials (at their smallest radius), in s;
+    /// `None` for a linear normal law, whose stiffness is not the material's.
+    pub rayleigh: Option<f64>,
+    /// Shortest elastic contact time over the pairs that can meet, at the impact speed, in s.
+    pub contact_time: f64,
+    /// The largest `dt` accepted.
+    pub limit: f64,
+    /// The impact speed used, m/s.
+    pub impact_velocity: f64,
+    /// Whether the impact speed was estimated (not given in the case file).
+    pub impact_velocity_estimated: bool,
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The case file it came from.
+    pub source: PathBuf,
+    pub dt: f64,
+    pub duration: f64,
+    pub integrator: Integrator,
+    pub gravity: Vec3,
+    pub output_every: u64,
+    pub vtk_every: u64,
+    pub seed: u64,
+    pub model: ModelSpec,
+    pub materials: Vec<Material>,
+    /// The material pairs that can meet.
+    pub pair_uses: PairTable<Option<PairUse>>,
+    pub particles: Vec<ParticleInit>,
+    pub walls: Vec<Wall>,
+    pub neighbor: NeighborSettings,
+    pub domain: Option<Domain>,
+    pub max_overlap_ratio: f64,
+    /// The wall whose axial force is reported as `force_end_z`.
+    pub end_wall: Option<usize>,
+    pub time_step: TimeStepReport,
+    pub pair_summaries: Vec<PairSummary>,
+}
+
+impl Scene {
+    /// Number of steps of the whole run.
+    pub fn steps(&self) -> u64 {
+        (self.duration / self.dt).round() as u64
+    }
+
+    /// Density of material `m` (validated to exist for particle materials).
+    pub fn density(&self, m: u16) -> f64 {
+        self.materials[m as usize].density.unwrap_or(f64::NAN)
+    }
+
+    /// A simulation at `t = 0` with the scene's particles and walls.
+    pub fn simulation(&self) -> Result<Simulation, ModelError> {
+        let (kernel, _) = build_kernel(&self.model, &self.materials, &self.pair_uses)?;
+        let mut particles = Particles::default();
+        for p in &self.particles {
+            particles.push(p, self.density(p.material));
+        }
+        Ok(Simulation::new(SimulationParts {
+            particles,
+            walls: self.walls.clone(),
+            kernel,
+            integrator: self.integrator,
+            gravity: self.gravity,
+            dt: self.dt,
+            neighbor: self.neighbor,
+            domain: self.domain,
+            max_overlap_ratio: self.max_overlap_ratio,
+        }))
+    }
+}
