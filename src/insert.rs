@@ -39,6 +39,23 @@ impl Region {
         }
     }
 
+    /// Whether `x` lies inside the region.
+    pub fn contains(&self, x: Vec3) -> bool {
+        match *self {
+            Region::Box { min, max } => x.cmpge(min).all() && x.cmple(max).all(),
+            Region::Cylinder {
+                centre,
+                axis,
+                radius,
+                half_length,
+            } => {
+                let rel = x - centre;
+                let z = rel.dot(axis);
+                z.abs() <= half_length && (rel - z * axis).length() <= radius
+            }
+        }
+    }
+
     /// A uniformly random centre for a sphere of radius `r` fully inside, or `None` when the
     /// region is too thin for it.
     fn sample(&self, r: f64, rng: &mut Rng) -> Option<Vec3> {
@@ -121,12 +138,20 @@ pub enum TagRule {
         normal: Vec3,
         tags: [u32; 2],
     },
+    /// As `Split`, with the plane placed so that the first half of the spheres along `normal`
+    /// get `tags[0]` and the rest `tags[1]`.
+    Balanced {
+        normal: Vec3,
+        tags: [u32; 2],
+    },
 }
 
 impl TagRule {
+    /// The tag of a sphere at `x` (for `Balanced`, the provisional `tags[0]`).
     pub fn tag(&self, x: Vec3) -> u32 {
         match *self {
             TagRule::Fixed(t) => t,
+            TagRule::Balanced { tags, .. } => tags[0],
             TagRule::Split {
                 point,
                 normal,
@@ -159,7 +184,7 @@ pub struct Fill {
 pub enum FillError {
     #[error(
         "placed only {placed} of {requested} spheres after {attempts} random tries (the last 50000 all failed): the region \
-         (volume {volume:.4e} m^3) would reach a solid fraction of {fraction:.2}, and random \
+         (volume {volume:.4e} m^3) would reach a solid fraction, with the spheres already in it, of {fraction:.2}, and random \
          insertion jams near 0.3. Enlarge the region, lower count, or fill in several groups"
     )]
     Jammed {
@@ -238,7 +263,12 @@ pub fn fill(
     let mut failures = 0u64;
     let mut attempts = 0u64;
     let mut placed = 0usize;
-    let mut solid = 0.0;
+    // Solid volume already in the region, for the message when the fill jams.
+    let mut solid: f64 = existing
+        .iter()
+        .filter(|p| fill.region.contains(p.position))
+        .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+        .sum();
     while placed < fill.count {
         if failures >= max_consecutive_failures {
             let volume = fill.region.volume();
@@ -281,7 +311,21 @@ pub fn fill(
         solid += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
         placed += 1;
     }
-    Ok(all.split_off(existing.len()))
+    let mut added = all.split_off(existing.len());
+    if let TagRule::Balanced { normal, tags } = fill.tags {
+        let mut order: Vec<usize> = (0..added.len()).collect();
+        order.sort_by(|&a, &b| {
+            added[a]
+                .position
+                .dot(normal)
+                .total_cmp(&added[b].position.dot(normal))
+        });
+        let half = added.len() / 2;
+        for (rank, &i) in order.iter().enumerate() {
+            added[i].tag = if rank < half { tags[0] } else { tags[1] };
+        }
+    }
+    Ok(added)
 }
 
 #[cfg(test)]
@@ -325,6 +369,31 @@ mod tests {
         }
         // Same seed, same spheres.
         assert_eq!(spheres, fill(&request(500), &[], &[]).unwrap());
+    }
+
+    #[test]
+    fn balanced_split_halves_the_count() {
+        let mut r = request(301);
+        r.tags = TagRule::Balanced {
+            normal: Vec3::X,
+            tags: [4, 5],
+        };
+        let spheres = fill(&r, &[], &[]).unwrap();
+        let fours: Vec<f64> = spheres
+            .iter()
+            .filter(|p| p.tag == 4)
+            .map(|p| p.position.x)
+            .collect();
+        let fives: Vec<f64> = spheres
+            .iter()
+            .filter(|p| p.tag == 5)
+            .map(|p| p.position.x)
+            .collect();
+        assert_eq!((fours.len(), fives.len()), (150, 151));
+        assert!(
+            fours.iter().fold(f64::MIN, |a, &b| a.max(b))
+                <= fives.iter().fold(f64::MAX, |a, &b| a.min(b))
+        );
     }
 
     #[test]

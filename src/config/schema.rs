@@ -206,13 +206,16 @@ pub enum RegionKind {
     InsideWall,
 }
 
-/// `split = { point = [...], normal = [...], tags = [behind, in_front] }`.
+/// `split = { point = [...], normal = [...], tags = [behind, in_front] }`, or with
+/// `balanced = true` (no point): the plane is placed so that each tag gets half the spheres.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SplitEntry {
-    pub point: [f64; 3],
+    pub point: Option<[f64; 3]>,
     pub normal: [f64; 3],
     pub tags: [u32; 2],
+    #[serde(default)]
+    pub balanced: bool,
 }
 
 /// `[[wall]]`.

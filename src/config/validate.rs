@@ -1006,11 +1006,33 @@ fn particle_group(
     };
     let region = fill_region(pr, g, region_entry, walls, wall_index, case);
     let tags = match &group.split {
-        Some(s) => match pr.direction(k!["particles", g, "split", "normal"], s.normal) {
-            Some(normal) => TagRule::Split {
-                point: Vec3::from_array(s.point),
-                normal,
-                tags: s.tags,
+        Some(split) => match pr.direction(k!["particles", g, "split", "normal"], split.normal) {
+            Some(normal) => match (split.balanced, split.point) {
+                (true, None) => TagRule::Balanced {
+                    normal,
+                    tags: split.tags,
+                },
+                (false, Some(p)) => TagRule::Split {
+                    point: Vec3::from_array(p),
+                    normal,
+                    tags: split.tags,
+                },
+                (true, Some(_)) => {
+                    pr.fix(
+                        k!["particles", g, "split", "point"],
+                        "a balanced split places its own plane",
+                        "remove `point`, or `balanced`",
+                    );
+                    TagRule::Fixed(tag)
+                }
+                (false, None) => {
+                    pr.fix(
+                        k!["particles", g, "split"],
+                        "a split needs a `point` on its plane",
+                        "add point = [x, y, z], or balanced = true for equal halves",
+                    );
+                    TagRule::Fixed(tag)
+                }
             },
             None => TagRule::Fixed(tag),
         },

@@ -1,0 +1,171 @@
+//! Helpers shared by the integration tests: scenes from TOML text and measurements of single
+//! impacts.
+#![allow(dead_code)]
+
+use std::path::Path;
+use tumble::Vec3;
+use tumble::scene::Scene;
+use tumble::sim::Simulation;
+
+/// A validated scene from case-file text (relative paths resolve against `tests/`).
+pub fn scene(text: &str) -> Scene {
+    match tumble::config::load_str(text, Path::new("tests/inline.toml")) {
+        Ok(s) => s,
+        Err(e) => panic!("test case file rejected:\n{e}"),
+    }
+}
+
+/// The validation error of case-file text.
+pub fn rejection(text: &str) -> tumble::config::CaseError {
+    match tumble::config::load_str(text, Path::new("tests/inline.toml")) {
+        Ok(_) => panic!("case file was accepted but should not be:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+/// A `[[material]]` table.
+pub fn material(name: &str, e: f64, nu: f64, rho: f64) -> String {
+    format!(
+        "[[material]]\nname = \"{name}\"\nyoungs_modulus = {e:e}\npoisson = {nu}\ndensity = {rho}\n\n"
+    )
+}
+
+/// A rigid `[[material]]` (walls only).
+pub fn rigid(name: &str, nu: f64) -> String {
+    format!("[[material]]\nname = \"{name}\"\nrigid = true\npoisson = {nu}\n\n")
+}
+
+/// A `[[pair]]` table.
+pub fn pair(a: &str, b: &str, mu: f64, e: f64) -> String {
+    format!("[[pair]]\nmaterials = [\"{a}\", \"{b}\"]\nfriction = {mu}\nrestitution = {e}\n\n")
+}
+
+/// What one binary impact did.
+#[derive(Debug, Clone, Copy)]
+pub struct Impact {
+    pub max_overlap: f64,
+    pub max_force: f64,
+    /// Duration of the overlap, with entry and exit interpolated linearly between steps.
+    pub contact_time: f64,
+    /// Velocity of sphere 0 (or the single sphere) after separation.
+    pub velocity_after: Vec3,
+    pub angular_velocity_after: [Vec3; 2],
+}
+
+/// Overlap of sphere 0 with sphere 1 (or, with one sphere, with the plane `y = 0`).
+fn overlap(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    if p.len() == 1 {
+        p.radius[0] - p.position[0].y
+    } else {
+        p.radius[0] + p.radius[1] - (p.position[1] - p.position[0]).length()
+    }
+}
+
+/// Steps `sim` until a contact has begun and ended (or `max_steps`), measuring it.
+pub fn measure_impact(sim: &mut Simulation, max_steps: usize) -> Impact {
+    let dt = sim.dt();
+    let mut prev = overlap(sim);
+    let (mut t_in, mut t_out) = (None, None);
+    let mut max_overlap: f64 = 0.0;
+    let mut max_force: f64 = 0.0;
+    for _ in 0..max_steps {
+        let t0 = sim.time();
+        sim.step();
+        // Forces of the last evaluation belong to the positions before this step (Euler) or
+        // after it (Verlet); either way they are a force of the contact.
+        max_force = max_force.max(sim.particles().force[0].length());
+        let now = overlap(sim);
+        max_overlap = max_overlap.max(now);
+        if t_in.is_none() && now > 0.0 && prev <= 0.0 {
+            t_in = Some(t0 + dt * (-prev) / (now - prev));
+        }
+        if t_in.is_some() && now <= 0.0 && prev > 0.0 {
+            t_out = Some(t0 + dt * prev / (prev - now));
+            // Let the forces of the last contact step act.
+            sim.step();
+            break;
+        }
+        prev = now;
+    }
+    let p = sim.particles();
+    Impact {
+        max_overlap,
+        max_force,
+        contact_time: t_out.unwrap_or(f64::NAN) - t_in.unwrap_or(f64::NAN),
+        velocity_after: p.velocity[0],
+        angular_velocity_after: [
+            p.angular_velocity[0],
+            if p.len() > 1 {
+                p.angular_velocity[1]
+            } else {
+                Vec3::ZERO
+            },
+        ],
+    }
+}
+
+/// A head-on impact of two identical spheres approaching at `v_rel`, starting 1% of the
+/// radius apart.
+#[allow(clippy::too_many_arguments)]
+pub fn two_sphere_case(
+    normal: &str,
+    integrator: &str,
+    damping: &str,
+    clip: bool,
+    (e_mod, nu, rho): (f64, f64, f64),
+    radius: f64,
+    v_rel: f64,
+    restitution: f64,
+    friction: f64,
+    dt: f64,
+    extra_model: &str,
+) -> String {
+    two_sphere_case_gap(
+        normal,
+        integrator,
+        damping,
+        clip,
+        (e_mod, nu, rho),
+        radius,
+        v_rel,
+        restitution,
+        friction,
+        dt,
+        extra_model,
+        0.01 * radius,
+    )
+}
+
+/// As [`two_sphere_case`], starting `gap` apart (0: touching, so that the contact begins
+/// exactly at a step).
+#[allow(clippy::too_many_arguments)]
+pub fn two_sphere_case_gap(
+    normal: &str,
+    integrator: &str,
+    damping: &str,
+    clip: bool,
+    (e_mod, nu, rho): (f64, f64, f64),
+    radius: f64,
+    v_rel: f64,
+    restitution: f64,
+    friction: f64,
+    dt: f64,
+    extra_model: &str,
+    gap: f64,
+) -> String {
+    let x = radius + 0.5 * gap;
+    let v = 0.5 * v_rel;
+    format!(
+        "[simulation]\ndt = {dt:e}\nduration = 1.0\nintegrator = \"{integrator}\"\ngravity = [0, 0, 0]\n\
+         impact_velocity = {v_rel}\n\n\
+         [model]\nnormal = \"{normal}\"\ntangential = \"ddt\"\ndamping = \"{damping}\"\nclip_tensile = {clip}\n{extra_model}\n\n\
+         {}{}\
+         [[particles]]\nmaterial = \"m\"\nradius = {radius}\npositions = [[{}, 0, 0], [{x}, 0, 0]]\n\
+         velocities = [[{v}, 0, 0], [{}, 0, 0]]\n",
+        material("m", e_mod, nu, rho),
+        pair("m", "m", friction, restitution),
+        -x,
+        -v
+    )
+}
