@@ -781,11 +781,24 @@ fn wall_motion(pr: &mut Problems, i: usize, w: &WallEntry, shape: &Shape) -> Mot
         );
     }
     let (point, axis) = shape.natural_axis();
-    let axis = match r.axis {
-        Some(a) => pr
+    let axis = match (r.axis, shape) {
+        (Some(a), _) => pr
             .direction(k!["wall", i, "rotation", "axis"], a)
             .unwrap_or(axis),
-        None => axis,
+        (None, Shape::Cylinder(_)) => axis,
+        (None, _) => {
+            // A disc's or plane's normal says which side the particles are on, not which way
+            // it turns: defaulting to it would turn a drum's two end caps in opposite senses.
+            pr.fix(
+                k!["wall", i, "rotation"],
+                format!(
+                    "a rotating {} needs rotation.axis (its normal only says which side the particles are on)",
+                    shape.kind()
+                ),
+                "add axis = [...] to rotation, the same as the drum shell's axis",
+            );
+            axis
+        }
     };
     let axis_point = match r.axis_point {
         Some(p) => pr

@@ -1,0 +1,319 @@
+//! Bad input: every validation rule rejects its case with a message that names the key, the
+//! line and the fix.
+
+mod common;
+use common::*;
+
+/// A valid small drum; each test breaks one thing in it.
+const BASE: &str = r#"
+[simulation]
+dt = 1e-5
+duration = 0.1
+
+[model]
+normal = "ttin"
+tangential = "ddt"
+
+[[material]]
+name = "beads"
+youngs_modulus = 5e7
+poisson = 0.25
+density = 2500.0
+
+[[material]]
+name = "liner"
+youngs_modulus = 2e8
+poisson = 0.3
+
+[[pair]]
+materials = ["beads", "beads"]
+friction = 0.3
+restitution = 0.8
+
+[[pair]]
+materials = ["beads", "liner"]
+friction = 0.5
+restitution = 0.7
+
+[[wall]]
+name = "shell"
+kind = "cylinder"
+material = "liner"
+centre = [0, 0, 0]
+axis = [0, 0, 1]
+radius = 0.06
+length = 0.03
+rotation = { rpm = 30 }
+
+[[wall]]
+name = "back"
+kind = "disc"
+material = "liner"
+centre = [0, 0, -0.015]
+normal = [0, 0, 1]
+radius = 0.06
+
+[[wall]]
+name = "front"
+kind = "disc"
+material = "liner"
+centre = [0, 0, 0.015]
+normal = [0, 0, -1]
+radius = 0.06
+
+[[particles]]
+material = "beads"
+count = 50
+radius = 0.004
+region = { kind = "inside_wall", wall = "shell" }
+"#;
+
+/// `BASE` with `from` replaced by `to` (which must occur exactly once).
+fn edit(from: &str, to: &str) -> String {
+    assert_eq!(BASE.matches(from).count(), 1, "edit target {from:?}");
+    BASE.replacen(from, to, 1)
+}
+
+/// Asserts the rejection mentions every fragment, and returns its text.
+fn rejected(text: &str, fragments: &[&str]) -> String {
+    let message = rejection(text).to_string();
+    for f in fragments {
+        assert!(message.contains(f), "expected {f:?} in:\n{message}");
+    }
+    message
+}
+
+#[test]
+fn the_base_case_is_valid() {
+    let s = scene(BASE);
+    assert_eq!(s.particles.len(), 50);
+}
+
+#[test]
+fn unknown_keys_are_named_with_their_line() {
+    rejected(
+        &edit("duration = 0.1", "duration = 0.1\ntimestep = 3"),
+        &["inline.toml:5", "unknown field `timestep`"],
+    );
+    rejected(
+        &edit("poisson = 0.3", "poisson = 0.3\ncolour = 2"),
+        &["unknown field `colour`"],
+    );
+    rejected(&edit("[model]", "[modle]"), &["unknown field `modle`"]);
+    rejected(
+        &edit("tangential = \"ddt\"", "tangential = \"mindlin\""),
+        &["inline.toml:8", "unknown variant `mindlin`"],
+    );
+}
+
+#[test]
+fn syntax_errors_give_the_line() {
+    rejected(
+        &edit("duration = 0.1", "duration = = 0.1"),
+        &["inline.toml:4"],
+    );
+}
+
+#[test]
+fn a_missing_pair_table_is_named() {
+    let text = edit(
+        "[[pair]]\nmaterials = [\"beads\", \"liner\"]\nfriction = 0.5\nrestitution = 0.7\n",
+        "",
+    );
+    rejected(
+        &text,
+        &[
+            "no [[pair]] for materials \"beads\" and \"liner\"",
+            "particle-wall",
+            "add [[pair]] materials = [\"beads\", \"liner\"]",
+        ],
+    );
+}
+
+#[test]
+fn negative_radii_are_rejected() {
+    rejected(
+        &edit("radius = 0.004", "radius = -0.004"),
+        &["`particles[0].radius`", "must be a positive number"],
+    );
+    let list = "[[particles]]\nmaterial = \"beads\"\nradii = [0.004, -0.001]\npositions = [[0, 0, 0], [0.02, 0, 0]]\n";
+    rejected(
+        &format!("{BASE}\n{list}"),
+        &["`particles[1].radii[1]`", "radius must be positive"],
+    );
+}
+
+#[test]
+fn a_time_step_above_the_stable_limit_prints_the_rayleigh_and_hertz_times() {
+    let m = rejected(
+        &edit("dt = 1e-5", "dt = 1e-3"),
+        &[
+            "`simulation.dt`",
+            "inline.toml:3",
+            "Rayleigh time t_R =",
+            "Hertz contact time t_c =",
+            "set dt <=",
+        ],
+    );
+    assert!(m.contains("allow_large_dt"));
+    // Accepted when the user insists.
+    scene(&edit("dt = 1e-5", "dt = 1e-3\nallow_large_dt = true"));
+}
+
+#[test]
+fn particles_overlapping_walls_or_each_other_at_start_are_rejected() {
+    let list =
+        "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[0, -0.058, 0]]\n";
+    rejected(
+        &format!("{BASE}\n{list}"),
+        &[
+            "`particles[1]`",
+            "starts overlapping wall \"shell\"",
+            "allow_initial_overlap",
+        ],
+    );
+    let pair = "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[0.1, 0.1, 0], [0.105, 0.1, 0]]\n";
+    let plane_case = BASE.split("[[wall]]").next().unwrap_or("").to_string() + pair;
+    rejected(&plane_case, &["start overlapping"]);
+}
+
+#[test]
+fn references_and_names_are_checked() {
+    rejected(
+        &edit("material = \"beads\"\ncount", "material = \"sand\"\ncount"),
+        &[
+            "unknown material \"sand\"",
+            "add a [[material]] named \"sand\"",
+        ],
+    );
+    rejected(
+        &edit("name = \"front\"", "name = \"back\""),
+        &["wall name \"back\" is used twice"],
+    );
+    rejected(
+        &edit("name = \"liner\"", "name = \"beads\""),
+        &["material name \"beads\" is used twice"],
+    );
+    rejected(
+        &edit("wall = \"shell\"", "wall = \"drum\""),
+        &["no wall is named \"drum\""],
+    );
+    rejected(
+        &edit("wall = \"shell\"", "wall = \"front\""),
+        &["is not a cylinder"],
+    );
+}
+
+#[test]
+fn material_and_pair_values_are_checked() {
+    rejected(
+        &edit("poisson = 0.25", "poisson = 0.7"),
+        &["`material[0].poisson`", "(-1, 0.5)"],
+    );
+    rejected(
+        &edit("restitution = 0.8", "restitution = 1.3"),
+        &["`pair[0].restitution`", "(0, 1]"],
+    );
+    rejected(
+        &edit("friction = 0.3", "friction = -1"),
+        &["`pair[0].friction`"],
+    );
+    rejected(
+        &edit("youngs_modulus = 2e8\n", ""),
+        &["has no youngs_modulus", "rigid = true"],
+    );
+    rejected(&edit("density = 2500.0\n", ""), &["has no density"]);
+    let rigid_beads = edit("youngs_modulus = 5e7\n", "rigid = true\n");
+    rejected(&rigid_beads, &["cannot be made of the rigid material"]);
+}
+
+#[test]
+fn wall_geometry_is_checked() {
+    rejected(
+        &edit("radius = 0.06\nlength", "length"),
+        &["`wall[0].radius`", "missing key: radius"],
+    );
+    rejected(
+        &edit("axis = [0, 0, 1]\nradius", "axis = [0, 0, 0]\nradius"),
+        &["`wall[0].axis`", "non-zero"],
+    );
+    rejected(
+        &edit(
+            "normal = [0, 0, 1]\nradius = 0.06",
+            "normal = [0, 0, 1]\naxis = [0, 0, 1]\nradius = 0.06",
+        ),
+        &["`axis` is not a key of a disc wall"],
+    );
+    rejected(
+        &edit(
+            "normal = [0, 0, 1]\nradius = 0.06",
+            "normal = [0, 0, 1]\nradius = 0.06\nrotation = { rpm = 30 }",
+        ),
+        &["needs rotation.axis"],
+    );
+}
+
+#[test]
+fn model_choices_are_checked() {
+    rejected(
+        &edit("normal = \"ttin\"", "normal = \"lsd\""),
+        &["normal_stiffness"],
+    );
+    rejected(
+        &edit(
+            "normal = \"ttin\"",
+            "normal = \"kkn\"\ndamping = \"paper_fit\"",
+        ),
+        &[
+            "`model.damping`",
+            "not available for normal = \"kkn\"",
+            "calibrated",
+        ],
+    );
+    rejected(
+        &edit("tangential = \"ddt\"", "tangential = \"lsd\""),
+        &["tangential_stiffness"],
+    );
+}
+
+#[test]
+fn particle_groups_are_checked() {
+    rejected(
+        &edit("count = 50", "count = 50000"),
+        &["`particles[0].count`", "placed only"],
+    );
+    let list = "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[0, 0, 0], [0.02, 0, 0]]\nvelocities = [[1, 0, 0]]\n";
+    rejected(
+        &format!("{BASE}\n{list}"),
+        &[
+            "`particles[1].velocities`",
+            "has 1 entries but positions has 2",
+        ],
+    );
+    let both = edit("count = 50", "count = 50\npositions = [[0, 0, 0]]");
+    rejected(&both, &["exactly one of"]);
+    let outside =
+        "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[1.0, 0, 0]]\n";
+    rejected(&format!("{BASE}\n{outside}"), &["outside the domain"]);
+    let missing = "[[particles]]\nmaterial = \"beads\"\nfile = \"no-such-file.csv\"\n";
+    rejected(
+        &format!("{BASE}\n{missing}"),
+        &["cannot read", "no-such-file.csv"],
+    );
+    rejected(
+        &edit(
+            "region = { kind = \"inside_wall\", wall = \"shell\" }",
+            "region = { kind = \"box\", min = [0, 0, 0], max = [0, 1, 1] }",
+        ),
+        &["max must exceed its min"],
+    );
+}
+
+#[test]
+fn several_problems_are_reported_together() {
+    let text =
+        edit("poisson = 0.25", "poisson = 0.9").replace("restitution = 0.8", "restitution = 0");
+    let e = rejection(&text);
+    assert!(e.problems.len() >= 2, "{e}");
+    assert!(e.to_string().contains("2 problems"));
+}
