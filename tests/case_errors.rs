@@ -120,7 +120,7 @@ fn a_missing_pair_table_is_named() {
         "[[pair]]\nmaterials = [\"beads\", \"liner\"]\nfriction = 0.5\nrestitution = 0.7\n",
         "",
     );
-    rejected(
+    let m = rejected(
         &text,
         &[
             "no [[pair]] for materials \"beads\" and \"liner\"",
@@ -128,6 +128,8 @@ fn a_missing_pair_table_is_named() {
             "add [[pair]] materials = [\"beads\", \"liner\"]",
         ],
     );
+    // Three walls of the same material: one problem, not three.
+    assert_eq!(m.matches("no [[pair]]").count(), 1, "{m}");
 }
 
 #[test]

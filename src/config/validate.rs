@@ -351,7 +351,9 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         radius_sum[p.material as usize] += p.radius;
         radius_min[p.material as usize] = radius_min[p.material as usize].min(p.radius);
     }
-    let wall_materials: Vec<usize> = walls.iter().map(|w| w.material as usize).collect();
+    let mut wall_materials: Vec<usize> = walls.iter().map(|w| w.material as usize).collect();
+    wall_materials.sort_unstable();
+    wall_materials.dedup();
     let mut uses: PairTable<Option<PairUse>> = PairTable::new(n_mat, None);
     let mut min_sizes: Vec<(usize, usize, f64, f64)> = Vec::new(); // (a, b, R*, m*) at the smallest radii
     let nominal = |a: usize| -> (f64, f64) {
