@@ -5,68 +5,7 @@ mod common;
 use common::*;
 
 /// A valid small drum; each test breaks one thing in it.
-const BASE: &str = r#"
-[simulation]
-dt = 1e-5
-duration = 0.1
-
-[model]
-normal = "ttin"
-tangential = "ddt"
-
-[[material]]
-name = "beads"
-youngs_modulus = 5e7
-poisson = 0.25
-density = 2500.0
-
-[[material]]
-name = "liner"
-youngs_modulus = 2e8
-poisson = 0.3
-
-[[pair]]
-materials = ["beads", "beads"]
-friction = 0.3
-restitution = 0.8
-
-[[pair]]
-materials = ["beads", "liner"]
-friction = 0.5
-restitution = 0.7
-
-[[wall]]
-name = "shell"
-kind = "cylinder"
-material = "liner"
-centre = [0, 0, 0]
-axis = [0, 0, 1]
-radius = 0.06
-length = 0.03
-rotation = { rpm = 30 }
-
-[[wall]]
-name = "back"
-kind = "disc"
-material = "liner"
-centre = [0, 0, -0.015]
-normal = [0, 0, 1]
-radius = 0.06
-
-[[wall]]
-name = "front"
-kind = "disc"
-material = "liner"
-centre = [0, 0, 0.015]
-normal = [0, 0, -1]
-radius = 0.06
-
-[[particles]]
-material = "beads"
-count = 50
-radius = 0.004
-region = { kind = "inside_wall", wall = "shell" }
-"#;
+const BASE: &str = include_str!("cases/small-drum.toml");
 
 /// `BASE` with `from` replaced by `to` (which must occur exactly once).
 fn edit(from: &str, to: &str) -> String {
@@ -86,13 +25,13 @@ fn rejected(text: &str, fragments: &[&str]) -> String {
 #[test]
 fn the_base_case_is_valid() {
     let s = scene(BASE);
-    assert_eq!(s.particles.len(), 50);
+    assert_eq!(s.particles.len(), 40);
 }
 
 #[test]
 fn unknown_keys_are_named_with_their_line() {
     rejected(
-        &edit("duration = 0.1", "duration = 0.1\ntimestep = 3"),
+        &edit("duration = 0.05", "duration = 0.05\ntimestep = 3"),
         &["inline.toml:5", "unknown field `timestep`"],
     );
     rejected(
@@ -102,14 +41,14 @@ fn unknown_keys_are_named_with_their_line() {
     rejected(&edit("[model]", "[modle]"), &["unknown field `modle`"]);
     rejected(
         &edit("tangential = \"ddt\"", "tangential = \"mindlin\""),
-        &["inline.toml:8", "unknown variant `mindlin`"],
+        &["inline.toml:11", "unknown variant `mindlin`"],
     );
 }
 
 #[test]
 fn syntax_errors_give_the_line() {
     rejected(
-        &edit("duration = 0.1", "duration = = 0.1"),
+        &edit("duration = 0.05", "duration = = 0.05"),
         &["inline.toml:4"],
     );
 }
@@ -248,10 +187,10 @@ fn wall_geometry_is_checked() {
     );
     rejected(
         &edit(
-            "normal = [0, 0, 1]\nradius = 0.06",
+            "normal = [0, 0, 1]\nradius = 0.06\nrotation = { rpm = 30, axis = [0, 0, 1] }",
             "normal = [0, 0, 1]\nradius = 0.06\nrotation = { rpm = 30 }",
         ),
-        &["needs rotation.axis"],
+        &["`wall[1].rotation`", "needs rotation.axis"],
     );
 }
 
@@ -281,7 +220,7 @@ fn model_choices_are_checked() {
 #[test]
 fn particle_groups_are_checked() {
     rejected(
-        &edit("count = 50", "count = 50000"),
+        &edit("count = 40", "count = 50000"),
         &["`particles[0].count`", "placed only"],
     );
     let list = "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[0, 0, 0], [0.02, 0, 0]]\nvelocities = [[1, 0, 0]]\n";
@@ -292,7 +231,7 @@ fn particle_groups_are_checked() {
             "has 1 entries but positions has 2",
         ],
     );
-    let both = edit("count = 50", "count = 50\npositions = [[0, 0, 0]]");
+    let both = edit("count = 40", "count = 40\npositions = [[0, 0, 0]]");
     rejected(&both, &["exactly one of"]);
     let outside =
         "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[1.0, 0, 0]]\n";

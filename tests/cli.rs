@@ -15,74 +15,8 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-const SMALL_DRUM: &str = r#"
-[simulation]
-dt = 1e-5
-duration = 0.05
-output_every = 100
-vtk_every = 2000
-seed = 9
-
-[model]
-normal = "ttin"
-tangential = "ddt"
-
-[[material]]
-name = "beads"
-youngs_modulus = 5e7
-poisson = 0.25
-density = 2500.0
-
-[[material]]
-name = "liner"
-youngs_modulus = 2e8
-poisson = 0.3
-
-[[pair]]
-materials = ["beads", "beads"]
-friction = 0.3
-restitution = 0.8
-
-[[pair]]
-materials = ["beads", "liner"]
-friction = 0.5
-restitution = 0.7
-
-[[wall]]
-name = "shell"
-kind = "cylinder"
-material = "liner"
-centre = [0, 0, 0]
-axis = [0, 0, 1]
-radius = 0.06
-length = 0.03
-rotation = { rpm = 30 }
-
-[[wall]]
-name = "back"
-kind = "disc"
-material = "liner"
-centre = [0, 0, -0.015]
-normal = [0, 0, 1]
-radius = 0.06
-rotation = { rpm = 30, axis = [0, 0, 1] }
-
-[[wall]]
-name = "front"
-kind = "disc"
-material = "liner"
-centre = [0, 0, 0.015]
-normal = [0, 0, -1]
-radius = 0.06
-rotation = { rpm = 30, axis = [0, 0, 1] }
-
-[[particles]]
-material = "beads"
-count = 40
-radius = 0.004
-region = { kind = "inside_wall", wall = "shell" }
-split = { point = [0, 0, 0], normal = [1, 0, 0], tags = [0, 1] }
-"#;
+/// A small drum (40 beads) that runs in a fraction of a second.
+const SMALL_DRUM: &str = include_str!("cases/small-drum.toml");
 
 #[test]
 fn run_writes_every_output() {

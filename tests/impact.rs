@@ -19,8 +19,20 @@ fn impact(
     dt: f64,
     extra: &str,
 ) -> Impact {
-    let text = two_sphere_case(
-        normal, integrator, damping, clip, GLASS, R, V_REL, e, 0.35, dt, extra,
+    // Start 1% of the radius apart: the contact begins at an arbitrary phase of a step.
+    let text = two_sphere_case_gap(
+        normal,
+        integrator,
+        damping,
+        clip,
+        GLASS,
+        R,
+        V_REL,
+        e,
+        0.35,
+        dt,
+        extra,
+        0.01 * R,
     );
     let mut sim = scene(&text).simulation().unwrap();
     measure_impact(&mut sim, 1_000_000)

@@ -105,40 +105,8 @@ pub fn measure_impact(sim: &mut Simulation, max_steps: usize) -> Impact {
     }
 }
 
-/// A head-on impact of two identical spheres approaching at `v_rel`, starting 1% of the
-/// radius apart.
-#[allow(clippy::too_many_arguments)]
-pub fn two_sphere_case(
-    normal: &str,
-    integrator: &str,
-    damping: &str,
-    clip: bool,
-    (e_mod, nu, rho): (f64, f64, f64),
-    radius: f64,
-    v_rel: f64,
-    restitution: f64,
-    friction: f64,
-    dt: f64,
-    extra_model: &str,
-) -> String {
-    two_sphere_case_gap(
-        normal,
-        integrator,
-        damping,
-        clip,
-        (e_mod, nu, rho),
-        radius,
-        v_rel,
-        restitution,
-        friction,
-        dt,
-        extra_model,
-        0.01 * radius,
-    )
-}
-
-/// As [`two_sphere_case`], starting `gap` apart (0: touching, so that the contact begins
-/// exactly at a step).
+/// A head-on impact of two identical spheres approaching at `v_rel`, starting `gap` apart
+/// (0: touching, so that the contact begins exactly at a step).
 #[allow(clippy::too_many_arguments)]
 pub fn two_sphere_case_gap(
     normal: &str,
