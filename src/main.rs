@@ -73,6 +73,9 @@ fn main() -> ExitCode {
                 }
             };
             let steps = scene.steps();
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
             let terminal = std::io::stderr().is_terminal() && !quiet;
             let bar = terminal.then(|| {
                 let bar = indicatif::ProgressBar::new(steps);

@@ -98,9 +98,12 @@ pub fn check_report(scene: &Scene) -> String {
         let (mu, e) = u.map_or((f64::NAN, f64::NAN), |u| {
             (u.props.friction, u.props.restitution)
         });
+        let at_dt = p.restitution_at_dt.map_or(String::new(), |e_dt| {
+            format!(", {e_dt:.4} with {:?} at dt", scene.integrator)
+        });
         let _ = writeln!(
             s,
-            "  {} - {}: friction {}, restitution {} (realised {:.4}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
+            "  {} - {}: friction {}, restitution {} (realised {:.4}{at_dt}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
             scene.materials[a].name,
             scene.materials[b].name,
             mu,
@@ -181,6 +184,9 @@ pub fn check_report(scene: &Scene) -> String {
             d.min.to_array(),
             d.max.to_array()
         );
+    }
+    for w in &scene.warnings {
+        let _ = writeln!(s, "\nwarning: {w}");
     }
     s
 }

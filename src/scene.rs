@@ -51,6 +51,9 @@ pub struct Scene {
     pub end_wall: Option<usize>,
     pub time_step: TimeStepReport,
     pub pair_summaries: Vec<PairSummary>,
+    /// Things that are allowed but probably not what the user wants, each naming the cause
+    /// and the fix; printed by `tumble check` and `tumble run`.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {
@@ -66,7 +69,7 @@ impl Scene {
 
     /// A simulation at `t = 0` with the scene's particles and walls.
     pub fn simulation(&self) -> Result<Simulation, ModelError> {
-        let (kernel, _) = build_kernel(&self.model, &self.materials, &self.pair_uses)?;
+        let (kernel, _) = build_kernel(&self.model, &self.materials, &self.pair_uses, None)?;
         let mut particles = Particles::default();
         for p in &self.particles {
             particles.push(p, self.density(p.material));

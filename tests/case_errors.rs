@@ -258,3 +258,21 @@ fn several_problems_are_reported_together() {
     assert!(e.problems.len() >= 2, "{e}");
     assert!(e.to_string().contains("2 problems"));
 }
+
+#[test]
+fn an_integrator_that_distorts_the_restitution_is_warned_about() {
+    // Forward Euler adds energy to every contact it resolves with few steps (SPEC section 6):
+    // allowed, since it is the paper's scheme, but `check` and `run` say so with the numbers.
+    let fe = scene(&edit(
+        "dt = 1e-5",
+        "dt = 1e-5\nintegrator = \"forward_euler\"",
+    ));
+    assert!(!fe.warnings.is_empty());
+    assert!(
+        fe.warnings
+            .iter()
+            .all(|w| w.contains("ForwardEuler") && w.contains("Fix:"))
+    );
+    let vv = scene(BASE);
+    assert!(vv.warnings.is_empty(), "{:?}", vv.warnings);
+}

@@ -486,7 +486,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
-    let summaries = match build_kernel(&spec, &materials, &uses) {
+    let summaries = match build_kernel(&spec, &materials, &uses, Some((sim.integrator, sim.dt))) {
         Ok((_, s)) => s,
         Err(e) => {
             let key = match &e {
@@ -539,6 +539,28 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             ),
             format!("set dt <= {limit:.3e}, lower youngs_modulus, or set allow_large_dt = true if you know better"),
         );
+    }
+
+    // The integrator's own restitution error (e.g. forward Euler adding energy).
+    let mut warnings = Vec::new();
+    for summary in &summaries {
+        let Some(e_dt) = summary.restitution_at_dt else {
+            continue;
+        };
+        let e = summary.realised_restitution;
+        let (a, b) = summary.materials;
+        let pair = format!("{} - {}", materials[a].name, materials[b].name);
+        if e_dt > 1.0 || (e_dt - e).abs() > 0.01 * e {
+            warnings.push(format!(
+                "pair {pair}: an isolated impact at {impact_velocity:.3} m/s rebounds with e = {e_dt:.4} when integrated \
+                 with {:?} at dt = {:.3e} s, against e = {e:.4} for the exact contact law{}. \
+                 Fix: a smaller dt (the contact lasts {:.1} steps) or integrator = \"velocity_verlet\"",
+                sim.integrator,
+                sim.dt,
+                if e_dt > 1.0 { ": every collision gains energy" } else { "" },
+                summary.contact_time / sim.dt
+            ));
+        }
     }
 
     // Initial overlaps.
@@ -651,6 +673,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             impact_velocity_estimated: estimated,
         },
         pair_summaries: summaries,
+        warnings,
     })
 }
 

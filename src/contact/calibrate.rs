@@ -8,6 +8,7 @@
 //! restitution depends on the impact speed.
 
 use super::normal::NormalModel;
+use crate::integrate::Integrator;
 
 /// Why a target restitution cannot be reached.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -52,6 +53,53 @@ pub fn restitution<N: NormalModel>(model: &N, m_eff: f64, r_eff: f64, v: f64, cl
         }
         x = x_new;
         u = u_new;
+    }
+    0.0
+}
+
+/// Realised restitution of the same head-on impact integrated the way the DEM integrates it:
+/// with `integrator` at step `dt`, the contact starting exactly at a step. This exposes the
+/// integrator's own error, e.g. the energy that forward Euler adds to a stiff contact
+/// resolved by few steps.
+pub fn discrete_restitution<N: NormalModel>(
+    model: &N,
+    m_eff: f64,
+    r_eff: f64,
+    v: f64,
+    clip: bool,
+    integrator: Integrator,
+    dt: f64,
+) -> f64 {
+    let impact = Impact {
+        model,
+        m_eff,
+        r_eff,
+        clip,
+    };
+    let max_steps = (100.0 * model.elastic_contact_time(m_eff, r_eff, v) / dt) as usize + 10;
+    let (mut x, mut u) = (0.0_f64, v);
+    let mut a = impact.accel(x, u);
+    for _ in 0..max_steps {
+        match integrator {
+            Integrator::ForwardEuler => {
+                let a = impact.accel(x, u);
+                x += u * dt;
+                u += a * dt;
+            }
+            Integrator::SymplecticEuler => {
+                u += impact.accel(x, u) * dt;
+                x += u * dt;
+            }
+            Integrator::VelocityVerlet => {
+                u += 0.5 * a * dt;
+                x += u * dt;
+                a = impact.accel(x, u);
+                u += 0.5 * a * dt;
+            }
+        }
+        if x < 0.0 {
+            return -u / v;
+        }
     }
     0.0
 }
@@ -202,6 +250,7 @@ pub fn calibrate<N: NormalModel>(
 mod tests {
     use super::super::normal::*;
     use super::*;
+    use crate::integrate::Integrator;
 
     // Chung & Ooi test 1 glass pair (../shared/reference/chung_ooi.toml).
     const M: f64 = 0.0117286 / 2.0;
@@ -287,6 +336,30 @@ mod tests {
         let at_4 = k.with_damping(beta * k.damping_scale(M, R, 4.0));
         assert!((restitution(&at_4, M, R, 4.0, true) - 0.8).abs() < 1e-6);
         assert!(restitution(&cal, M, R, 4.0, true) < 0.8);
+    }
+
+    #[test]
+    fn forward_euler_gains_energy_as_linear_stability_theory_says() {
+        // Forward Euler multiplies the state of an undamped oscillator by 1 + i w dt per step:
+        // modulus sqrt(1 + (w dt)^2), phase atan(w dt). A half period takes
+        // N = pi / atan(w dt) steps, so the rebound speed grows by (1 + (w dt)^2)^(N/2),
+        // with N rounded up to whole steps: 1.192 .. 1.199 at w dt = pi/28. Velocity Verlet is
+        // symplectic and keeps e = 1 to O((w dt)^2).
+        let k_n = 1e6;
+        let l = LinearSpringDashpot { k_n, beta: 0.0 };
+        let w = (k_n / M).sqrt();
+        let dt = std::f64::consts::PI / 28.0 / w;
+        let fe = discrete_restitution(&l, M, R, 2.0, true, Integrator::ForwardEuler, dt);
+        let wdt = w * dt;
+        let n = std::f64::consts::PI / wdt.atan();
+        let low = (1.0 + wdt * wdt).powf(n / 2.0);
+        let high = (1.0 + wdt * wdt).powf(n.ceil() / 2.0);
+        assert!(
+            fe >= low * (1.0 - 1e-9) && fe <= high * (1.0 + 1e-9),
+            "{low} <= {fe} <= {high}"
+        );
+        let vv = discrete_restitution(&l, M, R, 2.0, true, Integrator::VelocityVerlet, dt);
+        assert!((vv - 1.0).abs() < wdt * wdt, "velocity Verlet: {vv}");
     }
 
     #[test]

@@ -7,6 +7,7 @@ use super::history::{NoHistory, ScalarCorrection, Uncorrected, VectorCorrection}
 use super::kernel::{ForceKernel, Kernel};
 use super::normal::*;
 use super::tangential::*;
+use crate::integrate::Integrator;
 use crate::material::{
     Material, PairProps, PairTable, effective_shear_modulus, effective_youngs_modulus,
 };
@@ -104,6 +105,9 @@ pub struct PairSummary {
     /// Realised restitution of the nominal head-on impact at the reference speed, with the
     /// scene's clipping setting.
     pub realised_restitution: f64,
+    /// The same impact integrated with the scene's integrator and time step (`None` when the
+    /// kernel was built without them).
+    pub restitution_at_dt: Option<f64>,
     /// Elastic contact time of the nominal impact at the reference speed, in s.
     pub contact_time: f64,
 }
@@ -203,11 +207,14 @@ fn slip_constants(a: &Material, b: &Material) -> (f64, f64) {
 /// Builds the scene's kernel and a summary of every used pair.
 ///
 /// `uses` has an entry for each material pair that can meet (particle-particle and
-/// particle-wall); other entries are `None` and get inert placeholder laws.
+/// particle-wall); other entries are `None` and get inert placeholder laws. With `stepping`
+/// (the scene's integrator and `dt`) the summaries include the restitution the discrete
+/// integration realises.
 pub fn build_kernel(
     spec: &ModelSpec,
     materials: &[Material],
     uses: &PairTable<Option<PairUse>>,
+    stepping: Option<(Integrator, f64)>,
 ) -> Result<(Box<dyn ForceKernel>, Vec<PairSummary>), ModelError> {
     let mut summaries = Vec::new();
     let frictionless = (0..uses.size())
@@ -220,11 +227,11 @@ pub fn build_kernel(
                 .normal_stiffness
                 .ok_or(ModelError::MissingNormalStiffness)?;
             let base = LinearSpringDashpot { k_n, beta: 0.0 };
-            let t = normal_table(spec, materials, uses, &mut summaries, |_, _| base)?;
+            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |_, _| base)?;
             with_normal(spec, materials, uses, t, frictionless)?
         }
         NormalKind::Ttin => {
-            let t = normal_table(spec, materials, uses, &mut summaries, |a, b| {
+            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
                 TsujiTanakaIshida {
                     k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
                     beta: 0.0,
@@ -233,16 +240,20 @@ pub fn build_kernel(
             with_normal(spec, materials, uses, t, frictionless)?
         }
         NormalKind::Kkn => {
-            let t = normal_table(spec, materials, uses, &mut summaries, |a, b| KuwabaraKono {
-                k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
-                a: 0.0,
+            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
+                KuwabaraKono {
+                    k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
+                    a: 0.0,
+                }
             })?;
             with_normal(spec, materials, uses, t, frictionless)?
         }
         NormalKind::Zzyn => {
-            let t = normal_table(spec, materials, uses, &mut summaries, |a, b| ZhengZhuYu {
-                k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
-                c_eta: 0.0,
+            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
+                ZhengZhuYu {
+                    k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
+                    c_eta: 0.0,
+                }
             })?;
             with_normal(spec, materials, uses, t, frictionless)?
         }
@@ -262,6 +273,7 @@ fn normal_table<N: NormalModel>(
     spec: &ModelSpec,
     materials: &[Material],
     uses: &PairTable<Option<PairUse>>,
+    stepping: Option<(Integrator, f64)>,
     summaries: &mut Vec<PairSummary>,
     base: impl Fn(&Material, &Material) -> N,
 ) -> Result<PairTable<N>, ModelError> {
@@ -287,6 +299,17 @@ fn normal_table<N: NormalModel>(
                     v,
                     spec.clip_tensile,
                 ),
+                restitution_at_dt: stepping.map(|(integrator, dt)| {
+                    calibrate::discrete_restitution(
+                        &model,
+                        u.m_eff,
+                        u.r_eff,
+                        v,
+                        spec.clip_tensile,
+                        integrator,
+                        dt,
+                    )
+                }),
                 contact_time: model.elastic_contact_time(u.m_eff, u.r_eff, v),
             });
         }
