@@ -4,7 +4,7 @@
 use crate::Vec3;
 use crate::particles::ParticleInit;
 use crate::rng::Rng;
-use crate::wall::{ShapeHit, Wall, WallHit};
+use crate::wall::{Wall, WallHit, WallScratch};
 use std::collections::HashMap;
 
 /// Where spheres are inserted. The whole sphere lies inside the region.
@@ -256,7 +256,7 @@ pub fn fill(
     for (i, p) in all.iter().enumerate() {
         grid.insert(p.position, i);
     }
-    let (mut scratch, mut hits): (Vec<ShapeHit>, Vec<WallHit>) = (Vec::new(), Vec::new());
+    let (mut scratch, mut hits): (WallScratch, Vec<WallHit>) = (WallScratch::default(), Vec::new());
     // Random insertion slows down sharply as it nears jamming; give up after this many
     // consecutive rejections.
     let max_consecutive_failures = 50_000u64;

@@ -3,7 +3,6 @@
 use crate::kinematics::Motion;
 use crate::material::{sphere_inertia, sphere_mass};
 use crate::scene::Scene;
-use crate::wall::Shape;
 use std::fmt::Write;
 
 /// Froude number `Fr = W^2 R / g` and critical speed `n_c = (60/2 pi) sqrt(g/R)` (RPM) of a
@@ -165,11 +164,8 @@ pub fn check_report(scene: &Scene) -> String {
                 r.start,
                 r.ramp
             );
-            let radius = match &w.shape {
-                Shape::Cylinder(c) => Some(c.radius),
-                Shape::Disc(d) => Some(d.radius),
-                Shape::Plane(_) => None,
-            };
+            let reach = w.shape.reach(r.axis_point, r.axis);
+            let radius = (reach > 0.0).then_some(reach);
             if let (Some(radius), true) = (radius, g > 0.0) {
                 let (fr, nc) = froude(r.omega, radius, g);
                 let _ = write!(line, "; Froude number {fr:.4}, critical speed {nc:.2} RPM");

@@ -16,7 +16,7 @@ use crate::neighbor::{NeighborList, NeighborSettings};
 use crate::particles::ParticleInit;
 use crate::scene::{Scene, TimeStepReport};
 use crate::sim::Domain;
-use crate::wall::{CylinderShell, Disc, Plane, Shape, ShapeHit, Wall, WallHit};
+use crate::wall::{CylinderShell, Disc, Plane, Shape, Wall, WallHit, WallScratch};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -1228,34 +1228,26 @@ fn estimate_impact_velocity(gravity: Vec3, particles: &[ParticleInit], walls: &[
         hi = hi.max(h + p.radius);
     }
     for w in walls {
-        let (reach, interval) = match &w.shape {
-            Shape::Cylinder(c) => {
-                let c_d = c.axis.dot(down);
-                let half = c.radius * (1.0 - c_d * c_d).max(0.0).sqrt() + c.half_length * c_d.abs();
-                (
-                    c.radius,
-                    Some((c.centre.dot(down) - half, c.centre.dot(down) + half)),
-                )
-            }
-            Shape::Disc(d) => {
-                let n_d = d.normal.dot(down);
-                let half = d.radius * (1.0 - n_d * n_d).max(0.0).sqrt();
-                (
-                    d.radius,
-                    Some((d.centre.dot(down) - half, d.centre.dot(down) + half)),
-                )
-            }
-            Shape::Plane(p) => (
-                0.0,
-                (p.normal.dot(down).abs() > 0.99).then(|| (p.point.dot(down), p.point.dot(down))),
-            ),
-        };
         if let Motion::Rotating(r) = &w.motion {
-            v_walls = v_walls.max(r.omega.abs() * reach);
+            v_walls = v_walls.max(r.omega.abs() * w.shape.reach(r.axis_point, r.axis));
         }
-        if let Some((a, b)) = interval
-            && !particles.is_empty()
-        {
+        if particles.is_empty() {
+            continue;
+        }
+        let interval = match (&w.shape, w.swept_bounds()) {
+            (Shape::Plane(p), _) => {
+                (p.normal.dot(down).abs() > 0.99).then(|| (p.point.dot(down), p.point.dot(down)))
+            }
+            (_, Some((min, max))) => {
+                // Projection of the box on the vertical.
+                let centre = 0.5 * (min + max);
+                let half = 0.5 * (max - min);
+                let reach = half.x * down.x.abs() + half.y * down.y.abs() + half.z * down.z.abs();
+                Some((centre.dot(down) - reach, centre.dot(down) + reach))
+            }
+            _ => None,
+        };
+        if let Some((a, b)) = interval {
             lo = lo.min(a);
             hi = hi.max(b);
         }
@@ -1265,36 +1257,21 @@ fn estimate_impact_velocity(gravity: Vec3, particles: &[ParticleInit], walls: &[
     v_particles.max(v_walls).max(v_fall).max(0.1)
 }
 
-/// A box around the finite walls with a margin of a few radii, or `None` when an infinite or
-/// moving-out-of-place wall makes the extent unknown.
+/// A box around the space the walls can occupy, with a margin of a few radii, when the walls
+/// close the scene (a cylinder or mesh wall and no infinite plane); `None` otherwise.
 fn derived_domain(walls: &[Wall], r_max: f64) -> Option<Domain> {
+    let closing = walls
+        .iter()
+        .any(|w| matches!(w.shape, Shape::Cylinder(_) | Shape::Mesh(_)));
+    if !closing || walls.iter().any(|w| matches!(w.shape, Shape::Plane(_))) {
+        return None;
+    }
     let mut lo = Vec3::splat(f64::INFINITY);
     let mut hi = Vec3::splat(f64::NEG_INFINITY);
-    let mut any_bounded = false;
     for w in walls {
-        let (centre, axis, radius, half) = match &w.shape {
-            Shape::Cylinder(c) => (c.centre, c.axis, c.radius, c.half_length),
-            Shape::Disc(d) => (d.centre, d.normal, d.radius, 0.0),
-            Shape::Plane(_) => continue,
-        };
-        if let Motion::Rotating(r) = &w.motion
-            && !w.shape.invariant_under(r.axis_point, r.axis)
-        {
-            return None;
-        }
-        // Extent of a cylinder along each world axis: half |a_k| + R sqrt(1 - a_k^2).
-        let ext = Vec3::new(
-            half * axis.x.abs() + radius * (1.0 - axis.x * axis.x).max(0.0).sqrt(),
-            half * axis.y.abs() + radius * (1.0 - axis.y * axis.y).max(0.0).sqrt(),
-            half * axis.z.abs() + radius * (1.0 - axis.z * axis.z).max(0.0).sqrt(),
-        );
-        lo = lo.min(centre - ext);
-        hi = hi.max(centre + ext);
-        any_bounded = true;
-    }
-    let enclosed = walls.iter().any(|w| matches!(w.shape, Shape::Cylinder(_)));
-    if !any_bounded || !enclosed || walls.iter().any(|w| matches!(w.shape, Shape::Plane(_))) {
-        return None;
+        let (a, b) = w.swept_bounds()?;
+        lo = lo.min(a);
+        hi = hi.max(b);
     }
     let margin = Vec3::splat(4.0 * r_max + 1e-3 * (hi - lo).max_element());
     Some(Domain {
@@ -1309,7 +1286,7 @@ fn initial_overlaps(
     group_of: &[usize],
     walls: &[Wall],
 ) {
-    let (mut scratch, mut hits): (Vec<ShapeHit>, Vec<WallHit>) = (Vec::new(), Vec::new());
+    let (mut scratch, mut hits): (WallScratch, Vec<WallHit>) = (WallScratch::default(), Vec::new());
     let mut reported = 0;
     for (i, p) in particles.iter().enumerate() {
         for w in walls {

@@ -13,7 +13,7 @@ use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
-use crate::wall::{ShapeHit, Wall, WallHit, WallLoad};
+use crate::wall::{Wall, WallHit, WallLoad, WallScratch};
 
 /// Counts of one force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -97,7 +97,7 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     wall_contacts: Vec<WallContact<H::State>>,
     previous_wall_contacts: Vec<WallContact<H::State>>,
     hits: Vec<WallHit>,
-    shape_hits: Vec<ShapeHit>,
+    wall_scratch: WallScratch,
 }
 
 impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
@@ -111,7 +111,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             wall_contacts: Vec::new(),
             previous_wall_contacts: Vec::new(),
             hits: Vec::new(),
-            shape_hits: Vec::new(),
+            wall_scratch: WallScratch::default(),
         }
     }
 
@@ -204,7 +204,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             let mat_i = p.material[i] as usize;
             for (w, wall) in walls.iter().enumerate() {
                 self.hits.clear();
-                wall.contacts(xi, ri, &mut self.shape_hits, &mut self.hits);
+                wall.contacts(xi, ri, &mut self.wall_scratch, &mut self.hits);
                 if self.hits.is_empty() {
                     continue;
                 }

@@ -8,10 +8,12 @@
 
 pub mod cylinder;
 pub mod disc;
+pub mod mesh;
 pub mod plane;
 
 pub use cylinder::CylinderShell;
 pub use disc::Disc;
+pub use mesh::MeshShape;
 pub use plane::Plane;
 
 use crate::Vec3;
@@ -39,41 +41,100 @@ pub struct WallHit {
     pub body_point: Vec3,
 }
 
+/// Reusable buffers of wall queries, so that the step loop does not allocate.
+#[derive(Clone, Debug, Default)]
+pub struct WallScratch {
+    hits: Vec<ShapeHit>,
+    candidates: Vec<mesh::Candidate>,
+}
+
 /// The geometry of a wall, in its body frame.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     Plane(Plane),
     Cylinder(CylinderShell),
     Disc(Disc),
+    Mesh(Box<MeshShape>),
 }
 
 impl Shape {
     /// Appends the contacts of a sphere (centre in the body frame).
     #[inline]
-    pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
+    pub fn query(
+        &self,
+        centre: Vec3,
+        radius: f64,
+        candidates: &mut Vec<mesh::Candidate>,
+        out: &mut Vec<ShapeHit>,
+    ) {
         match self {
             Shape::Plane(s) => s.query(centre, radius, out),
             Shape::Cylinder(s) => s.query(centre, radius, out),
             Shape::Disc(s) => s.query(centre, radius, out),
+            Shape::Mesh(s) => s.query(centre, radius, candidates, out),
         }
     }
 
-    /// The axis a shape naturally turns about: `(point, unit direction)`.
+    /// The axis a shape naturally turns about: `(point, unit direction)`; for a mesh, the z
+    /// axis through the centre of its bounding box.
     pub fn natural_axis(&self) -> (Vec3, Vec3) {
         match self {
             Shape::Plane(s) => (s.point, s.normal),
             Shape::Cylinder(s) => (s.centre, s.axis),
             Shape::Disc(s) => (s.centre, s.normal),
+            Shape::Mesh(s) => (s.centre(), Vec3::Z),
         }
     }
 
     /// Whether a rotation about this axis leaves the shape where it is (so it can be queried
-    /// in world coordinates).
+    /// in world coordinates). A mesh never is: even a tessellated drum's facets move.
     pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
         match self {
             Shape::Plane(s) => s.invariant_under(pivot, axis),
             Shape::Cylinder(s) => s.invariant_under(pivot, axis),
             Shape::Disc(s) => s.invariant_under(pivot, axis),
+            Shape::Mesh(_) => false,
+        }
+    }
+
+    /// Axis-aligned bounds in the body frame (`None` for an infinite plane).
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        // A cylinder of radius r and half length h about unit axis a reaches, along world axis
+        // k, h |a_k| + r sqrt(1 - a_k^2) from its centre.
+        let extent = |axis: Vec3, r: f64, half: f64| {
+            let e = |a: f64| half * a.abs() + r * (1.0 - a * a).max(0.0).sqrt();
+            Vec3::new(e(axis.x), e(axis.y), e(axis.z))
+        };
+        match self {
+            Shape::Plane(_) => None,
+            Shape::Cylinder(c) => {
+                let e = extent(c.axis, c.radius, c.half_length);
+                Some((c.centre - e, c.centre + e))
+            }
+            Shape::Disc(d) => {
+                let e = extent(d.normal, d.radius, 0.0);
+                Some((d.centre - e, d.centre + e))
+            }
+            Shape::Mesh(m) => Some((m.info().bbox_min, m.info().bbox_max)),
+        }
+    }
+
+    /// Largest distance of the shape from the line through `pivot` along unit `axis` (0 for a
+    /// plane).
+    pub fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
+        let off_axis = |x: Vec3| {
+            let rel = x - pivot;
+            (rel - rel.dot(axis) * axis).length()
+        };
+        match self {
+            Shape::Plane(_) => 0.0,
+            Shape::Cylinder(c) => c.radius + off_axis(c.centre),
+            Shape::Disc(d) => d.radius + off_axis(d.centre),
+            Shape::Mesh(m) => m
+                .vertices()
+                .iter()
+                .map(|&v| off_axis(v))
+                .fold(0.0, f64::max),
         }
     }
 
@@ -83,6 +144,7 @@ impl Shape {
             Shape::Plane(_) => "plane",
             Shape::Cylinder(_) => "cylinder",
             Shape::Disc(_) => "disc",
+            Shape::Mesh(_) => "mesh",
         }
     }
 }
@@ -152,6 +214,39 @@ impl Wall {
         self.pose.velocity_at(x)
     }
 
+    /// Bounds of all the space the wall can occupy during its motion (`None` for a plane).
+    pub fn swept_bounds(&self) -> Option<(Vec3, Vec3)> {
+        let (lo, hi) = self.shape.bounds()?;
+        match &self.motion {
+            Motion::Fixed => Some((lo, hi)),
+            Motion::Rotating(_) if self.invariant => Some((lo, hi)),
+            Motion::Rotating(r) => {
+                // The cylinder about the axis that contains every pose.
+                let reach = self.shape.reach(r.axis_point, r.axis);
+                let corners = (0..8).map(|k| {
+                    Vec3::new(
+                        if k & 1 == 0 { lo.x } else { hi.x },
+                        if k & 2 == 0 { lo.y } else { hi.y },
+                        if k & 4 == 0 { lo.z } else { hi.z },
+                    )
+                });
+                let (mut a0, mut a1) = (f64::INFINITY, f64::NEG_INFINITY);
+                for c in corners {
+                    let t = (c - r.axis_point).dot(r.axis);
+                    a0 = a0.min(t);
+                    a1 = a1.max(t);
+                }
+                let shell = Shape::Cylinder(CylinderShell {
+                    centre: r.axis_point + r.axis * (0.5 * (a0 + a1)),
+                    axis: r.axis,
+                    radius: reach,
+                    half_length: 0.5 * (a1 - a0),
+                });
+                shell.bounds()
+            }
+        }
+    }
+
     /// The axis about which the wall's torque is reported: the rotation axis when it rotates,
     /// else the shape's natural axis.
     pub fn load_axis(&self) -> (Vec3, Vec3) {
@@ -168,13 +263,14 @@ impl Wall {
         &self,
         x: Vec3,
         radius: f64,
-        scratch: &mut Vec<ShapeHit>,
+        scratch: &mut WallScratch,
         out: &mut Vec<WallHit>,
     ) {
-        scratch.clear();
+        let WallScratch { hits, candidates } = scratch;
+        hits.clear();
         if self.invariant {
-            self.shape.query(x, radius, scratch);
-            for h in scratch.iter() {
+            self.shape.query(x, radius, candidates, hits);
+            for h in hits.iter() {
                 out.push(WallHit {
                     point: h.point,
                     normal: h.normal,
@@ -183,8 +279,9 @@ impl Wall {
                 });
             }
         } else {
-            self.shape.query(self.pose.to_body(x), radius, scratch);
-            for h in scratch.iter() {
+            self.shape
+                .query(self.pose.to_body(x), radius, candidates, hits);
+            for h in hits.iter() {
                 out.push(WallHit {
                     point: self.pose.to_world(h.point),
                     normal: self.pose.direction_to_world(h.normal),
@@ -261,7 +358,7 @@ mod tests {
             Motion::Rotating(rotation),
         );
         wall.set_time(1.0);
-        let (mut scratch, mut hits) = (Vec::new(), Vec::new());
+        let (mut scratch, mut hits) = (WallScratch::default(), Vec::new());
         wall.contacts(Vec3::new(-0.5, 3.0, 0.0), 1.0, &mut scratch, &mut hits);
         assert_eq!(hits.len(), 1);
         assert!((hits[0].overlap - 0.5).abs() < 1e-12);

@@ -1,0 +1,468 @@
+//! Triangle-mesh walls (SPEC section 7): a `parry3d` `TriMesh` for the bounding-volume
+//! hierarchy and the closest-point queries, plus the edge and vertex adjacency that the
+//! contact-reduction rules need, so that one physical contact yields one force.
+
+use super::ShapeHit;
+use crate::Vec3;
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::query::PointQueryWithLocation;
+use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
+use std::collections::HashMap;
+
+/// Why a triangle soup cannot become a mesh wall.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error("the mesh has no triangles")]
+    Empty,
+    #[error("triangle {triangle} has a non-finite coordinate (NaN or infinity)")]
+    NonFinite { triangle: usize },
+    #[error("all {count} triangles are degenerate (zero area) or duplicates")]
+    AllDegenerate { count: usize },
+    #[error("the mesh has {count} triangles; at most {max} are supported")]
+    TooLarge { count: usize, max: usize },
+}
+
+/// What the loader found and repaired, for `tumble check` and warnings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshInfo {
+    /// Triangles kept.
+    pub triangles: usize,
+    /// Vertices after merging duplicates.
+    pub vertices: usize,
+    pub bbox_min: Vec3,
+    pub bbox_max: Vec3,
+    /// Shortest edge of a kept triangle.
+    pub smallest_edge: f64,
+    /// Zero-area triangles (repeated or collinear vertices) that were removed.
+    pub removed_degenerate: usize,
+    /// Triangles repeating another's three vertices that were removed.
+    pub removed_duplicate: usize,
+    /// Edges with one triangle (holes or an open surface).
+    pub boundary_edges: usize,
+    /// Edges shared by more than two triangles.
+    pub non_manifold_edges: usize,
+    /// Edges whose two triangles traverse them in the same direction (flipped winding).
+    pub inconsistent_edges: usize,
+}
+
+impl MeshInfo {
+    /// Every edge has exactly two triangles.
+    pub fn closed(&self) -> bool {
+        self.boundary_edges == 0 && self.non_manifold_edges == 0
+    }
+
+    /// Neighbouring triangles agree on their winding everywhere.
+    pub fn consistently_oriented(&self) -> bool {
+        self.inconsistent_edges == 0 && self.non_manifold_edges == 0
+    }
+
+    /// Diagonal of the bounding box.
+    pub fn size(&self) -> f64 {
+        (self.bbox_max - self.bbox_min).length()
+    }
+}
+
+/// Feature of a triangle on which a closest point lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Feature {
+    Face(u32),
+    Edge(u32),
+    Vertex(u32),
+}
+
+/// A triangle within reach of a sphere, before reduction.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate {
+    feature: Feature,
+    point: Vec3,
+    distance: f64,
+}
+
+/// A triangle mesh wall in its body frame.
+#[derive(Clone)]
+pub struct MeshShape {
+    mesh: TriMesh,
+    /// Global edge index of each triangle's local edges AB, BC, AC (parry's `OnEdge` order).
+    triangle_edges: Vec<[u32; 3]>,
+    /// The two vertices of each edge.
+    edge_vertices: Vec<[u32; 2]>,
+    /// Triangles owning each edge (compressed rows).
+    edge_owner_start: Vec<u32>,
+    edge_owners: Vec<u32>,
+    /// Triangles incident to each vertex (compressed rows).
+    vertex_triangle_start: Vec<u32>,
+    vertex_triangles: Vec<u32>,
+    /// Two surviving contacts of one sphere whose normals are closer than this (cosine) and
+    /// whose points are within a radius are one contact (the deeper is kept).
+    coplanar_cos: f64,
+    info: MeshInfo,
+}
+
+impl std::fmt::Debug for MeshShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshShape")
+            .field("info", &self.info)
+            .finish()
+    }
+}
+
+impl PartialEq for MeshShape {
+    fn eq(&self, other: &Self) -> bool {
+        self.mesh.vertices() == other.mesh.vertices() && self.mesh.indices() == other.mesh.indices()
+    }
+}
+
+/// Default angle below which two contacts of one sphere on a mesh count as one: it covers the
+/// facets of a tessellated drum (2 degrees for 180 segments) while keeping the two contacts of
+/// a real corner (a lifter meeting the shell is 90 degrees).
+pub const DEFAULT_COPLANAR_DEGREES: f64 = 10.0;
+
+/// Vertex key for exact merging (`-0.0` and `0.0` are one).
+fn vertex_key(v: Vec3) -> [u64; 3] {
+    let k = |x: f64| if x == 0.0 { 0u64 } else { x.to_bits() };
+    [k(v.x), k(v.y), k(v.z)]
+}
+
+impl MeshShape {
+    /// Builds a mesh wall from triangles (already in the body frame and in metres): merges
+    /// identical vertices, removes degenerate and duplicate triangles, and records the
+    /// topology.
+    pub fn from_triangles(
+        triangles: &[[Vec3; 3]],
+        coplanar_degrees: f64,
+    ) -> Result<Self, MeshError> {
+        if triangles.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        const MAX_TRIANGLES: usize = (u32::MAX / 4) as usize;
+        if triangles.len() > MAX_TRIANGLES {
+            return Err(MeshError::TooLarge {
+                count: triangles.len(),
+                max: MAX_TRIANGLES,
+            });
+        }
+        if let Some(t) = triangles
+            .iter()
+            .position(|t| !t.iter().all(|v| v.is_finite()))
+        {
+            return Err(MeshError::NonFinite { triangle: t });
+        }
+        let mut vertices: Vec<Vec3> = Vec::new();
+        let mut index_of: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut indices: Vec<[u32; 3]> = Vec::with_capacity(triangles.len());
+        let mut seen: HashMap<[u32; 3], ()> = HashMap::new();
+        let (mut removed_degenerate, mut removed_duplicate) = (0, 0);
+        for t in triangles {
+            let ids = t.map(|v| {
+                *index_of.entry(vertex_key(v)).or_insert_with(|| {
+                    vertices.push(v);
+                    (vertices.len() - 1) as u32
+                })
+            });
+            let (a, b, c) = (
+                vertices[ids[0] as usize],
+                vertices[ids[1] as usize],
+                vertices[ids[2] as usize],
+            );
+            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+            let area2 = (b - a).cross(c - a).length();
+            if ids[0] == ids[1]
+                || ids[1] == ids[2]
+                || ids[0] == ids[2]
+                || area2 <= 1e-12 * longest * longest
+            {
+                removed_degenerate += 1;
+                continue;
+            }
+            let mut sorted = ids;
+            sorted.sort_unstable();
+            if seen.insert(sorted, ()).is_some() {
+                removed_duplicate += 1;
+                continue;
+            }
+            indices.push(ids);
+        }
+        if indices.is_empty() {
+            return Err(MeshError::AllDegenerate {
+                count: triangles.len(),
+            });
+        }
+
+        // Edges, with the direction each owner traverses them in.
+        let mut edge_index: HashMap<[u32; 2], u32> = HashMap::new();
+        let mut edge_vertices: Vec<[u32; 2]> = Vec::new();
+        let mut owners: Vec<Vec<(u32, bool)>> = Vec::new();
+        let mut triangle_edges = Vec::with_capacity(indices.len());
+        for (t, ids) in indices.iter().enumerate() {
+            // parry's OnEdge order: 0 = AB, 1 = BC, 2 = AC.
+            let local = [(ids[0], ids[1]), (ids[1], ids[2]), (ids[0], ids[2])];
+            let directed = [(ids[0], ids[1]), (ids[1], ids[2]), (ids[2], ids[0])];
+            let mut edges = [0u32; 3];
+            for (k, &(a, b)) in local.iter().enumerate() {
+                let key = [a.min(b), a.max(b)];
+                let e = *edge_index.entry(key).or_insert_with(|| {
+                    edge_vertices.push(key);
+                    owners.push(Vec::new());
+                    (edge_vertices.len() - 1) as u32
+                });
+                edges[k] = e;
+            }
+            for &(a, b) in &directed {
+                let e = edge_index[&[a.min(b), a.max(b)]];
+                owners[e as usize].push((t as u32, a < b));
+            }
+            triangle_edges.push(edges);
+        }
+        let (mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) = (0, 0, 0);
+        let mut edge_owner_start = vec![0u32];
+        let mut edge_owners = Vec::new();
+        for o in &owners {
+            match o.len() {
+                1 => boundary_edges += 1,
+                2 if o[0].1 == o[1].1 => inconsistent_edges += 1,
+                2 => {}
+                _ => non_manifold_edges += 1,
+            }
+            edge_owners.extend(o.iter().map(|&(t, _)| t));
+            edge_owner_start.push(edge_owners.len() as u32);
+        }
+        let mut per_vertex: Vec<Vec<u32>> = vec![Vec::new(); vertices.len()];
+        for (t, ids) in indices.iter().enumerate() {
+            for &v in ids {
+                per_vertex[v as usize].push(t as u32);
+            }
+        }
+        let mut vertex_triangle_start = vec![0u32];
+        let mut vertex_triangles = Vec::new();
+        for list in &per_vertex {
+            vertex_triangles.extend_from_slice(list);
+            vertex_triangle_start.push(vertex_triangles.len() as u32);
+        }
+        let smallest_edge = edge_vertices
+            .iter()
+            .map(|[a, b]| (vertices[*a as usize] - vertices[*b as usize]).length())
+            .fold(f64::INFINITY, f64::min);
+        let (mut lo, mut hi) = (vertices[0], vertices[0]);
+        for v in &vertices {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        let info = MeshInfo {
+            triangles: indices.len(),
+            vertices: vertices.len(),
+            bbox_min: lo,
+            bbox_max: hi,
+            smallest_edge,
+            removed_degenerate,
+            removed_duplicate,
+            boundary_edges,
+            non_manifold_edges,
+            inconsistent_edges,
+        };
+        let mesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::empty())
+            .map_err(|_| MeshError::Empty)?;
+        Ok(Self {
+            mesh,
+            triangle_edges,
+            edge_vertices,
+            edge_owner_start,
+            edge_owners,
+            vertex_triangle_start,
+            vertex_triangles,
+            coplanar_cos: coplanar_degrees.to_radians().cos(),
+            info,
+        })
+    }
+
+    pub fn info(&self) -> &MeshInfo {
+        &self.info
+    }
+
+    /// Vertices and triangles (for output).
+    pub fn vertices(&self) -> &[Vec3] {
+        self.mesh.vertices()
+    }
+
+    pub fn indices(&self) -> &[[u32; 3]] {
+        self.mesh.indices()
+    }
+
+    fn edge_owners(&self, e: u32) -> &[u32] {
+        &self.edge_owners[self.edge_owner_start[e as usize] as usize
+            ..self.edge_owner_start[e as usize + 1] as usize]
+    }
+
+    fn vertex_triangles(&self, v: u32) -> &[u32] {
+        &self.vertex_triangles[self.vertex_triangle_start[v as usize] as usize
+            ..self.vertex_triangle_start[v as usize + 1] as usize]
+    }
+
+    /// The contacts of a sphere (centre in the body frame), after the reduction rules of SPEC
+    /// section 7:
+    ///
+    /// 1. every triangle within reach gives its closest point and the feature it lies on;
+    /// 2. a face contact is kept;
+    /// 3. an edge contact is dropped when a triangle owning the edge has a face contact, and
+    ///    kept once per edge otherwise (a convex edge: one contact, normal from the closest
+    ///    point; a shared edge of coplanar triangles: one contact);
+    /// 4. a vertex contact is dropped when a triangle or an edge that owns the vertex has a
+    ///    face or edge contact, and kept once per vertex otherwise;
+    /// 5. two surviving contacts whose points lie within a radius and whose normals differ by
+    ///    less than the coplanar angle are one contact, the deeper kept: the facets of a
+    ///    tessellated curve do not double the force, while a concave corner (a lifter meeting
+    ///    the shell) keeps one contact per face.
+    pub fn query(
+        &self,
+        centre: Vec3,
+        radius: f64,
+        candidates: &mut Vec<Candidate>,
+        out: &mut Vec<ShapeHit>,
+    ) {
+        candidates.clear();
+        let aabb = Aabb::new(centre - Vec3::splat(radius), centre + Vec3::splat(radius));
+        let r_sq = radius * radius;
+        for t in self.mesh.bvh().intersect_aabb(&aabb) {
+            let triangle = self.mesh.triangle(t);
+            let (projection, location) =
+                triangle.project_local_point_and_get_location(centre, false);
+            let distance_sq = (projection.point - centre).length_squared();
+            if distance_sq >= r_sq {
+                continue;
+            }
+            let ids = self.mesh.indices()[t as usize];
+            let feature = match location {
+                TrianglePointLocation::OnVertex(k) => Feature::Vertex(ids[k as usize]),
+                TrianglePointLocation::OnEdge(k, _) => {
+                    Feature::Edge(self.triangle_edges[t as usize][k as usize])
+                }
+                TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
+                    Feature::Face(t)
+                }
+            };
+            candidates.push(Candidate {
+                feature,
+                point: projection.point,
+                distance: distance_sq.sqrt(),
+            });
+        }
+        if candidates.is_empty() {
+            return;
+        }
+        let has_face = |t: u32| candidates.iter().any(|c| c.feature == Feature::Face(t));
+        let first = out.len();
+        for (k, c) in candidates.iter().enumerate() {
+            let keep = match c.feature {
+                Feature::Face(_) => true,
+                Feature::Edge(e) => {
+                    !self.edge_owners(e).iter().any(|&t| has_face(t))
+                        && !candidates[..k]
+                            .iter()
+                            .any(|d| d.feature == Feature::Edge(e))
+                }
+                Feature::Vertex(v) => {
+                    !self.vertex_triangles(v).iter().any(|&t| has_face(t))
+                        && !candidates.iter().any(|d| match d.feature {
+                            Feature::Edge(e) => self.edge_vertices[e as usize].contains(&v),
+                            _ => false,
+                        })
+                        && !candidates[..k]
+                            .iter()
+                            .any(|d| d.feature == Feature::Vertex(v))
+                }
+            };
+            if !keep || c.distance <= 0.0 {
+                continue;
+            }
+            let normal = (c.point - centre) / c.distance;
+            let hit = ShapeHit {
+                point: c.point,
+                normal,
+                overlap: radius - c.distance,
+            };
+            // Rule 5: merge with an earlier surviving contact that is the same physical one.
+            let same = out[first..].iter().position(|h| {
+                h.normal.dot(normal) > self.coplanar_cos
+                    && (h.point - hit.point).length_squared() < r_sq
+            });
+            match same {
+                Some(i) => {
+                    if hit.overlap > out[first + i].overlap {
+                        out[first + i] = hit;
+                    }
+                }
+                None => out.push(hit),
+            }
+        }
+    }
+
+    /// Centre of the bounding box.
+    pub fn centre(&self) -> Vec3 {
+        0.5 * (self.info.bbox_min + self.info.bbox_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit square at z = 0 split along one diagonal.
+    fn square() -> Vec<[Vec3; 3]> {
+        let (a, b, c, d) = (
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        );
+        vec![[a, b, c], [a, c, d]]
+    }
+
+    #[test]
+    fn topology_of_an_open_square() {
+        let m = MeshShape::from_triangles(&square(), 10.0).unwrap();
+        let i = m.info();
+        assert_eq!((i.triangles, i.vertices), (2, 4));
+        assert_eq!(i.boundary_edges, 4);
+        assert!(!i.closed());
+        assert!(i.consistently_oriented());
+        assert!((i.smallest_edge - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn repairs_are_counted() {
+        let mut t = square();
+        t.push(t[0]); // duplicate
+        t.push([Vec3::ZERO, Vec3::X, Vec3::X * 2.0]); // collinear
+        let flipped = [t[1][0], t[1][2], t[1][1]];
+        t[1] = flipped;
+        let m = MeshShape::from_triangles(&t, 10.0).unwrap();
+        assert_eq!(m.info().removed_duplicate, 1);
+        assert_eq!(m.info().removed_degenerate, 1);
+        assert_eq!(m.info().inconsistent_edges, 1);
+        assert!(matches!(
+            MeshShape::from_triangles(&[], 10.0),
+            Err(MeshError::Empty)
+        ));
+        let nan = [[Vec3::ZERO, Vec3::X, Vec3::new(f64::NAN, 0.0, 0.0)]];
+        assert!(matches!(
+            MeshShape::from_triangles(&nan, 10.0),
+            Err(MeshError::NonFinite { triangle: 0 })
+        ));
+    }
+
+    #[test]
+    fn one_contact_over_face_edge_and_vertex() {
+        let m = MeshShape::from_triangles(&square(), 10.0).unwrap();
+        let (mut c, mut out) = (Vec::new(), Vec::new());
+        for x in [
+            Vec3::new(0.7, 0.2, 0.09),
+            Vec3::new(0.5, 0.5, 0.09),
+            Vec3::new(1.0, 0.0, 0.09),
+        ] {
+            out.clear();
+            m.query(x, 0.1, &mut c, &mut out);
+            assert_eq!(out.len(), 1, "at {x}");
+            assert!((out[0].overlap - 0.01).abs() < 1e-15);
+            assert!((out[0].normal - -Vec3::Z).length() < 1e-15);
+        }
+    }
+}
