@@ -11,6 +11,7 @@
 pub mod config;
 pub mod contact;
 pub mod error;
+pub mod geometry;
 pub mod insert;
 pub mod integrate;
 pub mod kinematics;

@@ -3,7 +3,6 @@
 use crate::Vec3;
 use crate::kinematics::Motion;
 use crate::sim::Simulation;
-use crate::wall::Shape;
 
 /// `(name, unit, meaning)` of each fixed column of `timeseries.csv`.
 pub const COLUMNS: [(&str, &str, &str); 11] = [
@@ -29,7 +28,7 @@ pub const COLUMNS: [(&str, &str, &str); 11] = [
     (
         "force_shell_y",
         "N",
-        "y force the particles exert on the cylinder walls",
+        "y force the particles exert on the shell walls ([output] shell_walls)",
     ),
     (
         "force_end_z",
@@ -66,8 +65,17 @@ pub struct Sample {
     pub walls: Vec<(Vec3, f64)>,
 }
 
+/// Which walls the drum-level columns refer to.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Roles {
+    /// The wall of `force_end_z`.
+    pub end_wall: Option<usize>,
+    /// The walls of `force_shell_y`.
+    pub shell_walls: Vec<usize>,
+}
+
 /// Samples the observables of the last force evaluation and the current state.
-pub fn sample(sim: &Simulation, end_wall: Option<usize>) -> Sample {
+pub fn sample(sim: &Simulation, roles: &Roles) -> Sample {
     let stats = sim.contact_stats();
     let t = sim.time();
     let mut torque = 0.0;
@@ -81,7 +89,7 @@ pub fn sample(sim: &Simulation, end_wall: Option<usize>) -> Sample {
             torque += axial;
             power -= axial * r.angular_speed(t);
         }
-        if matches!(wall.shape, Shape::Cylinder(_)) {
+        if roles.shell_walls.contains(&w) {
             force_shell_y += load.force.y;
         }
         walls.push((load.force, axial));
@@ -95,7 +103,7 @@ pub fn sample(sim: &Simulation, end_wall: Option<usize>) -> Sample {
         torque,
         power,
         force_shell_y,
-        force_end_z: end_wall.map_or(0.0, |w| sim.wall_loads()[w].force.z),
+        force_end_z: roles.end_wall.map_or(0.0, |w| sim.wall_loads()[w].force.z),
         kinetic_energy: sim.particles().kinetic_energy(),
         max_overlap_ratio: stats.max_overlap_ratio,
         walls,

@@ -76,6 +76,7 @@ pub fn run(
         None
     };
     let steps = scene.steps();
+    let roles = scene.roles();
     let start = Instant::now();
     let final_path = out.join("final.csv");
     let result = (|| -> Result<(), RunError> {
@@ -85,7 +86,7 @@ pub fn run(
                 sim.check_health()?;
             }
             if step % scene.output_every == 0 || step == steps {
-                let sample = observe::sample(&sim, scene.end_wall);
+                let sample = observe::sample(&sim, &roles);
                 series
                     .write(&sample)
                     .map_err(|e| RunError::io(series.path(), e))?;

@@ -49,6 +49,8 @@ pub struct Scene {
     pub max_overlap_ratio: f64,
     /// The wall whose axial force is reported as `force_end_z`.
     pub end_wall: Option<usize>,
+    /// The walls whose y forces sum to `force_shell_y`.
+    pub shell_walls: Vec<usize>,
     pub time_step: TimeStepReport,
     pub pair_summaries: Vec<PairSummary>,
     /// Things that are allowed but probably not what the user wants, each naming the cause
@@ -57,6 +59,14 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The walls the drum-level observables refer to.
+    pub fn roles(&self) -> crate::observe::Roles {
+        crate::observe::Roles {
+            end_wall: self.end_wall,
+            shell_walls: self.shell_walls.clone(),
+        }
+    }
+
     /// Number of steps of the whole run.
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64

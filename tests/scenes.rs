@@ -159,6 +159,6 @@ fn wall_loads_balance_the_momentum_of_the_charge() {
     // The drum lifts its bed to the right (counter-clockwise about +z), so the charge resists
     // the drive: a negative moment on the walls and a positive offset of the centroid.
     assert!(xc_sum > 0.0);
-    let s = tumble::observe::sample(&sim, scene.end_wall);
+    let s = tumble::observe::sample(&sim, &scene.roles());
     assert!(s.revolutions > 0.4 && s.power.is_finite());
 }

@@ -239,7 +239,30 @@ pub struct WallEntry {
     pub length: Option<f64>,
     /// Disc: inner radius of an annulus (default 0).
     pub inner_radius: Option<f64>,
+    /// Mesh: STL file, relative to the case file.
+    pub file: Option<String>,
+    /// Mesh: factor from the file's units to metres (0.001 for millimetres).
+    pub scale: Option<f64>,
+    /// Mesh: rotation applied after scaling.
+    pub rotate: Option<RotateEntry>,
+    /// Mesh: translation applied after rotating, m.
+    pub translate: Option<[f64; 3]>,
+    /// Mesh: contacts of one sphere whose normals differ by less than this are one contact
+    /// (default 10 degrees).
+    pub coplanar_degrees: Option<f64>,
+    /// Mesh: accept a mesh whose size is implausible against the particles' (a unit mix-up
+    /// otherwise).
+    #[serde(default)]
+    pub allow_unusual_scale: bool,
     pub rotation: Option<RotationEntry>,
+}
+
+/// `rotate = { axis = [...], degrees = ... }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotateEntry {
+    pub axis: [f64; 3],
+    pub degrees: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -248,6 +271,7 @@ pub enum WallKind {
     Plane,
     Cylinder,
     Disc,
+    Mesh,
 }
 
 /// `rotation = { rpm = ..., start = ..., ramp = ..., axis = [...], axis_point = [...] }`.
@@ -274,4 +298,6 @@ pub struct RotationEntry {
 pub struct OutputSection {
     /// Wall whose axial force is `force_end_z` (default: the first disc wall).
     pub end_wall: Option<String>,
+    /// Walls whose y forces sum to `force_shell_y` (default: every cylinder wall).
+    pub shell_walls: Option<Vec<String>>,
 }

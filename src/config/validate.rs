@@ -16,7 +16,8 @@ use crate::neighbor::{NeighborList, NeighborSettings};
 use crate::particles::ParticleInit;
 use crate::scene::{Scene, TimeStepReport};
 use crate::sim::Domain;
-use crate::wall::{CylinderShell, Disc, Plane, Shape, Wall, WallHit, WallScratch};
+use crate::wall::mesh::DEFAULT_COPLANAR_DEGREES;
+use crate::wall::{CylinderShell, Disc, MeshShape, Plane, Shape, Wall, WallHit, WallScratch, stl};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -277,6 +278,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     }
 
     // Walls.
+    let mut warnings = Vec::new();
     let mut walls = Vec::new();
     let mut wall_index: HashMap<&str, usize> = HashMap::new();
     for (i, w) in case.walls.iter().enumerate() {
@@ -288,7 +290,9 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             );
         }
         let material = lookup(&mut pr, k!["wall", i, "material"], &w.material);
-        if let (Some(shape), Some(material)) = (wall_shape(&mut pr, i, w), material) {
+        if let (Some(shape), Some(material)) =
+            (wall_shape(&mut pr, i, w, file, &mut warnings), material)
+        {
             let motion = wall_motion(&mut pr, i, w, &shape);
             walls.push(Wall::new(w.name.clone(), shape, material, motion));
         }
@@ -542,7 +546,6 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     }
 
     // The integrator's own restitution error (e.g. forward Euler adding energy).
-    let mut warnings = Vec::new();
     for summary in &summaries {
         let Some(e_dt) = summary.restitution_at_dt else {
             continue;
@@ -604,7 +607,68 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         );
     }
 
+    // Meshes against the particles: a unit mix-up or a misplaced mesh.
+    if !particles.is_empty() {
+        let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for p in &particles {
+            lo = lo.min(p.position - Vec3::splat(p.radius));
+            hi = hi.max(p.position + Vec3::splat(p.radius));
+        }
+        for (i, w) in walls.iter().enumerate() {
+            let Shape::Mesh(m) = &w.shape else { continue };
+            if case.walls[i].allow_unusual_scale {
+                continue;
+            }
+            let across = m.info().size() / (2.0 * r_max);
+            if across > 1e4 {
+                pr.fix(
+                    k!["wall", i, "scale"],
+                    format!("the mesh is {across:.3e} particle diameters across ({:.4e} m): a unit mix-up?", m.info().size()),
+                    "if the STL is in millimetres set scale = 0.001 (or allow_unusual_scale = true if it is right)",
+                );
+            } else if across < 0.5 {
+                pr.fix(
+                    k!["wall", i, "scale"],
+                    format!("the mesh is {across:.3e} particle diameters across ({:.4e} m): a unit mix-up?", m.info().size()),
+                    "if the STL is in metres but scaled, check scale (or allow_unusual_scale = true if it is right)",
+                );
+            } else if let Some((a, b)) = w.swept_bounds() {
+                let gap = (a - hi).max(lo - b).max(Vec3::ZERO).length();
+                if gap > m.info().size() + (hi - lo).length() {
+                    pr.fix(
+                        k!["wall", i, "translate"],
+                        format!("the mesh lies {gap:.4e} m away from every particle (mesh {:?} .. {:?})", a.to_array(), b.to_array()),
+                        "check translate, rotate and scale (or allow_unusual_scale = true if it is right)",
+                    );
+                }
+            }
+        }
+    }
+
     // Output.
+    let shell_walls: Vec<usize> = match &case.output.shell_walls {
+        Some(names) => names
+            .iter()
+            .filter_map(|name| {
+                let found = wall_index.get(name.as_str()).copied();
+                if found.is_none() {
+                    pr.fix(
+                        k!["output", "shell_walls"],
+                        format!("no wall is named \"{name}\""),
+                        format!(
+                            "use names from {:?}",
+                            case.walls.iter().map(|w| &w.name).collect::<Vec<_>>()
+                        ),
+                    );
+                }
+                found
+            })
+            .collect(),
+        None => (0..walls.len())
+            .filter(|&w| matches!(walls[w].shape, Shape::Cylinder(_)))
+            .collect(),
+    };
     let end_wall = match &case.output.end_wall {
         Some(name) => match wall_index.get(name.as_str()) {
             Some(&w) => Some(w),
@@ -665,6 +729,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         domain,
         max_overlap_ratio,
         end_wall,
+        shell_walls,
         time_step: TimeStepReport {
             rayleigh,
             contact_time,
@@ -683,11 +748,25 @@ fn wall_keys(kind: WallKind) -> &'static [&'static str] {
         WallKind::Plane => &["point", "normal"],
         WallKind::Cylinder => &["centre", "axis", "radius", "length"],
         WallKind::Disc => &["centre", "normal", "radius", "inner_radius"],
+        WallKind::Mesh => &[
+            "file",
+            "scale",
+            "rotate",
+            "translate",
+            "coplanar_degrees",
+            "allow_unusual_scale",
+        ],
     }
 }
 
-fn wall_shape(pr: &mut Problems, i: usize, w: &WallEntry) -> Option<Shape> {
-    let present: [(&str, bool); 7] = [
+fn wall_shape(
+    pr: &mut Problems,
+    i: usize,
+    w: &WallEntry,
+    case_file: &Path,
+    warnings: &mut Vec<String>,
+) -> Option<Shape> {
+    let present: [(&str, bool); 13] = [
         ("point", w.point.is_some()),
         ("normal", w.normal.is_some()),
         ("centre", w.centre.is_some()),
@@ -695,12 +774,19 @@ fn wall_shape(pr: &mut Problems, i: usize, w: &WallEntry) -> Option<Shape> {
         ("radius", w.radius.is_some()),
         ("length", w.length.is_some()),
         ("inner_radius", w.inner_radius.is_some()),
+        ("file", w.file.is_some()),
+        ("scale", w.scale.is_some()),
+        ("rotate", w.rotate.is_some()),
+        ("translate", w.translate.is_some()),
+        ("coplanar_degrees", w.coplanar_degrees.is_some()),
+        ("allow_unusual_scale", w.allow_unusual_scale),
     ];
     let allowed = wall_keys(w.kind);
     let kind_name = match w.kind {
         WallKind::Plane => "plane",
         WallKind::Cylinder => "cylinder",
         WallKind::Disc => "disc",
+        WallKind::Mesh => "mesh",
     };
     let mut ok = true;
     for (key, is) in present {
@@ -776,8 +862,117 @@ fn wall_shape(pr: &mut Problems, i: usize, w: &WallEntry) -> Option<Shape> {
                 inner_radius: inner,
             }))
         }
+        WallKind::Mesh => {
+            mesh_shape(pr, i, w, case_file, warnings).map(|m| Shape::Mesh(Box::new(m)))
+        }
     };
     if ok { shape } else { None }
+}
+
+/// Loads, transforms and checks a mesh wall's STL.
+fn mesh_shape(
+    pr: &mut Problems,
+    i: usize,
+    w: &WallEntry,
+    case_file: &Path,
+    warnings: &mut Vec<String>,
+) -> Option<MeshShape> {
+    let name = pr.required(
+        k!["wall", i, "file"],
+        w.file.as_deref(),
+        "file (the STL, relative to the case file)",
+    )?;
+    let path = case_file.parent().unwrap_or(Path::new(".")).join(name);
+    let scale = w.scale.unwrap_or(1.0);
+    if !pr.positive(k!["wall", i, "scale"], scale, "scale") {
+        return None;
+    }
+    let coplanar = w.coplanar_degrees.unwrap_or(DEFAULT_COPLANAR_DEGREES);
+    if !(0.0..=45.0).contains(&coplanar) {
+        pr.fix(
+            k!["wall", i, "coplanar_degrees"],
+            format!("coplanar_degrees must lie in [0, 45], got {coplanar}"),
+            "leave it out for 10 degrees",
+        );
+        return None;
+    }
+    let rotation = match &w.rotate {
+        Some(r) => {
+            let axis = pr.direction(k!["wall", i, "rotate", "axis"], r.axis)?;
+            if !r.degrees.is_finite() {
+                pr.fix(
+                    k!["wall", i, "rotate", "degrees"],
+                    "degrees must be finite",
+                    "degrees = 90",
+                );
+                return None;
+            }
+            crate::Quat::from_axis_angle(axis, r.degrees.to_radians())
+        }
+        None => crate::Quat::IDENTITY,
+    };
+    let translate = match w.translate {
+        Some(t) => pr.finite_point(k!["wall", i, "translate"], t)?,
+        None => Vec3::ZERO,
+    };
+    let raw = match stl::read(&path) {
+        Ok(t) => t,
+        Err(e) => {
+            pr.fix(
+                k!["wall", i, "file"],
+                e.to_string(),
+                "export the mesh again as ASCII or binary STL",
+            );
+            return None;
+        }
+    };
+    let placed: Vec<[Vec3; 3]> = raw
+        .iter()
+        .map(|t| t.map(|v| rotation * (v * scale) + translate))
+        .collect();
+    let mesh = match MeshShape::from_triangles(&placed, coplanar) {
+        Ok(m) => m,
+        Err(e) => {
+            pr.fix(
+                k!["wall", i, "file"],
+                format!("{}: {e}", path.display()),
+                "check the export of the mesh",
+            );
+            return None;
+        }
+    };
+    let info = mesh.info();
+    let wall = &w.name;
+    let file = path.display();
+    if info.removed_degenerate > 0 {
+        warnings.push(format!(
+            "wall \"{wall}\" ({file}): {} degenerate (zero-area) triangles removed. Fix: clean the mesh in the CAD export",
+            info.removed_degenerate
+        ));
+    }
+    if info.removed_duplicate > 0 {
+        warnings.push(format!(
+            "wall \"{wall}\" ({file}): {} duplicate triangles removed. Fix: export each surface once",
+            info.removed_duplicate
+        ));
+    }
+    if info.non_manifold_edges > 0 {
+        warnings.push(format!(
+            "wall \"{wall}\" ({file}): {} non-manifold edges (shared by more than two triangles). \
+             Contacts stay one per physical contact, but the surface is probably not what was meant. \
+             Fix: separate overlapping surfaces into their own walls",
+            info.non_manifold_edges
+        ));
+    }
+    if info.inconsistent_edges > 0 {
+        warnings.push(format!(
+            "wall \"{wall}\" ({file}): {} edges between triangles of opposite winding. Contacts do not \
+             depend on winding, but the mesh's inside and outside are ambiguous. Fix: re-orient the \
+             triangles consistently",
+            info.inconsistent_edges
+        ));
+    }
+    Some(mesh)
 }
 
 fn wall_motion(pr: &mut Problems, i: usize, w: &WallEntry, shape: &Shape) -> Motion {

@@ -10,6 +10,7 @@ pub mod cylinder;
 pub mod disc;
 pub mod mesh;
 pub mod plane;
+pub mod stl;
 
 pub use cylinder::CylinderShell;
 pub use disc::Disc;
