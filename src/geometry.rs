@@ -106,17 +106,18 @@ impl DrumSpec {
             out.push(local(top, -top_half));
             out.push(local(top, top_half));
             out.push(local(base, 0.5 * l.width));
-            // The shell up to the next lifter, on the global segment angles.
+            // The shell up to the next lifter, on the global segment angles, leaving out those
+            // within half a segment of a lifter (they would make sliver triangles).
+            let step = TAU / n as f64;
             let from = centre + half_span;
             let to = TAU * (k + 1) as f64 / l.count as f64 - half_span;
-            let first = (from / TAU * n as f64).floor() as usize + 1;
-            let mut j = first;
+            let mut j = (from / step).floor() as usize + 1;
             loop {
-                let a = TAU * j as f64 / n as f64;
-                if a >= to - 1e-12 {
+                let a = step * j as f64;
+                if a >= to - 0.5 * step {
                     break;
                 }
-                if a > from + 1e-12 {
+                if a > from + 0.5 * step {
                     out.push(circle(a));
                 }
                 j += 1;

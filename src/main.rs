@@ -37,6 +37,117 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+    /// Write STL geometry.
+    Mesh {
+        #[command(subcommand)]
+        what: MeshCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum MeshCommand {
+    /// A drum about the z axis, centred at the origin, with optional lifter bars and end caps.
+    /// Normals point out of the interior; with --caps the surface is closed.
+    Drum {
+        /// Inner diameter, m.
+        #[arg(long)]
+        diameter: f64,
+        /// Length along z, m.
+        #[arg(long)]
+        length: f64,
+        /// Segments of the full circle.
+        #[arg(long)]
+        segments: usize,
+        /// Number of lifter bars (evenly spaced, the first at +x).
+        #[arg(long, default_value_t = 0)]
+        lifters: usize,
+        /// Lifter height from the shell, m.
+        #[arg(long, default_value_t = 0.0)]
+        lifter_height: f64,
+        /// Lifter width at the shell, m.
+        #[arg(long, default_value_t = 0.0)]
+        lifter_width: f64,
+        /// Lifter cross-section.
+        #[arg(long, value_enum, default_value_t = Profile::Rect)]
+        lifter_profile: Profile,
+        /// Close the drum with its two end caps (in the same file).
+        #[arg(long)]
+        caps: bool,
+        /// Write the shell and the two caps as three files: FILE-shell.stl, FILE-back.stl
+        /// (z = -L/2) and FILE-front.stl (z = +L/2).
+        #[arg(long, conflicts_with = "caps")]
+        split: bool,
+        /// Output STL (binary).
+        #[arg(short, long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Profile {
+    Rect,
+    Trapezoid,
+}
+
+fn mesh_command(what: MeshCommand) -> ExitCode {
+    use tumble::geometry::{DrumSpec, LifterProfile, Lifters, faceting_error};
+    let MeshCommand::Drum {
+        diameter,
+        length,
+        segments,
+        lifters,
+        lifter_height,
+        lifter_width,
+        lifter_profile,
+        caps,
+        split,
+        out,
+    } = what;
+    let spec = DrumSpec {
+        diameter,
+        length,
+        segments,
+        lifters: (lifters > 0).then_some(Lifters {
+            count: lifters,
+            height: lifter_height,
+            width: lifter_width,
+            profile: match lifter_profile {
+                Profile::Rect => LifterProfile::Rectangle,
+                Profile::Trapezoid => LifterProfile::Trapezoid,
+            },
+        }),
+    };
+    let stem = out.with_extension("");
+    let files: Vec<(PathBuf, Result<Vec<[tumble::Vec3; 3]>, _>)> = if split {
+        let name = |suffix: &str| PathBuf::from(format!("{}-{suffix}.stl", stem.display()));
+        vec![
+            (name("shell"), spec.triangles(false)),
+            (name("back"), spec.cap(false)),
+            (name("front"), spec.cap(true)),
+        ]
+    } else {
+        vec![(out.clone(), spec.triangles(caps))]
+    };
+    for (path, triangles) in files {
+        let triangles = match triangles {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("tumble mesh drum: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        if let Err(e) = tumble::wall::stl::write(&path, &triangles) {
+            eprintln!("tumble mesh drum: cannot write {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+        println!("wrote {} ({} triangles)", path.display(), triangles.len());
+    }
+    println!(
+        "faceting error (sagitta) {:.3e} m = {:.4}% of the radius",
+        faceting_error(diameter, segments),
+        100.0 * faceting_error(diameter, segments) / (0.5 * diameter)
+    );
+    ExitCode::SUCCESS
 }
 
 fn format_duration(seconds: f64) -> String {
@@ -53,6 +164,7 @@ fn format_duration(seconds: f64) -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Mesh { what } => mesh_command(what),
         Command::Check { case } => match tumble::config::load(&case) {
             Ok(scene) => {
                 print!("{}", tumble::report::check_report(&scene));

@@ -3,6 +3,7 @@
 use crate::kinematics::Motion;
 use crate::material::{sphere_inertia, sphere_mass};
 use crate::scene::Scene;
+use crate::wall::Shape;
 use std::fmt::Write;
 
 /// Froude number `Fr = W^2 R / g` and critical speed `n_c = (60/2 pi) sqrt(g/R)` (RPM) of a
@@ -170,6 +171,28 @@ pub fn check_report(scene: &Scene) -> String {
                 let (fr, nc) = froude(r.omega, radius, g);
                 let _ = write!(line, "; Froude number {fr:.4}, critical speed {nc:.2} RPM");
             }
+        }
+        if let Shape::Mesh(m) = &w.shape {
+            let i = m.info();
+            let _ = write!(
+                line,
+                "\n    mesh: {} triangles, {} vertices, bounding box {:?} .. {:?} m, smallest edge {:.4e} m, {}, {}",
+                i.triangles,
+                i.vertices,
+                i.bbox_min.to_array(),
+                i.bbox_max.to_array(),
+                i.smallest_edge,
+                if i.closed() {
+                    "closed".to_string()
+                } else {
+                    format!("open ({} boundary edges)", i.boundary_edges)
+                },
+                if i.consistently_oriented() {
+                    "consistently oriented"
+                } else {
+                    "INCONSISTENTLY oriented"
+                }
+            );
         }
         let _ = writeln!(s, "{line}");
     }

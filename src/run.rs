@@ -69,7 +69,7 @@ pub fn run(
         TimeseriesWriter::create(out, sim.walls()).map_err(|e| RunError::io(out, e))?;
     let mut snapshots = if scene.vtk_every > 0 {
         let mut s = SnapshotSeries::create(out).map_err(|e| RunError::io(out, e))?;
-        s.write(sim.particles(), 0.0)
+        s.write(sim.particles(), sim.walls(), 0.0)
             .map_err(|e| RunError::io(out.join("vtk"), e))?;
         Some(s)
     } else {
@@ -103,7 +103,7 @@ pub fn run(
             if let Some(s) = snapshots.as_mut()
                 && step % scene.vtk_every == 0
             {
-                s.write(sim.particles(), sim.time())
+                s.write(sim.particles(), sim.walls(), sim.time())
                     .map_err(|e| RunError::io(out.join("vtk"), e))?;
             }
         }

@@ -131,3 +131,122 @@ fn exit_codes_distinguish_bad_input_from_runtime_failure() {
     // The last state is kept for diagnosis.
     assert!(out.join("final.csv").exists());
 }
+
+#[test]
+fn mesh_drum_writes_watertight_stl_and_runs_with_mesh_snapshots() {
+    let dir = scratch("mesh_drum_cli");
+    let stl = dir.join("drum.stl");
+    let status = tumble()
+        .args([
+            "mesh",
+            "drum",
+            "--diameter",
+            "0.12",
+            "--length",
+            "0.03",
+            "--segments",
+            "96",
+        ])
+        .args([
+            "--lifters",
+            "4",
+            "--lifter-height",
+            "0.008",
+            "--lifter-width",
+            "0.008",
+            "--caps",
+            "-o",
+        ])
+        .arg(&stl)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let triangles = tumble::wall::stl::read(&stl).unwrap();
+    let mesh = tumble::wall::MeshShape::from_triangles(&triangles, 10.0).unwrap();
+    assert!(mesh.info().closed() && mesh.info().consistently_oriented());
+    // Invalid geometry is bad input.
+    let bad = tumble()
+        .args([
+            "mesh",
+            "drum",
+            "--diameter",
+            "0.12",
+            "--length",
+            "0.03",
+            "--segments",
+            "4",
+            "-o",
+        ])
+        .arg(dir.join("bad.stl"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+
+    // The small drum with the mesh as its wall; snapshots include the mesh, posed.
+    let split = dir.join("parts.stl");
+    assert!(
+        tumble()
+            .args([
+                "mesh",
+                "drum",
+                "--diameter",
+                "0.12",
+                "--length",
+                "0.03",
+                "--segments",
+                "96",
+                "--split",
+                "-o"
+            ])
+            .arg(&split)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let mut case = String::from(SMALL_DRUM);
+    let walls_at = case.find("[[wall]]").unwrap();
+    let particles_at = case.find("[[particles]]").unwrap();
+    let rotation = "rotation = { rpm = 30, axis = [0, 0, 1], axis_point = [0, 0, 0] }";
+    let mut walls = String::new();
+    for part in ["shell", "back", "front"] {
+        walls += &format!(
+            "[[wall]]\nname = \"{part}\"\nkind = \"mesh\"\nmaterial = \"liner\"\nfile = \"parts-{part}.stl\"\n{rotation}\n\n"
+        );
+    }
+    case.replace_range(walls_at..particles_at, &walls);
+    let case = case.replace(
+        "region = { kind = \"inside_wall\", wall = \"shell\" }",
+        "region = { kind = \"cylinder\", centre = [0, 0, 0], axis = [0, 0, 1], radius = 0.059, length = 0.029 }",
+    );
+    let path = dir.join("mesh-drum.toml");
+    std::fs::write(&path, case).unwrap();
+    let out = dir.join("out");
+    let status = tumble()
+        .args(["run", "--quiet"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("part=\"3\"").count(), 3, "{pvd}");
+    let vtk = vtkio::Vtk::import(out.join("vtk/wall_shell_000002.vtp")).unwrap();
+    let vtkio::model::DataSet::PolyData { pieces, .. } = vtk.data else {
+        panic!("not PolyData")
+    };
+    let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+        panic!("not inline")
+    };
+    assert_eq!(piece.num_points(), 192);
+    // At t = 0.04 s the drum has turned by 30 RPM * 0.04 s = 0.02 turns: the first vertex,
+    // at angle 0 in the file, is at angle 2 pi 0.02.
+    let vtkio::model::IOBuffer::F64(p) = &piece.points else {
+        panic!("f64 points")
+    };
+    let angle = p[1].atan2(p[0]);
+    assert!(
+        (angle - std::f64::consts::TAU * 0.02).abs() < 1e-6,
+        "angle {angle}"
+    );
+}

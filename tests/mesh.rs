@@ -369,9 +369,7 @@ fn drops_onto_shared_edges_and_vertices_bounce_like_the_plane() {
     let file = stl(&dir, "floor.stl", &triangles);
     let v = Vec3::new(0.0, 0.0, -0.5);
     let mut hits = vec![("shared edge", Vec3::new(0.25, 0.0, 0.0))];
-    for k in [6] {
-        hits.push(("shared vertex", vertices_with(&triangles, k)[0]));
-    }
+    hits.push(("shared vertex", vertices_with(&triangles, 6)[0]));
     hits.push(("diagonal", Vec3::new(0.25, 0.25, 0.0)));
     for (what, at) in hits {
         let start = at + Vec3::Z * (R + 1e-4);

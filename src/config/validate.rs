@@ -1452,13 +1452,15 @@ fn estimate_impact_velocity(gravity: Vec3, particles: &[ParticleInit], walls: &[
     v_particles.max(v_walls).max(v_fall).max(0.1)
 }
 
-/// A box around the space the walls can occupy, with a margin of a few radii, when the walls
-/// close the scene (a cylinder or mesh wall and no infinite plane); `None` otherwise.
+/// A box around the space the walls can occupy, with a margin of a few radii, for an analytic
+/// drum (a cylinder wall and no infinite plane). Whether meshes enclose the particles is not
+/// guessed: with mesh walls `[simulation] domain` is given or there is none.
 fn derived_domain(walls: &[Wall], r_max: f64) -> Option<Domain> {
-    let closing = walls
+    let drum = walls.iter().any(|w| matches!(w.shape, Shape::Cylinder(_)));
+    let open = walls
         .iter()
-        .any(|w| matches!(w.shape, Shape::Cylinder(_) | Shape::Mesh(_)));
-    if !closing || walls.iter().any(|w| matches!(w.shape, Shape::Plane(_))) {
+        .any(|w| matches!(w.shape, Shape::Plane(_) | Shape::Mesh(_)));
+    if !drum || open {
         return None;
     }
     let mut lo = Vec3::splat(f64::INFINITY);

@@ -1,18 +1,23 @@
 //! VTK XML PolyData particle snapshots (`.vtp`, written with `vtkio`) and the ParaView series
 //! file (`.pvd`) that lists them with their times.
 
+use crate::kinematics::Pose;
 use crate::particles::Particles;
+use crate::wall::{Shape, Wall};
 use std::path::{Path, PathBuf};
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, ElementType, IOBuffer, PolyDataPiece,
     Version, VertexNumbers, Vtk,
 };
 
-/// Writes numbered snapshots into a folder and keeps the `.pvd` index current.
+/// Writes numbered snapshots into a folder and keeps the `.pvd` index current. Each
+/// snapshot has the particles (part 0) and every mesh wall at its pose (parts 1, 2, ...).
 pub struct SnapshotSeries {
     dir: PathBuf,
     pvd: PathBuf,
-    entries: Vec<(f64, String)>,
+    /// `(time, part, file)`.
+    entries: Vec<(f64, usize, String)>,
+    snapshots: usize,
 }
 
 impl SnapshotSeries {
@@ -24,21 +29,39 @@ impl SnapshotSeries {
             dir: vtk,
             pvd: dir.join("particles.pvd"),
             entries: Vec::new(),
+            snapshots: 0,
         })
     }
 
-    /// Writes the particles at time `t` and rewrites the index.
-    pub fn write(&mut self, p: &Particles, t: f64) -> std::io::Result<PathBuf> {
-        let name = format!("particles_{:06}.vtp", self.entries.len());
+    /// Writes the particles and the mesh walls (posed for time `t`) and rewrites the index.
+    pub fn write(&mut self, p: &Particles, walls: &[Wall], t: f64) -> std::io::Result<PathBuf> {
+        let k = self.snapshots;
+        self.snapshots += 1;
+        let name = format!("particles_{k:06}.vtp");
         let path = self.dir.join(&name);
         write_vtp(&path, p)?;
-        self.entries.push((t, format!("vtk/{name}")));
+        self.entries.push((t, 0, format!("vtk/{name}")));
+        let mut part = 0;
+        for w in walls {
+            if let Shape::Mesh(m) = &w.shape {
+                part += 1;
+                let name = format!("wall_{}_{k:06}.vtp", w.name);
+                let pose = Pose::at(&w.motion, t);
+                let points: Vec<f64> = m
+                    .vertices()
+                    .iter()
+                    .flat_map(|v| pose.to_world(*v).to_array())
+                    .collect();
+                write_mesh_vtp(&self.dir.join(&name), points, m.indices())?;
+                self.entries.push((t, part, format!("vtk/{name}")));
+            }
+        }
         let mut xml = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
         );
-        for (t, file) in &self.entries {
+        for (t, part, file) in &self.entries {
             xml.push_str(&format!(
-                "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+                "    <DataSet timestep=\"{t}\" group=\"\" part=\"{part}\" file=\"{file}\"/>\n"
             ));
         }
         xml.push_str("  </Collection>\n</VTKFile>\n");
@@ -66,6 +89,33 @@ fn vectors(name: &str, v: &[crate::Vec3]) -> Attribute {
     })
 }
 
+/// A wall mesh as XML PolyData (triangles).
+fn write_mesh_vtp(path: &Path, points: Vec<f64>, triangles: &[[u32; 3]]) -> std::io::Result<()> {
+    let piece = PolyDataPiece {
+        points: IOBuffer::F64(points),
+        polys: Some(VertexNumbers::XML {
+            connectivity: triangles.iter().flat_map(|t| t.map(u64::from)).collect(),
+            offsets: (1..=triangles.len() as u64).map(|k| 3 * k).collect(),
+        }),
+        ..Default::default()
+    };
+    encode(path, piece)
+}
+
+fn encode(path: &Path, piece: PolyDataPiece) -> std::io::Result<()> {
+    let vtk = Vtk {
+        version: Version::new_xml(1, 0),
+        byte_order: ByteOrder::LittleEndian,
+        title: String::from("tumble"),
+        file_path: None,
+        data: DataSet::inline(piece),
+    };
+    let mut bytes = Vec::new();
+    vtk.write_xml(&mut bytes)
+        .map_err(|e| std::io::Error::other(format!("VTK encoding failed: {e}")))?;
+    super::write_atomic(path, &bytes)
+}
+
 /// One particle snapshot as XML PolyData: a vertex per sphere with `radius`, `velocity`,
 /// `angular_velocity`, `tag` and `id` point data (use ParaView's Glyph filter with
 /// `radius` as scale, factor 2 for a sphere of unit diameter).
@@ -90,15 +140,5 @@ pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
         },
         ..Default::default()
     };
-    let vtk = Vtk {
-        version: Version::new_xml(1, 0),
-        byte_order: ByteOrder::LittleEndian,
-        title: String::from("tumble particles"),
-        file_path: None,
-        data: DataSet::inline(piece),
-    };
-    let mut bytes = Vec::new();
-    vtk.write_xml(&mut bytes)
-        .map_err(|e| std::io::Error::other(format!("VTK encoding failed: {e}")))?;
-    super::write_atomic(path, &bytes)
+    encode(path, piece)
 }
