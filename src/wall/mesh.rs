@@ -73,6 +73,7 @@ enum Feature {
 /// A triangle within reach of a sphere, before reduction.
 #[derive(Clone, Copy, Debug)]
 pub struct Candidate {
+    triangle: u32,
     feature: Feature,
     point: Vec3,
     distance: f64,
@@ -84,8 +85,6 @@ pub struct MeshShape {
     mesh: TriMesh,
     /// Global edge index of each triangle's local edges AB, BC, AC (parry's `OnEdge` order).
     triangle_edges: Vec<[u32; 3]>,
-    /// The two vertices of each edge.
-    edge_vertices: Vec<[u32; 2]>,
     /// Triangles owning each edge (compressed rows).
     edge_owner_start: Vec<u32>,
     edge_owners: Vec<u32>,
@@ -264,7 +263,6 @@ impl MeshShape {
         Ok(Self {
             mesh,
             triangle_edges,
-            edge_vertices,
             edge_owner_start,
             edge_owners,
             vertex_triangle_start,
@@ -298,15 +296,17 @@ impl MeshShape {
     }
 
     /// The contacts of a sphere (centre in the body frame), after the reduction rules of SPEC
-    /// section 7:
+    /// section 7, in the form "a contact is a local minimum of the distance over the surface":
     ///
     /// 1. every triangle within reach gives its closest point and the feature it lies on;
     /// 2. a face contact is kept;
-    /// 3. an edge contact is dropped when a triangle owning the edge has a face contact, and
-    ///    kept once per edge otherwise (a convex edge: one contact, normal from the closest
-    ///    point; a shared edge of coplanar triangles: one contact);
-    /// 4. a vertex contact is dropped when a triangle or an edge that owns the vertex has a
-    ///    face or edge contact, and kept once per vertex otherwise;
+    /// 3. an edge or vertex contact is dropped when a triangle sharing that edge or vertex has
+    ///    a closer point: a face contact on a triangle owning the edge, or the other triangle
+    ///    of a split quad whose closest point is on the quad's outer edge. So a shared edge of
+    ///    coplanar triangles or a convex ridge gives one edge contact (normal from the closest
+    ///    point), and a vertex contact survives only where no neighbour comes closer;
+    /// 4. contacts at the same point (the same edge or vertex reported by each of its
+    ///    triangles) are one;
     /// 5. two surviving contacts whose points lie within a radius and whose normals differ by
     ///    less than the coplanar angle are one contact, the deeper kept: the facets of a
     ///    tessellated curve do not double the force, while a concave corner (a lifter meeting
@@ -340,6 +340,7 @@ impl MeshShape {
                 }
             };
             candidates.push(Candidate {
+                triangle: t,
                 feature,
                 point: projection.point,
                 distance: distance_sq.sqrt(),
@@ -348,27 +349,19 @@ impl MeshShape {
         if candidates.is_empty() {
             return;
         }
-        let has_face = |t: u32| candidates.iter().any(|c| c.feature == Feature::Face(t));
+        // Distances equal to within round-off are the same point of the surface.
+        let tolerance = 1e-12 * radius;
+        let closer_on = |triangles: &[u32], d: f64| {
+            candidates
+                .iter()
+                .any(|c| c.distance < d - tolerance && triangles.contains(&c.triangle))
+        };
         let first = out.len();
-        for (k, c) in candidates.iter().enumerate() {
+        for c in candidates.iter() {
             let keep = match c.feature {
                 Feature::Face(_) => true,
-                Feature::Edge(e) => {
-                    !self.edge_owners(e).iter().any(|&t| has_face(t))
-                        && !candidates[..k]
-                            .iter()
-                            .any(|d| d.feature == Feature::Edge(e))
-                }
-                Feature::Vertex(v) => {
-                    !self.vertex_triangles(v).iter().any(|&t| has_face(t))
-                        && !candidates.iter().any(|d| match d.feature {
-                            Feature::Edge(e) => self.edge_vertices[e as usize].contains(&v),
-                            _ => false,
-                        })
-                        && !candidates[..k]
-                            .iter()
-                            .any(|d| d.feature == Feature::Vertex(v))
-                }
+                Feature::Edge(e) => !closer_on(self.edge_owners(e), c.distance),
+                Feature::Vertex(v) => !closer_on(self.vertex_triangles(v), c.distance),
             };
             if !keep || c.distance <= 0.0 {
                 continue;
@@ -379,10 +372,11 @@ impl MeshShape {
                 normal,
                 overlap: radius - c.distance,
             };
-            // Rule 5: merge with an earlier surviving contact that is the same physical one.
+            // Rules 4 and 5: the same physical contact as an earlier survivor.
             let same = out[first..].iter().position(|h| {
-                h.normal.dot(normal) > self.coplanar_cos
-                    && (h.point - hit.point).length_squared() < r_sq
+                let gap = (h.point - hit.point).length_squared();
+                gap <= (1e3 * tolerance).powi(2)
+                    || (h.normal.dot(normal) > self.coplanar_cos && gap < r_sq)
             });
             match same {
                 Some(i) => {
@@ -447,6 +441,34 @@ mod tests {
             MeshShape::from_triangles(&nan, 10.0),
             Err(MeshError::NonFinite { triangle: 0 })
         ));
+    }
+
+    #[test]
+    fn a_sphere_touching_a_tessellated_drum_has_one_contact() {
+        // Inside a 180-segment drum shell, a bead touching the wall anywhere (on a facet, at the
+        // concave edge between facets, at a quad's diagonal) makes one contact: the facets are
+        // 2 degrees apart, within the coplanar angle, and a split quad's diagonal never shadows
+        // its outer edge.
+        let spec = crate::geometry::DrumSpec {
+            diameter: 0.241,
+            length: 0.064,
+            segments: 180,
+            lifters: None,
+        };
+        let m = MeshShape::from_triangles(&spec.triangles(false).unwrap(), 10.0).unwrap();
+        let mut rng = crate::rng::Rng::new(3);
+        let (mut c, mut out) = (Vec::new(), Vec::new());
+        let (r_drum, r) = (0.1205, 0.00507);
+        for _ in 0..20_000 {
+            let (rho, a) = (
+                rng.range(r_drum - r + 1e-5, r_drum - r + 1e-4),
+                rng.range(0.0, std::f64::consts::TAU),
+            );
+            let x = Vec3::new(rho * a.cos(), rho * a.sin(), rng.range(-0.027, 0.027));
+            out.clear();
+            m.query(x, r, &mut c, &mut out);
+            assert_eq!(out.len(), 1, "at {x}: {out:?}");
+        }
     }
 
     #[test]

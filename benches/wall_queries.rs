@@ -1,0 +1,79 @@
+//! Cost of one sphere-wall query: the validation drum's shell as a 180-segment mesh against the
+//! analytic cylinder, for spheres touching the shell and for spheres in the interior.
+//!
+//!     cargo bench --bench wall_queries
+
+use std::hint::black_box;
+use std::time::Instant;
+use tumble::Vec3;
+use tumble::geometry::DrumSpec;
+use tumble::kinematics::Motion;
+use tumble::rng::Rng;
+use tumble::wall::{CylinderShell, MeshShape, Shape, Wall, WallScratch};
+
+fn time_queries(wall: &Wall, centres: &[Vec3], radius: f64, repeats: usize) -> (f64, usize) {
+    let mut scratch = WallScratch::default();
+    let mut hits = Vec::new();
+    let mut found = 0;
+    let start = Instant::now();
+    for _ in 0..repeats {
+        for c in centres {
+            hits.clear();
+            wall.contacts(black_box(*c), radius, &mut scratch, &mut hits);
+            found += hits.len();
+        }
+    }
+    let ns = start.elapsed().as_secs_f64() * 1e9 / (repeats * centres.len()) as f64;
+    (ns, found / repeats)
+}
+
+fn main() {
+    let (r_drum, r_bead) = (0.1205, 0.00507);
+    let spec = DrumSpec {
+        diameter: 2.0 * r_drum,
+        length: 0.064,
+        segments: 180,
+        lifters: None,
+    };
+    let mesh = MeshShape::from_triangles(&spec.triangles(false).unwrap(), 10.0).unwrap();
+    let analytic = CylinderShell {
+        centre: Vec3::ZERO,
+        axis: Vec3::Z,
+        radius: r_drum,
+        half_length: 0.032,
+    };
+    let walls = [
+        (
+            "analytic cylinder",
+            Wall::new("shell", Shape::Cylinder(analytic), 0, Motion::Fixed),
+        ),
+        (
+            "mesh, 360 triangles",
+            Wall::new("shell", Shape::Mesh(Box::new(mesh)), 0, Motion::Fixed),
+        ),
+    ];
+    let mut rng = Rng::new(1);
+    let mut at_radius = |lo: f64, hi: f64| -> Vec<Vec3> {
+        (0..100_000)
+            .map(|_| {
+                let (r, a) = (rng.range(lo, hi), rng.range(0.0, std::f64::consts::TAU));
+                Vec3::new(r * a.cos(), r * a.sin(), rng.range(-0.027, 0.027))
+            })
+            .collect()
+    };
+    let touching = at_radius(r_drum - r_bead + 1e-5, r_drum - r_bead + 1e-4);
+    let interior = at_radius(0.0, r_drum - 2.0 * r_bead);
+    println!(
+        "{:<22} {:>22} {:>22}",
+        "wall", "touching the shell", "interior (no contact)"
+    );
+    for (name, wall) in &walls {
+        let (t_touch, n_touch) = time_queries(wall, &touching, r_bead, 20);
+        let (t_inner, n_inner) = time_queries(wall, &interior, r_bead, 20);
+        assert_eq!(n_inner, 0);
+        println!(
+            "{name:<22} {:>14.1} ns/query {:>14.1} ns/query   ({} contacts per 100000)",
+            t_touch, t_inner, n_touch
+        );
+    }
+}
