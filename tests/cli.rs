@@ -7,6 +7,17 @@ fn tumble() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tumble"))
 }
 
+/// `tumble run --quiet CASE --out OUT`.
+fn run_quiet(case: &Path, out: &Path) -> std::process::Output {
+    tumble()
+        .args(["run", "--quiet"])
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 /// A fresh folder under cargo's scratch space for integration tests.
 fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
@@ -24,14 +35,7 @@ fn run_writes_every_output() {
     let case = dir.join("drum.toml");
     std::fs::write(&case, SMALL_DRUM).unwrap();
     let out = dir.join("out");
-    let status = tumble()
-        .args(["run", "--quiet"])
-        .arg(&case)
-        .arg("--out")
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(run_quiet(&case, &out).status.success());
 
     // timeseries.csv: SPEC section 9 columns first, one row per 100 steps (5000 steps).
     let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
@@ -118,13 +122,7 @@ fn exit_codes_distinguish_bad_input_from_runtime_failure() {
         .replace("duration = 0.05", "duration = 2");
     std::fs::write(&unstable, text).unwrap();
     let out = dir.join("unstable-out");
-    let output = tumble()
-        .args(["run", "--quiet"])
-        .arg(&unstable)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let output = run_quiet(&unstable, &out);
     assert_eq!(output.status.code(), Some(1));
     let err = String::from_utf8_lossy(&output.stderr);
     assert!(err.contains("run stopped") && err.contains("dt"), "{err}");
@@ -221,14 +219,7 @@ fn mesh_drum_writes_watertight_stl_and_runs_with_mesh_snapshots() {
     let path = dir.join("mesh-drum.toml");
     std::fs::write(&path, case).unwrap();
     let out = dir.join("out");
-    let status = tumble()
-        .args(["run", "--quiet"])
-        .arg(&path)
-        .arg("--out")
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    assert!(run_quiet(&path, &out).status.success());
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
     assert_eq!(pvd.matches("part=\"3\"").count(), 3, "{pvd}");
     let vtk = vtkio::Vtk::import(out.join("vtk/wall_shell_000002.vtp")).unwrap();

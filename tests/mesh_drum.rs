@@ -78,8 +78,18 @@ struct Run {
     angle: Vec<f64>,
 }
 
+/// The reduced drum: one revolution (2 s) averaged after the bed has formed (rotation from
+/// 0.6 s, full speed at 0.8 s).
 fn simulate(text: &str) -> Run {
-    let scene = scene(text);
+    simulate_from(text, Path::new("tests/inline.toml"), 1.8)
+}
+
+/// Runs case text (relative paths resolved against `file`), sampling from `from` seconds.
+fn simulate_from(text: &str, file: &Path, from: f64) -> Run {
+    let scene = match tumble::config::load_str(text, file) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
     let roles = scene.roles();
     let mut sim = scene.simulation().unwrap();
     let weight = sim.particles().total_mass() * 9.81;
@@ -89,8 +99,7 @@ fn simulate(text: &str) -> Run {
         balance: Vec::new(),
         angle: Vec::new(),
     };
-    // One revolution (2 s) after the bed has formed (rotation from 0.6 s, full speed at 0.8 s).
-    let start = (1.8 / sim.dt()) as u64;
+    let start = (from / sim.dt()) as u64;
     for step in 0..scene.steps() {
         sim.step();
         if step >= start && step % 10 == 0 {
@@ -117,10 +126,8 @@ fn mean_and_error(x: &[f64]) -> (f64, f64) {
     (mean, (var / batches as f64).sqrt())
 }
 
-#[test]
-fn a_mesh_drum_turns_its_bed_like_the_analytic_drum() {
-    let analytic = simulate(&drum_case(&analytic_walls()));
-    let mesh = simulate(&drum_case(&mesh_walls()));
+/// The mesh run matches the analytic run, and both balance the charge's torque.
+fn compare(analytic: &Run, mesh: &Run) {
     for (what, a, m) in [
         ("torque", &analytic.torque, &mesh.torque),
         ("contacts", &analytic.contacts, &mesh.contacts),
@@ -135,7 +142,7 @@ fn a_mesh_drum_turns_its_bed_like_the_analytic_drum() {
             "{what} differs"
         );
     }
-    for (name, run) in [("analytic", &analytic), ("mesh", &mesh)] {
+    for (name, run) in [("analytic", analytic), ("mesh", mesh)] {
         let (t, _) = mean_and_error(&run.torque);
         let (b, _) = mean_and_error(&run.balance);
         eprintln!("{name}: torque {t:.5} N m, -M g x_c {b:.5} N m");
@@ -144,4 +151,37 @@ fn a_mesh_drum_turns_its_bed_like_the_analytic_drum() {
             "{name}: drive torque {t} vs -M g x_c {b}"
         );
     }
+}
+
+#[test]
+fn a_mesh_drum_turns_its_bed_like_the_analytic_drum() {
+    let analytic = simulate(&drum_case(&analytic_walls()));
+    let mesh = simulate(&drum_case(&mesh_walls()));
+    compare(&analytic, &mesh);
+}
+
+/// The full validation drum (SPEC section 10), 1200 glass beads, as meshes and as analytic
+/// walls, both from the bed settled in the mesh drum (it lies inside the facets, so it is
+/// valid in the analytic drum too) and turning at 20 RPM from t = 0: 0.5 s to form the flow,
+/// then one revolution (3 s) averaged. About 20 minutes:
+///
+///     cargo test --release --test mesh_drum -- --ignored
+#[test]
+#[ignore = "long: the full validation drum, about 20 minutes"]
+fn the_validation_drum_as_mesh_turns_like_the_analytic_drum() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/bench");
+    let read = |name: &str| {
+        std::fs::read_to_string(dir.join(name))
+            .unwrap()
+            .replace("duration = 0.02", "duration = 3.5")
+            .replace("output_every = 1000", "output_every = 100000")
+            .replace(
+                "../states/xu2010-settled.csv",
+                "../states/xu2010-mesh-settled.csv",
+            )
+    };
+    let file = dir.join("inline.toml");
+    let analytic = simulate_from(&read("xu2010-20rpm-settled.toml"), &file, 0.5);
+    let mesh = simulate_from(&read("xu2010-mesh-20rpm-settled.toml"), &file, 0.5);
+    compare(&analytic, &mesh);
 }
