@@ -37,6 +37,19 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+    /// Run the verification suite (Chung & Ooi benchmarks, convergence, hard cases) and write
+    /// its report with plots. Exits 1 if any check fails.
+    Verify {
+        /// Fewer sweep points (under two minutes); the full suite otherwise.
+        #[arg(long)]
+        quick: bool,
+        /// Run only these cases (t1 ... t8, thornton, history, convergence, energy, hard).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Folder for report.md and the plots.
+        #[arg(long, short, default_value = "verify")]
+        out: PathBuf,
+    },
     /// Write STL geometry.
     Mesh {
         #[command(subcommand)]
@@ -165,6 +178,42 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Mesh { what } => mesh_command(what),
+        Command::Verify { quick, only, out } => {
+            use tumble::verify::{Effort, cases, report, suite};
+            if let Some(bad) = only
+                .iter()
+                .find(|o| !cases::ALL.iter().any(|(n, _)| n == o))
+            {
+                eprintln!(
+                    "tumble verify: no case named {bad:?}; cases are {:?}",
+                    cases::ALL.iter().map(|(n, _)| *n).collect::<Vec<_>>()
+                );
+                return ExitCode::from(2);
+            }
+            let effort = if quick { Effort::Quick } else { Effort::Full };
+            let start = Instant::now();
+            let results = suite(effort, &only);
+            print!("{}", report::table(&results));
+            let heading = if quick {
+                "Verification report (quick)"
+            } else {
+                "Verification report"
+            };
+            if let Err(e) = report::write(&results, &out, "", heading) {
+                eprintln!("tumble verify: {e}");
+                return ExitCode::from(1);
+            }
+            println!(
+                "report: {} ({:.0} s)",
+                out.join("report.md").display(),
+                start.elapsed().as_secs_f64()
+            );
+            if results.iter().all(|r| r.passed()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
         Command::Check { case } => match tumble::config::load(&case) {
             Ok(scene) => {
                 print!("{}", tumble::report::check_report(&scene));

@@ -114,6 +114,16 @@ impl Simulation {
         self.step
     }
 
+    /// Time of the state the last force evaluation saw: the end of the step for velocity
+    /// Verlet, its start for the Euler schemes.
+    pub fn force_time(&self) -> f64 {
+        if self.integrator.evaluates_after_drift() {
+            self.time
+        } else {
+            self.time - self.dt
+        }
+    }
+
     pub fn dt(&self) -> f64 {
         self.dt
     }

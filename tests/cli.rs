@@ -241,3 +241,28 @@ fn mesh_drum_writes_watertight_stl_and_runs_with_mesh_snapshots() {
         "angle {angle}"
     );
 }
+
+#[test]
+fn verify_prints_the_table_and_writes_the_report() {
+    let dir = scratch("verify_cli");
+    let output = tumble()
+        .args(["verify", "--quick", "--only", "t7,t1", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let table = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        table.contains("expected") && table.contains("t1") && table.contains("0 failed"),
+        "{table}"
+    );
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("Chung & Ooi test 7") && report.contains("t1-force-time.png"));
+    assert!(dir.join("t1-force-time.png").exists());
+    let unknown = tumble().args(["verify", "--only", "t99"]).output().unwrap();
+    assert_eq!(unknown.status.code(), Some(2));
+}

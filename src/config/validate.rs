@@ -25,6 +25,9 @@ use std::path::Path;
 pub const MAX_DT_FRACTION_OF_RAYLEIGH: f64 = 0.3;
 /// SPEC section 6: an elastic contact at the impact speed must last at least this many steps.
 pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
+/// Largest distance a particle at the impact speed may move in one step, as a fraction of the
+/// smallest radius (tunnelling through thin walls).
+pub const MAX_TRAVEL_PER_STEP: f64 = 0.1;
 
 impl From<&str> for KeySeg {
     fn from(s: &str) -> Self {
@@ -544,6 +547,25 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             format!("set dt <= {limit:.3e}, lower youngs_modulus, or set allow_large_dt = true if you know better"),
         );
     }
+    // Tunnelling: a particle must not move a good part of its radius in one step, or it can
+    // pass through a thin wall (a mesh sheet) between two force evaluations.
+    let r_smallest = radius_min.iter().copied().fold(f64::INFINITY, f64::min);
+    let travel = impact_velocity * sim.dt;
+    if travel > MAX_TRAVEL_PER_STEP * r_smallest && !sim.allow_large_dt {
+        pr.fix(
+            k!["simulation", "dt"],
+            format!(
+                "at {impact_velocity:.3} m/s a particle moves {travel:.3e} m per step, {:.0}% of the smallest radius \
+                 {r_smallest:.3e} m (limit {:.0}%): it could pass through a thin wall without touching it",
+                100.0 * travel / r_smallest,
+                100.0 * MAX_TRAVEL_PER_STEP
+            ),
+            format!(
+                "set dt <= {:.3e}, or allow_large_dt = true if no wall is thin",
+                MAX_TRAVEL_PER_STEP * r_smallest / impact_velocity
+            ),
+        );
+    }
 
     // The integrator's own restitution error (e.g. forward Euler adding energy).
     for summary in &summaries {
@@ -553,7 +575,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         let e = summary.realised_restitution;
         let (a, b) = summary.materials;
         let pair = format!("{} - {}", materials[a].name, materials[b].name);
-        if e_dt > 1.0 || (e_dt - e).abs() > 0.01 * e {
+        if (e_dt - e).abs() > 0.01 * e {
             warnings.push(format!(
                 "pair {pair}: an isolated impact at {impact_velocity:.3} m/s rebounds with e = {e_dt:.4} when integrated \
                  with {:?} at dt = {:.3e} s, against e = {e:.4} for the exact contact law{}. \

@@ -1,0 +1,208 @@
+//! The verification suite behind `tumble verify`: external impact benchmarks (Chung & Ooi
+//! 2011, Thornton et al. 2013), history corrections, integrator convergence and hard cases,
+//! each compared with theory or the reference data in `cases/verify/chung_ooi.toml` (a
+//! verbatim copy of the project's external reference), never with numbers tumble produced.
+//!
+//! Every case is also a case file under `cases/verify/`; the suite loads it and sweeps the
+//! parameters the benchmark varies.
+
+pub mod cases;
+pub mod measure;
+pub mod plot;
+pub mod report;
+
+use crate::scene::Scene;
+use std::path::Path;
+
+/// How a check compares its obtained value with the expected one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tolerance {
+    /// `|obtained / expected - 1| <= x`.
+    Relative(f64),
+    /// `|obtained - expected| <= x`.
+    Absolute(f64),
+    /// `obtained <= expected` (an upper bound).
+    AtMost,
+    /// `obtained >= expected` (a lower bound).
+    AtLeast,
+}
+
+/// One comparison of an obtained value with an expected one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    pub quantity: String,
+    pub expected: f64,
+    pub obtained: f64,
+    pub tolerance: Tolerance,
+    /// Where the expected value comes from, and why the tolerance is what it is.
+    pub basis: String,
+}
+
+impl Check {
+    pub fn new(
+        quantity: impl Into<String>,
+        expected: f64,
+        obtained: f64,
+        tolerance: Tolerance,
+        basis: impl Into<String>,
+    ) -> Self {
+        Self {
+            quantity: quantity.into(),
+            expected,
+            obtained,
+            tolerance,
+            basis: basis.into(),
+        }
+    }
+
+    /// The error in the tolerance's own terms (relative or absolute).
+    pub fn error(&self) -> f64 {
+        match self.tolerance {
+            Tolerance::Relative(_) => (self.obtained / self.expected - 1.0).abs(),
+            Tolerance::Absolute(_) => (self.obtained - self.expected).abs(),
+            Tolerance::AtMost | Tolerance::AtLeast => self.obtained - self.expected,
+        }
+    }
+
+    pub fn passed(&self) -> bool {
+        if !self.obtained.is_finite() {
+            return false;
+        }
+        match self.tolerance {
+            Tolerance::Relative(x) | Tolerance::Absolute(x) => self.error() <= x,
+            Tolerance::AtMost => self.obtained <= self.expected,
+            Tolerance::AtLeast => self.obtained >= self.expected,
+        }
+    }
+}
+
+/// What one case found: its checks and its figures.
+#[derive(Clone, Debug, Default)]
+pub struct CaseResult {
+    /// Short name (`t1`, `t4-oblique`, ...), as `--only` takes it.
+    pub name: String,
+    pub title: String,
+    /// What was done and what the theory says, for the report (Markdown).
+    pub description: String,
+    pub checks: Vec<Check>,
+    pub figures: Vec<plot::Figure>,
+}
+
+impl CaseResult {
+    pub fn new(name: &str, title: &str, description: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            title: title.into(),
+            description: description.into(),
+            ..Default::default()
+        }
+    }
+
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(Check::passed)
+    }
+
+    pub fn check(&mut self, c: Check) {
+        self.checks.push(c);
+    }
+}
+
+/// How much of each case to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effort {
+    /// Fewer sweep points: the whole suite in under two minutes (part of `cargo test`).
+    Quick,
+    /// Every sweep point of the benchmarks.
+    Full,
+}
+
+/// Loads an embedded verification case file.
+pub fn load_case(name: &str, text: &str) -> Scene {
+    match crate::config::load_str(text, &Path::new("cases/verify").join(name)) {
+        Ok(s) => s,
+        Err(e) => panic!("the verification case {name} is invalid:\n{e}"),
+    }
+}
+
+/// The reference data (`cases/verify/chung_ooi.toml`).
+pub fn reference() -> toml::Value {
+    toml::from_str(include_str!("../../cases/verify/chung_ooi.toml"))
+        .expect("the embedded reference file parses")
+}
+
+/// The `[[case]]` of the reference file with this id.
+pub fn reference_case(reference: &toml::Value, id: &str) -> toml::Value {
+    reference
+        .get("case")
+        .and_then(|c| c.as_array())
+        .and_then(|cases| {
+            cases
+                .iter()
+                .find(|c| c.get("id").and_then(|i| i.as_str()) == Some(id))
+        })
+        .cloned()
+        .unwrap_or_else(|| panic!("reference case {id} is missing"))
+}
+
+/// A number at a dotted path of a reference case (`expected.max_overlap`).
+pub fn number(case: &toml::Value, path: &str) -> f64 {
+    let mut v = case;
+    for key in path.split('.') {
+        v = v
+            .get(key)
+            .unwrap_or_else(|| panic!("reference key {path} is missing"));
+    }
+    v.as_float()
+        .or_else(|| v.as_integer().map(|i| i as f64))
+        .unwrap_or_else(|| panic!("reference key {path} is not a number"))
+}
+
+/// A list of numbers (`e_target`).
+pub fn numbers(case: &toml::Value, path: &str) -> Vec<f64> {
+    let mut v = case;
+    for key in path.split('.') {
+        v = v
+            .get(key)
+            .unwrap_or_else(|| panic!("reference key {path} is missing"));
+    }
+    v.as_array()
+        .unwrap_or_else(|| panic!("reference key {path} is not a list"))
+        .iter()
+        .map(|x| {
+            x.as_float()
+                .or_else(|| x.as_integer().map(|i| i as f64))
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
+}
+
+/// A list of `[x, y]` pairs (`sliding_limit_et`).
+pub fn pairs(case: &toml::Value, path: &str) -> Vec<(f64, f64)> {
+    let mut v = case;
+    for key in path.split('.') {
+        v = v
+            .get(key)
+            .unwrap_or_else(|| panic!("reference key {path} is missing"));
+    }
+    v.as_array()
+        .unwrap_or_else(|| panic!("reference key {path} is not a list"))
+        .iter()
+        .map(|p| {
+            let a = p.as_array().cloned().unwrap_or_default();
+            let f = |x: Option<&toml::Value>| {
+                x.and_then(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                    .unwrap_or(f64::NAN)
+            };
+            (f(a.first()), f(a.get(1)))
+        })
+        .collect()
+}
+
+/// Runs the cases selected by `only` (all when empty).
+pub fn suite(effort: Effort, only: &[String]) -> Vec<CaseResult> {
+    cases::ALL
+        .iter()
+        .filter(|(name, _)| only.is_empty() || only.iter().any(|o| o == name))
+        .map(|(_, run)| run(effort))
+        .collect()
+}
