@@ -46,9 +46,12 @@ enum Command {
         /// Run only these cases (t1 ... t8, thornton, history, convergence, energy, hard).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
-        /// Folder for report.md and the plots.
+        /// Folder for the plots (and report.md unless --report says otherwise).
         #[arg(long, short, default_value = "verify")]
         out: PathBuf,
+        /// Where to write the Markdown report (default OUT/report.md).
+        #[arg(long)]
+        report: Option<PathBuf>,
     },
     /// Write STL geometry.
     Mesh {
@@ -178,7 +181,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Mesh { what } => mesh_command(what),
-        Command::Verify { quick, only, out } => {
+        Command::Verify {
+            quick,
+            only,
+            out,
+            report: report_path,
+        } => {
             use tumble::verify::{Effort, cases, report, suite};
             if let Some(bad) = only
                 .iter()
@@ -199,13 +207,23 @@ fn main() -> ExitCode {
             } else {
                 "Verification report"
             };
-            if let Err(e) = report::write(&results, &out, "", heading) {
+            let markdown = report_path.unwrap_or_else(|| out.join("report.md"));
+            // Plots are linked relative to the report.
+            let prefix = markdown
+                .parent()
+                .and_then(|p| out.strip_prefix(p).ok())
+                .map(|p| {
+                    let s = p.display().to_string();
+                    if s.is_empty() { s } else { format!("{s}/") }
+                })
+                .unwrap_or_else(|| format!("{}/", out.display()));
+            if let Err(e) = report::write(&results, &out, &markdown, &prefix, heading) {
                 eprintln!("tumble verify: {e}");
                 return ExitCode::from(1);
             }
             println!(
                 "report: {} ({:.0} s)",
-                out.join("report.md").display(),
+                markdown.display(),
                 start.elapsed().as_secs_f64()
             );
             if results.iter().all(|r| r.passed()) {

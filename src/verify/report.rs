@@ -66,11 +66,12 @@ fn counts(results: &[CaseResult]) -> (usize, usize) {
     (n, failed)
 }
 
-/// Writes `dir/report.md` and its plots `dir/<figure>.png`. `plots_prefix` is how the report
-/// links to the plots (`""` when they sit beside it).
+/// Writes the Markdown report to `markdown` and its plots to `dir/<figure>.png`.
+/// `plots_prefix` is how the report links to the plots (`""` when they sit beside it).
 pub fn write(
     results: &[CaseResult],
     dir: &Path,
+    markdown: &Path,
     plots_prefix: &str,
     heading: &str,
 ) -> Result<(), String> {
@@ -128,6 +129,5 @@ pub fn write(
             let _ = writeln!(md, "\n![{}]({plots_prefix}{}.png)", f.title, f.name);
         }
     }
-    std::fs::write(dir.join("report.md"), md)
-        .map_err(|e| format!("cannot write {}: {e}", dir.join("report.md").display()))
+    std::fs::write(markdown, md).map_err(|e| format!("cannot write {}: {e}", markdown.display()))
 }
