@@ -9,7 +9,7 @@ use tumble::Vec3;
 use tumble::geometry::DrumSpec;
 use tumble::kinematics::Motion;
 use tumble::rng::Rng;
-use tumble::wall::{CylinderShell, MeshShape, Shape, Wall, WallScratch};
+use tumble::wall::{CylinderShell, MeshShape, NearTriangles, Shape, Wall, WallScratch};
 
 fn time_queries(wall: &Wall, centres: &[Vec3], radius: f64, repeats: usize) -> (f64, usize) {
     let mut scratch = WallScratch::default();
@@ -25,6 +25,24 @@ fn time_queries(wall: &Wall, centres: &[Vec3], radius: f64, repeats: usize) -> (
     }
     let ns = start.elapsed().as_secs_f64() * 1e9 / (repeats * centres.len()) as f64;
     (ns, found / repeats)
+}
+
+/// Steady-state cost with each particle's cached nearby triangles (filled on the first pass).
+fn time_cached(wall: &Wall, centres: &[Vec3], radius: f64, repeats: usize) -> f64 {
+    let mut scratch = WallScratch::default();
+    let mut hits = Vec::new();
+    let mut caches = vec![NearTriangles::default(); centres.len()];
+    for (c, cache) in centres.iter().zip(caches.iter_mut()) {
+        wall.contacts_cached(*c, radius, cache, &mut scratch, &mut hits);
+    }
+    let start = Instant::now();
+    for _ in 0..repeats {
+        for (c, cache) in centres.iter().zip(caches.iter_mut()) {
+            hits.clear();
+            wall.contacts_cached(black_box(*c), radius, cache, &mut scratch, &mut hits);
+        }
+    }
+    start.elapsed().as_secs_f64() * 1e9 / (repeats * centres.len()) as f64
 }
 
 fn main() {
@@ -75,5 +93,13 @@ fn main() {
             "{name:<22} {:>14.1} ns/query {:>14.1} ns/query   ({} contacts per 100000)",
             t_touch, t_inner, n_touch
         );
+        if matches!(wall.shape, Shape::Mesh(_)) {
+            let c_touch = time_cached(wall, &touching, r_bead, 20);
+            let c_inner = time_cached(wall, &interior, r_bead, 20);
+            println!(
+                "{:<22} {:>14.1} ns/query {:>14.1} ns/query   (steady state)",
+                "  cached triangles", c_touch, c_inner
+            );
+        }
     }
 }

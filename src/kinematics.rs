@@ -66,11 +66,17 @@ pub struct Pose {
     pub angular_velocity: Vec3,
     /// Pivot of the rotation.
     pub pivot: Vec3,
+    /// Unit rotation axis (zero for a fixed wall).
+    pub axis: Vec3,
+    /// Angle turned since `t = 0`.
+    pub angle: f64,
 }
 
 impl Default for Pose {
     fn default() -> Self {
         Self {
+            axis: Vec3::ZERO,
+            angle: 0.0,
             orientation: Quat::IDENTITY,
             angular_velocity: Vec3::ZERO,
             pivot: Vec3::ZERO,
@@ -87,6 +93,8 @@ impl Pose {
                 orientation: Quat::from_axis_angle(r.axis, r.angle(t)),
                 angular_velocity: r.axis * r.angular_speed(t),
                 pivot: r.axis_point,
+                axis: r.axis,
+                angle: r.angle(t),
             },
         }
     }
@@ -95,6 +103,13 @@ impl Pose {
     #[inline(always)]
     pub fn velocity_at(&self, x: Vec3) -> Vec3 {
         self.angular_velocity.cross(x - self.pivot)
+    }
+
+    /// Distance of `x` from the rotation axis (0 for a fixed wall).
+    #[inline(always)]
+    pub fn distance_from_axis(&self, x: Vec3) -> f64 {
+        let rel = x - self.pivot;
+        (rel - rel.dot(self.axis) * self.axis).length()
     }
 
     /// World position to body frame.

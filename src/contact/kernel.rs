@@ -13,7 +13,7 @@ use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
-use crate::wall::{Wall, WallHit, WallLoad, WallScratch};
+use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
 
 /// Counts of one force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -98,6 +98,9 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     previous_wall_contacts: Vec<WallContact<H::State>>,
     hits: Vec<WallHit>,
     wall_scratch: WallScratch,
+    /// Per mesh wall (indexed like the walls; empty for other walls), each particle's nearby
+    /// triangles.
+    near_triangles: Vec<Vec<NearTriangles>>,
 }
 
 impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
@@ -112,6 +115,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             previous_wall_contacts: Vec::new(),
             hits: Vec::new(),
             wall_scratch: WallScratch::default(),
+            near_triangles: Vec::new(),
         }
     }
 
@@ -190,6 +194,19 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         }
         std::mem::swap(&mut self.wall_contacts, &mut self.previous_wall_contacts);
         self.wall_contacts.clear();
+        if self.near_triangles.len() != walls.len() {
+            self.near_triangles = vec![Vec::new(); walls.len()];
+        }
+        for (w, wall) in walls.iter().enumerate() {
+            let len = if matches!(wall.shape, Shape::Mesh(_)) {
+                p.len()
+            } else {
+                0
+            };
+            if self.near_triangles[w].len() != len {
+                self.near_triangles[w] = vec![NearTriangles::default(); len];
+            }
+        }
         let mut cursor = 0;
         for i in 0..p.len() {
             // The previous step's contacts of particle i (stored in particle order).
@@ -204,7 +221,12 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             let mat_i = p.material[i] as usize;
             for (w, wall) in walls.iter().enumerate() {
                 self.hits.clear();
-                wall.contacts(xi, ri, &mut self.wall_scratch, &mut self.hits);
+                match self.near_triangles[w].get_mut(i) {
+                    Some(near) => {
+                        wall.contacts_cached(xi, ri, near, &mut self.wall_scratch, &mut self.hits)
+                    }
+                    None => wall.contacts(xi, ri, &mut self.wall_scratch, &mut self.hits),
+                }
                 if self.hits.is_empty() {
                     continue;
                 }

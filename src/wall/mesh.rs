@@ -318,10 +318,44 @@ impl MeshShape {
         candidates: &mut Vec<Candidate>,
         out: &mut Vec<ShapeHit>,
     ) {
-        candidates.clear();
         let aabb = Aabb::new(centre - Vec3::splat(radius), centre + Vec3::splat(radius));
+        self.query_triangles(
+            centre,
+            radius,
+            self.mesh.bvh().intersect_aabb(&aabb),
+            candidates,
+            out,
+        );
+    }
+
+    /// The triangles within `reach` of `centre`, for caching: the hierarchy's box test, then
+    /// the exact distance (long thin triangles have boxes far larger than themselves).
+    pub fn triangles_near(&self, centre: Vec3, reach: f64, out: &mut Vec<u32>) {
+        out.clear();
+        let aabb = Aabb::new(centre - Vec3::splat(reach), centre + Vec3::splat(reach));
+        let reach_sq = reach * reach;
+        out.extend(self.mesh.bvh().intersect_aabb(&aabb).filter(|&t| {
+            let (projection, _) = self
+                .mesh
+                .triangle(t)
+                .project_local_point_and_get_location(centre, false);
+            (projection.point - centre).length_squared() <= reach_sq
+        }));
+    }
+
+    /// As [`MeshShape::query`], over the given triangles only (which must include every
+    /// triangle within `radius` of `centre`).
+    pub fn query_triangles(
+        &self,
+        centre: Vec3,
+        radius: f64,
+        triangles: impl Iterator<Item = u32>,
+        candidates: &mut Vec<Candidate>,
+        out: &mut Vec<ShapeHit>,
+    ) {
+        candidates.clear();
         let r_sq = radius * radius;
-        for t in self.mesh.bvh().intersect_aabb(&aabb) {
+        for t in triangles {
             let triangle = self.mesh.triangle(t);
             let (projection, location) =
                 triangle.project_local_point_and_get_location(centre, false);

@@ -282,16 +282,86 @@ impl Wall {
         } else {
             self.shape
                 .query(self.pose.to_body(x), radius, candidates, hits);
-            for h in hits.iter() {
-                out.push(WallHit {
-                    point: self.pose.to_world(h.point),
-                    normal: self.pose.direction_to_world(h.normal),
-                    overlap: h.overlap,
-                    body_point: h.point,
-                });
-            }
+            self.push_body_hits(hits, out);
         }
     }
+
+    fn push_body_hits(&self, hits: &[ShapeHit], out: &mut Vec<WallHit>) {
+        for h in hits {
+            out.push(WallHit {
+                point: self.pose.to_world(h.point),
+                normal: self.pose.direction_to_world(h.normal),
+                overlap: h.overlap,
+                body_point: h.point,
+            });
+        }
+    }
+
+    /// As [`Wall::contacts`], with a mesh queried only over the particle's cached nearby
+    /// triangles. The cache holds the triangles within `1.25 R` of the body-frame point where it
+    /// was filled, so it stays complete until the particle has moved `R/4` relative to the wall
+    /// (by its own motion or the wall's); then it is refilled from the bounding-volume
+    /// hierarchy. Particles far from the mesh hold an empty list and cost one distance check.
+    #[inline]
+    pub fn contacts_cached(
+        &self,
+        x: Vec3,
+        radius: f64,
+        cache: &mut NearTriangles,
+        scratch: &mut WallScratch,
+        out: &mut Vec<WallHit>,
+    ) {
+        let Shape::Mesh(mesh) = &self.shape else {
+            return self.contacts(x, radius, scratch, out);
+        };
+        let margin = 0.25 * radius;
+        if cache.valid && cache.triangles.is_empty() {
+            // The body-frame point moved by at most |x - x_a| + |angle - angle_a| rho_a since the
+            // cache was filled (rho_a: the anchor's distance from the axis); while that stays
+            // within the margin an empty list stays empty, without moving x into the body frame.
+            let moved = (x - cache.anchor_world).length()
+                + (self.pose.angle - cache.anchor_angle).abs() * cache.anchor_reach;
+            if moved <= margin {
+                return;
+            }
+        }
+        let body = self.pose.to_body(x);
+        if !cache.valid || (body - cache.anchor).length_squared() > margin * margin {
+            mesh.triangles_near(body, radius + margin, &mut cache.triangles);
+            cache.anchor = body;
+            cache.anchor_world = x;
+            cache.anchor_angle = self.pose.angle;
+            cache.anchor_reach = self.pose.distance_from_axis(x);
+            cache.valid = true;
+        }
+        if cache.triangles.is_empty() {
+            return;
+        }
+        let WallScratch { hits, candidates } = scratch;
+        hits.clear();
+        mesh.query_triangles(
+            body,
+            radius,
+            cache.triangles.iter().copied(),
+            candidates,
+            hits,
+        );
+        self.push_body_hits(hits, out);
+    }
+}
+
+/// One particle's nearby triangles of one mesh wall (see [`Wall::contacts_cached`]).
+#[derive(Clone, Debug, Default)]
+pub struct NearTriangles {
+    /// Body-frame point where the list was filled.
+    anchor: Vec3,
+    /// The same point in world coordinates, the wall's angle then, and its distance from the
+    /// wall's axis.
+    anchor_world: Vec3,
+    anchor_angle: f64,
+    anchor_reach: f64,
+    triangles: Vec<u32>,
+    valid: bool,
 }
 
 #[cfg(test)]
