@@ -248,7 +248,7 @@ pub fn t3(effort: Effort) -> CaseResult {
     let mut r = CaseResult::new(
         "t3",
         "Chung & Ooi test 3: restitution of every normal model",
-        "A sphere (R = 2.5 mm) hits a rigid plane at 3.9 m/s with an input restitution from 0.2 to 1, for \
+        "A sphere (R = 2.5 mm) hits a rigid plane at 3.9 m/s with an input restitution from 0.1 to 1, for \
          every normal model and damping, with and without tensile clipping. Without clipping the exact \
          closed forms (LSD, TTIn) and the calibrated models (KKn, ZZYn) must give e_out = e_in; the paper's \
          TTIn fit gives the values tabulated in chung_ooi.toml (tsuji_hertz_dashpot_restitution); with \
@@ -258,7 +258,8 @@ pub fn t3(effort: Effort) -> CaseResult {
     );
     let e_in: Vec<f64> = match effort {
         Effort::Quick => vec![0.2, 0.6, 1.0],
-        Effort::Full => vec![0.2, 0.4, 0.6, 0.8, 1.0],
+        // e = 0 is the limit of infinite damping, not a valid input; 0.1 is the lowest tabulated.
+        Effort::Full => vec![0.1, 0.2, 0.4, 0.6, 0.8, 1.0],
     };
     let lsd_k = |scene: &Scene| {
         // Same contact time as the Hertz impact: k = m* (pi / t_c)^2.
