@@ -24,8 +24,14 @@ pub struct NeighborList {
     settings: NeighborSettings,
     row_start: Vec<u32>,
     partner: Vec<u32>,
+    /// The owner `i` of each pair slot.
+    owner: Vec<u32>,
     previous_row_start: Vec<u32>,
     previous_partner: Vec<u32>,
+    /// The transpose: for each sphere, the pair slots in which it is the partner `j`, in
+    /// ascending order of `i` (compressed rows).
+    incoming_start: Vec<u32>,
+    incoming_slot: Vec<u32>,
     position_at_build: Vec<Vec3>,
     builds: u64,
     // Linked-cell scratch, kept to avoid allocating at each build.
@@ -41,8 +47,11 @@ impl NeighborList {
             settings,
             row_start: vec![0],
             partner: Vec::new(),
+            owner: Vec::new(),
             previous_row_start: vec![0],
             previous_partner: Vec::new(),
+            incoming_start: vec![0],
+            incoming_slot: Vec::new(),
             position_at_build: Vec::new(),
             builds: 0,
             cell_of: Vec::new(),
@@ -77,6 +86,23 @@ impl NeighborList {
         (a, &self.partner[a..b])
     }
 
+    /// Owner `i` and partner `j` of every pair slot.
+    pub fn slots(&self) -> (&[u32], &[u32]) {
+        (&self.owner, &self.partner)
+    }
+
+    /// The pair slots in which sphere `j` is the partner, in ascending order of the owner.
+    #[inline(always)]
+    pub fn incoming(&self, j: usize) -> &[u32] {
+        &self.incoming_slot[self.incoming_start[j] as usize..self.incoming_start[j + 1] as usize]
+    }
+
+    /// The pair slots of row `i` (those in which `i` is the owner).
+    #[inline(always)]
+    pub fn row_slots(&self, i: usize) -> std::ops::Range<usize> {
+        self.row_start[i] as usize..self.row_start[i + 1] as usize
+    }
+
     /// Number of rows (spheres at the last build).
     pub fn rows(&self) -> usize {
         self.row_start.len() - 1
@@ -103,11 +129,15 @@ impl NeighborList {
         std::mem::swap(&mut self.partner, &mut self.previous_partner);
         self.row_start.clear();
         self.partner.clear();
+        self.owner.clear();
         self.position_at_build.clear();
         self.position_at_build.extend_from_slice(position);
         self.builds += 1;
         self.row_start.push(0);
         if n == 0 {
+            self.incoming_start.clear();
+            self.incoming_start.push(0);
+            self.incoming_slot.clear();
             return;
         }
         let skin = self.settings.skin;
@@ -193,6 +223,26 @@ impl NeighborList {
             }
             self.partner[row_begin..].sort_unstable();
             self.row_start.push(self.partner.len() as u32);
+            self.owner.resize(self.partner.len(), i as u32);
+        }
+        // The transpose, by counting sort on the partner; slots are visited in ascending
+        // order, so each sphere's incoming slots are in ascending order of their owner.
+        self.incoming_start.clear();
+        self.incoming_start.resize(n + 1, 0);
+        for &j in &self.partner {
+            self.incoming_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.incoming_start[k + 1] += self.incoming_start[k];
+        }
+        self.incoming_slot.clear();
+        self.incoming_slot.resize(self.partner.len(), 0);
+        self.cell_fill.clear();
+        self.cell_fill.extend_from_slice(&self.incoming_start[..n]);
+        for (slot, &j) in self.partner.iter().enumerate() {
+            let at = &mut self.cell_fill[j as usize];
+            self.incoming_slot[*at as usize] = slot as u32;
+            *at += 1;
         }
     }
 

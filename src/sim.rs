@@ -55,7 +55,13 @@ pub struct Simulation {
     domain: Option<Domain>,
     max_overlap_ratio: f64,
     rotation: bool,
+    /// Threads to run on when the system is large enough (`None`: one).
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
 }
+
+/// Below this many particles the chunks run on one thread: the work per step is too small to
+/// pay for waking a second one (the results are identical either way).
+pub const PARALLEL_MIN_PARTICLES: usize = 4096;
 
 impl Simulation {
     pub fn new(parts: SimulationParts) -> Self {
@@ -76,9 +82,34 @@ impl Simulation {
             domain: parts.domain,
             max_overlap_ratio: parts.max_overlap_ratio,
             rotation,
+            pool: None,
         };
         sim.set_wall_time(0.0);
         sim
+    }
+
+    /// Runs the force and integration chunks on `threads` threads (1: on the calling thread).
+    /// The results do not depend on it, bit for bit.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), rayon::ThreadPoolBuildError> {
+        self.pool = if threads > 1 {
+            Some(std::sync::Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()?,
+            ))
+        } else {
+            None
+        };
+        Ok(())
+    }
+
+    /// Threads the simulation runs on.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
+    }
+
+    fn parallel(&self) -> bool {
+        self.pool.is_some() && self.particles.len() >= PARALLEL_MIN_PARTICLES
     }
 
     pub fn particles(&self) -> &Particles {
@@ -172,12 +203,14 @@ impl Simulation {
         }
         self.particles.clear_loads();
         self.wall_loads.fill(WallLoad::default());
+        let parallel = self.parallel();
         self.stats = self.kernel.compute(ForceInput {
             particles: &mut self.particles,
             neighbors: &self.neighbors,
             walls: &self.walls,
             wall_loads: &mut self.wall_loads,
             dt: self.dt,
+            parallel,
         });
     }
 
@@ -188,29 +221,36 @@ impl Simulation {
 
     /// Advances one time step, calling `external` after each force evaluation so that it can
     /// add loads to `particles.force` and `particles.torque` (the coupling hook).
-    pub fn step_with(&mut self, mut external: impl FnMut(&mut Particles)) {
-        let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
+    pub fn step_with(&mut self, external: impl FnMut(&mut Particles) + Send) {
+        match self.pool.clone() {
+            Some(pool) if self.parallel() => pool.install(|| self.advance(external)),
+            _ => self.advance(external),
+        }
+    }
+
+    fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {
+        let (dt, g, rot, par) = (self.dt, self.gravity, self.rotation, self.parallel());
         match self.integrator {
             Integrator::ForwardEuler => {
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
-                integrate::forward_euler(&mut self.particles, g, dt, rot);
+                integrate::forward_euler(&mut self.particles, g, dt, rot, par);
             }
             Integrator::SymplecticEuler => {
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
-                integrate::symplectic_euler(&mut self.particles, g, dt, rot);
+                integrate::symplectic_euler(&mut self.particles, g, dt, rot, par);
             }
             Integrator::VelocityVerlet => {
                 if !self.forces_current {
                     self.evaluate_forces(self.time);
                     external(&mut self.particles);
                 }
-                integrate::half_kick(&mut self.particles, g, dt, rot);
-                integrate::drift(&mut self.particles, dt);
+                integrate::half_kick(&mut self.particles, g, dt, rot, par);
+                integrate::drift(&mut self.particles, dt, par);
                 self.evaluate_forces(self.time + dt);
                 external(&mut self.particles);
-                integrate::half_kick(&mut self.particles, g, dt, rot);
+                integrate::half_kick(&mut self.particles, g, dt, rot, par);
                 self.forces_current = true;
             }
         }

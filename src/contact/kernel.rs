@@ -14,6 +14,7 @@ use crate::material::{PairTable, effective_mass, effective_radius};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
 use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
+use rayon::prelude::*;
 
 /// Counts of one force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -42,6 +43,8 @@ pub struct ForceInput<'a> {
     /// One per wall, accumulated into (the caller zeroes them).
     pub wall_loads: &'a mut [WallLoad],
     pub dt: f64,
+    /// Run the chunks on rayon's threads (the results are the same either way).
+    pub parallel: bool,
 }
 
 /// The tangential displacement stored for one contact (diagnostics and tests).
@@ -88,19 +91,261 @@ const TAKEN: u16 = u16::MAX;
 /// corner).
 pub const WALL_MATCH_FRACTION: f64 = 0.25;
 
+/// Particles per work unit. Fixed, so that the work is split the same way whatever the number
+/// of threads, and every sum is done in the same order: results are bit-identical at any
+/// thread count.
+pub const CHUNK: usize = 512;
+
+/// A chunk's index, its wall state, and its particles' forces and torques.
+type WallTask<'a, S> = (
+    usize,
+    (&'a mut WallChunk<S>, (&'a mut [Vec3], &'a mut [Vec3])),
+);
+
+/// One work unit of particle-wall contacts: its particles' contact histories and scratch.
+#[derive(Clone, Debug)]
+struct WallChunk<S> {
+    contacts: Vec<WallContact<S>>,
+    previous: Vec<WallContact<S>>,
+    /// Per wall, each of the chunk's particles' nearby mesh triangles (empty for other walls).
+    near: Vec<Vec<NearTriangles>>,
+    hits: Vec<WallHit>,
+    scratch: WallScratch,
+    /// This chunk's share of each wall's load.
+    loads: Vec<WallLoad>,
+    stats: ContactStats,
+}
+
+impl<S> WallChunk<S> {
+    fn new(walls: &[Wall], particles: usize) -> Self {
+        Self {
+            contacts: Vec::new(),
+            previous: Vec::new(),
+            near: walls
+                .iter()
+                .map(|w| {
+                    let n = if matches!(w.shape, Shape::Mesh(_)) {
+                        particles
+                    } else {
+                        0
+                    };
+                    vec![NearTriangles::default(); n]
+                })
+                .collect(),
+            hits: Vec::new(),
+            scratch: WallScratch::default(),
+            loads: vec![WallLoad::default(); walls.len()],
+            stats: ContactStats::default(),
+        }
+    }
+}
+
+/// What pass 1 leaves in one pair slot of the Verlet list.
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    /// Force on the owner `i` (the partner `j` gets the opposite).
+    force: Vec3,
+    /// `n x F_t`: the torques are `a_i` and `a_j` times it (SPEC section 4).
+    lever: Vec3,
+    /// Half the overlap, so that `a = R - h`; zero without contact.
+    half_overlap: f64,
+}
+
 /// The generic kernel.
+///
+/// Particle-particle forces are computed in two passes: each pair slot of the Verlet list gets
+/// its force, torque lever and half overlap (in fixed chunks of slots), then each particle sums
+/// its own slots and those in which it is the partner, in list order (in fixed chunks of
+/// particles). Particle-wall forces are computed per chunk of particles, each chunk keeping its
+/// own contact histories and its share of the wall loads, which are summed in chunk order.
+/// Nothing depends on how many threads run the chunks.
 pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     pairs: PairTable<PairModel<N, T>>,
     clip_tensile: bool,
     pair_history: Vec<H::State>,
     pair_history_scratch: Vec<H::State>,
-    wall_contacts: Vec<WallContact<H::State>>,
-    previous_wall_contacts: Vec<WallContact<H::State>>,
-    hits: Vec<WallHit>,
-    wall_scratch: WallScratch,
-    /// Per mesh wall (indexed like the walls; empty for other walls), each particle's nearby
-    /// triangles.
-    near_triangles: Vec<Vec<NearTriangles>>,
+    slots: Vec<Slot>,
+    wall_chunks: Vec<WallChunk<H::State>>,
+}
+
+/// The owner's state, loaded once per row.
+#[derive(Clone, Copy)]
+struct Owner {
+    x: Vec3,
+    v: Vec3,
+    w: Vec3,
+    r: f64,
+    m: f64,
+    material: usize,
+}
+
+/// Pass 1 for one pair slot: the contact force and the history update.
+#[inline(always)]
+fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
+    ctx: &PassOne<'_, N, T>,
+    i: &Owner,
+    j: usize,
+    history: &mut H::State,
+    stats: &mut ContactStats,
+) -> Slot {
+    let delta = ctx.position[j] - i.x;
+    let rj = ctx.radius[j];
+    let reach = i.r + rj;
+    let dist_sq = delta.length_squared();
+    if dist_sq >= reach * reach {
+        return Slot::default();
+    }
+    let dist = dist_sq.sqrt();
+    let n = delta / dist;
+    let overlap = reach - dist;
+    // SPEC section 2: branch lengths and relative velocity at the contact point.
+    let (a_i, a_j) = (i.r - 0.5 * overlap, rj - 0.5 * overlap);
+    let mut v_r = i.v - ctx.velocity[j];
+    if T::ENABLED {
+        v_r += (a_i * i.w + a_j * ctx.angular_velocity[j]).cross(n);
+    }
+    let c = ContactKinematics {
+        normal: n,
+        overlap,
+        relative_velocity: v_r,
+        r_eff: effective_radius(i.r, rj),
+        m_eff: effective_mass(i.m, ctx.mass[j]),
+    };
+    let pair = ctx.pairs.get(i.material, ctx.material[j] as usize);
+    let (dt, clip) = ctx.step;
+    let f = contact_force::<N, T, H>(pair, &c, history, dt, clip);
+    stats.particle_particle += 1;
+    stats.max_overlap_ratio = stats.max_overlap_ratio.max(overlap / i.r.min(rj));
+    Slot {
+        force: f.force,
+        lever: if T::ENABLED {
+            n.cross(f.tangential)
+        } else {
+            Vec3::ZERO
+        },
+        half_overlap: 0.5 * overlap,
+    }
+}
+
+/// What pass 1 reads.
+struct PassOne<'a, N, T> {
+    pairs: &'a PairTable<PairModel<N, T>>,
+    position: &'a [Vec3],
+    velocity: &'a [Vec3],
+    angular_velocity: &'a [Vec3],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    material: &'a [u16],
+    neighbors: &'a NeighborList,
+    step: (f64, bool),
+}
+
+/// What pass 1 writes for a range of rows: their slots, and the owners' force and torque from
+/// their own rows.
+struct PassOneOut<'a, S> {
+    slots: &'a mut [Slot],
+    history: &'a mut [S],
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+}
+
+/// Pass 1 over the rows `rows`: every slot's force, and each owner's sum over its own row (in
+/// row order). In parallel it halves the rows recursively down to `CHUNK` rows per task; every
+/// result is the same either way.
+fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
+    ctx: &PassOne<'_, N, T>,
+    rows: std::ops::Range<usize>,
+    out: PassOneOut<'_, H::State>,
+    parallel: bool,
+) -> ContactStats {
+    if parallel && rows.len() > CHUNK {
+        let mid = rows.start + rows.len() / 2;
+        let at = ctx.neighbors.row_slots(mid).start - ctx.neighbors.row_slots(rows.start).start;
+        let half = mid - rows.start;
+        let (s1, s2) = out.slots.split_at_mut(at);
+        let (h1, h2) = out.history.split_at_mut(at);
+        let (f1, f2) = out.force.split_at_mut(half);
+        let (t1, t2) = out.torque.split_at_mut(half);
+        let (a, b) = rayon::join(
+            || {
+                pass_one::<N, T, H>(
+                    ctx,
+                    rows.start..mid,
+                    PassOneOut {
+                        slots: s1,
+                        history: h1,
+                        force: f1,
+                        torque: t1,
+                    },
+                    true,
+                )
+            },
+            || {
+                pass_one::<N, T, H>(
+                    ctx,
+                    mid..rows.end,
+                    PassOneOut {
+                        slots: s2,
+                        history: h2,
+                        force: f2,
+                        torque: t2,
+                    },
+                    true,
+                )
+            },
+        );
+        return combine(a, b);
+    }
+    let mut stats = ContactStats::default();
+    let mut k = 0;
+    let first = rows.start;
+    for i in rows {
+        let owner = Owner {
+            x: ctx.position[i],
+            v: ctx.velocity[i],
+            w: ctx.angular_velocity[i],
+            r: ctx.radius[i],
+            m: ctx.mass[i],
+            material: ctx.material[i] as usize,
+        };
+        let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
+        let (_, row) = ctx.neighbors.row(i);
+        for &j in row {
+            let slot =
+                pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], &mut stats);
+            if slot.half_overlap > 0.0 {
+                f += slot.force;
+                if T::ENABLED {
+                    t += (owner.r - slot.half_overlap) * slot.lever;
+                }
+                out.slots[k] = slot;
+            } else {
+                // Apart: the slot is clear and the history forgotten. Written only when they
+                // are not already, so pairs that stay apart cost no stores.
+                if out.slots[k].half_overlap > 0.0 {
+                    out.slots[k] = Slot::default();
+                }
+                if out.history[k] != H::State::default() {
+                    out.history[k] = H::State::default();
+                }
+            }
+            k += 1;
+        }
+        out.force[i - first] += f;
+        if T::ENABLED {
+            out.torque[i - first] += t;
+        }
+    }
+    stats
+}
+
+/// Counts add, the largest overlap is the largest: exact in any order.
+fn combine(a: ContactStats, b: ContactStats) -> ContactStats {
+    ContactStats {
+        particle_particle: a.particle_particle + b.particle_particle,
+        particle_wall: a.particle_wall + b.particle_wall,
+        max_overlap_ratio: a.max_overlap_ratio.max(b.max_overlap_ratio),
+    }
 }
 
 impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
@@ -111,11 +356,8 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             clip_tensile,
             pair_history: Vec::new(),
             pair_history_scratch: Vec::new(),
-            wall_contacts: Vec::new(),
-            previous_wall_contacts: Vec::new(),
-            hits: Vec::new(),
-            wall_scratch: WallScratch::default(),
-            near_triangles: Vec::new(),
+            slots: Vec::new(),
+            wall_chunks: Vec::new(),
         }
     }
 
@@ -124,189 +366,222 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         self.pairs.get(a, b)
     }
 
-    fn particle_particle(&mut self, input: &mut ForceInput<'_>, stats: &mut ContactStats) {
-        let p = &mut *input.particles;
+    fn particle_particle(&mut self, input: &mut ForceInput<'_>) -> ContactStats {
         let neighbors = input.neighbors;
-        if self.pair_history.len() != neighbors.len() {
-            self.pair_history
-                .resize(neighbors.len(), H::State::default());
+        let n_slots = neighbors.len();
+        if neighbors.rows() != input.particles.len() || n_slots == 0 {
+            return ContactStats::default();
         }
-        let rows = neighbors.rows().min(p.len());
-        for i in 0..rows {
-            let (first, row) = neighbors.row(i);
-            let (xi, ri, mi) = (p.position[i], p.radius[i], p.mass[i]);
-            let (vi, wi) = (p.velocity[i], p.angular_velocity[i]);
-            let mat_i = p.material[i] as usize;
-            for (k, &j) in row.iter().enumerate() {
-                let j = j as usize;
-                let slot = first + k;
-                let delta = p.position[j] - xi;
-                let rj = p.radius[j];
-                let reach = ri + rj;
-                let dist_sq = delta.length_squared();
-                if dist_sq >= reach * reach {
-                    self.pair_history[slot] = H::State::default();
-                    continue;
-                }
-                let dist = dist_sq.sqrt();
-                let n = delta / dist;
-                let overlap = reach - dist;
-                // SPEC section 2: branch lengths and relative velocity at the contact point.
-                let a_i = ri - 0.5 * overlap;
-                let a_j = rj - 0.5 * overlap;
-                let mut v_r = vi - p.velocity[j];
-                if T::ENABLED {
-                    v_r += (a_i * wi + a_j * p.angular_velocity[j]).cross(n);
-                }
-                let c = ContactKinematics {
-                    normal: n,
-                    overlap,
-                    relative_velocity: v_r,
-                    r_eff: effective_radius(ri, rj),
-                    m_eff: effective_mass(mi, p.mass[j]),
-                };
-                let pair = self.pairs.get(mat_i, p.material[j] as usize);
-                let f = contact_force::<N, T, H>(
-                    pair,
-                    &c,
-                    &mut self.pair_history[slot],
-                    input.dt,
-                    self.clip_tensile,
-                );
-                p.force[i] += f.force;
-                p.force[j] -= f.force;
-                if T::ENABLED {
-                    let lever = n.cross(f.tangential);
-                    p.torque[i] += a_i * lever;
-                    p.torque[j] += a_j * lever;
-                }
-                stats.particle_particle += 1;
-                stats.max_overlap_ratio = stats.max_overlap_ratio.max(overlap / ri.min(rj));
-            }
-        }
-    }
-
-    fn particle_wall(&mut self, input: &mut ForceInput<'_>, stats: &mut ContactStats) {
+        self.pair_history.resize(n_slots, H::State::default());
+        self.slots.resize(n_slots, Slot::default());
         let p = &mut *input.particles;
-        let walls = input.walls;
-        if walls.is_empty() {
-            return;
-        }
-        std::mem::swap(&mut self.wall_contacts, &mut self.previous_wall_contacts);
-        self.wall_contacts.clear();
-        if self.near_triangles.len() != walls.len() {
-            self.near_triangles = vec![Vec::new(); walls.len()];
-        }
-        for (w, wall) in walls.iter().enumerate() {
-            let len = if matches!(wall.shape, Shape::Mesh(_)) {
-                p.len()
-            } else {
-                0
-            };
-            if self.near_triangles[w].len() != len {
-                self.near_triangles[w] = vec![NearTriangles::default(); len];
-            }
-        }
-        let mut cursor = 0;
-        for i in 0..p.len() {
-            // The previous step's contacts of particle i (stored in particle order).
-            let begin = cursor;
-            while cursor < self.previous_wall_contacts.len()
-                && self.previous_wall_contacts[cursor].particle as usize == i
-            {
-                cursor += 1;
-            }
-            let (xi, ri, mi) = (p.position[i], p.radius[i], p.mass[i]);
-            let (vi, wi) = (p.velocity[i], p.angular_velocity[i]);
-            let mat_i = p.material[i] as usize;
-            for (w, wall) in walls.iter().enumerate() {
-                self.hits.clear();
-                match self.near_triangles[w].get_mut(i) {
-                    Some(near) => {
-                        wall.contacts_cached(xi, ri, near, &mut self.wall_scratch, &mut self.hits)
-                    }
-                    None => wall.contacts(xi, ri, &mut self.wall_scratch, &mut self.hits),
-                }
-                if self.hits.is_empty() {
-                    continue;
-                }
-                let (axis_point, _) = wall.load_axis();
-                let pair = *self.pairs.get(mat_i, wall.material as usize);
-                for h in 0..self.hits.len() {
-                    let hit = self.hits[h];
-                    let mut history = H::State::default();
-                    let limit = WALL_MATCH_FRACTION * ri;
-                    let mut best = limit * limit;
-                    let mut best_index = None;
-                    for (k, old) in self.previous_wall_contacts[begin..cursor]
-                        .iter()
-                        .enumerate()
-                    {
-                        if old.wall as usize == w {
-                            let d = (old.body_point - hit.body_point).length_squared();
-                            if d < best {
-                                best = d;
-                                best_index = Some(begin + k);
-                            }
+        // Pass 1: every slot, and each owner's own row.
+        let ctx = PassOne {
+            pairs: &self.pairs,
+            position: &p.position,
+            velocity: &p.velocity,
+            angular_velocity: &p.angular_velocity,
+            radius: &p.radius,
+            mass: &p.mass,
+            material: &p.material,
+            neighbors,
+            step: (input.dt, self.clip_tensile),
+        };
+        let out = PassOneOut {
+            slots: &mut self.slots,
+            history: &mut self.pair_history,
+            force: &mut p.force,
+            torque: &mut p.torque,
+        };
+        let stats = pass_one::<N, T, H>(&ctx, 0..neighbors.rows(), out, input.parallel);
+        // Pass 2: each particle adds the slots in which it is the partner, in list order.
+        let slots = &self.slots;
+        let radius = &p.radius;
+        let gather = |(c, (force, torque)): (usize, (&mut [Vec3], &mut [Vec3]))| {
+            for k in 0..force.len() {
+                let i = c * CHUNK + k;
+                let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
+                for &s in neighbors.incoming(i) {
+                    let s = &slots[s as usize];
+                    if s.half_overlap > 0.0 {
+                        f -= s.force;
+                        if T::ENABLED {
+                            t += (radius[i] - s.half_overlap) * s.lever;
                         }
                     }
-                    if let Some(k) = best_index {
-                        history = self.previous_wall_contacts[k].history;
-                        self.previous_wall_contacts[k].wall = TAKEN;
-                    }
-                    let n = hit.normal;
-                    // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
-                    let a_i = ri - hit.overlap;
-                    let mut v_r = vi - wall.velocity_at(hit.point);
-                    if T::ENABLED {
-                        v_r += a_i * wi.cross(n);
-                    }
-                    let c = ContactKinematics {
-                        normal: n,
-                        overlap: hit.overlap,
-                        relative_velocity: v_r,
-                        r_eff: ri,
-                        m_eff: mi,
-                    };
-                    let f = contact_force::<N, T, H>(
-                        &pair,
-                        &c,
-                        &mut history,
-                        input.dt,
-                        self.clip_tensile,
-                    );
-                    p.force[i] += f.force;
-                    if T::ENABLED {
-                        p.torque[i] += a_i * n.cross(f.tangential);
-                    }
-                    let load = &mut input.wall_loads[w];
-                    load.force -= f.force;
-                    load.moment += (hit.point - axis_point).cross(-f.force);
-                    self.wall_contacts.push(WallContact {
-                        particle: i as u32,
-                        wall: w as u16,
-                        body_point: hit.body_point,
-                        history,
-                    });
-                    stats.particle_wall += 1;
-                    stats.max_overlap_ratio = stats.max_overlap_ratio.max(hit.overlap / ri);
+                }
+                force[k] += f;
+                if T::ENABLED {
+                    torque[k] += t;
                 }
             }
+        };
+        if input.parallel {
+            p.force
+                .par_chunks_mut(CHUNK)
+                .zip(p.torque.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(gather);
+        } else {
+            p.force
+                .chunks_mut(CHUNK)
+                .zip(p.torque.chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(gather);
         }
+        stats
+    }
+
+    fn particle_wall(&mut self, input: &mut ForceInput<'_>) -> ContactStats {
+        let walls = input.walls;
+        if walls.is_empty() {
+            return ContactStats::default();
+        }
+        let p = &mut *input.particles;
+        let n = p.len();
+        let chunks = n.div_ceil(CHUNK);
+        if self.wall_chunks.len() != chunks
+            || self
+                .wall_chunks
+                .iter()
+                .any(|c| c.loads.len() != walls.len())
+        {
+            self.wall_chunks = (0..chunks)
+                .map(|c| WallChunk::new(walls, CHUNK.min(n - c * CHUNK)))
+                .collect();
+        }
+        let pairs = &self.pairs;
+        let (dt, clip) = (input.dt, self.clip_tensile);
+        let (position, velocity, angular_velocity) =
+            (&p.position, &p.velocity, &p.angular_velocity);
+        let (radius, mass, material) = (&p.radius, &p.mass, &p.material);
+        let work = |(c, (chunk, (force, torque))): WallTask<'_, H::State>| {
+            std::mem::swap(&mut chunk.contacts, &mut chunk.previous);
+            chunk.contacts.clear();
+            chunk.loads.fill(WallLoad::default());
+            chunk.stats = ContactStats::default();
+            let mut cursor = 0;
+            for k in 0..force.len() {
+                let i = c * CHUNK + k;
+                // The previous step's contacts of particle i (stored in particle order).
+                let begin = cursor;
+                while cursor < chunk.previous.len() && chunk.previous[cursor].particle as usize == i
+                {
+                    cursor += 1;
+                }
+                let (xi, ri, mi) = (position[i], radius[i], mass[i]);
+                let (vi, wi) = (velocity[i], angular_velocity[i]);
+                let mat_i = material[i] as usize;
+                for (w, wall) in walls.iter().enumerate() {
+                    chunk.hits.clear();
+                    match chunk.near[w].get_mut(k) {
+                        Some(near) => {
+                            wall.contacts_cached(xi, ri, near, &mut chunk.scratch, &mut chunk.hits)
+                        }
+                        None => wall.contacts(xi, ri, &mut chunk.scratch, &mut chunk.hits),
+                    }
+                    if chunk.hits.is_empty() {
+                        continue;
+                    }
+                    let (axis_point, _) = wall.load_axis();
+                    let pair = pairs.get(mat_i, wall.material as usize);
+                    for h in 0..chunk.hits.len() {
+                        let hit = chunk.hits[h];
+                        let mut history = H::State::default();
+                        let limit = WALL_MATCH_FRACTION * ri;
+                        let mut best = limit * limit;
+                        let mut best_index = None;
+                        for (q, old) in chunk.previous[begin..cursor].iter().enumerate() {
+                            if old.wall as usize == w {
+                                let d = (old.body_point - hit.body_point).length_squared();
+                                if d < best {
+                                    best = d;
+                                    best_index = Some(begin + q);
+                                }
+                            }
+                        }
+                        if let Some(q) = best_index {
+                            history = chunk.previous[q].history;
+                            chunk.previous[q].wall = TAKEN;
+                        }
+                        let n = hit.normal;
+                        // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
+                        let a_i = ri - hit.overlap;
+                        let mut v_r = vi - wall.velocity_at(hit.point);
+                        if T::ENABLED {
+                            v_r += a_i * wi.cross(n);
+                        }
+                        let cinematics = ContactKinematics {
+                            normal: n,
+                            overlap: hit.overlap,
+                            relative_velocity: v_r,
+                            r_eff: ri,
+                            m_eff: mi,
+                        };
+                        let f = contact_force::<N, T, H>(pair, &cinematics, &mut history, dt, clip);
+                        force[k] += f.force;
+                        if T::ENABLED {
+                            torque[k] += a_i * n.cross(f.tangential);
+                        }
+                        let load = &mut chunk.loads[w];
+                        load.force -= f.force;
+                        load.moment += (hit.point - axis_point).cross(-f.force);
+                        chunk.contacts.push(WallContact {
+                            particle: i as u32,
+                            wall: w as u16,
+                            body_point: hit.body_point,
+                            history,
+                        });
+                        chunk.stats.particle_wall += 1;
+                        chunk.stats.max_overlap_ratio =
+                            chunk.stats.max_overlap_ratio.max(hit.overlap / ri);
+                    }
+                }
+            }
+        };
+        if input.parallel {
+            self.wall_chunks
+                .par_iter_mut()
+                .zip(
+                    p.force
+                        .par_chunks_mut(CHUNK)
+                        .zip(p.torque.par_chunks_mut(CHUNK)),
+                )
+                .enumerate()
+                .for_each(work);
+        } else {
+            self.wall_chunks
+                .iter_mut()
+                .zip(p.force.chunks_mut(CHUNK).zip(p.torque.chunks_mut(CHUNK)))
+                .enumerate()
+                .for_each(work);
+        }
+        // The loads, summed in chunk order.
+        let mut stats = ContactStats::default();
+        for chunk in &self.wall_chunks {
+            for (total, part) in input.wall_loads.iter_mut().zip(&chunk.loads) {
+                total.force += part.force;
+                total.moment += part.moment;
+            }
+            stats = combine(stats, chunk.stats);
+        }
+        stats
     }
 }
 
 impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel<N, T, H> {
     fn compute(&mut self, mut input: ForceInput<'_>) -> ContactStats {
-        let mut stats = ContactStats::default();
-        self.particle_particle(&mut input, &mut stats);
-        self.particle_wall(&mut input, &mut stats);
-        stats
+        let pp = self.particle_particle(&mut input);
+        let pw = self.particle_wall(&mut input);
+        combine(pp, pw)
     }
 
     fn carry_over(&mut self, neighbors: &NeighborList) {
         neighbors.carry_over(&self.pair_history, &mut self.pair_history_scratch);
         std::mem::swap(&mut self.pair_history, &mut self.pair_history_scratch);
+        // Slots are rewritten by every force evaluation; the new list starts them clear.
+        self.slots.clear();
+        self.slots.resize(neighbors.len(), Slot::default());
     }
 
     fn rotation(&self) -> bool {
@@ -338,12 +613,17 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                 }
             }
         }
-        out.extend(self.wall_contacts.iter().map(|c| StoredDisplacement {
-            particle: c.particle as usize,
-            partner: None,
-            wall: Some(c.wall as usize),
-            displacement: H::displacement(&c.history),
-        }));
+        out.extend(
+            self.wall_chunks
+                .iter()
+                .flat_map(|c| c.contacts.iter())
+                .map(|c| StoredDisplacement {
+                    particle: c.particle as usize,
+                    partner: None,
+                    wall: Some(c.wall as usize),
+                    displacement: H::displacement(&c.history),
+                }),
+        );
         out
     }
 }

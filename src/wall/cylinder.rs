@@ -26,7 +26,13 @@ impl CylinderShell {
             return;
         }
         let radial = rel - z * self.axis;
-        let r = radial.length();
+        // Clear of the shell: r <= R_c - R, tested on squares to skip the root.
+        let clear = self.radius - radius;
+        let r_sq = radial.length_squared();
+        if clear > 0.0 && r_sq <= clear * clear {
+            return;
+        }
+        let r = r_sq.sqrt();
         let gap = self.radius - r;
         if gap >= radius || r <= 0.0 {
             return;
