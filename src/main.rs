@@ -53,6 +53,29 @@ enum Command {
         #[arg(long)]
         report: Option<PathBuf>,
     },
+    /// Time case files, or the scaling lifter drums: particle-steps per second and where the
+    /// time goes, at each thread count.
+    Bench {
+        /// Case files (default: cases/bench/xu2010-20rpm-settled.toml and
+        /// cases/bench/xu2010-mesh-20rpm-settled.toml, unless --scaling is given).
+        cases: Vec<PathBuf>,
+        /// Thread counts to time, e.g. 1,2.
+        #[arg(long, value_delimiter = ',', default_value = "1")]
+        threads: Vec<usize>,
+        /// Timed steps per case file run.
+        #[arg(long, default_value_t = 20_000)]
+        steps: u64,
+        /// Untimed steps before timing.
+        #[arg(long, default_value_t = 0)]
+        warmup: u64,
+        /// Runs of each case and thread count (all are printed).
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
+        /// Lifter drums of these particle counts (e.g. 10000,100000,1000000), each timed over
+        /// 2e7 particle-steps after 10 untimed steps.
+        #[arg(long, value_delimiter = ',')]
+        scaling: Vec<usize>,
+    },
     /// Write STL geometry.
     Mesh {
         #[command(subcommand)]
@@ -166,6 +189,75 @@ fn mesh_command(what: MeshCommand) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+fn bench_command(
+    mut cases: Vec<PathBuf>,
+    threads: &[usize],
+    steps: u64,
+    warmup: u64,
+    repeat: usize,
+    scaling: &[usize],
+) -> ExitCode {
+    if cases.is_empty() && scaling.is_empty() {
+        cases = vec![
+            PathBuf::from("cases/bench/xu2010-20rpm-settled.toml"),
+            PathBuf::from("cases/bench/xu2010-mesh-20rpm-settled.toml"),
+        ];
+    }
+    let mut results = Vec::new();
+    let mut timed = |name: String, scene: &tumble::scene::Scene, warmup: u64, steps: u64| {
+        for &t in threads {
+            for _ in 0..repeat.max(1) {
+                match tumble::bench::run(&name, scene, warmup, steps, t) {
+                    Ok(r) => {
+                        eprintln!(
+                            "{}",
+                            tumble::bench::table(std::slice::from_ref(&r))
+                                .lines()
+                                .nth(1)
+                                .unwrap_or("")
+                        );
+                        results.push(r);
+                    }
+                    Err(e) => {
+                        eprintln!("tumble bench: {name}: {e}");
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    };
+    for case in &cases {
+        let scene = match tumble::config::load(case) {
+            Ok(s) => s,
+            Err(e) => {
+                eprint!("{e}");
+                return ExitCode::from(2);
+            }
+        };
+        if !timed(case.display().to_string(), &scene, warmup, steps) {
+            return ExitCode::from(1);
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("tumble-bench-{}", std::process::id()));
+    for &n in scaling {
+        let scene = match tumble::bench::scaling_scene(n, &dir) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("tumble bench: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        let steps = (20_000_000 / n as u64).max(20);
+        if !timed(format!("lifter drum, {n} beads"), &scene, 10, steps) {
+            return ExitCode::from(1);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    print!("{}", tumble::bench::table(&results));
+    ExitCode::SUCCESS
+}
+
 fn format_duration(seconds: f64) -> String {
     let s = seconds.max(0.0).round() as u64;
     if s >= 3600 {
@@ -181,6 +273,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Mesh { what } => mesh_command(what),
+        Command::Bench {
+            cases,
+            threads,
+            steps,
+            warmup,
+            repeat,
+            scaling,
+        } => bench_command(cases, &threads, steps, warmup, repeat, &scaling),
         Command::Verify {
             quick,
             only,

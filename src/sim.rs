@@ -8,6 +8,7 @@ use crate::kinematics::Motion;
 use crate::neighbor::{NeighborList, NeighborSettings};
 use crate::particles::Particles;
 use crate::wall::{Wall, WallLoad};
+use std::time::{Duration, Instant};
 
 /// An axis-aligned box that particles must stay inside.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,6 +21,22 @@ impl Domain {
     pub fn contains(&self, x: Vec3) -> bool {
         x.cmpge(self.min).all() && x.cmple(self.max).all()
     }
+}
+
+/// Wall-clock time spent in each part of the step, when timing is on
+/// ([`Simulation::set_timing`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Rebuild checks, linked cells, Verlet lists, history carry-over.
+    pub neighbor: Duration,
+    /// Particle-particle forces (both passes).
+    pub pair: Duration,
+    /// Particle-wall forces.
+    pub wall: Duration,
+    /// Integration.
+    pub integrate: Duration,
+    /// Whole steps.
+    pub total: Duration,
 }
 
 /// Everything a [`Simulation`] is made of.
@@ -57,11 +74,15 @@ pub struct Simulation {
     rotation: bool,
     /// Threads to run on when the system is large enough (`None`: one).
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    times: Option<PhaseTimes>,
 }
+
+/// Below this many particles integration runs on one thread even when forces do not.
+pub const PARALLEL_MIN_INTEGRATION: usize = 32_768;
 
 /// Below this many particles the chunks run on one thread: the work per step is too small to
 /// pay for waking a second one (the results are identical either way).
-pub const PARALLEL_MIN_PARTICLES: usize = 4096;
+pub const PARALLEL_MIN_PARTICLES: usize = 1000;
 
 impl Simulation {
     pub fn new(parts: SimulationParts) -> Self {
@@ -83,6 +104,7 @@ impl Simulation {
             max_overlap_ratio: parts.max_overlap_ratio,
             rotation,
             pool: None,
+            times: None,
         };
         sim.set_wall_time(0.0);
         sim
@@ -101,6 +123,16 @@ impl Simulation {
             None
         };
         Ok(())
+    }
+
+    /// Starts (or stops) timing the parts of each step.
+    pub fn set_timing(&mut self, on: bool) {
+        self.times = on.then(PhaseTimes::default);
+    }
+
+    /// Time spent so far in each part of the step, when timing is on.
+    pub fn phase_times(&self) -> Option<PhaseTimes> {
+        self.times
     }
 
     /// Threads the simulation runs on.
@@ -196,10 +228,14 @@ impl Simulation {
     /// Evaluates all contact forces of the current state with the walls at time `t`.
     fn evaluate_forces(&mut self, t: f64) {
         self.set_wall_time(t);
+        let start = self.times.is_some().then(Instant::now);
         if self.neighbors.needs_rebuild(&self.particles.position) {
             self.neighbors
                 .build(&self.particles.position, &self.particles.radius);
             self.kernel.carry_over(&self.neighbors);
+        }
+        if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
+            t.neighbor += start.elapsed();
         }
         self.particles.clear_loads();
         self.wall_loads.fill(WallLoad::default());
@@ -211,6 +247,7 @@ impl Simulation {
             wall_loads: &mut self.wall_loads,
             dt: self.dt,
             parallel,
+            times: self.times.as_mut(),
         });
     }
 
@@ -228,31 +265,51 @@ impl Simulation {
         }
     }
 
+    /// Runs `f` on the particles, timed as integration when timing is on.
+    fn integrate(&mut self, f: impl FnOnce(&mut Particles)) {
+        match self.times.as_mut() {
+            Some(t) => {
+                let start = Instant::now();
+                f(&mut self.particles);
+                t.integrate += start.elapsed();
+            }
+            None => f(&mut self.particles),
+        }
+    }
+
     fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {
-        let (dt, g, rot, par) = (self.dt, self.gravity, self.rotation, self.parallel());
+        let start = self.times.is_some().then(Instant::now);
+        // Integration is a few flops per particle: worth threads only for large systems.
+        let par = self.parallel() && self.particles.len() >= PARALLEL_MIN_INTEGRATION;
+        let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
         match self.integrator {
             Integrator::ForwardEuler => {
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
-                integrate::forward_euler(&mut self.particles, g, dt, rot, par);
+                self.integrate(|p| integrate::forward_euler(p, g, dt, rot, par));
             }
             Integrator::SymplecticEuler => {
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
-                integrate::symplectic_euler(&mut self.particles, g, dt, rot, par);
+                self.integrate(|p| integrate::symplectic_euler(p, g, dt, rot, par));
             }
             Integrator::VelocityVerlet => {
                 if !self.forces_current {
                     self.evaluate_forces(self.time);
                     external(&mut self.particles);
                 }
-                integrate::half_kick(&mut self.particles, g, dt, rot, par);
-                integrate::drift(&mut self.particles, dt, par);
+                self.integrate(|p| {
+                    integrate::half_kick(p, g, dt, rot, par);
+                    integrate::drift(p, dt, par);
+                });
                 self.evaluate_forces(self.time + dt);
                 external(&mut self.particles);
-                integrate::half_kick(&mut self.particles, g, dt, rot, par);
+                self.integrate(|p| integrate::half_kick(p, g, dt, rot, par));
                 self.forces_current = true;
             }
+        }
+        if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
+            t.total += start.elapsed();
         }
         self.step += 1;
         self.time = self.step as f64 * self.dt;

@@ -28,7 +28,7 @@ fn one_and_two_threads_give_the_same_bits() {
     tumble::wall::stl::write(&stl, &spec.triangles(false).unwrap()).unwrap();
     let rotation = "rotation = { rpm = 60, axis = [0, 0, 1], axis_point = [0, 0, 0] }";
     // Two interleaved groups moving against each other, so contacts start at once.
-    let count = PARALLEL_MIN_PARTICLES / 2 + 500;
+    let count = PARALLEL_MIN_PARTICLES.max(2_500);
     let text = format!(
         "[simulation]\ndt = 5e-6\nduration = 1\nseed = 8\ndomain = {{ min = [-0.2, -0.2, -0.1], max = [0.2, 0.2, 0.1] }}\n\n\
          [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}{}\

@@ -45,6 +45,8 @@ pub struct ForceInput<'a> {
     pub dt: f64,
     /// Run the chunks on rayon's threads (the results are the same either way).
     pub parallel: bool,
+    /// When timing, where the particle-particle and particle-wall times are added.
+    pub times: Option<&'a mut crate::sim::PhaseTimes>,
 }
 
 /// The tangential displacement stored for one contact (diagnostics and tests).
@@ -94,7 +96,7 @@ pub const WALL_MATCH_FRACTION: f64 = 0.25;
 /// Particles per work unit. Fixed, so that the work is split the same way whatever the number
 /// of threads, and every sum is done in the same order: results are bit-identical at any
 /// thread count.
-pub const CHUNK: usize = 512;
+pub const CHUNK: usize = 128;
 
 /// A chunk's index, its wall state, and its particles' forces and torques.
 type WallTask<'a, S> = (
@@ -571,8 +573,14 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
 
 impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel<N, T, H> {
     fn compute(&mut self, mut input: ForceInput<'_>) -> ContactStats {
+        let start = input.times.is_some().then(std::time::Instant::now);
         let pp = self.particle_particle(&mut input);
+        let middle = start.map(|s| (s.elapsed(), std::time::Instant::now()));
         let pw = self.particle_wall(&mut input);
+        if let (Some(t), Some((pair, wall_start))) = (input.times.as_deref_mut(), middle) {
+            t.pair += pair;
+            t.wall += wall_start.elapsed();
+        }
         combine(pp, pw)
     }
 
