@@ -31,6 +31,9 @@ enum Command {
         /// No progress output.
         #[arg(long, short)]
         quiet: bool,
+        /// Threads (default: every core). Results are bit-identical at any count.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Validate a case file and print what is derived from it, without running.
     Check {
@@ -343,7 +346,15 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Run { case, out, quiet } => {
+        Command::Run {
+            case,
+            out,
+            quiet,
+            threads,
+        } => {
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            });
             let scene = match tumble::config::load(&case) {
                 Ok(s) => s,
                 Err(e) => {
@@ -368,16 +379,18 @@ fn main() -> ExitCode {
             });
             if !quiet {
                 eprintln!(
-                    "tumble: {} spheres, {} walls, {} steps of {:.3e} s -> {}",
+                    "tumble: {} spheres, {} walls, {} steps of {:.3e} s, {} thread{} -> {}",
                     scene.particles.len(),
                     scene.walls.len(),
                     steps,
                     scene.dt,
+                    threads,
+                    if threads == 1 { "" } else { "s" },
                     out.display()
                 );
             }
             let mut last_line = Instant::now();
-            let result = tumble::run::run(&scene, &out, |p| {
+            let result = tumble::run::run(&scene, &out, threads, |p| {
                 let msg = format!(
                     "t = {:.4}/{} s, {:.0} steps/s, {} contacts",
                     p.time,

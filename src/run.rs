@@ -49,7 +49,8 @@ impl RunSummary {
     }
 }
 
-/// Runs `scene` for its whole duration, writing into `out`:
+/// Runs `scene` for its whole duration on `threads` threads (the results do not depend on
+/// it), writing into `out`:
 /// `timeseries.csv` (+ `timeseries_columns.csv`), `final.csv`, `case.toml` (a copy of the
 /// input), and, when `vtk_every > 0`, `vtk/particles_*.vtp` with `particles.pvd`.
 ///
@@ -57,6 +58,7 @@ impl RunSummary {
 pub fn run(
     scene: &Scene,
     out: &Path,
+    threads: usize,
     mut on_progress: impl FnMut(&Progress<'_>),
 ) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
@@ -65,6 +67,8 @@ pub fn run(
             .map_err(|e| RunError::io(out.join("case.toml"), e))?;
     }
     let mut sim = scene.simulation()?;
+    sim.set_threads(threads)
+        .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let mut series =
         TimeseriesWriter::create(out, sim.walls()).map_err(|e| RunError::io(out, e))?;
     let mut snapshots = if scene.vtk_every > 0 {

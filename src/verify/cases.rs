@@ -1474,7 +1474,7 @@ pub fn hard(effort: Effort) -> CaseResult {
         Ok(scene) => {
             let dir =
                 std::env::temp_dir().join(format!("tumble-verify-blowup-{}", std::process::id()));
-            let outcome = crate::run::run(&scene, &dir, |_| {});
+            let outcome = crate::run::run(&scene, &dir, 1, |_| {});
             let kept = dir.join("final.csv").exists();
             let _ = std::fs::remove_dir_all(&dir);
             matches!(
