@@ -89,14 +89,16 @@ pub fn run(
 }
 
 /// The lifter drum of the scaling cases: 8 rectangular lifters, length half the diameter,
-/// turning at 70% of its critical speed, `n` beads (radius 2.5 mm) on a lattice filling 30% of
-/// the drum's volume (spacing 2.05 radii, just apart, so the bed is dense from the start). The
+/// turning at 70% of its critical speed, `n` beads (radius 2.5 mm) on a face-centred cubic
+/// lattice whose bed fills 30% of the drum's volume, each bead touching its twelve neighbours
+/// (overlaps of about the weight's, so the dense packing is stable from the first step). The
 /// shell is a mesh written to `dir`; the caps are analytic.
 pub fn scaling_scene(n: usize, dir: &Path) -> Result<Scene, String> {
     let r: f64 = 0.0025;
-    let spacing = 2.05 * r;
-    // Drum volume pi D^3 / 8 (L = D/2) holding the bed at 30%.
-    let diameter = (8.0 * n as f64 * spacing.powi(3) / (0.3 * std::f64::consts::PI)).cbrt();
+    // FCC: nearest neighbours at a/sqrt(2) = 2 R (1 - 1e-4); four beads per cube of side a.
+    let a = 2.0 * r * (1.0 - 1e-4) * 2f64.sqrt();
+    // Drum volume pi D^3 / 8 (L = D/2) holding the bed (a^3/4 per bead) at 30%.
+    let diameter = (8.0 * n as f64 * a.powi(3) / 4.0 / (0.3 * std::f64::consts::PI)).cbrt();
     let length = 0.5 * diameter;
     let lifter = (0.04 * diameter).max(2.0 * r);
     let spec = DrumSpec {
@@ -144,17 +146,19 @@ pub fn scaling_scene(n: usize, dir: &Path) -> Result<Scene, String> {
     // The lattice: the n lowest sites inside the lifters' circle and between the caps.
     let inner = radius - lifter - 1.5 * r;
     let half = 0.5 * length - 1.5 * r;
-    let cells = (inner / spacing).ceil() as i64;
-    let layers = (half / spacing).floor() as i64;
+    let cells = (inner / a).ceil() as i64 + 1;
+    let layers = (half / a).ceil() as i64 + 1;
+    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
     let mut sites: Vec<Vec3> = Vec::new();
     for iy in -cells..=cells {
         for ix in -cells..=cells {
-            let (x, y) = (ix as f64 * spacing, iy as f64 * spacing);
-            if x * x + y * y > inner * inner {
-                continue;
-            }
             for iz in -layers..=layers {
-                sites.push(Vec3::new(x, y, iz as f64 * spacing));
+                for b in &basis {
+                    let p = Vec3::new(ix as f64 + b[0], iy as f64 + b[1], iz as f64 + b[2]) * a;
+                    if p.x * p.x + p.y * p.y <= inner * inner && p.z.abs() <= half {
+                        sites.push(p);
+                    }
+                }
             }
         }
     }

@@ -75,7 +75,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         repeat: usize,
         /// Lifter drums of these particle counts (e.g. 10000,100000,1000000), each timed over
-        /// 2e7 particle-steps after 10 untimed steps.
+        /// 500 steps after 10 untimed ones.
         #[arg(long, value_delimiter = ',')]
         scaling: Vec<usize>,
     },
@@ -251,8 +251,7 @@ fn bench_command(
                 return ExitCode::from(1);
             }
         };
-        let steps = (20_000_000 / n as u64).max(20);
-        if !timed(format!("lifter drum, {n} beads"), &scene, 10, steps) {
+        if !timed(format!("lifter drum, {n} beads"), &scene, 10, 500) {
             return ExitCode::from(1);
         }
     }
