@@ -148,7 +148,12 @@ pub fn scaling_scene(n: usize, dir: &Path) -> Result<Scene, String> {
     let half = 0.5 * length - 1.5 * r;
     let cells = (inner / a).ceil() as i64 + 1;
     let layers = (half / a).ceil() as i64 + 1;
-    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
     let mut sites: Vec<Vec3> = Vec::new();
     for iy in -cells..=cells {
         for ix in -cells..=cells {

@@ -351,9 +351,8 @@ fn main() -> ExitCode {
             quiet,
             threads,
         } => {
-            let threads = threads.unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(1, |n| n.get())
-            });
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let scene = match tumble::config::load(&case) {
                 Ok(s) => s,
                 Err(e) => {

@@ -15,6 +15,39 @@ pub struct NeighborSettings {
     pub skin: f64,
     /// Cell edge in m; `None` for the smallest valid size, `2 R_max + skin`.
     pub cell_size: Option<f64>,
+    /// Steps between reorderings of the particle storage along a space-filling curve
+    /// ([`spatial_order`]); `Some(0)` never, `None` every [`DEFAULT_SORT_INTERVAL`] steps for
+    /// systems of at least [`SORT_MIN_PARTICLES`].
+    pub sort_interval: Option<u64>,
+}
+
+/// Steps between spatial reorderings by default. Particles in a drum drift a few diameters in
+/// a thousand steps; the reordering costs about one neighbour list build.
+pub const DEFAULT_SORT_INTERVAL: u64 = 1000;
+
+/// Below this many particles the default is not to reorder: all their data (about 250 bytes
+/// each with the pair list) fit in a core's 256 KiB to 1 MiB L2 cache, so the order in memory
+/// costs nothing.
+pub const SORT_MIN_PARTICLES: usize = 1024;
+
+impl NeighborSettings {
+    /// The settings with the defaults: skin `skin`, smallest cells, default reordering.
+    pub fn with_skin(skin: f64) -> Self {
+        Self {
+            skin,
+            cell_size: None,
+            sort_interval: None,
+        }
+    }
+
+    /// Steps between reorderings for `particles` particles, `None` for never.
+    pub fn sort_interval_for(&self, particles: usize) -> Option<u64> {
+        match self.sort_interval {
+            Some(0) => None,
+            Some(k) => Some(k),
+            None => (particles >= SORT_MIN_PARTICLES).then_some(DEFAULT_SORT_INTERVAL),
+        }
+    }
 }
 
 /// A half Verlet list in compressed-row form, plus the previous build (for carrying contact
@@ -28,6 +61,11 @@ pub struct NeighborList {
     owner: Vec<u32>,
     previous_row_start: Vec<u32>,
     previous_partner: Vec<u32>,
+    /// Set by [`NeighborList::reorder`]: for each slot of the particle storage, the slot the
+    /// particle had when the previous list was built.
+    previous_slot: Option<Vec<u32>>,
+    /// The reordering between the previous build and this one, if any (for carry-over).
+    carry_slot: Option<Vec<u32>>,
     /// The transpose: for each sphere, the pair slots in which it is the partner `j`, in
     /// ascending order of `i` (compressed rows).
     incoming_start: Vec<u32>,
@@ -50,6 +88,8 @@ impl NeighborList {
             owner: Vec::new(),
             previous_row_start: vec![0],
             previous_partner: Vec::new(),
+            previous_slot: None,
+            carry_slot: None,
             incoming_start: vec![0],
             incoming_slot: Vec::new(),
             position_at_build: Vec::new(),
@@ -111,7 +151,10 @@ impl NeighborList {
     /// Whether a sphere has moved more than half the skin since the last build, or the number
     /// of spheres changed.
     pub fn needs_rebuild(&self, position: &[Vec3]) -> bool {
-        if position.len() != self.position_at_build.len() || self.builds == 0 {
+        if position.len() != self.position_at_build.len()
+            || self.builds == 0
+            || self.previous_slot.is_some()
+        {
             return true;
         }
         let limit = 0.25 * self.settings.skin * self.settings.skin;
@@ -133,6 +176,7 @@ impl NeighborList {
         self.position_at_build.clear();
         self.position_at_build.extend_from_slice(position);
         self.builds += 1;
+        self.carry_slot = self.previous_slot.take();
         self.row_start.push(0);
         if n == 0 {
             self.incoming_start.clear();
@@ -246,35 +290,89 @@ impl NeighborList {
         }
     }
 
+    /// Tells the list that the particle storage was reordered (slot `k` now holds the particle
+    /// that was in slot `new_to_old[k]`): the list must be rebuilt, and the next
+    /// [`NeighborList::carry_over`] follows the particles to their new slots.
+    pub fn reorder(&mut self, new_to_old: &[u32]) {
+        // Compose with a reordering not yet carried over.
+        let composed = match self.previous_slot.take() {
+            Some(earlier) => new_to_old.iter().map(|&k| earlier[k as usize]).collect(),
+            None => new_to_old.to_vec(),
+        };
+        self.previous_slot = Some(composed);
+    }
+
     /// Carries per-pair values (contact histories) from the previous build to this one:
-    /// `new[k]` receives `old[k_old]` where pair `k` of this build is pair `k_old` of the last,
-    /// and `S::default()` for pairs new to the list. Pairs that left the list were further
-    /// apart than `R_i + R_j`, so no contact's history is lost.
-    pub fn carry_over<S: Copy + Default>(&self, old: &[S], new: &mut Vec<S>) {
+    /// `new[k]` receives the value of the same two particles in the last build, and
+    /// `S::default()` for pairs new to the list. Pairs that left the list were further apart
+    /// than `R_i + R_j`, so no contact's history is lost. When a reordering made the pair's
+    /// owner the partner, the value is passed through `reverse` (a tangential displacement
+    /// changes sign with the point of view).
+    pub fn carry_over<S: Copy + Default>(
+        &self,
+        old: &[S],
+        new: &mut Vec<S>,
+        reverse: impl Fn(S) -> S,
+    ) {
         new.clear();
         new.resize(self.partner.len(), S::default());
         let old_rows = self.previous_row_start.len() - 1;
-        for i in 0..self.rows().min(old_rows) {
-            let (a0, a1) = (
-                self.previous_row_start[i] as usize,
-                self.previous_row_start[i + 1] as usize,
-            );
-            let (b0, b1) = (self.row_start[i] as usize, self.row_start[i + 1] as usize);
-            let (mut a, mut b) = (a0, b0);
-            while a < a1 && b < b1 {
-                let (ja, jb) = (self.previous_partner[a], self.partner[b]);
-                if ja == jb {
-                    new[b] = old[a];
-                    a += 1;
-                    b += 1;
-                } else if ja < jb {
-                    a += 1;
+        let old_slot = |i: usize| self.carry_slot.as_ref().map_or(i, |p| p[i] as usize);
+        for i in 0..self.rows() {
+            let oi = old_slot(i);
+            for b in self.row_slots(i) {
+                let oj = old_slot(self.partner[b] as usize);
+                let (owner, partner, reversed) = if oi < oj {
+                    (oi, oj, false)
                 } else {
-                    b += 1;
+                    (oj, oi, true)
+                };
+                if owner >= old_rows {
+                    continue;
+                }
+                let row = self.previous_row_start[owner] as usize
+                    ..self.previous_row_start[owner + 1] as usize;
+                if let Ok(a) = self.previous_partner[row.clone()].binary_search(&(partner as u32)) {
+                    let value = old[row.start + a];
+                    new[b] = if reversed { reverse(value) } else { value };
                 }
             }
         }
     }
+}
+
+/// A storage order that keeps neighbours close in memory: the particles sorted by cell of
+/// edge `cell`, the cells in row-major order with the box's longest axis fastest (the order of
+/// LAMMPS' `atom_modify sort`); ties keep their current order. The pair kernel then reads its
+/// partners' data in a few long streams that the hardware prefetcher follows. Returns
+/// `new_to_old` for [`crate::particles::Particles::permute`].
+pub fn spatial_order(position: &[Vec3], cell: f64) -> Vec<u32> {
+    let Some(&first) = position.first() else {
+        return Vec::new();
+    };
+    let (mut lo, mut hi) = (first, first);
+    for x in position {
+        lo = lo.min(*x);
+        hi = hi.max(*x);
+    }
+    let extent = (hi - lo).to_array();
+    let mut axes = [0, 1, 2];
+    axes.sort_by(|&a, &b| extent[b].total_cmp(&extent[a]));
+    let [fast, middle, slow] = axes;
+    let max_cell = ((1u64 << 21) - 1) as f64;
+    let key = |x: Vec3| -> u64 {
+        let c = ((x - lo) / cell)
+            .clamp(Vec3::ZERO, Vec3::splat(max_cell))
+            .to_array();
+        (c[slow] as u64) << 42 | (c[middle] as u64) << 21 | c[fast] as u64
+    };
+    let mut keyed: Vec<(u64, u32)> = position
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (key(*x), i as u32))
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 #[cfg(test)]
@@ -305,8 +403,8 @@ mod tests {
         let radius: Vec<f64> = (0..n).map(|_| rng.range(0.01, 0.03)).collect();
         for (skin, cell) in [(0.005, None), (0.02, Some(0.2)), (0.0, Some(0.07))] {
             let mut list = NeighborList::new(NeighborSettings {
-                skin,
                 cell_size: cell,
+                ..NeighborSettings::with_skin(skin)
             });
             list.build(&position, &radius);
             let mut found = Vec::new();
@@ -322,10 +420,7 @@ mod tests {
     fn carry_over_keeps_values_of_surviving_pairs() {
         let position = vec![Vec3::ZERO, Vec3::X * 0.015, Vec3::X * 0.03];
         let radius = vec![0.01; 3];
-        let mut list = NeighborList::new(NeighborSettings {
-            skin: 0.001,
-            cell_size: None,
-        });
+        let mut list = NeighborList::new(NeighborSettings::with_skin(0.001));
         list.build(&position, &radius);
         assert_eq!(list.len(), 2); // (0,1), (1,2); (0,2) is 0.03 > 0.021 apart
         let old = vec![7u32, 9u32];
@@ -333,7 +428,50 @@ mod tests {
         let moved = vec![Vec3::X * 0.004, Vec3::X * 0.015, Vec3::X * 0.05];
         list.build(&moved, &radius);
         let mut new = Vec::new();
-        list.carry_over(&old, &mut new);
+        list.carry_over(&old, &mut new, |v| v);
         assert_eq!(new, vec![7u32]);
+    }
+
+    #[test]
+    fn carry_over_follows_particles_to_their_new_slots() {
+        let mut rng = Rng::new(5);
+        let n = 300;
+        let position: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.2)
+            .collect();
+        let radius: Vec<f64> = (0..n).map(|_| rng.range(0.01, 0.02)).collect();
+        let mut list = NeighborList::new(NeighborSettings::with_skin(0.002));
+        list.build(&position, &radius);
+        // Each pair's value encodes its particles seen from the owner: +(1000 i + j).
+        let mut old = Vec::new();
+        for i in 0..n {
+            let (_, row) = list.row(i);
+            old.extend(row.iter().map(|&j| (1000 * i + j as usize) as i64));
+        }
+        let order = spatial_order(&position, 0.03);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>(), "a permutation");
+        assert_ne!(order, sorted, "the random order must change");
+        let permuted: Vec<Vec3> = order.iter().map(|&k| position[k as usize]).collect();
+        let permuted_radius: Vec<f64> = order.iter().map(|&k| radius[k as usize]).collect();
+        list.reorder(&order);
+        assert!(list.needs_rebuild(&permuted));
+        list.build(&permuted, &permuted_radius);
+        let mut new = Vec::new();
+        list.carry_over(&old, &mut new, |v| -v);
+        assert_eq!(new.len(), old.len());
+        for i in 0..n {
+            let (first, row) = list.row(i);
+            for (k, &j) in row.iter().enumerate() {
+                let (oi, oj) = (order[i] as i64, order[j as usize] as i64);
+                let expected = if oi < oj {
+                    1000 * oi + oj
+                } else {
+                    -(1000 * oj + oi)
+                };
+                assert_eq!(new[first + k], expected, "pair ({i}, {j})");
+            }
+        }
     }
 }

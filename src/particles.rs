@@ -119,4 +119,32 @@ impl Particles {
         self.force.fill(Vec3::ZERO);
         self.torque.fill(Vec3::ZERO);
     }
+
+    /// Reorders the storage: slot `k` receives the particle that was in slot `new_to_old[k]`.
+    /// Ids travel with their particles.
+    pub fn permute(&mut self, new_to_old: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, new_to_old: &[u32]) {
+            *v = new_to_old.iter().map(|&k| v[k as usize]).collect();
+        }
+        debug_assert_eq!(new_to_old.len(), self.len());
+        apply(&mut self.id, new_to_old);
+        apply(&mut self.tag, new_to_old);
+        apply(&mut self.material, new_to_old);
+        apply(&mut self.radius, new_to_old);
+        apply(&mut self.mass, new_to_old);
+        apply(&mut self.inv_mass, new_to_old);
+        apply(&mut self.inv_inertia, new_to_old);
+        apply(&mut self.position, new_to_old);
+        apply(&mut self.velocity, new_to_old);
+        apply(&mut self.angular_velocity, new_to_old);
+        apply(&mut self.force, new_to_old);
+        apply(&mut self.torque, new_to_old);
+    }
+
+    /// Storage slots in ascending order of id (the order particles were created in).
+    pub fn by_id(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_unstable_by_key(|&i| self.id[i]);
+        order
+    }
 }

@@ -277,8 +277,46 @@ impl Simulation {
         }
     }
 
+    /// Reorders the particles in memory when the sort interval says so (see
+    /// [`Simulation::sort_particles`]).
+    fn sort_if_due(&mut self) {
+        let due = self
+            .neighbors
+            .settings()
+            .sort_interval_for(self.particles.len())
+            .is_some_and(|k| self.step.is_multiple_of(k));
+        if due {
+            self.sort_particles();
+        }
+    }
+
+    /// Reorders the particle storage by cell ([`crate::neighbor::spatial_order`]) so that
+    /// neighbours sit close in memory, and rebuilds the neighbour list. Forces, torques and
+    /// contact histories follow the particles (`Particles::id` tells them apart); only the
+    /// order of floating-point sums changes. Runs by itself every
+    /// `[neighbor] sort_interval` steps.
+    pub fn sort_particles(&mut self) {
+        if self.particles.len() < 2 {
+            return;
+        }
+        let start = self.times.is_some().then(Instant::now);
+        // Cells of one diameter: independent of the skin, so results stay independent of it.
+        let cell = 2.0 * self.particles.max_radius();
+        let order = crate::neighbor::spatial_order(&self.particles.position, cell);
+        self.particles.permute(&order);
+        self.kernel.reorder(&order);
+        self.neighbors.reorder(&order);
+        self.neighbors
+            .build(&self.particles.position, &self.particles.radius);
+        self.kernel.carry_over(&self.neighbors);
+        if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
+            t.neighbor += start.elapsed();
+        }
+    }
+
     fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {
         let start = self.times.is_some().then(Instant::now);
+        self.sort_if_due();
         // Integration is a few flops per particle: worth threads only for large systems.
         let par = self.parallel() && self.particles.len() >= PARALLEL_MIN_INTEGRATION;
         let (dt, g, rot) = (self.dt, self.gravity, self.rotation);

@@ -118,6 +118,9 @@ pub struct NeighborSection {
     pub skin: Option<f64>,
     /// Linked-cell edge in m (default: `2 R_max + skin`).
     pub cell_size: Option<f64>,
+    /// Steps between reorderings of the particles in memory along a space-filling curve, 0 for
+    /// never (default: 1000 from 1024 particles, never below).
+    pub sort_interval: Option<u64>,
 }
 
 /// `[[material]]`.

@@ -747,6 +747,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         neighbor: NeighborSettings {
             skin,
             cell_size: case.neighbor.cell_size,
+            sort_interval: case.neighbor.sort_interval,
         },
         domain,
         max_overlap_ratio,
@@ -1528,10 +1529,7 @@ fn initial_overlaps(
     }
     let positions: Vec<Vec3> = particles.iter().map(|p| p.position).collect();
     let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
-    let mut list = NeighborList::new(NeighborSettings {
-        skin: 0.0,
-        cell_size: None,
-    });
+    let mut list = NeighborList::new(NeighborSettings::with_skin(0.0));
     list.build(&positions, &radii);
     for i in 0..particles.len() {
         let (_, row) = list.row(i);

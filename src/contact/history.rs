@@ -23,6 +23,9 @@ pub trait HistoryModel: Copy + Send + Sync + std::fmt::Debug + 'static {
 
     /// The stored displacement vector (for diagnostics and tests).
     fn displacement(state: &Self::State) -> Vec3;
+
+    /// The same contact seen from the other sphere: the displacement changes sign.
+    fn reversed(state: Self::State) -> Self::State;
 }
 
 /// Eqs. 11-12, the paper's choice and the default: `d* = d_t + v_t dt`, then
@@ -49,6 +52,10 @@ impl HistoryModel for VectorCorrection {
     fn displacement(state: &Vec3) -> Vec3 {
         *state
     }
+
+    fn reversed(state: Vec3) -> Vec3 {
+        -state
+    }
 }
 
 /// Eq. 9 without Eq. 10: `d_t = d_t + v_t dt`, never projected. Only for tests and reports that
@@ -72,6 +79,10 @@ impl HistoryModel for Uncorrected {
 
     fn displacement(state: &Vec3) -> Vec3 {
         *state
+    }
+
+    fn reversed(state: Vec3) -> Vec3 {
+        -state
     }
 }
 
@@ -121,6 +132,14 @@ impl HistoryModel for ScalarCorrection {
     fn displacement(state: &ScalarState) -> Vec3 {
         state.delta * state.tangent
     }
+
+    /// The tangent (the direction of `v_t`) reverses; the signed length along it stays.
+    fn reversed(state: ScalarState) -> ScalarState {
+        ScalarState {
+            delta: state.delta,
+            tangent: -state.tangent,
+        }
+    }
 }
 
 /// No stored displacement at all (`history = "none"`): the trial force is the dashpot
@@ -143,6 +162,8 @@ impl HistoryModel for NoHistory {
     fn displacement(_state: &()) -> Vec3 {
         Vec3::ZERO
     }
+
+    fn reversed(_state: ()) {}
 }
 
 #[cfg(test)]

@@ -66,6 +66,10 @@ pub trait ForceKernel: Send + Sync {
     fn compute(&mut self, input: ForceInput<'_>) -> ContactStats;
     /// Moves particle-particle histories to the neighbour list's new build.
     fn carry_over(&mut self, neighbors: &NeighborList);
+    /// Follows a reordering of the particle storage (slot `k` now holds the particle that was
+    /// in slot `new_to_old[k]`) with the wall contacts' histories and triangle caches. The
+    /// pair histories follow at the next [`ForceKernel::carry_over`].
+    fn reorder(&mut self, new_to_old: &[u32]);
     /// Whether contacts produce torques (false when friction is zero everywhere).
     fn rotation(&self) -> bool;
     /// `normal + tangential + history`, for reports.
@@ -585,11 +589,60 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn carry_over(&mut self, neighbors: &NeighborList) {
-        neighbors.carry_over(&self.pair_history, &mut self.pair_history_scratch);
+        neighbors.carry_over(
+            &self.pair_history,
+            &mut self.pair_history_scratch,
+            H::reversed,
+        );
         std::mem::swap(&mut self.pair_history, &mut self.pair_history_scratch);
         // Slots are rewritten by every force evaluation; the new list starts them clear.
         self.slots.clear();
         self.slots.resize(neighbors.len(), Slot::default());
+    }
+
+    fn reorder(&mut self, new_to_old: &[u32]) {
+        let n = new_to_old.len();
+        if self.wall_chunks.len() != n.div_ceil(CHUNK) {
+            return; // Not yet sized for these particles: nothing stored to follow.
+        }
+        let mut old_to_new = vec![0u32; n];
+        for (new, &old) in new_to_old.iter().enumerate() {
+            old_to_new[old as usize] = new as u32;
+        }
+        // Contacts, renumbered and regrouped by particle (each particle's in their old order).
+        let mut contacts: Vec<WallContact<H::State>> = Vec::new();
+        for chunk in &mut self.wall_chunks {
+            contacts.extend(chunk.contacts.drain(..).map(|mut c| {
+                c.particle = old_to_new[c.particle as usize];
+                c
+            }));
+            chunk.previous.clear();
+        }
+        contacts.sort_by_key(|c| c.particle);
+        let mut rest = contacts.as_slice();
+        for (c, chunk) in self.wall_chunks.iter_mut().enumerate() {
+            let end = rest.partition_point(|x| (x.particle as usize) < (c + 1) * CHUNK);
+            chunk.contacts.extend_from_slice(&rest[..end]);
+            rest = &rest[end..];
+        }
+        // Triangle caches, moved (not copied) to the particles' new chunks.
+        for w in 0..self.wall_chunks.first().map_or(0, |c| c.near.len()) {
+            if self.wall_chunks[0].near[w].is_empty() {
+                continue;
+            }
+            let mut old: Vec<NearTriangles> = self
+                .wall_chunks
+                .iter_mut()
+                .flat_map(|c| std::mem::take(&mut c.near[w]))
+                .collect();
+            for (c, chunk) in self.wall_chunks.iter_mut().enumerate() {
+                let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+                chunk.near[w] = new_to_old[range]
+                    .iter()
+                    .map(|&k| std::mem::take(&mut old[k as usize]))
+                    .collect();
+            }
+        }
     }
 
     fn rotation(&self) -> bool {

@@ -85,12 +85,13 @@ impl TimeseriesWriter {
 /// Header of `final.csv`.
 pub const PARTICLE_HEADER: &str = "id,tag,radius,x,y,z,vx,vy,vz,wx,wy,wz";
 
-/// Writes one row per particle (SI units) to `path`, atomically.
+/// Writes one row per particle (SI units) to `path`, atomically, in id order (so that reading
+/// the file back gives every particle its id again).
 pub fn write_particles(path: &Path, p: &Particles) -> std::io::Result<()> {
     let mut s = String::with_capacity(64 + 200 * p.len());
     s.push_str(PARTICLE_HEADER);
     s.push('\n');
-    for i in 0..p.len() {
+    for i in p.by_id() {
         let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{}\n",

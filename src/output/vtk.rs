@@ -118,10 +118,16 @@ fn encode(path: &Path, piece: PolyDataPiece) -> std::io::Result<()> {
 
 /// One particle snapshot as XML PolyData: a vertex per sphere with `radius`, `velocity`,
 /// `angular_velocity`, `tag` and `id` point data (use ParaView's Glyph filter with
-/// `radius` as scale, factor 2 for a sphere of unit diameter).
+/// `radius` as scale, factor 2 for a sphere of unit diameter). Points are in id order, so a
+/// particle keeps its point index from one snapshot to the next.
 pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
     let n = p.len();
-    let points: Vec<f64> = p.position.iter().flat_map(|x| x.to_array()).collect();
+    let order = p.by_id();
+    let pick = |v: &[crate::Vec3]| -> Vec<crate::Vec3> { order.iter().map(|&i| v[i]).collect() };
+    let points: Vec<f64> = order
+        .iter()
+        .flat_map(|&i| p.position[i].to_array())
+        .collect();
     let piece = PolyDataPiece {
         points: IOBuffer::F64(points),
         verts: Some(VertexNumbers::XML {
@@ -130,11 +136,20 @@ pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
         }),
         data: Attributes {
             point: vec![
-                scalars("radius", IOBuffer::F64(p.radius.clone())),
-                vectors("velocity", &p.velocity),
-                vectors("angular_velocity", &p.angular_velocity),
-                scalars("tag", IOBuffer::U32(p.tag.clone())),
-                scalars("id", IOBuffer::U64(p.id.clone())),
+                scalars(
+                    "radius",
+                    IOBuffer::F64(order.iter().map(|&i| p.radius[i]).collect()),
+                ),
+                vectors("velocity", &pick(&p.velocity)),
+                vectors("angular_velocity", &pick(&p.angular_velocity)),
+                scalars(
+                    "tag",
+                    IOBuffer::U32(order.iter().map(|&i| p.tag[i]).collect()),
+                ),
+                scalars(
+                    "id",
+                    IOBuffer::U64(order.iter().map(|&i| p.id[i]).collect()),
+                ),
             ],
             cell: Vec::new(),
         },
