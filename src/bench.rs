@@ -59,21 +59,23 @@ pub fn run(
 ) -> Result<BenchResult, String> {
     let mut sim = scene.simulation().map_err(|e| e.to_string())?;
     sim.set_threads(threads).map_err(|e| e.to_string())?;
-    for _ in 0..warmup {
-        sim.step();
-    }
-    let builds = sim.neighbor_builds();
-    sim.set_timing(true);
-    let (mut contacts, mut samples) = (0.0, 0.0);
-    let start = Instant::now();
-    for k in 0..steps {
-        sim.step();
-        if k % 100 == 0 {
-            contacts += sim.contact_stats().total() as f64;
-            samples += 1.0;
+    let (seconds, contacts, samples, builds) = sim.with_threads(|sim| {
+        for _ in 0..warmup {
+            sim.step();
         }
-    }
-    let seconds = start.elapsed().as_secs_f64();
+        let builds = sim.neighbor_builds();
+        sim.set_timing(true);
+        let (mut contacts, mut samples) = (0.0, 0.0);
+        let start = Instant::now();
+        for k in 0..steps {
+            sim.step();
+            if k % 100 == 0 {
+                contacts += sim.contact_stats().total() as f64;
+                samples += 1.0;
+            }
+        }
+        (start.elapsed().as_secs_f64(), contacts, samples, builds)
+    });
     sim.check_health().map_err(|e| e.to_string())?;
     let particles = sim.particles().len();
     Ok(BenchResult {

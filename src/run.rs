@@ -59,7 +59,7 @@ pub fn run(
     scene: &Scene,
     out: &Path,
     threads: usize,
-    mut on_progress: impl FnMut(&Progress<'_>),
+    mut on_progress: impl FnMut(&Progress<'_>) + Send,
 ) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
     if let Ok(text) = std::fs::read(&scene.source) {
@@ -83,14 +83,14 @@ pub fn run(
     let roles = scene.roles();
     let start = Instant::now();
     let final_path = out.join("final.csv");
-    let result = (|| -> Result<(), RunError> {
+    let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in 1..=steps {
             sim.step();
             if sim.contact_stats().max_overlap_ratio > scene.max_overlap_ratio {
                 sim.check_health()?;
             }
             if step % scene.output_every == 0 || step == steps {
-                let sample = observe::sample(&sim, &roles);
+                let sample = observe::sample(sim, &roles);
                 series
                     .write(&sample)
                     .map_err(|e| RunError::io(series.path(), e))?;
@@ -112,7 +112,7 @@ pub fn run(
             }
         }
         Ok(())
-    })();
+    });
     let wall_seconds = start.elapsed().as_secs_f64();
     write_particles(&final_path, sim.particles()).map_err(|e| RunError::io(&final_path, e))?;
     result?;

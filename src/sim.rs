@@ -125,6 +125,17 @@ impl Simulation {
         Ok(())
     }
 
+    /// Runs `f` on this simulation's threads. Steps taken inside `f` start at once, where each
+    /// [`Simulation::step`] taken outside hands itself to the thread pool and waits for it
+    /// (two thread wake-ups, tens of microseconds: a third of the step of a 1200-bead drum).
+    /// Without threads it just calls `f`.
+    pub fn with_threads<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| f(self)),
+            None => f(self),
+        }
+    }
+
     /// Starts (or stops) timing the parts of each step.
     pub fn set_timing(&mut self, on: bool) {
         self.times = on.then(PhaseTimes::default);
