@@ -91,6 +91,10 @@ pub struct MeshShape {
     /// Triangles incident to each vertex (compressed rows).
     vertex_triangle_start: Vec<u32>,
     vertex_triangles: Vec<u32>,
+    /// Each triangle's plane, `n . x = d` with `n` the unit normal: the distance to the plane
+    /// bounds the distance to the triangle from below, which rejects most far triangles
+    /// without a closest-point projection.
+    planes: Vec<(Vec3, f64)>,
     /// Two surviving contacts of one sphere whose normals are closer than this (cosine) and
     /// whose points are within a radius are one contact (the deeper is kept).
     coplanar_cos: f64,
@@ -258,9 +262,18 @@ impl MeshShape {
             non_manifold_edges,
             inconsistent_edges,
         };
+        let planes = indices
+            .iter()
+            .map(|ids| {
+                let [a, b, c] = ids.map(|k| vertices[k as usize]);
+                let n = (b - a).cross(c - a).normalize();
+                (n, n.dot(a))
+            })
+            .collect();
         let mesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::empty())
             .map_err(|_| MeshError::Empty)?;
         Ok(Self {
+            planes,
             mesh,
             triangle_edges,
             edge_owner_start,
@@ -335,12 +348,24 @@ impl MeshShape {
         let aabb = Aabb::new(centre - Vec3::splat(reach), centre + Vec3::splat(reach));
         let reach_sq = reach * reach;
         out.extend(self.mesh.bvh().intersect_aabb(&aabb).filter(|&t| {
+            if self.plane_gap_sq(t, centre) > reach_sq {
+                return false;
+            }
             let (projection, _) = self
                 .mesh
                 .triangle(t)
                 .project_local_point_and_get_location(centre, false);
             (projection.point - centre).length_squared() <= reach_sq
         }));
+    }
+
+    /// Squared distance from `x` to the plane of triangle `t`, a lower bound of the squared
+    /// distance to the triangle.
+    #[inline(always)]
+    fn plane_gap_sq(&self, t: u32, x: Vec3) -> f64 {
+        let (n, d) = self.planes[t as usize];
+        let h = n.dot(x) - d;
+        h * h
     }
 
     /// As [`MeshShape::query`], over the given triangles only (which must include every
@@ -356,6 +381,9 @@ impl MeshShape {
         candidates.clear();
         let r_sq = radius * radius;
         for t in triangles {
+            if self.plane_gap_sq(t, centre) >= r_sq {
+                continue;
+            }
             let triangle = self.mesh.triangle(t);
             let (projection, location) =
                 triangle.project_local_point_and_get_location(centre, false);
