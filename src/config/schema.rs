@@ -114,7 +114,8 @@ fn default_true() -> bool {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NeighborSection {
-    /// Verlet skin in m (default: half the smallest radius).
+    /// Verlet skin in m (default: 200 v dt at the impact speed, within 0.1-0.5 of the smallest
+    /// radius).
     pub skin: Option<f64>,
     /// Linked-cell edge in m (default: `2 R_max + skin`).
     pub cell_size: Option<f64>,

@@ -710,17 +710,18 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     };
 
     let skin = case.neighbor.skin.unwrap_or_else(|| {
-        0.5 * radius_min
+        let r = radius_min
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min)
-            .min(1.0)
+            .min(1.0);
+        default_skin(impact_velocity, sim.dt, r)
     });
     if !(skin >= 0.0 && skin.is_finite()) {
         pr.fix(
             k!["neighbor", "skin"],
             format!("skin must be >= 0, got {skin}"),
-            "leave it out for half the smallest radius",
+            "leave it out for the default (200 v dt at the impact speed, within 0.1-0.5 of the smallest radius)",
         );
     }
     if let Some(c) = case.neighbor.cell_size {
@@ -1429,6 +1430,17 @@ fn particles_from_file(
 
 /// The largest plausible approach speed: twice the fastest initial sphere, the fastest wall
 /// surface, and free fall across the scene's height (SPEC section 6).
+/// Steps a particle at the impact speed takes to cross half the default skin (and so trigger a
+/// rebuild): enough that rebuilds cost little, while a thinner skin keeps fewer pairs in the
+/// list.
+pub const DEFAULT_SKIN_STEPS: f64 = 100.0;
+
+/// The default Verlet skin: `2 DEFAULT_SKIN_STEPS v dt`, kept between 0.1 and 0.5 of the
+/// smallest radius `r`.
+pub fn default_skin(impact_velocity: f64, dt: f64, r: f64) -> f64 {
+    (2.0 * DEFAULT_SKIN_STEPS * impact_velocity * dt).clamp(0.1 * r, 0.5 * r)
+}
+
 fn estimate_impact_velocity(gravity: Vec3, particles: &[ParticleInit], walls: &[Wall]) -> f64 {
     let v_particles = particles
         .iter()

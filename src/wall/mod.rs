@@ -319,9 +319,9 @@ impl Wall {
             // The body-frame point moved by at most |x - x_a| + |angle - angle_a| rho_a since the
             // cache was filled (rho_a: the anchor's distance from the axis); while that stays
             // within the margin an empty list stays empty, without moving x into the body frame.
-            let moved = (x - cache.anchor_world).length()
-                + (self.pose.angle - cache.anchor_angle).abs() * cache.anchor_reach;
-            if moved <= margin {
+            // (Squared, to spare a square root on the path most particles take.)
+            let left = margin - (self.pose.angle - cache.anchor_angle).abs() * cache.anchor_reach;
+            if left >= 0.0 && (x - cache.anchor_world).length_squared() <= left * left {
                 return;
             }
         }
