@@ -85,6 +85,23 @@ fn main() {
         "{:<22} {:>22} {:>22}",
         "wall", "touching the shell", "interior (no contact)"
     );
+    // An end cap (the fan of 178 thin triangles `tumble mesh drum --split` writes) and beads
+    // touching it.
+    let cap = MeshShape::from_triangles(&spec.cap(true).unwrap(), 10.0).unwrap();
+    let cap = Wall::new("front", Shape::Mesh(Box::new(cap)), 0, Motion::Fixed);
+    let on_cap: Vec<Vec3> = touching
+        .iter()
+        .map(|c| {
+            let inward = (r_drum - 2.0 * r_bead) / r_drum;
+            Vec3::new(c.x * inward, c.y * inward, 0.032 - r_bead + 5e-5)
+        })
+        .collect();
+    let (t_cap, n_cap) = time_queries(&cap, &on_cap, r_bead, 20);
+    let c_cap = time_cached(&cap, &on_cap, r_bead, 20);
+    println!(
+        "{:<22} {:>14.1} ns/query, cached {:.1} ns/query   ({} contacts per 100000)",
+        "mesh end cap, touching", t_cap, c_cap, n_cap
+    );
     for (name, wall) in &walls {
         let (t_touch, n_touch) = time_queries(wall, &touching, r_bead, 20);
         let (t_inner, n_inner) = time_queries(wall, &interior, r_bead, 20);

@@ -91,14 +91,52 @@ pub struct MeshShape {
     /// Triangles incident to each vertex (compressed rows).
     vertex_triangle_start: Vec<u32>,
     vertex_triangles: Vec<u32>,
-    /// Each triangle's plane, `n . x = d` with `n` the unit normal: the distance to the plane
-    /// bounds the distance to the triangle from below, which rejects most far triangles
-    /// without a closest-point projection.
-    planes: Vec<(Vec3, f64)>,
+    /// Each triangle's plane and edge lines, a cheap lower bound of the distance to it that
+    /// rejects most far triangles without a closest-point projection.
+    bounds: Vec<TriangleBound>,
     /// Two surviving contacts of one sphere whose normals are closer than this (cosine) and
     /// whose points are within a radius are one contact (the deeper is kept).
     coplanar_cos: f64,
     info: MeshInfo,
+}
+
+/// A triangle's plane `n . x = d` (unit normal `n`) and its three edge lines in that plane,
+/// `m_k . x = e_k` with `m_k` the in-plane unit normal of edge `k` pointing out of the triangle.
+///
+/// The triangle lies in the plane and inside every edge's half-plane, so with the height
+/// `h = n . x - d` and the largest outside distance `s = max_k (m_k . x - e_k)`, the squared
+/// distance from `x` to the triangle is at least `h^2 + max(s, 0)^2`. In a flat fan of thin
+/// triangles (a meshed end cap) this rejects the neighbours that the plane alone cannot.
+#[derive(Clone, Copy, Debug)]
+struct TriangleBound {
+    plane: (Vec3, f64),
+    edges: [(Vec3, f64); 3],
+}
+
+impl TriangleBound {
+    fn new([a, b, c]: [Vec3; 3]) -> Self {
+        let n = (b - a).cross(c - a).normalize();
+        let edge = |p: Vec3, q: Vec3| {
+            let m = (q - p).cross(n).normalize();
+            (m, m.dot(p))
+        };
+        Self {
+            plane: (n, n.dot(a)),
+            edges: [edge(a, b), edge(b, c), edge(c, a)],
+        }
+    }
+
+    /// A lower bound of the squared distance from `x` to the triangle.
+    #[inline(always)]
+    fn gap_sq(&self, x: Vec3) -> f64 {
+        let h = self.plane.0.dot(x) - self.plane.1;
+        let [(m0, e0), (m1, e1), (m2, e2)] = self.edges;
+        let s = (m0.dot(x) - e0)
+            .max(m1.dot(x) - e1)
+            .max(m2.dot(x) - e2)
+            .max(0.0);
+        h * h + s * s
+    }
 }
 
 impl std::fmt::Debug for MeshShape {
@@ -262,18 +300,14 @@ impl MeshShape {
             non_manifold_edges,
             inconsistent_edges,
         };
-        let planes = indices
+        let bounds = indices
             .iter()
-            .map(|ids| {
-                let [a, b, c] = ids.map(|k| vertices[k as usize]);
-                let n = (b - a).cross(c - a).normalize();
-                (n, n.dot(a))
-            })
+            .map(|ids| TriangleBound::new(ids.map(|k| vertices[k as usize])))
             .collect();
         let mesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::empty())
             .map_err(|_| MeshError::Empty)?;
         Ok(Self {
-            planes,
+            bounds,
             mesh,
             triangle_edges,
             edge_owner_start,
@@ -348,7 +382,7 @@ impl MeshShape {
         let aabb = Aabb::new(centre - Vec3::splat(reach), centre + Vec3::splat(reach));
         let reach_sq = reach * reach;
         out.extend(self.mesh.bvh().intersect_aabb(&aabb).filter(|&t| {
-            if self.plane_gap_sq(t, centre) > reach_sq {
+            if self.bounds[t as usize].gap_sq(centre) > reach_sq {
                 return false;
             }
             let (projection, _) = self
@@ -357,15 +391,6 @@ impl MeshShape {
                 .project_local_point_and_get_location(centre, false);
             (projection.point - centre).length_squared() <= reach_sq
         }));
-    }
-
-    /// Squared distance from `x` to the plane of triangle `t`, a lower bound of the squared
-    /// distance to the triangle.
-    #[inline(always)]
-    fn plane_gap_sq(&self, t: u32, x: Vec3) -> f64 {
-        let (n, d) = self.planes[t as usize];
-        let h = n.dot(x) - d;
-        h * h
     }
 
     /// As [`MeshShape::query`], over the given triangles only (which must include every
@@ -381,7 +406,7 @@ impl MeshShape {
         candidates.clear();
         let r_sq = radius * radius;
         for t in triangles {
-            if self.plane_gap_sq(t, centre) >= r_sq {
+            if self.bounds[t as usize].gap_sq(centre) >= r_sq {
                 continue;
             }
             let triangle = self.mesh.triangle(t);
@@ -470,6 +495,40 @@ mod tests {
             Vec3::new(0.0, 1.0, 0.0),
         );
         vec![[a, b, c], [a, c, d]]
+    }
+
+    #[test]
+    fn triangle_bound_never_exceeds_the_distance() {
+        // The bound against parry's exact closest point, for random triangles and points: never
+        // above it (to round-off), and equal to it where the point projects inside the face.
+        let mut rng = crate::rng::Rng::new(7);
+        let mut point = || Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+        let (mut inside, mut pruned) = (0, 0);
+        for _ in 0..2000 {
+            let [a, b, c] = [point(), point(), point()];
+            if (b - a).cross(c - a).length() < 1e-3 {
+                continue;
+            }
+            let bound = TriangleBound::new([a, b, c]);
+            let triangle = parry3d_f64::shape::Triangle::new(a, b, c);
+            for _ in 0..10 {
+                let x = point();
+                let (p, location) = triangle.project_local_point_and_get_location(x, false);
+                let exact = (p.point - x).length_squared();
+                let lower = bound.gap_sq(x);
+                assert!(lower <= exact * (1.0 + 1e-12) + 1e-15, "{lower} > {exact}");
+                if matches!(location, TrianglePointLocation::OnFace(..)) {
+                    assert!((lower - exact).abs() <= 1e-12 * exact.max(1e-12));
+                    inside += 1;
+                }
+                let h = bound.plane.0.dot(x) - bound.plane.1;
+                pruned += usize::from(lower > h * h);
+            }
+        }
+        assert!(
+            inside > 100 && pruned > 1000,
+            "{inside} inside, {pruned} tightened"
+        );
     }
 
     #[test]
