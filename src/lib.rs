@@ -8,6 +8,7 @@
 //! [`sim::Simulation`] (particles, walls, neighbour list, a force kernel chosen once per scene)
 //! -> observers ([`observe`]) -> outputs ([`output`]).
 
+pub mod analysis;
 pub mod bench;
 pub mod config;
 pub mod contact;

@@ -79,6 +79,58 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         scaling: Vec<usize>,
     },
+    /// Analyse a run's outputs: steady-window statistics of every observable, the angle of
+    /// repose, the torque check, mixing and the regime, into DIR/summary.json and summary.md.
+    Analyze {
+        /// The run's output folder.
+        dir: PathBuf,
+        /// Start of the steady window, s (default: rotation start plus one revolution).
+        #[arg(long)]
+        from: Option<f64>,
+        /// The original case file, when the run's folder does not say where it is.
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// Time of the snapshot drawn in plots/section.png, s (default: the last one).
+        #[arg(long)]
+        section_at: Option<f64>,
+    },
+    /// Compare analysed runs: medians of contacts, power and wall forces, their relative
+    /// discrepancy against the first run (the paper's metric), boxplots side by side.
+    Compare {
+        /// Run folders (analysed first if they have no summary.json); the first is the
+        /// reference.
+        #[arg(required = true, num_args = 2..)]
+        dirs: Vec<PathBuf>,
+        /// Folder for compare.md, compare.json and the plots.
+        #[arg(long, short, default_value = "compare")]
+        out: PathBuf,
+    },
+    /// The plain-drum validation (paper Tables 4-6): run the xu2010 drum at each speed,
+    /// analyse every run and compare them with the experiment; writes OUT/compare/validation.md.
+    Validate {
+        /// The validation set (only xu2010 so far).
+        #[arg(value_enum)]
+        set: ValidationSet,
+        /// paper: the paper's scheme (12 million steps per speed); fast: stiffness / 100 with
+        /// velocity Verlet (3 million).
+        #[arg(long, value_enum, default_value_t = FidelityArg::Fast)]
+        fidelity: FidelityArg,
+        /// Drum speeds, RPM.
+        #[arg(long, value_delimiter = ',', default_value = "20,40,60,80")]
+        speeds: Vec<u32>,
+        /// Output folder.
+        #[arg(long, short, default_value = "runs/validate")]
+        out: PathBuf,
+        /// Folder of the shipped case files.
+        #[arg(long, default_value = "cases")]
+        cases: PathBuf,
+        /// Threads (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Reuse finished runs found in OUT instead of running them again.
+        #[arg(long)]
+        reuse: bool,
+    },
     /// Write STL geometry.
     Mesh {
         #[command(subcommand)]
@@ -123,6 +175,17 @@ enum MeshCommand {
         #[arg(short, long)]
         out: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ValidationSet {
+    Xu2010,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FidelityArg {
+    Paper,
+    Fast,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -275,6 +338,93 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Mesh { what } => mesh_command(what),
+        Command::Analyze {
+            dir,
+            from,
+            case,
+            section_at,
+        } => {
+            use tumble::analysis::summary;
+            let options = summary::AnalyzeOptions {
+                case,
+                from,
+                section_at,
+                ..Default::default()
+            };
+            match summary::analyze(&dir, &options).and_then(|s| {
+                summary::write(&dir, &s)?;
+                summary::write_plots(&dir, &s, &options)?;
+                Ok(s)
+            }) {
+                Ok(s) => {
+                    print!("{}", summary::markdown(&s));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("tumble analyze: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::Validate {
+            set: ValidationSet::Xu2010,
+            fidelity,
+            speeds,
+            out,
+            cases,
+            threads,
+            reuse,
+        } => {
+            use tumble::analysis::validate;
+            let options = validate::ValidateOptions {
+                fidelity: match fidelity {
+                    FidelityArg::Paper => validate::Fidelity::Paper,
+                    FidelityArg::Fast => validate::Fidelity::Fast,
+                },
+                cases,
+                out,
+                threads: threads
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                speeds,
+                reuse,
+            };
+            match validate::xu2010(&options, |line| eprintln!("tumble validate: {line}")) {
+                Ok(summaries) => {
+                    print!("{}", validate::report(&summaries, options.fidelity));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("tumble validate: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Command::Compare { dirs, out } => {
+            use tumble::analysis::{compare, summary};
+            let mut summaries = Vec::new();
+            for dir in &dirs {
+                let loaded =
+                    summary::read(dir).or_else(|_| -> Result<_, tumble::analysis::AnalysisError> {
+                        let s = summary::analyze(dir, &summary::AnalyzeOptions::default())?;
+                        summary::write(dir, &s)?;
+                        Ok(s)
+                    });
+                match loaded {
+                    Ok(s) => summaries.push(s),
+                    Err(e) => {
+                        eprintln!("tumble compare: {e}");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+            let c = compare::compare(&summaries);
+            if let Err(e) = compare::write(&out, &summaries, &c) {
+                eprintln!("tumble compare: {e}");
+                return ExitCode::from(1);
+            }
+            print!("{}", compare::markdown(&c));
+            ExitCode::SUCCESS
+        }
         Command::Bench {
             cases,
             threads,

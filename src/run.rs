@@ -52,7 +52,7 @@ impl RunSummary {
 /// Runs `scene` for its whole duration on `threads` threads (the results do not depend on
 /// it), writing into `out`:
 /// `timeseries.csv` (+ `timeseries_columns.csv`), `final.csv`, `case.toml` (a copy of the
-/// input), and, when `vtk_every > 0`, `vtk/particles_*.vtp` with `particles.pvd`.
+/// input) with `case_path.txt` (where it was), and, when `vtk_every > 0`, `vtk/particles_*.vtp` with `particles.pvd`.
 ///
 /// If the run stops on a blow-up, `final.csv` still receives the last state, for diagnosis.
 pub fn run(
@@ -65,6 +65,12 @@ pub fn run(
     if let Ok(text) = std::fs::read(&scene.source) {
         crate::output::write_atomic(&out.join("case.toml"), &text)
             .map_err(|e| RunError::io(out.join("case.toml"), e))?;
+        // Where the case file was, so that `tumble analyze` can resolve the paths it names.
+        if let Ok(path) = std::fs::canonicalize(&scene.source) {
+            let line = format!("{}\n", path.display());
+            crate::output::write_atomic(&out.join("case_path.txt"), line.as_bytes())
+                .map_err(|e| RunError::io(out.join("case_path.txt"), e))?;
+        }
     }
     let mut sim = scene.simulation()?;
     sim.set_threads(threads)

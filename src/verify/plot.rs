@@ -69,7 +69,7 @@ impl Figure {
 static FONT: Once = Once::new();
 
 /// Registers the vendored DejaVu Sans as plotters' "sans-serif".
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(
             "sans-serif",

@@ -1,0 +1,157 @@
+//! `tumble compare`: the relative discrepancy of medians between runs (the paper's metric),
+//! with boxplots side by side and, over runs at different speeds, the medians against speed.
+
+use super::AnalysisError;
+use super::plots;
+use super::stats::relative_discrepancy;
+use super::summary::Summary;
+use crate::verify::plot::{Figure, Series as Line, Style, render};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The observables the paper compares (SPEC section 9), with their units.
+pub const COMPARED: [(&str, &str); 6] = [
+    ("contacts_all", "1"),
+    ("contacts_pp", "1"),
+    ("contacts_pw", "1"),
+    ("power", "W"),
+    ("force_shell_y", "N"),
+    ("force_end_z", "N"),
+];
+
+/// One observable across the runs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Row {
+    pub observable: String,
+    /// Each run's median (NaN where a run lacks the observable).
+    pub medians: Vec<f64>,
+    /// `|m_k - m_0| / |m_0|` of each run against the first.
+    pub discrepancies: Vec<f64>,
+}
+
+/// A comparison of runs, the first being the reference.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Comparison {
+    pub runs: Vec<String>,
+    pub rpm: Vec<f64>,
+    pub rows: Vec<Row>,
+    /// Each run's angle of repose (degrees) and its standard error.
+    pub repose: Vec<Option<(f64, f64)>>,
+}
+
+/// Compares `summaries` (the first is the reference).
+pub fn compare(summaries: &[Summary]) -> Comparison {
+    let rows = COMPARED
+        .iter()
+        .map(|(name, _)| {
+            let medians: Vec<f64> = summaries
+                .iter()
+                .map(|s| s.observable(name).map_or(f64::NAN, |b| b.median))
+                .collect();
+            let discrepancies = medians
+                .iter()
+                .map(|&m| relative_discrepancy(m, medians[0]))
+                .collect();
+            Row {
+                observable: name.to_string(),
+                medians,
+                discrepancies,
+            }
+        })
+        .collect();
+    Comparison {
+        runs: summaries.iter().map(|s| s.run.clone()).collect(),
+        rpm: summaries.iter().map(|s| s.rpm).collect(),
+        rows,
+        repose: summaries
+            .iter()
+            .map(|s| {
+                s.repose
+                    .as_ref()
+                    .map(|r| (r.mean_degrees, r.std_error_degrees))
+            })
+            .collect(),
+    }
+}
+
+/// The comparison as Markdown.
+pub fn markdown(c: &Comparison) -> String {
+    let mut m = String::from("# Comparison of runs\n\n");
+    for (k, run) in c.runs.iter().enumerate() {
+        let _ = writeln!(m, "- run {k}: {run} ({:.1} RPM)", c.rpm[k]);
+    }
+    m.push_str("\nMedians over each run's steady window; in brackets the relative discrepancy ");
+    m.push_str("`|m - m_0| / |m_0|` against run 0 (the paper's metric).\n\n| observable |");
+    for k in 0..c.runs.len() {
+        let _ = write!(m, " run {k} |");
+    }
+    m.push_str("\n|---|");
+    m.push_str(&"---|".repeat(c.runs.len()));
+    m.push('\n');
+    for r in &c.rows {
+        let _ = write!(m, "| {} |", r.observable);
+        for (k, med) in r.medians.iter().enumerate() {
+            if k == 0 {
+                let _ = write!(m, " {med:.4} |");
+            } else {
+                let _ = write!(m, " {med:.4} ({:.1}%) |", 100.0 * r.discrepancies[k]);
+            }
+        }
+        m.push('\n');
+    }
+    m.push_str("| angle of repose (deg) |");
+    for a in &c.repose {
+        match a {
+            Some((mean, se)) => {
+                let _ = write!(m, " {mean:.2} +- {se:.2} |");
+            }
+            None => m.push_str(" - |"),
+        }
+    }
+    m.push('\n');
+    m
+}
+
+/// Writes `compare.json`, `compare.md` and the plots into `out`.
+pub fn write(out: &Path, summaries: &[Summary], c: &Comparison) -> Result<(), AnalysisError> {
+    std::fs::create_dir_all(out).map_err(|e| AnalysisError::io(out, e))?;
+    let json = serde_json::to_string_pretty(c).map_err(|e| AnalysisError::Format {
+        file: out.join("compare.json"),
+        line: 0,
+        problem: e.to_string(),
+    })?;
+    for (name, text) in [("compare.json", json), ("compare.md", markdown(c))] {
+        let path = out.join(name);
+        crate::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| AnalysisError::io(&path, e))?;
+    }
+    for (name, unit) in COMPARED {
+        let boxes: Vec<(String, _)> = summaries
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| Some((format!("run {k}, {:.0} RPM", s.rpm), *s.observable(name)?)))
+            .collect();
+        if !boxes.is_empty() {
+            let path = out.join(format!("box_{name}.png"));
+            plots::boxplots(&path, name, unit, &boxes)?;
+        }
+    }
+    // Medians against speed (the paper's Fig. 8), when the runs differ in speed.
+    let mut speeds = c.rpm.clone();
+    speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    if speeds.len() > 1 {
+        for (r, (name, unit)) in c.rows.iter().zip(COMPARED) {
+            let points: Vec<(f64, f64)> = c.rpm.iter().copied().zip(r.medians.clone()).collect();
+            let figure = Figure::new(
+                &format!("speed_{name}"),
+                &format!("median {name} against drum speed"),
+                "drum speed (RPM)",
+                &format!("{name} ({unit})"),
+            )
+            .with(Line::new("median", points, Style::Points));
+            render(&figure, out).map_err(|e| AnalysisError::io(out, std::io::Error::other(e)))?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! Post-processing of a run's outputs (SPEC section 9): statistics of the sampled observables,
+//! the free surface and angle of repose, mixing, and the drum checks.
+
+pub mod compare;
+pub mod drum;
+pub mod mixing;
+pub mod plots;
+pub mod repose;
+pub mod series;
+pub mod snapshot;
+pub mod stats;
+pub mod summary;
+pub mod validate;
+
+use std::path::{Path, PathBuf};
+
+/// Why an analysis could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}: {problem}", file.display())]
+    Format {
+        file: PathBuf,
+        line: usize,
+        problem: String,
+    },
+    #[error("{}: {problem}. Fix: {fix}", file.display())]
+    Case {
+        file: PathBuf,
+        problem: String,
+        fix: String,
+    },
+    #[error("{}: {problem}. Fix: {fix}", dir.display())]
+    Run {
+        dir: PathBuf,
+        problem: String,
+        fix: String,
+    },
+}
+
+impl AnalysisError {
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,481 @@
+//! `tumble analyze`: one run's steady-window statistics, angle of repose, torque check,
+//! mixing and regime, written as `summary.json`, `summary.md` and `moving_average.csv`.
+
+use super::drum::{Drum, regime_by_shape, regimes_by_froude};
+use super::mixing::lacey_index;
+use super::repose::{SurfaceFit, SurfaceOptions, fit_surface};
+use super::series::Series;
+use super::stats::{BoxStats, MOVING_AVERAGE_WINDOW, mean_std, moving_average};
+use super::{AnalysisError, snapshot};
+use crate::Vec3;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Choices of the analysis.
+#[derive(Clone, Debug, Default)]
+pub struct AnalyzeOptions {
+    /// The original case file (to resolve the paths it names); default: the run's
+    /// `case_path.txt`, else its copy `case.toml`.
+    pub case: Option<PathBuf>,
+    /// Start of the steady window, s (default: rotation start plus one revolution).
+    pub from: Option<f64>,
+    /// Time of the cross-section plot's snapshot, s (default: the last snapshot).
+    pub section_at: Option<f64>,
+    pub surface: SurfaceOptions,
+}
+
+/// One observable over the steady window.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Observable {
+    pub name: String,
+    pub unit: String,
+    pub stats: BoxStats,
+}
+
+/// The upper dynamic angle of repose over the window.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Repose {
+    /// Mean over revolutions of each revolution's mean angle, degrees (magnitude).
+    pub mean_degrees: f64,
+    /// Spread of the revolution means, and the standard error of their mean, degrees.
+    pub revolution_std_dev_degrees: f64,
+    pub std_error_degrees: f64,
+    /// `(revolution index since the start, mean angle, snapshots)`.
+    pub revolutions: Vec<(u64, f64, usize)>,
+    pub snapshots: usize,
+    /// Beads this close to either end wall were left out, m.
+    pub end_margin: f64,
+    pub central_fraction: f64,
+}
+
+/// The exact check of SPEC section 9.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TorqueCheck {
+    /// Time-averaged torque the particles exert on the drum, N m.
+    pub measured: f64,
+    /// `(x_c - a) x M g` along the axis, from the mean centroid of the snapshots, N m.
+    pub predicted: f64,
+    pub relative_difference: f64,
+    /// Mean charge centroid in the section, `(h, v)` from the axis, m.
+    pub centroid: [f64; 2],
+}
+
+/// The flow regime, by Froude number and by the bed.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Regime {
+    pub froude: f64,
+    pub by_froude: Vec<String>,
+    pub by_shape: Option<String>,
+    /// Window means of what `by_shape` reads (see [`regime_by_shape`]).
+    pub co_rotation: f64,
+    pub airborne_fraction: f64,
+    pub curvature_degrees: f64,
+}
+
+/// Everything `tumble analyze` finds.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Summary {
+    pub run: String,
+    pub rpm: f64,
+    pub critical_rpm: f64,
+    pub drum: Drum,
+    /// The steady window, s.
+    pub window: [f64; 2],
+    pub observables: Vec<Observable>,
+    pub repose: Option<Repose>,
+    pub torque_check: Option<TorqueCheck>,
+    /// `(t, Lacey index)` for every snapshot of the run.
+    pub mixing: Vec<(f64, f64)>,
+    pub regime: Regime,
+}
+
+impl Summary {
+    pub fn observable(&self, name: &str) -> Option<&BoxStats> {
+        self.observables
+            .iter()
+            .find(|o| o.name == name)
+            .map(|o| &o.stats)
+    }
+}
+
+fn load_scene(dir: &Path, case: Option<&Path>) -> Result<crate::scene::Scene, AnalysisError> {
+    let copy = dir.join("case.toml");
+    let text = std::fs::read_to_string(case.unwrap_or(&copy))
+        .map_err(|e| AnalysisError::io(case.unwrap_or(&copy), e))?;
+    let resolve = match case {
+        Some(c) => c.to_path_buf(),
+        None => std::fs::read_to_string(dir.join("case_path.txt"))
+            .map(|p| PathBuf::from(p.trim()))
+            .unwrap_or(copy),
+    };
+    crate::config::load_str(&text, &resolve).map_err(|e| AnalysisError::Case {
+        file: resolve.clone(),
+        problem: e.to_string(),
+        fix: "pass the original case file with --case".into(),
+    })
+}
+
+/// One snapshot's surface fit, centroid and shape measures.
+struct SnapshotResult {
+    t: f64,
+    fit: Option<SurfaceFit>,
+    centroid: Vec3,
+    co_rotation: f64,
+}
+
+/// Analyses the run in `dir`.
+pub fn analyze(dir: &Path, options: &AnalyzeOptions) -> Result<Summary, AnalysisError> {
+    let scene = load_scene(dir, options.case.as_deref())?;
+    let drum = Drum::of(&scene)?;
+    let series = Series::read(dir)?;
+    let t = series.time();
+    let revolution = std::f64::consts::TAU / drum.omega.abs();
+    let from = options.from.unwrap_or(drum.start + revolution);
+    let end = t.last().copied().unwrap_or(0.0);
+    if t.is_empty() || from >= end {
+        return Err(AnalysisError::Run {
+            dir: dir.to_path_buf(),
+            problem: format!(
+                "the run ends at t = {end} s, before the steady window starts (t = {from} s)"
+            ),
+            fix: "run longer, or start the window earlier with --from".into(),
+        });
+    }
+    let in_window: Vec<usize> = (0..t.len()).filter(|&k| t[k] >= from).collect();
+    let observables = series
+        .names
+        .iter()
+        .zip(&series.units)
+        .zip(&series.columns)
+        .filter(|((name, _), _)| !matches!(name.as_str(), "t" | "revolutions"))
+        .filter_map(|((name, unit), column)| {
+            let x: Vec<f64> = in_window.iter().map(|&k| column[k]).collect();
+            Some(Observable {
+                name: name.clone(),
+                unit: unit.clone(),
+                stats: BoxStats::of(&x)?,
+            })
+        })
+        .collect();
+    write_moving_average(dir, &series)?;
+
+    // Snapshots: surface, centroid, mixing.
+    let margin = 2.0 * drum.mean_radius;
+    let mut mixing = Vec::new();
+    let mut results = Vec::new();
+    for (ts, file) in snapshot::list(dir)? {
+        let snap = snapshot::read(&file, ts)?;
+        let whole = drum.section(&snap, f64::NEG_INFINITY);
+        if let Some(m) = lacey_index(&whole.h, &whole.v, &snap.tag, 4.0 * drum.mean_radius) {
+            mixing.push((ts, m));
+        }
+        if ts < from {
+            continue;
+        }
+        let (mut weight, mut sum) = (0.0, Vec3::ZERO);
+        for (x, r) in snap.position.iter().zip(&snap.radius) {
+            weight += r.powi(3);
+            sum += r.powi(3) * *x;
+        }
+        results.push(SnapshotResult {
+            t: ts,
+            fit: fit_surface(&drum.section(&snap, margin), &options.surface),
+            centroid: sum / weight,
+            co_rotation: drum.co_rotation(&snap),
+        });
+    }
+    let repose = repose_summary(&drum, &results, margin, options.surface.central_fraction);
+    let torque_check = series.column("torque").and_then(|torque| {
+        if results.is_empty() {
+            return None;
+        }
+        let measured = mean_std(&in_window.iter().map(|&k| torque[k]).collect::<Vec<_>>()).0;
+        let centroid = results.iter().map(|r| r.centroid).sum::<Vec3>() / results.len() as f64;
+        let predicted = drum.gravity_torque(centroid);
+        let (e_h, e_v) = drum.section_axes();
+        let d = centroid - drum.centre;
+        Some(TorqueCheck {
+            measured,
+            predicted,
+            relative_difference: (measured - predicted) / predicted.abs(),
+            centroid: [d.dot(e_h), d.dot(e_v)],
+        })
+    });
+    let fits: Vec<&SurfaceFit> = results.iter().filter_map(|r| r.fit.as_ref()).collect();
+    let mean_of = |f: &dyn Fn(&SurfaceFit) -> f64| {
+        fits.iter().map(|s| f(s)).sum::<f64>() / fits.len().max(1) as f64
+    };
+    let co_rotation =
+        results.iter().map(|r| r.co_rotation).sum::<f64>() / results.len().max(1) as f64;
+    let airborne = mean_of(&|s| s.airborne_fraction);
+    let curvature = mean_of(&|s| (s.upper_third_degrees - s.lower_third_degrees).abs());
+    let regime = Regime {
+        froude: drum.froude(),
+        by_froude: regimes_by_froude(drum.froude())
+            .into_iter()
+            .map(String::from)
+            .collect(),
+        by_shape: (!results.is_empty())
+            .then(|| regime_by_shape(co_rotation, airborne, curvature).to_string()),
+        co_rotation,
+        airborne_fraction: airborne,
+        curvature_degrees: curvature,
+    };
+    Ok(Summary {
+        run: dir.display().to_string(),
+        rpm: drum.rpm(),
+        critical_rpm: drum.critical_rpm(),
+        drum,
+        window: [from, end],
+        observables,
+        repose,
+        torque_check,
+        mixing,
+        regime,
+    })
+}
+
+/// Per-revolution means of the surface angle, then their mean and spread.
+fn repose_summary(
+    drum: &Drum,
+    results: &[SnapshotResult],
+    end_margin: f64,
+    central_fraction: f64,
+) -> Option<Repose> {
+    let mut revolutions: Vec<(u64, f64, usize)> = Vec::new();
+    for r in results {
+        let Some(fit) = &r.fit else { continue };
+        let k = ((r.t - drum.start) * drum.omega.abs() / std::f64::consts::TAU).floor() as u64;
+        match revolutions.last_mut() {
+            Some(last) if last.0 == k => {
+                last.1 += fit.angle_degrees.abs();
+                last.2 += 1;
+            }
+            _ => revolutions.push((k, fit.angle_degrees.abs(), 1)),
+        }
+    }
+    for r in &mut revolutions {
+        r.1 /= r.2 as f64;
+    }
+    let means: Vec<f64> = revolutions.iter().map(|r| r.1).collect();
+    if means.is_empty() {
+        return None;
+    }
+    let (mean, sd) = mean_std(&means);
+    Some(Repose {
+        mean_degrees: mean,
+        revolution_std_dev_degrees: sd,
+        std_error_degrees: sd / (means.len() as f64).sqrt(),
+        snapshots: revolutions.iter().map(|r| r.2).sum(),
+        revolutions,
+        end_margin,
+        central_fraction,
+    })
+}
+
+/// `dir/moving_average.csv`: `t` and each observable's trailing 50-sample moving average.
+fn write_moving_average(dir: &Path, series: &Series) -> Result<(), AnalysisError> {
+    let keep: Vec<usize> = (0..series.names.len())
+        .filter(|&k| !matches!(series.names[k].as_str(), "t" | "revolutions"))
+        .collect();
+    let averaged: Vec<Vec<f64>> = keep
+        .iter()
+        .map(|&k| moving_average(&series.columns[k], MOVING_AVERAGE_WINDOW))
+        .collect();
+    let mut text = String::from("t");
+    for &k in &keep {
+        let _ = write!(text, ",{}_ma{MOVING_AVERAGE_WINDOW}", series.names[k]);
+    }
+    text.push('\n');
+    for (s, t) in series.time().iter().enumerate() {
+        let _ = write!(text, "{t}");
+        for a in &averaged {
+            let _ = write!(text, ",{}", a[s]);
+        }
+        text.push('\n');
+    }
+    let path = dir.join("moving_average.csv");
+    crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
+}
+
+/// Writes the plots into `dir/plots/`: contacts, power and forces against time with their
+/// moving averages, their boxplots, and a cross-section of the bed.
+pub fn write_plots(
+    dir: &Path,
+    summary: &Summary,
+    options: &AnalyzeOptions,
+) -> Result<(), AnalysisError> {
+    use super::plots;
+    let out = dir.join("plots");
+    std::fs::create_dir_all(&out).map_err(|e| AnalysisError::io(&out, e))?;
+    let series = Series::read(dir)?;
+    let contacts = ["contacts_all", "contacts_pp", "contacts_pw"];
+    plots::time_series(&out, "contacts", "Contacts", "contacts", &series, &contacts)?;
+    plots::time_series(&out, "power", "Drive power", "P (W)", &series, &["power"])?;
+    plots::time_series(
+        &out,
+        "forces",
+        "Wall forces",
+        "F (N)",
+        &series,
+        &["force_shell_y", "force_end_z"],
+    )?;
+    let boxes = |names: &[&str]| -> Vec<(String, BoxStats)> {
+        names
+            .iter()
+            .filter_map(|n| Some((n.to_string(), *summary.observable(n)?)))
+            .collect()
+    };
+    plots::boxplots(
+        &out.join("box_contacts.png"),
+        "Contacts over the steady window",
+        "contacts",
+        &boxes(&contacts),
+    )?;
+    plots::boxplots(
+        &out.join("box_power.png"),
+        "Drive power over the steady window",
+        "P (W)",
+        &boxes(&["power"]),
+    )?;
+    plots::boxplots(
+        &out.join("box_forces.png"),
+        "Wall forces over the steady window",
+        "F (N)",
+        &boxes(&["force_shell_y", "force_end_z"]),
+    )?;
+    let list = snapshot::list(dir)?;
+    let chosen = match options.section_at {
+        Some(t) => list
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())),
+        None => list.last(),
+    };
+    if let Some((t, file)) = chosen {
+        let snap = snapshot::read(file, *t)?;
+        let fit = fit_surface(
+            &summary.drum.section(&snap, 2.0 * summary.drum.mean_radius),
+            &options.surface,
+        );
+        plots::section(&out.join("section.png"), &summary.drum, &snap, fit.as_ref())?;
+    }
+    Ok(())
+}
+
+/// Reads `dir/summary.json` as [`write`] left it.
+pub fn read(dir: &Path) -> Result<Summary, AnalysisError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| AnalysisError::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| AnalysisError::Format {
+        file: path,
+        line: e.line(),
+        problem: e.to_string(),
+    })
+}
+
+/// Writes `summary.json` and `summary.md` into the run's folder.
+pub fn write(dir: &Path, summary: &Summary) -> Result<(), AnalysisError> {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| AnalysisError::Format {
+        file: dir.join("summary.json"),
+        line: 0,
+        problem: e.to_string(),
+    })?;
+    for (name, text) in [("summary.json", json), ("summary.md", markdown(summary))] {
+        let path = dir.join(name);
+        crate::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| AnalysisError::io(&path, e))?;
+    }
+    Ok(())
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.4}"))
+}
+
+/// The summary as a Markdown report.
+pub fn markdown(s: &Summary) -> String {
+    let mut m = String::new();
+    let _ = writeln!(m, "# Run summary: {}\n", s.run);
+    let _ = writeln!(
+        m,
+        "{:.1} RPM (Froude {:.4}, critical speed {:.1} RPM); steady window {:.3} s to {:.3} s.\n",
+        s.rpm, s.regime.froude, s.critical_rpm, s.window[0], s.window[1]
+    );
+    let _ = writeln!(
+        m,
+        "| observable | unit | median | q1 | q3 | whiskers | outliers | mean | se(mean) | se(median) |"
+    );
+    let _ = writeln!(m, "|---|---|---|---|---|---|---|---|---|---|");
+    for o in &s.observables {
+        let b = &o.stats;
+        let _ = writeln!(
+            m,
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} to {:.4} | {} | {:.4} | {} | {} |",
+            o.name,
+            o.unit,
+            b.median,
+            b.q1,
+            b.q3,
+            b.whisker_low,
+            b.whisker_high,
+            b.outliers,
+            b.mean,
+            opt(b.mean_std_error),
+            opt(b.median_std_error)
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nStandard errors by batch means over {} consecutive batches.\n",
+        super::stats::BATCHES
+    );
+    match &s.repose {
+        Some(r) => {
+            let _ = writeln!(
+                m,
+                "Upper dynamic angle of repose: **{:.2} deg** +- {:.2} (standard error; spread \
+                 between revolutions {:.2}), {} snapshots over {} revolutions; beads within {:.4} m \
+                 of the end walls left out, line fitted over the central {:.0}% of the chord.\n",
+                r.mean_degrees,
+                r.std_error_degrees,
+                r.revolution_std_dev_degrees,
+                r.snapshots,
+                r.revolutions.len(),
+                r.end_margin,
+                100.0 * r.central_fraction
+            );
+        }
+        None => m.push_str("Angle of repose: no snapshots in the window.\n\n"),
+    }
+    if let Some(c) = &s.torque_check {
+        let _ = writeln!(
+            m,
+            "Torque check: measured {:.5} N m, M g x_c {:.5} N m ({:+.2}%); centroid at h = {:.4} m, \
+             v = {:.4} m from the axis.\n",
+            c.measured,
+            c.predicted,
+            100.0 * c.relative_difference,
+            c.centroid[0],
+            c.centroid[1]
+        );
+    }
+    let _ = writeln!(
+        m,
+        "Regime: by Froude number {}; by the bed {} (co-rotation {:.3}, airborne {:.2}%, surface \
+         curvature {:.1} deg).\n",
+        s.regime.by_froude.join("/"),
+        s.regime.by_shape.as_deref().unwrap_or("-"),
+        s.regime.co_rotation,
+        100.0 * s.regime.airborne_fraction,
+        s.regime.curvature_degrees
+    );
+    if let (Some(first), Some(last)) = (s.mixing.first(), s.mixing.last()) {
+        let _ = writeln!(
+            m,
+            "Lacey mixing index: {:.3} at t = {:.3} s, {:.3} at t = {:.3} s.",
+            first.1, first.0, last.1, last.0
+        );
+    }
+    m
+}
