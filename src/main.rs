@@ -130,6 +130,17 @@ enum Command {
         /// Reuse finished runs found in OUT instead of running them again.
         #[arg(long)]
         reuse: bool,
+        /// speeds: the four drum speeds against Table 6. speed-error: the 20 RPM case with
+        /// the stiffness divided by each --divisors value at its largest accepted step, for
+        /// each integrator, timed and compared with --reference.
+        #[arg(long, value_enum, default_value_t = Study::Speeds)]
+        study: Study,
+        /// For --study speed-error: the analysed paper-fidelity 20 RPM run.
+        #[arg(long, required_if_eq("study", "speed-error"))]
+        reference: Option<PathBuf>,
+        /// For --study speed-error: Young's modulus divisors.
+        #[arg(long, value_delimiter = ',', default_value = "1,10,100,1000")]
+        divisors: Vec<f64>,
     },
     /// Write STL geometry.
     Mesh {
@@ -180,6 +191,12 @@ enum MeshCommand {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum ValidationSet {
     Xu2010,
+}
+
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum Study {
+    Speeds,
+    SpeedError,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -374,8 +391,42 @@ fn main() -> ExitCode {
             cases,
             threads,
             reuse,
+            study,
+            reference,
+            divisors,
         } => {
             use tumble::analysis::validate;
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            if study == Study::SpeedError {
+                let Some(reference) = reference else {
+                    eprintln!("tumble validate: --study speed-error needs --reference DIR");
+                    return ExitCode::from(2);
+                };
+                let loaded = tumble::analysis::summary::read(&reference);
+                let reference = match loaded {
+                    Ok(s) => s,
+                    Err(e) => {
+                        eprintln!("tumble validate: {e} (run tumble analyze on it first)");
+                        return ExitCode::from(2);
+                    }
+                };
+                let paper = cases.join("xu2010-20rpm.toml");
+                return match validate::speed_error(
+                    &paper,
+                    &reference,
+                    &divisors,
+                    &out,
+                    threads,
+                    |l| eprintln!("tumble validate: {l}"),
+                ) {
+                    Ok(_) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("tumble validate: {e}");
+                        ExitCode::from(1)
+                    }
+                };
+            }
             let options = validate::ValidateOptions {
                 fidelity: match fidelity {
                     FidelityArg::Paper => validate::Fidelity::Paper,
@@ -383,8 +434,7 @@ fn main() -> ExitCode {
                 },
                 cases,
                 out,
-                threads: threads
-                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                threads,
                 speeds,
                 reuse,
             };

@@ -37,7 +37,7 @@ pub fn time_series(
             .with(Line::new(
                 *c,
                 t.iter().copied().zip(x.iter().copied()).collect(),
-                Style::Points,
+                Style::Thin,
             ))
             .with(Line::new(
                 format!("{c}, {MOVING_AVERAGE_WINDOW}-sample moving average"),

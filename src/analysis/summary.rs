@@ -127,7 +127,30 @@ struct SnapshotResult {
 /// Analyses the run in `dir`.
 pub fn analyze(dir: &Path, options: &AnalyzeOptions) -> Result<Summary, AnalysisError> {
     let scene = load_scene(dir, options.case.as_deref())?;
-    let drum = Drum::of(&scene)?;
+    analyze_scene(dir, &scene, options)
+}
+
+/// As [`analyze`], for a run of the case `text` (paths resolved against `file`).
+pub fn analyze_text(
+    dir: &Path,
+    text: &str,
+    file: &Path,
+    options: &AnalyzeOptions,
+) -> Result<Summary, AnalysisError> {
+    let scene = crate::config::load_str(text, file).map_err(|e| AnalysisError::Case {
+        file: file.to_path_buf(),
+        problem: e.to_string(),
+        fix: "check the case text".into(),
+    })?;
+    analyze_scene(dir, &scene, options)
+}
+
+fn analyze_scene(
+    dir: &Path,
+    scene: &crate::scene::Scene,
+    options: &AnalyzeOptions,
+) -> Result<Summary, AnalysisError> {
+    let drum = Drum::of(scene)?;
     let series = Series::read(dir)?;
     let t = series.time();
     let revolution = std::f64::consts::TAU / drum.omega.abs();

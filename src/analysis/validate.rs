@@ -242,3 +242,234 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
     );
     m
 }
+
+/// One setting of the speed-against-error study and what it gave.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct StudyPoint {
+    /// Young's moduli divided by this.
+    pub stiffness_divisor: f64,
+    /// `forward_euler`, `symplectic_euler` or `velocity_verlet`.
+    pub integrator: String,
+    pub dt: f64,
+    pub wall_seconds: f64,
+    pub angle_degrees: f64,
+    pub power_median: f64,
+    pub contacts_median: f64,
+    /// Against the reference: degrees, and relative.
+    pub angle_error_degrees: f64,
+    pub power_error: f64,
+    pub contacts_error: f64,
+}
+
+/// The integrators of the study, by their case-file names.
+pub const STUDY_INTEGRATORS: [&str; 3] = ["forward_euler", "symplectic_euler", "velocity_verlet"];
+
+/// The 20 RPM paper case with both Young's moduli divided by `divisor`, `integrator` and step
+/// `dt` (samples still every 1 ms and snapshots every 40 ms, to the nearest step).
+pub fn study_case(paper: &str, divisor: f64, integrator: &str, dt: f64) -> String {
+    let every = |seconds: f64| ((seconds / dt).round() as u64).max(1);
+    let mut out = String::new();
+    for line in paper.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        let value = line
+            .split('=')
+            .nth(1)
+            .unwrap_or("")
+            .split('#')
+            .next()
+            .unwrap_or("")
+            .trim();
+        let replaced = match key {
+            "dt" => format!("dt = {dt:e}"),
+            "integrator" => format!("integrator = \"{integrator}\""),
+            "output_every" => format!("output_every = {}", every(1e-3)),
+            "vtk_every" => format!("vtk_every = {}", every(0.04)),
+            "youngs_modulus" => match value.parse::<f64>() {
+                Ok(e) => format!("youngs_modulus = {:e}", e / divisor),
+                Err(_) => line.to_string(),
+            },
+            _ => line.to_string(),
+        };
+        out.push_str(&replaced);
+        out.push('\n');
+    }
+    out
+}
+
+/// Runs the study: for each stiffness divisor, the largest step the case validation accepts
+/// (`min(t_c / 20, 0.3 t_R)`, rounded down to three digits) and each integrator, the whole
+/// 20 RPM case, timed and analysed, against the `reference` run's summary (the paper-fidelity
+/// run). Writes `out/speed-error.{md,json}` and `out/speed-error-*.png`.
+pub fn speed_error(
+    paper_case: &Path,
+    reference: &Summary,
+    divisors: &[f64],
+    out: &Path,
+    threads: usize,
+    mut log: impl FnMut(&str) + Send,
+) -> Result<Vec<StudyPoint>, ValidateError> {
+    let paper =
+        std::fs::read_to_string(paper_case).map_err(|e| AnalysisError::io(paper_case, e))?;
+    let ref_angle = reference
+        .repose
+        .as_ref()
+        .map_or(f64::NAN, |r| r.mean_degrees);
+    let ref_median = |s: &Summary, n: &str| s.observable(n).map_or(f64::NAN, |b| b.median);
+    let mut points = Vec::new();
+    for &divisor in divisors {
+        // The limit does not depend on the integrator or the step: probe with a small step.
+        let probe = study_case(&paper, divisor, "velocity_verlet", 1e-8);
+        let limit = crate::config::load_str(&probe, paper_case)?.time_step.limit;
+        let digits = 10f64.powi(limit.log10().floor() as i32 - 2);
+        let dt = (limit / digits).floor() * digits;
+        for integrator in STUDY_INTEGRATORS {
+            let name = format!("E{divisor}-{integrator}");
+            let dir = out.join(&name);
+            let text = study_case(&paper, divisor, integrator, dt);
+            let scene = crate::config::load_str(&text, paper_case)?;
+            log(&format!("{name}: dt = {dt:e} s, {} steps", scene.steps()));
+            let start = std::time::Instant::now();
+            crate::run::run(&scene, &dir, threads, |_| {})?;
+            let wall = start.elapsed().as_secs_f64();
+            let case_copy = dir.join("case.toml");
+            crate::output::write_atomic(&case_copy, text.as_bytes())
+                .map_err(|e| AnalysisError::io(&case_copy, e))?;
+            // The run's own case text, resolved against the paper case's folder.
+            let s = summary::analyze_text(&dir, &text, paper_case, &AnalyzeOptions::default())?;
+            summary::write(&dir, &s)?;
+            let angle = s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
+            let (power, contacts) = (ref_median(&s, "power"), ref_median(&s, "contacts_all"));
+            let p = StudyPoint {
+                stiffness_divisor: divisor,
+                integrator: integrator.to_string(),
+                dt,
+                wall_seconds: wall,
+                angle_degrees: angle,
+                power_median: power,
+                contacts_median: contacts,
+                angle_error_degrees: (angle - ref_angle).abs(),
+                power_error: super::stats::relative_discrepancy(
+                    power,
+                    ref_median(reference, "power"),
+                ),
+                contacts_error: super::stats::relative_discrepancy(
+                    contacts,
+                    ref_median(reference, "contacts_all"),
+                ),
+            };
+            log(&format!(
+                "{name}: {wall:.0} s, angle {angle:.2} deg, power {power:.3} W, contacts {contacts:.0}"
+            ));
+            points.push(p);
+            write_study(out, reference, &points)?;
+        }
+    }
+    Ok(points)
+}
+
+/// One error measure of a study point.
+type Metric = fn(&StudyPoint) -> f64;
+
+/// Writes the study's table, JSON and plots (rewritten after every run).
+fn write_study(
+    out: &Path,
+    reference: &Summary,
+    points: &[StudyPoint],
+) -> Result<(), AnalysisError> {
+    use crate::verify::plot::{Figure, Series as Line, Style, render};
+    let mut m = String::from("# Speed against error, the 20 RPM drum\n\n");
+    let _ = writeln!(
+        m,
+        "Reference: {} (angle {:.2} deg, median power {:.4} W, median contacts {:.0}).\n",
+        reference.run,
+        reference
+            .repose
+            .as_ref()
+            .map_or(f64::NAN, |r| r.mean_degrees),
+        reference.observable("power").map_or(f64::NAN, |b| b.median),
+        reference
+            .observable("contacts_all")
+            .map_or(f64::NAN, |b| b.median)
+    );
+    m.push_str("| E / | integrator | dt (s) | wall time (s) | angle (deg) | angle error (deg) | ");
+    m.push_str("power (W) | power error | contacts | contacts error |\n");
+    m.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for p in points {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {:.3e} | {:.0} | {:.2} | {:.2} | {:.4} | {:.1}% | {:.0} | {:.1}% |",
+            p.stiffness_divisor,
+            p.integrator,
+            p.dt,
+            p.wall_seconds,
+            p.angle_degrees,
+            p.angle_error_degrees,
+            p.power_median,
+            100.0 * p.power_error,
+            p.contacts_median,
+            100.0 * p.contacts_error
+        );
+    }
+    let json = serde_json::to_string_pretty(points).unwrap_or_default();
+    for (name, text) in [("speed-error.md", m), ("speed-error.json", json)] {
+        let path = out.join(name);
+        crate::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| AnalysisError::io(&path, e))?;
+    }
+    let metrics: [(&str, &str, Metric); 3] = [
+        ("angle", "angle error (deg)", |p| p.angle_error_degrees),
+        ("power", "relative error of the median power", |p| {
+            p.power_error
+        }),
+        ("contacts", "relative error of the median contacts", |p| {
+            p.contacts_error
+        }),
+    ];
+    for (name, label, metric) in metrics {
+        let mut figure = Figure::new(
+            &format!("speed-error-{name}"),
+            &format!("wall time against {name} error"),
+            "wall time (s)",
+            label,
+        );
+        figure.log_x = true;
+        for integrator in STUDY_INTEGRATORS {
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.integrator == integrator)
+                .map(|p| (p.wall_seconds, metric(p)))
+                .collect();
+            if !pts.is_empty() {
+                figure = figure.with(Line::new(integrator, pts, Style::Points));
+            }
+        }
+        render(&figure, out).map_err(|e| AnalysisError::io(out, std::io::Error::other(e)))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn study_variant_of_the_paper_case() {
+        let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/xu2010-20rpm.toml");
+        let text = std::fs::read_to_string(&paper).unwrap();
+        let variant = study_case(&text, 100.0, "symplectic_euler", 8e-6);
+        let scene = crate::config::load_str(&variant, &paper).unwrap();
+        assert_eq!(scene.dt, 8e-6);
+        assert_eq!(
+            scene.integrator,
+            crate::integrate::Integrator::SymplecticEuler
+        );
+        assert_eq!(scene.output_every, 125);
+        assert_eq!(scene.vtk_every, 5000);
+        let moduli: Vec<Option<f64>> = scene.materials.iter().map(|m| m.youngs_modulus).collect();
+        assert_eq!(moduli, vec![Some(55.0e9 / 100.0), Some(200.0e9 / 100.0)]);
+        // Table 6's codes (SPEC section 10): EDEM 1.48 deg and CFLOWSS 1.50 deg from the
+        // experiment on average.
+        assert!((table_6_error(|r| r.edem) - 4.45 / 3.0).abs() < 1e-12);
+        assert!((table_6_error(|r| r.cflowss) - 4.49 / 3.0).abs() < 1e-12);
+    }
+}

@@ -11,6 +11,8 @@ pub enum Style {
     Points,
     /// A dashed reference line (theory).
     Dashed,
+    /// A thin, light line (raw samples under their average).
+    Thin,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -149,6 +151,13 @@ pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
                     Style::Line => {
                         chart
                             .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                            .map_err(|x| e(&x))?
+                            .label(s.label.as_str())
+                            .legend(legend);
+                    }
+                    Style::Thin => {
+                        chart
+                            .draw_series(LineSeries::new(points, colour.mix(0.35).stroke_width(1)))
                             .map_err(|x| e(&x))?
                             .label(s.label.as_str())
                             .legend(legend);
