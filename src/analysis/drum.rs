@@ -110,11 +110,22 @@ impl Drum {
 
     /// The beads of `snapshot` at least `margin` from both ends of the drum, in the section.
     pub fn section(&self, snapshot: &Snapshot, margin: f64) -> Section {
+        self.section_where(snapshot, |to_end| to_end >= margin)
+    }
+
+    /// The beads of `snapshot` whose centres are within `width` of either end wall (the layer
+    /// a photograph through a transparent end wall shows), in the section.
+    pub fn section_at_ends(&self, snapshot: &Snapshot, width: f64) -> Section {
+        self.section_where(snapshot, |to_end| to_end < width)
+    }
+
+    /// The beads whose centre's distance to the nearer end `keep`s, in the section.
+    fn section_where(&self, snapshot: &Snapshot, keep: impl Fn(f64) -> bool) -> Section {
         let (e_h, e_v) = self.section_axes();
         let mut s = Section::default();
         for (i, &x) in snapshot.position.iter().enumerate() {
             let d = x - self.centre;
-            if d.dot(self.axis).abs() <= 0.5 * self.length - margin {
+            if keep(0.5 * self.length - d.dot(self.axis).abs()) {
                 s.push(d.dot(e_h), d.dot(e_v), snapshot.radius[i]);
             }
         }

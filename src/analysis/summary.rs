@@ -44,7 +44,8 @@ pub struct Repose {
     /// `(revolution index since the start, mean angle, snapshots)`.
     pub revolutions: Vec<(u64, f64, usize)>,
     pub snapshots: usize,
-    /// Beads this close to either end wall were left out, m.
+    /// Beads this close to either end wall were left out, m; negative: only the beads within
+    /// `-end_margin` of the end walls were used.
     pub end_margin: f64,
     pub central_fraction: f64,
 }
@@ -84,6 +85,10 @@ pub struct Summary {
     pub window: [f64; 2],
     pub observables: Vec<Observable>,
     pub repose: Option<Repose>,
+    /// The same angle from the beads within one diameter of the end walls only (what a
+    /// photograph through a transparent end wall shows, as in the experiment).
+    #[serde(default)]
+    pub repose_at_end_walls: Option<Repose>,
     pub torque_check: Option<TorqueCheck>,
     /// `(t, Lacey index)` for every snapshot of the run.
     pub mixing: Vec<(f64, f64)>,
@@ -120,6 +125,7 @@ fn load_scene(dir: &Path, case: Option<&Path>) -> Result<crate::scene::Scene, An
 struct SnapshotResult {
     t: f64,
     fit: Option<SurfaceFit>,
+    fit_at_ends: Option<SurfaceFit>,
     centroid: Vec3,
     co_rotation: f64,
 }
@@ -204,11 +210,20 @@ fn analyze_scene(
         results.push(SnapshotResult {
             t: ts,
             fit: fit_surface(&drum.section(&snap, margin), &options.surface),
+            fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
             centroid: sum / weight,
             co_rotation: drum.co_rotation(&snap),
         });
     }
-    let repose = repose_summary(&drum, &results, margin, options.surface.central_fraction);
+    let central = options.surface.central_fraction;
+    let repose = repose_summary(&drum, &results, |r| r.fit.as_ref(), margin, central);
+    let repose_at_end_walls = repose_summary(
+        &drum,
+        &results,
+        |r| r.fit_at_ends.as_ref(),
+        -margin,
+        central,
+    );
     let torque_check = series.column("torque").and_then(|torque| {
         if results.is_empty() {
             return None;
@@ -253,6 +268,7 @@ fn analyze_scene(
         window: [from, end],
         observables,
         repose,
+        repose_at_end_walls,
         torque_check,
         mixing,
         regime,
@@ -260,15 +276,17 @@ fn analyze_scene(
 }
 
 /// Per-revolution means of the surface angle, then their mean and spread.
+/// (`end_margin` < 0: only the beads within `-end_margin` of the end walls were used.)
 fn repose_summary(
     drum: &Drum,
     results: &[SnapshotResult],
+    fit: impl Fn(&SnapshotResult) -> Option<&SurfaceFit>,
     end_margin: f64,
     central_fraction: f64,
 ) -> Option<Repose> {
     let mut revolutions: Vec<(u64, f64, usize)> = Vec::new();
     for r in results {
-        let Some(fit) = &r.fit else { continue };
+        let Some(fit) = fit(r) else { continue };
         let k = ((r.t - drum.start) * drum.omega.abs() / std::f64::consts::TAU).floor() as u64;
         match revolutions.last_mut() {
             Some(last) if last.0 == k => {
@@ -470,6 +488,14 @@ pub fn markdown(s: &Summary) -> String {
             );
         }
         None => m.push_str("Angle of repose: no snapshots in the window.\n\n"),
+    }
+    if let Some(r) = &s.repose_at_end_walls {
+        let _ = writeln!(
+            m,
+            "The same from the beads within {:.4} m of the end walls only (as seen through a \
+             transparent end wall): {:.2} deg +- {:.2}.\n",
+            -r.end_margin, r.mean_degrees, r.std_error_degrees
+        );
     }
     if let Some(c) = &s.torque_check {
         let _ = writeln!(
