@@ -141,6 +141,14 @@ enum Command {
         /// For --study speed-error: Young's modulus divisors.
         #[arg(long, value_delimiter = ',', default_value = "1,10,100,1000")]
         divisors: Vec<f64>,
+        /// For --study speed-error: integrators (forward_euler, symplectic_euler,
+        /// velocity_verlet).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "forward_euler,symplectic_euler,velocity_verlet"
+        )]
+        integrators: Vec<String>,
     },
     /// Write STL geometry.
     Mesh {
@@ -394,6 +402,7 @@ fn main() -> ExitCode {
             study,
             reference,
             divisors,
+            integrators,
         } => {
             use tumble::analysis::validate;
             let threads = threads
@@ -416,6 +425,7 @@ fn main() -> ExitCode {
                     &paper,
                     &reference,
                     &divisors,
+                    &integrators,
                     &out,
                     threads,
                     |l| eprintln!("tumble validate: {l}"),

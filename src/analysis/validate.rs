@@ -296,14 +296,17 @@ pub fn study_case(paper: &str, divisor: f64, integrator: &str, dt: f64) -> Strin
     out
 }
 
-/// Runs the study: for each stiffness divisor, the largest step the case validation accepts
+/// Runs the study (appending to `out/speed-error.json` if it is there): for each stiffness
+/// divisor, the largest step the case validation accepts
 /// (`min(t_c / 20, 0.3 t_R)`, rounded down to three digits) and each integrator, the whole
 /// 20 RPM case, timed and analysed, against the `reference` run's summary (the paper-fidelity
 /// run). Writes `out/speed-error.{md,json}` and `out/speed-error-*.png`.
+#[allow(clippy::too_many_arguments)]
 pub fn speed_error(
     paper_case: &Path,
     reference: &Summary,
     divisors: &[f64],
+    integrators: &[String],
     out: &Path,
     threads: usize,
     mut log: impl FnMut(&str) + Send,
@@ -315,14 +318,17 @@ pub fn speed_error(
         .as_ref()
         .map_or(f64::NAN, |r| r.mean_degrees);
     let ref_median = |s: &Summary, n: &str| s.observable(n).map_or(f64::NAN, |b| b.median);
-    let mut points = Vec::new();
+    let mut points: Vec<StudyPoint> = std::fs::read_to_string(out.join("speed-error.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
     for &divisor in divisors {
         // The limit does not depend on the integrator or the step: probe with a small step.
         let probe = study_case(&paper, divisor, "velocity_verlet", 1e-8);
         let limit = crate::config::load_str(&probe, paper_case)?.time_step.limit;
         let digits = 10f64.powi(limit.log10().floor() as i32 - 2);
         let dt = (limit / digits).floor() * digits;
-        for integrator in STUDY_INTEGRATORS {
+        for integrator in integrators.iter().map(String::as_str) {
             let name = format!("E{divisor}-{integrator}");
             let dir = out.join(&name);
             let text = study_case(&paper, divisor, integrator, dt);
@@ -360,7 +366,13 @@ pub fn speed_error(
             log(&format!(
                 "{name}: {wall:.0} s, angle {angle:.2} deg, power {power:.3} W, contacts {contacts:.0}"
             ));
+            points.retain(|q| !(q.stiffness_divisor == divisor && q.integrator == integrator));
             points.push(p);
+            points.sort_by(|a, b| {
+                a.stiffness_divisor
+                    .total_cmp(&b.stiffness_divisor)
+                    .then(a.integrator.cmp(&b.integrator))
+            });
             write_study(out, reference, &points)?;
         }
     }
