@@ -116,16 +116,7 @@ pub fn markdown(c: &Comparison) -> String {
 /// Writes `compare.json`, `compare.md` and the plots into `out`.
 pub fn write(out: &Path, summaries: &[Summary], c: &Comparison) -> Result<(), AnalysisError> {
     std::fs::create_dir_all(out).map_err(|e| AnalysisError::io(out, e))?;
-    let json = serde_json::to_string_pretty(c).map_err(|e| AnalysisError::Format {
-        file: out.join("compare.json"),
-        line: 0,
-        problem: e.to_string(),
-    })?;
-    for (name, text) in [("compare.json", json), ("compare.md", markdown(c))] {
-        let path = out.join(name);
-        crate::output::write_atomic(&path, text.as_bytes())
-            .map_err(|e| AnalysisError::io(&path, e))?;
-    }
+    super::write_json_and_markdown(out, "compare", c, &markdown(c))?;
     for (name, unit) in COMPARED {
         let boxes: Vec<(String, _)> = summaries
             .iter()

@@ -42,6 +42,29 @@ pub enum AnalysisError {
     },
 }
 
+/// Writes `dir/<stem>.json` (`value`, pretty) and `dir/<stem>.md` (`markdown`), each atomically.
+pub fn write_json_and_markdown(
+    dir: &Path,
+    stem: &str,
+    value: &impl serde::Serialize,
+    markdown: &str,
+) -> Result<(), AnalysisError> {
+    let json_path = dir.join(format!("{stem}.json"));
+    let json = serde_json::to_string_pretty(value).map_err(|e| AnalysisError::Format {
+        file: json_path.clone(),
+        line: 0,
+        problem: e.to_string(),
+    })?;
+    for (path, text) in [
+        (json_path, json.as_str()),
+        (dir.join(format!("{stem}.md")), markdown),
+    ] {
+        crate::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| AnalysisError::io(&path, e))?;
+    }
+    Ok(())
+}
+
 impl AnalysisError {
     pub fn io(path: &Path, source: std::io::Error) -> Self {
         Self::Io {

@@ -8,7 +8,7 @@ use super::repose::SurfaceFit;
 use super::series::Series;
 use super::snapshot::Snapshot;
 use super::stats::{BoxStats, MOVING_AVERAGE_WINDOW, moving_average};
-use crate::verify::plot::{Figure, Series as Line, Style, render};
+use crate::verify::plot::{COLOURS, Figure, Series as Line, Style, render};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -47,15 +47,6 @@ pub fn time_series(
     }
     render(&figure, dir).map_err(|e| plot_error(&dir.join(name), e))
 }
-
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(140, 86, 75),
-];
 
 /// `path`: Tukey boxplots side by side, one per `(label, stats)` (outliers counted in the
 /// label, not drawn).

@@ -417,17 +417,7 @@ pub fn read(dir: &Path) -> Result<Summary, AnalysisError> {
 
 /// Writes `summary.json` and `summary.md` into the run's folder.
 pub fn write(dir: &Path, summary: &Summary) -> Result<(), AnalysisError> {
-    let json = serde_json::to_string_pretty(summary).map_err(|e| AnalysisError::Format {
-        file: dir.join("summary.json"),
-        line: 0,
-        problem: e.to_string(),
-    })?;
-    for (name, text) in [("summary.json", json), ("summary.md", markdown(summary))] {
-        let path = dir.join(name);
-        crate::output::write_atomic(&path, text.as_bytes())
-            .map_err(|e| AnalysisError::io(&path, e))?;
-    }
-    Ok(())
+    super::write_json_and_markdown(dir, "summary", summary, &markdown(summary))
 }
 
 fn opt(x: Option<f64>) -> String {

@@ -422,12 +422,7 @@ fn write_study(
             100.0 * p.contacts_error
         );
     }
-    let json = serde_json::to_string_pretty(points).unwrap_or_default();
-    for (name, text) in [("speed-error.md", m), ("speed-error.json", json)] {
-        let path = out.join(name);
-        crate::output::write_atomic(&path, text.as_bytes())
-            .map_err(|e| AnalysisError::io(&path, e))?;
-    }
+    super::write_json_and_markdown(out, "speed-error", &points, &m)?;
     let metrics: [(&str, &str, Metric); 3] = [
         ("angle", "angle error (deg)", |p| p.angle_error_degrees),
         ("power", "relative error of the median power", |p| {

@@ -81,7 +81,8 @@ pub(crate) fn register_font() {
     });
 }
 
-const COLOURS: [RGBColor; 8] = [
+/// The series colours (matplotlib's first eight).
+pub(crate) const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
