@@ -252,13 +252,31 @@ pub struct StudyPoint {
     pub integrator: String,
     pub dt: f64,
     pub wall_seconds: f64,
+    /// CPU time of the thread that ran it (with one thread, the whole run's cost whatever else
+    /// the machine was doing); `None` where the system does not report it.
+    #[serde(default)]
+    pub cpu_seconds: Option<f64>,
+    /// Why the run stopped early (a blow-up), if it did; its errors are then NaN.
+    #[serde(default)]
+    pub failure: Option<String>,
+    #[serde(deserialize_with = "nan_if_null")]
     pub angle_degrees: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub power_median: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub contacts_median: f64,
     /// Against the reference: degrees, and relative.
+    #[serde(deserialize_with = "nan_if_null")]
     pub angle_error_degrees: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub power_error: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub contacts_error: f64,
+}
+
+/// JSON has no NaN (serde_json writes `null`): read `null` back as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The integrators of the study, by their case-file names.
@@ -335,8 +353,34 @@ pub fn speed_error(
             let scene = crate::config::load_str(&text, paper_case)?;
             log(&format!("{name}: dt = {dt:e} s, {} steps", scene.steps()));
             let start = std::time::Instant::now();
-            crate::run::run(&scene, &dir, threads, |_| {})?;
+            let cpu_start = thread_cpu_seconds();
+            let outcome = crate::run::run(&scene, &dir, threads, |_| {});
             let wall = start.elapsed().as_secs_f64();
+            let cpu = thread_cpu_seconds()
+                .zip(cpu_start)
+                .filter(|_| threads == 1)
+                .map(|(b, a)| b - a);
+            if let Err(e) = outcome {
+                // A setting that blows up is a result of the study, not the end of it.
+                log(&format!("{name}: stopped: {e}"));
+                points.retain(|q| !(q.stiffness_divisor == divisor && q.integrator == integrator));
+                points.push(StudyPoint {
+                    stiffness_divisor: divisor,
+                    integrator: integrator.to_string(),
+                    dt,
+                    wall_seconds: wall,
+                    cpu_seconds: cpu,
+                    failure: Some(e.to_string()),
+                    angle_degrees: f64::NAN,
+                    power_median: f64::NAN,
+                    contacts_median: f64::NAN,
+                    angle_error_degrees: f64::NAN,
+                    power_error: f64::NAN,
+                    contacts_error: f64::NAN,
+                });
+                write_study(out, reference, &points)?;
+                continue;
+            }
             let case_copy = dir.join("case.toml");
             crate::output::write_atomic(&case_copy, text.as_bytes())
                 .map_err(|e| AnalysisError::io(&case_copy, e))?;
@@ -350,6 +394,8 @@ pub fn speed_error(
                 integrator: integrator.to_string(),
                 dt,
                 wall_seconds: wall,
+                cpu_seconds: cpu,
+                failure: None,
                 angle_degrees: angle,
                 power_median: power,
                 contacts_median: contacts,
@@ -379,6 +425,18 @@ pub fn speed_error(
     Ok(points)
 }
 
+/// CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, nanoseconds on CPU).
+fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// The cost axis of the study: CPU seconds where measured, else wall seconds.
+fn cost(p: &StudyPoint) -> f64 {
+    p.cpu_seconds.unwrap_or(p.wall_seconds)
+}
+
 /// One error measure of a study point.
 type Metric = fn(&StudyPoint) -> f64;
 
@@ -403,17 +461,32 @@ fn write_study(
             .observable("contacts_all")
             .map_or(f64::NAN, |b| b.median)
     );
-    m.push_str("| E / | integrator | dt (s) | wall time (s) | angle (deg) | angle error (deg) | ");
+    m.push_str("Cost: CPU seconds of the one thread that ran each case (wall seconds where not\n");
+    m.push_str("measured); the runs may share the machine, the CPU time is theirs alone.\n\n");
+    m.push_str("| E / | integrator | dt (s) | wall time (s) | CPU time (s) | angle (deg) | angle error (deg) | ");
     m.push_str("power (W) | power error | contacts | contacts error |\n");
-    m.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    m.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for p in points {
+        if let Some(failure) = &p.failure {
+            let _ = writeln!(
+                m,
+                "| {} | {} | {:.3e} | {:.0} | {} | stopped: {failure} ||||||",
+                p.stiffness_divisor,
+                p.integrator,
+                p.dt,
+                p.wall_seconds,
+                p.cpu_seconds.map_or("-".into(), |c| format!("{c:.0}")),
+            );
+            continue;
+        }
         let _ = writeln!(
             m,
-            "| {} | {} | {:.3e} | {:.0} | {:.2} | {:.2} | {:.4} | {:.1}% | {:.0} | {:.1}% |",
+            "| {} | {} | {:.3e} | {:.0} | {} | {:.2} | {:.2} | {:.4} | {:.1}% | {:.0} | {:.1}% |",
             p.stiffness_divisor,
             p.integrator,
             p.dt,
             p.wall_seconds,
+            p.cpu_seconds.map_or("-".into(), |c| format!("{c:.0}")),
             p.angle_degrees,
             p.angle_error_degrees,
             p.power_median,
@@ -435,8 +508,8 @@ fn write_study(
     for (name, label, metric) in metrics {
         let mut figure = Figure::new(
             &format!("speed-error-{name}"),
-            &format!("wall time against {name} error"),
-            "wall time (s)",
+            &format!("cost against {name} error, 20 RPM drum"),
+            "CPU time, one thread (s)",
             label,
         );
         figure.log_x = true;
@@ -444,7 +517,7 @@ fn write_study(
             let pts: Vec<(f64, f64)> = points
                 .iter()
                 .filter(|p| p.integrator == integrator)
-                .map(|p| (p.wall_seconds, metric(p)))
+                .map(|p| (cost(p), metric(p)))
                 .collect();
             if !pts.is_empty() {
                 figure = figure.with(Line::new(integrator, pts, Style::Points));
