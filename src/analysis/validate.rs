@@ -162,16 +162,20 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
     );
     m.push_str("Upper dynamic angle of repose, degrees (paper Table 6; tumble: mean over ");
     m.push_str("revolutions +- standard error).\n\n");
-    m.push_str("| RPM | experiment | EDEM | CFLOWSS | tumble | tumble - experiment |\n");
-    m.push_str("|---|---|---|---|---|---|\n");
+    m.push_str("| RPM | experiment | EDEM | CFLOWSS | tumble | tumble - experiment | tumble, end-wall layer |\n");
+    m.push_str("|---|---|---|---|---|---|---|\n");
     let mut diffs = Vec::new();
     let mut variance = 0.0;
     for s in summaries {
         let reference = TABLE_6.iter().find(|r| (r.rpm - s.rpm).abs() < 0.5);
         let ours = s.repose.as_ref();
-        let cell = ours.map_or("-".to_string(), |r| {
-            format!("{:.2} +- {:.2}", r.mean_degrees, r.std_error_degrees)
-        });
+        let show = |r: Option<&super::summary::Repose>| {
+            r.map_or("-".to_string(), |r| {
+                format!("{:.2} +- {:.2}", r.mean_degrees, r.std_error_degrees)
+            })
+        };
+        let cell = show(ours);
+        let at_ends = show(s.repose_at_end_walls.as_ref());
         match reference {
             Some(r) => {
                 let d = ours.map(|o| o.mean_degrees - r.experiment);
@@ -181,7 +185,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
                 }
                 let _ = writeln!(
                     m,
-                    "| {:.0} | {} | {} | {} | {cell} | {} |",
+                    "| {:.0} | {} | {} | {} | {cell} | {} | {at_ends} |",
                     r.rpm,
                     r.experiment,
                     r.edem,
@@ -190,7 +194,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
                 );
             }
             None => {
-                let _ = writeln!(m, "| {:.0} | - | - | - | {cell} | - |", s.rpm);
+                let _ = writeln!(m, "| {:.0} | - | - | - | {cell} | - | {at_ends} |", s.rpm);
             }
         }
     }
