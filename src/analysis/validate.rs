@@ -382,7 +382,7 @@ pub fn speed_error(
                     power_error: f64::NAN,
                     contacts_error: f64::NAN,
                 });
-                write_study(out, reference, &points)?;
+                write_study(out, reference, &mut points)?;
                 continue;
             }
             let case_copy = dir.join("case.toml");
@@ -418,12 +418,7 @@ pub fn speed_error(
             ));
             points.retain(|q| !(q.stiffness_divisor == divisor && q.integrator == integrator));
             points.push(p);
-            points.sort_by(|a, b| {
-                a.stiffness_divisor
-                    .total_cmp(&b.stiffness_divisor)
-                    .then(a.integrator.cmp(&b.integrator))
-            });
-            write_study(out, reference, &points)?;
+            write_study(out, reference, &mut points)?;
         }
     }
     Ok(points)
@@ -444,12 +439,19 @@ fn cost(p: &StudyPoint) -> f64 {
 /// One error measure of a study point.
 type Metric = fn(&StudyPoint) -> f64;
 
-/// Writes the study's table, JSON and plots (rewritten after every run).
+/// Writes the study's table, JSON and plots (rewritten after every run), the points in order
+/// of stiffness and integrator.
 fn write_study(
     out: &Path,
     reference: &Summary,
-    points: &[StudyPoint],
+    points: &mut [StudyPoint],
 ) -> Result<(), AnalysisError> {
+    points.sort_by(|a, b| {
+        a.stiffness_divisor
+            .total_cmp(&b.stiffness_divisor)
+            .then(a.integrator.cmp(&b.integrator))
+    });
+    let points = &*points;
     use crate::verify::plot::{Figure, Series as Line, Style, render};
     let mut m = String::from("# Speed against error, the 20 RPM drum\n\n");
     let _ = writeln!(
