@@ -149,6 +149,10 @@ enum Command {
             default_value = "forward_euler,symplectic_euler,velocity_verlet"
         )]
         integrators: Vec<String>,
+        /// For --study speed-error: run nothing, measure the settings already in OUT against
+        /// --reference and rewrite the table and plots.
+        #[arg(long)]
+        replot: bool,
     },
     /// Write STL geometry.
     Mesh {
@@ -403,7 +407,9 @@ fn main() -> ExitCode {
             reference,
             divisors,
             integrators,
+            replot,
         } => {
+            let divisors = if replot { Vec::new() } else { divisors };
             use tumble::analysis::validate;
             let threads = threads
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

@@ -344,6 +344,24 @@ pub fn speed_error(
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or_default();
+    if divisors.is_empty() {
+        // Nothing to run: measure the finished settings against this reference.
+        for p in points.iter_mut().filter(|p| p.failure.is_none()) {
+            let dir = out.join(format!("E{}-{}", p.stiffness_divisor, p.integrator));
+            let s = summary::read(&dir)?;
+            let angle = s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
+            p.angle_error_degrees = (angle - ref_angle).abs();
+            p.power_error = super::stats::relative_discrepancy(
+                ref_median(&s, "power"),
+                ref_median(reference, "power"),
+            );
+            p.contacts_error = super::stats::relative_discrepancy(
+                ref_median(&s, "contacts_all"),
+                ref_median(reference, "contacts_all"),
+            );
+        }
+        write_study(out, reference, &mut points)?;
+    }
     for &divisor in divisors {
         // The limit does not depend on the integrator or the step: probe with a small step.
         let probe = study_case(&paper, divisor, "velocity_verlet", 1e-8);
