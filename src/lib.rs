@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod bench;
 pub mod config;
 pub mod contact;
+pub mod coupling;
 pub mod error;
 pub mod geometry;
 pub mod insert;

@@ -1,0 +1,246 @@
+//! The coupling interface: how a CFD or SPH code drives tumble.
+//!
+//! The other solver reads the particle state it needs, computes a force (and optionally a
+//! torque) on every particle, and asks the DEM to advance one coupling step holding those loads
+//! constant. Vectors at this boundary are nalgebra's `Vector3<f64>`; inside, tumble uses glam.
+//!
+//! **Order and identity.** Every array of a [`ParticleState`] and of [`ExternalLoads`] is in
+//! ascending particle id, the order of [`ParticleState::ids`]. Ids are stable for the life of a
+//! particle, whatever tumble does with its memory (it reorders particles by cell every so
+//! often), so a particle keeps its id from one coupling step to the next.
+//!
+//! **Sub-stepping.** `dt_coupling` must be a whole multiple of the DEM step (to a relative
+//! 1e-9); tumble takes `dt_coupling / dt` steps of its own `dt` with the loads held constant and
+//! otherwise returns [`CouplingError::NotAMultiple`] without moving. (A shortened last step
+//! would change the integrator's step between coupling steps, which the history corrections
+//! and velocity Verlet's half kicks do not expect.) With the Euler integrators every kick of a
+//! coupling step uses its loads, and the reported `impulse` is exactly what the particles
+//! received (`tests/coupling.rs`); with velocity Verlet the first half kick of a coupling step
+//! still uses the previous step's loads (its last force evaluation), so the momentum received
+//! in one coupling step differs from `impulse` by a fraction of a DEM step of the change in
+//! loads.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use tumble::coupling::{Coupled, ExternalLoads};
+//!
+//! let case = r#"
+//! [simulation]
+//! dt = 1e-6
+//! duration = 1.0
+//! gravity = [0, -9.81, 0]
+//! [model]
+//! normal = "ttin"
+//! tangential = "ddt"
+//! [[material]]
+//! name = "glass"
+//! youngs_modulus = 5e8
+//! poisson = 0.25
+//! density = 2500
+//! [[pair]]
+//! materials = ["glass", "glass"]
+//! friction = 0.0
+//! restitution = 0.9
+//! [[particles]]
+//! material = "glass"
+//! radius = 0.001
+//! positions = [[0, 0, 0]]
+//! "#;
+//! let scene = tumble::config::load_str(case, "inline.toml".as_ref()).unwrap();
+//! let mut sim = scene.simulation().unwrap();
+//! // A constant upward force equal to the weight: the sphere stays at rest.
+//! let weight = sim.particle_state().masses[0] * 9.81;
+//! let loads = ExternalLoads::forces(vec![Vector3::new(0.0, weight, 0.0)]);
+//! let report = sim.step_with_external_forces(&loads, 5e-5).unwrap();
+//! assert_eq!(report.substeps, 50);
+//! assert!(sim.particle_state().velocities[0].norm() < 1e-12);
+//! ```
+
+use crate::Vec3;
+use crate::error::RunError;
+use crate::sim::Simulation;
+use nalgebra::Vector3;
+
+/// What the other solver reads, in ascending id order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleState {
+    pub ids: Vec<u64>,
+    /// Centres, m.
+    pub positions: Vec<Vector3<f64>>,
+    /// m/s.
+    pub velocities: Vec<Vector3<f64>>,
+    /// rad/s.
+    pub angular_velocities: Vec<Vector3<f64>>,
+    /// m.
+    pub radii: Vec<f64>,
+    /// m^3.
+    pub volumes: Vec<f64>,
+    /// kg.
+    pub masses: Vec<f64>,
+}
+
+/// Loads held constant over one coupling step, in the order of [`ParticleState::ids`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExternalLoads {
+    /// Force on each particle, N.
+    pub force: Vec<Vector3<f64>>,
+    /// Torque on each particle, N m (`None`: no torque).
+    pub torque: Option<Vec<Vector3<f64>>>,
+}
+
+impl ExternalLoads {
+    /// Forces only.
+    pub fn forces(force: Vec<Vector3<f64>>) -> Self {
+        Self {
+            force,
+            torque: None,
+        }
+    }
+}
+
+/// What one coupling step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CouplingReport {
+    /// DEM steps taken.
+    pub substeps: u64,
+    /// Contacts at the end of the step (particle-particle plus particle-wall).
+    pub contacts: usize,
+    /// Momentum the loads gave the particles, `sum F dt_coupling`, N s.
+    pub impulse: Vector3<f64>,
+    /// Angular momentum the torques gave them, N m s.
+    pub angular_impulse: Vector3<f64>,
+}
+
+/// Why a coupling step was refused or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum CouplingError {
+    #[error(
+        "dt_coupling = {dt_coupling:e} s is not a whole multiple of the DEM step {dt:e} s. Fix: pass a multiple of {dt:e} s"
+    )]
+    NotAMultiple { dt_coupling: f64, dt: f64 },
+    #[error("{what}: {got} values for {expected} particles. Fix: one per particle, in id order")]
+    WrongLength {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{what} of particle id {id} is not finite. Fix: check the coupled solver's output")]
+    NonFinite { what: &'static str, id: u64 },
+    #[error("{0}")]
+    Run(#[from] RunError),
+}
+
+/// A DEM that another solver can drive.
+pub trait Coupled {
+    /// The DEM's own time step, s.
+    fn dem_dt(&self) -> f64;
+    /// The particle state, in ascending id order.
+    fn particle_state(&self) -> ParticleState;
+    /// Advances `dt_coupling` holding `loads` constant (see the module's sub-stepping rule).
+    fn step_with_external_forces(
+        &mut self,
+        loads: &ExternalLoads,
+        dt_coupling: f64,
+    ) -> Result<CouplingReport, CouplingError>;
+}
+
+fn to_na(v: Vec3) -> Vector3<f64> {
+    Vector3::from(v)
+}
+
+fn to_glam(v: &Vector3<f64>) -> Vec3 {
+    Vec3::from(*v)
+}
+
+impl Coupled for Simulation {
+    fn dem_dt(&self) -> f64 {
+        self.dt()
+    }
+
+    fn particle_state(&self) -> ParticleState {
+        let p = self.particles();
+        let order = p.by_id();
+        let pick = |v: &[Vec3]| order.iter().map(|&i| to_na(v[i])).collect();
+        ParticleState {
+            ids: order.iter().map(|&i| p.id[i]).collect(),
+            positions: pick(&p.position),
+            velocities: pick(&p.velocity),
+            angular_velocities: pick(&p.angular_velocity),
+            radii: order.iter().map(|&i| p.radius[i]).collect(),
+            volumes: order
+                .iter()
+                .map(|&i| 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3))
+                .collect(),
+            masses: order.iter().map(|&i| p.mass[i]).collect(),
+        }
+    }
+
+    fn step_with_external_forces(
+        &mut self,
+        loads: &ExternalLoads,
+        dt_coupling: f64,
+    ) -> Result<CouplingReport, CouplingError> {
+        let dt = self.dt();
+        let ratio = dt_coupling / dt;
+        let substeps = ratio.round();
+        if !(substeps >= 1.0 && (ratio - substeps).abs() <= 1e-9 * substeps) {
+            return Err(CouplingError::NotAMultiple { dt_coupling, dt });
+        }
+        let state_ids = {
+            let p = self.particles();
+            let mut ids = p.id.clone();
+            ids.sort_unstable();
+            ids
+        };
+        let n = state_ids.len();
+        let check = |what: &'static str, v: &[Vector3<f64>]| {
+            if v.len() != n {
+                return Err(CouplingError::WrongLength {
+                    what,
+                    expected: n,
+                    got: v.len(),
+                });
+            }
+            match v.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+                Some(k) => Err(CouplingError::NonFinite {
+                    what,
+                    id: state_ids[k],
+                }),
+                None => Ok(()),
+            }
+        };
+        check("force", &loads.force)?;
+        if let Some(t) = &loads.torque {
+            check("torque", t)?;
+        }
+        let force: Vec<Vec3> = loads.force.iter().map(to_glam).collect();
+        let torque: Option<Vec<Vec3>> = loads
+            .torque
+            .as_ref()
+            .map(|t| t.iter().map(to_glam).collect());
+        let substeps = substeps as u64;
+        for _ in 0..substeps {
+            // Storage order may change between steps (reordering by cell), ids do not.
+            self.step_with(|p| {
+                for i in 0..p.len() {
+                    if let Ok(k) = state_ids.binary_search(&p.id[i]) {
+                        p.force[i] += force[k];
+                        if let Some(t) = &torque {
+                            p.torque[i] += t[k];
+                        }
+                    }
+                }
+            });
+        }
+        self.check_health()?;
+        let total = |v: &[Vec3]| v.iter().copied().sum::<Vec3>() * dt_coupling;
+        Ok(CouplingReport {
+            substeps,
+            contacts: self.contact_stats().total(),
+            impulse: to_na(total(&force)),
+            angular_impulse: torque
+                .as_deref()
+                .map_or(Vector3::zeros(), |t| to_na(total(t))),
+        })
+    }
+}

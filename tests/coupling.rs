@@ -1,0 +1,87 @@
+//! The coupling interface against a known answer: a sphere settling in a quiescent viscous
+//! fluid under Stokes drag and buoyancy, the fluid side computing the loads once per coupling
+//! step (50 DEM steps) and tumble holding them constant.
+
+use nalgebra::Vector3;
+use tumble::coupling::{Coupled, CouplingError, ExternalLoads};
+
+mod common;
+
+const G: f64 = 9.81;
+
+/// One glass sphere of diameter `d` in free space, symplectic Euler at dt = 1e-6 s.
+fn one_sphere(d: f64, rho: f64) -> tumble::sim::Simulation {
+    let text = format!(
+        "[simulation]\ndt = 1e-6\nduration = 1.0\nintegrator = \"symplectic_euler\"\ngravity = [0, -{G}, 0]\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}\
+         [[particles]]\nmaterial = \"glass\"\nradius = {}\npositions = [[0, 0, 0]]\n",
+        common::material("glass", 5e8, 0.25, rho),
+        common::pair("glass", "glass", 0.0, 0.9),
+        0.5 * d
+    );
+    common::scene(&text).simulation().unwrap()
+}
+
+#[test]
+fn stokes_terminal_velocity() {
+    // Stokes: v_t = (rho_p - rho_f) g d^2 / (18 mu). With d = 1 mm, rho_p = 2500, rho_f = 1000,
+    // mu = 1 Pa s: v_t = 8.175e-4 m/s, Reynolds number 8e-4 (Stokes holds), relaxation time
+    // tau = rho_p d^2 / (18 mu) = 1.39e-4 s. The coupling step is 50 DEM steps, 5e-5 s < tau:
+    // the explicit coupling converges by the factor (1 - dt_c/tau) = 0.64 per step, so after
+    // 40 tau the velocity is v_t to 1e-9 (the steady state of the coupled scheme is exactly
+    // v_t: the drag at v_t cancels weight minus buoyancy). The issue asks for 0.5%.
+    let (d, rho_p, rho_f, mu) = (1e-3, 2500.0, 1000.0, 1.0);
+    let mut sim = one_sphere(d, rho_p);
+    let v_t = (rho_p - rho_f) * G * d * d / (18.0 * mu);
+    let tau = rho_p * d * d / (18.0 * mu);
+    let dt_c = 50.0 * sim.dem_dt();
+    let mut impulse = Vector3::zeros();
+    let steps = (40.0 * tau / dt_c).ceil() as usize;
+    for _ in 0..steps {
+        let s = sim.particle_state();
+        let drag = -3.0 * std::f64::consts::PI * mu * d * s.velocities[0];
+        let buoyancy = Vector3::new(0.0, rho_f * s.volumes[0] * G, 0.0);
+        let r = sim
+            .step_with_external_forces(&ExternalLoads::forces(vec![drag + buoyancy]), dt_c)
+            .unwrap();
+        assert_eq!(r.substeps, 50);
+        impulse += r.impulse;
+    }
+    let s = sim.particle_state();
+    let v = -s.velocities[0].y;
+    assert!(
+        (v - v_t).abs() < 5e-3 * v_t,
+        "settling at {v} m/s, Stokes {v_t} m/s"
+    );
+    // Momentum: m v = impulse of the fluid + impulse of gravity (no walls here). With symplectic
+    // Euler each step's kick uses that step's loads, so the balance is exact to round-off.
+    let t = steps as f64 * dt_c;
+    let momentum = s.masses[0] * s.velocities[0];
+    let expected = impulse + Vector3::new(0.0, -s.masses[0] * G * t, 0.0);
+    assert!(
+        (momentum - expected).norm() < 1e-12 * s.masses[0] * G * t,
+        "momentum {momentum:?} against the impulses {expected:?}"
+    );
+}
+
+#[test]
+fn bad_coupling_steps_are_refused() {
+    let mut sim = one_sphere(1e-3, 2500.0);
+    let loads = ExternalLoads::forces(vec![Vector3::zeros()]);
+    assert!(matches!(
+        sim.step_with_external_forces(&loads, 2.5e-6),
+        Err(CouplingError::NotAMultiple { .. })
+    ));
+    let two = ExternalLoads::forces(vec![Vector3::zeros(); 2]);
+    assert!(matches!(
+        sim.step_with_external_forces(&two, 1e-5),
+        Err(CouplingError::WrongLength { got: 2, .. })
+    ));
+    let nan = ExternalLoads::forces(vec![Vector3::new(f64::NAN, 0.0, 0.0)]);
+    assert!(matches!(
+        sim.step_with_external_forces(&nan, 1e-5),
+        Err(CouplingError::NonFinite { .. })
+    ));
+    // Nothing moved.
+    assert_eq!(sim.steps(), 0);
+}
