@@ -57,8 +57,6 @@ pub struct NeighborList {
     settings: NeighborSettings,
     row_start: Vec<u32>,
     partner: Vec<u32>,
-    /// The owner `i` of each pair slot.
-    owner: Vec<u32>,
     previous_row_start: Vec<u32>,
     previous_partner: Vec<u32>,
     /// Set by [`NeighborList::reorder`]: for each slot of the particle storage, the slot the
@@ -85,7 +83,6 @@ impl NeighborList {
             settings,
             row_start: vec![0],
             partner: Vec::new(),
-            owner: Vec::new(),
             previous_row_start: vec![0],
             previous_partner: Vec::new(),
             previous_slot: None,
@@ -124,11 +121,6 @@ impl NeighborList {
     pub fn row(&self, i: usize) -> (usize, &[u32]) {
         let (a, b) = (self.row_start[i] as usize, self.row_start[i + 1] as usize);
         (a, &self.partner[a..b])
-    }
-
-    /// Owner `i` and partner `j` of every pair slot.
-    pub fn slots(&self) -> (&[u32], &[u32]) {
-        (&self.owner, &self.partner)
     }
 
     /// The pair slots in which sphere `j` is the partner, in ascending order of the owner.
@@ -172,7 +164,6 @@ impl NeighborList {
         std::mem::swap(&mut self.partner, &mut self.previous_partner);
         self.row_start.clear();
         self.partner.clear();
-        self.owner.clear();
         self.position_at_build.clear();
         self.position_at_build.extend_from_slice(position);
         self.builds += 1;
@@ -225,23 +216,13 @@ impl NeighborList {
         self.cell_of.clear();
         self.cell_of
             .extend(position.iter().map(|x| index(coord(*x)) as u32));
-        self.cell_start.clear();
-        self.cell_start.resize(n_cells + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for k in 0..n_cells {
-            self.cell_start[k + 1] += self.cell_start[k];
-        }
-        self.cell_members.clear();
-        self.cell_members.resize(n, 0);
-        self.cell_fill.clear();
-        self.cell_fill.extend_from_slice(&self.cell_start);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut self.cell_fill[c as usize];
-            self.cell_members[*slot as usize] = i as u32;
-            *slot += 1;
-        }
+        bucket(
+            &self.cell_of,
+            n_cells,
+            &mut self.cell_start,
+            &mut self.cell_members,
+            &mut self.cell_fill,
+        );
         for i in 0..n {
             let row_begin = self.partner.len();
             let xi = position[i];
@@ -267,27 +248,16 @@ impl NeighborList {
             }
             self.partner[row_begin..].sort_unstable();
             self.row_start.push(self.partner.len() as u32);
-            self.owner.resize(self.partner.len(), i as u32);
         }
         // The transpose, by counting sort on the partner; slots are visited in ascending
         // order, so each sphere's incoming slots are in ascending order of their owner.
-        self.incoming_start.clear();
-        self.incoming_start.resize(n + 1, 0);
-        for &j in &self.partner {
-            self.incoming_start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.incoming_start[k + 1] += self.incoming_start[k];
-        }
-        self.incoming_slot.clear();
-        self.incoming_slot.resize(self.partner.len(), 0);
-        self.cell_fill.clear();
-        self.cell_fill.extend_from_slice(&self.incoming_start[..n]);
-        for (slot, &j) in self.partner.iter().enumerate() {
-            let at = &mut self.cell_fill[j as usize];
-            self.incoming_slot[*at as usize] = slot as u32;
-            *at += 1;
-        }
+        bucket(
+            &self.partner,
+            n,
+            &mut self.incoming_start,
+            &mut self.incoming_slot,
+            &mut self.cell_fill,
+        );
     }
 
     /// Tells the list that the particle storage was reordered (slot `k` now holds the particle
@@ -338,6 +308,33 @@ impl NeighborList {
                 }
             }
         }
+    }
+}
+/// Counting sort of the indices `0..keys.len()` by key (each key below `buckets`): bucket `b`
+/// holds `members[start[b]..start[b + 1]]`, in ascending index. `fill` is scratch.
+fn bucket(
+    keys: &[u32],
+    buckets: usize,
+    start: &mut Vec<u32>,
+    members: &mut Vec<u32>,
+    fill: &mut Vec<u32>,
+) {
+    start.clear();
+    start.resize(buckets + 1, 0);
+    for &k in keys {
+        start[k as usize + 1] += 1;
+    }
+    for b in 0..buckets {
+        start[b + 1] += start[b];
+    }
+    members.clear();
+    members.resize(keys.len(), 0);
+    fill.clear();
+    fill.extend_from_slice(&start[..buckets]);
+    for (index, &k) in keys.iter().enumerate() {
+        let at = &mut fill[k as usize];
+        members[*at as usize] = index as u32;
+        *at += 1;
     }
 }
 
