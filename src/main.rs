@@ -363,6 +363,11 @@ fn format_duration(seconds: f64) -> String {
     }
 }
 
+/// The default thread count: every core the system reports.
+fn every_core() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -411,8 +416,7 @@ fn main() -> ExitCode {
         } => {
             let divisors = if replot { Vec::new() } else { divisors };
             use tumble::analysis::validate;
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let threads = threads.unwrap_or_else(every_core);
             if study == Study::SpeedError {
                 let Some(reference) = reference else {
                     eprintln!("tumble validate: --study speed-error needs --reference DIR");
@@ -567,8 +571,7 @@ fn main() -> ExitCode {
             quiet,
             threads,
         } => {
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let threads = threads.unwrap_or_else(every_core);
             let scene = match tumble::config::load(&case) {
                 Ok(s) => s,
                 Err(e) => {

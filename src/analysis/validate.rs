@@ -278,6 +278,23 @@ pub struct StudyPoint {
     pub contacts_error: f64,
 }
 
+impl StudyPoint {
+    /// Takes the angle, median power and median contacts from the analysed `run`, and their
+    /// errors against `reference`.
+    fn measure(&mut self, run: &Summary, reference: &Summary) {
+        let angle = |s: &Summary| s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
+        let median = |s: &Summary, n: &str| s.observable(n).map_or(f64::NAN, |b| b.median);
+        let error =
+            |n: &str| super::stats::relative_discrepancy(median(run, n), median(reference, n));
+        self.angle_degrees = angle(run);
+        self.power_median = median(run, "power");
+        self.contacts_median = median(run, "contacts_all");
+        self.angle_error_degrees = (angle(run) - angle(reference)).abs();
+        self.power_error = error("power");
+        self.contacts_error = error("contacts_all");
+    }
+}
+
 /// JSON has no NaN (serde_json writes `null`): read `null` back as NaN.
 fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
@@ -335,11 +352,6 @@ pub fn speed_error(
 ) -> Result<Vec<StudyPoint>, ValidateError> {
     let paper =
         std::fs::read_to_string(paper_case).map_err(|e| AnalysisError::io(paper_case, e))?;
-    let ref_angle = reference
-        .repose
-        .as_ref()
-        .map_or(f64::NAN, |r| r.mean_degrees);
-    let ref_median = |s: &Summary, n: &str| s.observable(n).map_or(f64::NAN, |b| b.median);
     let mut points: Vec<StudyPoint> = std::fs::read_to_string(out.join("speed-error.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
@@ -348,17 +360,7 @@ pub fn speed_error(
         // Nothing to run: measure the finished settings against this reference.
         for p in points.iter_mut().filter(|p| p.failure.is_none()) {
             let dir = out.join(format!("E{}-{}", p.stiffness_divisor, p.integrator));
-            let s = summary::read(&dir)?;
-            let angle = s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
-            p.angle_error_degrees = (angle - ref_angle).abs();
-            p.power_error = super::stats::relative_discrepancy(
-                ref_median(&s, "power"),
-                ref_median(reference, "power"),
-            );
-            p.contacts_error = super::stats::relative_discrepancy(
-                ref_median(&s, "contacts_all"),
-                ref_median(reference, "contacts_all"),
-            );
+            p.measure(&summary::read(&dir)?, reference);
         }
         write_study(out, reference, &mut points)?;
     }
@@ -382,58 +384,41 @@ pub fn speed_error(
                 .zip(cpu_start)
                 .filter(|_| threads == 1)
                 .map(|(b, a)| b - a);
-            if let Err(e) = outcome {
-                // A setting that blows up is a result of the study, not the end of it.
-                log(&format!("{name}: stopped: {e}"));
-                points.retain(|q| !(q.stiffness_divisor == divisor && q.integrator == integrator));
-                points.push(StudyPoint {
-                    stiffness_divisor: divisor,
-                    integrator: integrator.to_string(),
-                    dt,
-                    wall_seconds: wall,
-                    cpu_seconds: cpu,
-                    failure: Some(e.to_string()),
-                    angle_degrees: f64::NAN,
-                    power_median: f64::NAN,
-                    contacts_median: f64::NAN,
-                    angle_error_degrees: f64::NAN,
-                    power_error: f64::NAN,
-                    contacts_error: f64::NAN,
-                });
-                write_study(out, reference, &mut points)?;
-                continue;
-            }
-            let case_copy = dir.join("case.toml");
-            crate::output::write_atomic(&case_copy, text.as_bytes())
-                .map_err(|e| AnalysisError::io(&case_copy, e))?;
-            // The run's own case text, resolved against the paper case's folder.
-            let s = summary::analyze_text(&dir, &text, paper_case, &AnalyzeOptions::default())?;
-            summary::write(&dir, &s)?;
-            let angle = s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
-            let (power, contacts) = (ref_median(&s, "power"), ref_median(&s, "contacts_all"));
-            let p = StudyPoint {
+            let mut p = StudyPoint {
                 stiffness_divisor: divisor,
                 integrator: integrator.to_string(),
                 dt,
                 wall_seconds: wall,
                 cpu_seconds: cpu,
                 failure: None,
-                angle_degrees: angle,
-                power_median: power,
-                contacts_median: contacts,
-                angle_error_degrees: (angle - ref_angle).abs(),
-                power_error: super::stats::relative_discrepancy(
-                    power,
-                    ref_median(reference, "power"),
-                ),
-                contacts_error: super::stats::relative_discrepancy(
-                    contacts,
-                    ref_median(reference, "contacts_all"),
-                ),
+                angle_degrees: f64::NAN,
+                power_median: f64::NAN,
+                contacts_median: f64::NAN,
+                angle_error_degrees: f64::NAN,
+                power_error: f64::NAN,
+                contacts_error: f64::NAN,
             };
-            log(&format!(
-                "{name}: {wall:.0} s, angle {angle:.2} deg, power {power:.3} W, contacts {contacts:.0}"
-            ));
+            match outcome {
+                // A setting that blows up is a result of the study, not the end of it.
+                Err(e) => {
+                    log(&format!("{name}: stopped: {e}"));
+                    p.failure = Some(e.to_string());
+                }
+                Ok(_) => {
+                    let case_copy = dir.join("case.toml");
+                    crate::output::write_atomic(&case_copy, text.as_bytes())
+                        .map_err(|e| AnalysisError::io(&case_copy, e))?;
+                    // The run's own case text, resolved against the paper case's folder.
+                    let s =
+                        summary::analyze_text(&dir, &text, paper_case, &AnalyzeOptions::default())?;
+                    summary::write(&dir, &s)?;
+                    p.measure(&s, reference);
+                    log(&format!(
+                        "{name}: {wall:.0} s, angle {:.2} deg, power {:.3} W, contacts {:.0}",
+                        p.angle_degrees, p.power_median, p.contacts_median
+                    ));
+                }
+            }
             points.retain(|q| !(q.stiffness_divisor == divisor && q.integrator == integrator));
             points.push(p);
             write_study(out, reference, &mut points)?;
