@@ -16,9 +16,9 @@
 //! and velocity Verlet's half kicks do not expect.) With the Euler integrators every kick of a
 //! coupling step uses its loads, and the reported `impulse` is exactly what the particles
 //! received (`tests/coupling.rs`); with velocity Verlet the first half kick of a coupling step
-//! still uses the previous step's loads (its last force evaluation), so the momentum received
-//! in one coupling step differs from `impulse` by a fraction of a DEM step of the change in
-//! loads.
+//! still uses the previous step's loads (its last force evaluation), so a run of coupling
+//! steps with loads `F_0 .. F_last` gives the particles `sum F_k dt_coupling` less
+//! `(F_last - F_0) dt / 2`: half a DEM step of the change in loads (also tested).
 //!
 //! ```
 //! use nalgebra::Vector3;

@@ -11,8 +11,12 @@ const G: f64 = 9.81;
 
 /// One glass sphere of diameter `d` in free space, symplectic Euler at dt = 1e-6 s.
 fn one_sphere(d: f64, rho: f64) -> tumble::sim::Simulation {
+    sphere_with(d, rho, "symplectic_euler")
+}
+
+fn sphere_with(d: f64, rho: f64, integrator: &str) -> tumble::sim::Simulation {
     let text = format!(
-        "[simulation]\ndt = 1e-6\nduration = 1.0\nintegrator = \"symplectic_euler\"\ngravity = [0, -{G}, 0]\n\n\
+        "[simulation]\ndt = 1e-6\nduration = 1.0\nintegrator = \"{integrator}\"\ngravity = [0, -{G}, 0]\n\n\
          [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}\
          [[particles]]\nmaterial = \"glass\"\nradius = {}\npositions = [[0, 0, 0]]\n",
         common::material("glass", 5e8, 0.25, rho),
@@ -62,6 +66,41 @@ fn stokes_terminal_velocity() {
         (momentum - expected).norm() < 1e-12 * s.masses[0] * G * t,
         "momentum {momentum:?} against the impulses {expected:?}"
     );
+}
+
+#[test]
+fn velocity_verlet_owes_half_a_step_of_the_load_change() {
+    // Kick-drift-kick: the first half kick of a coupling step uses the previous step's last
+    // force evaluation (its loads), and the very first step of a run evaluates its force with
+    // the first loads. Summed over the run, the particle has received sum F_k dt_c minus
+    // (F_last - F_first) dt / 2: exactly, since every load is constant within its step.
+    let (d, rho_p, rho_f, mu) = (1e-3, 2500.0, 1000.0, 1.0);
+    let mut sim = sphere_with(d, rho_p, "velocity_verlet");
+    let dt = sim.dem_dt();
+    let dt_c = 50.0 * dt;
+    let (mut impulse, mut first, mut last) = (Vector3::zeros(), None, Vector3::zeros());
+    let steps = 120;
+    for _ in 0..steps {
+        let s = sim.particle_state();
+        last = -3.0 * std::f64::consts::PI * mu * d * s.velocities[0]
+            + Vector3::new(0.0, rho_f * s.volumes[0] * G, 0.0);
+        first.get_or_insert(last);
+        impulse += sim
+            .step_with_external_forces(&ExternalLoads::forces(vec![last]), dt_c)
+            .unwrap()
+            .impulse;
+    }
+    let s = sim.particle_state();
+    let t = steps as f64 * dt_c;
+    let scale = s.masses[0] * G * t;
+    let received = s.masses[0] * s.velocities[0] + Vector3::new(0.0, s.masses[0] * G * t, 0.0);
+    let owed = (last - first.unwrap()) * (0.5 * dt);
+    assert!(
+        (received - (impulse - owed)).norm() < 1e-12 * scale,
+        "received {received:?}, reported {impulse:?}, owed {owed:?}"
+    );
+    // And the owed part is not negligible here: the check above could tell it from zero.
+    assert!(owed.norm() > 1e3 * 1e-12 * scale);
 }
 
 #[test]
