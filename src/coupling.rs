@@ -7,7 +7,10 @@
 //! **Order and identity.** Every array of a [`ParticleState`] and of [`ExternalLoads`] is in
 //! ascending particle id, the order of [`ParticleState::ids`]. Ids are stable for the life of a
 //! particle, whatever tumble does with its memory (it reorders particles by cell every so
-//! often), so a particle keeps its id from one coupling step to the next.
+//! often), so a particle keeps its id from one coupling step to the next. Particles added
+//! ([`Simulation::add_particles`], new ids never reused) or removed
+//! ([`Simulation::remove_particles`]) between coupling steps leave every other particle's id,
+//! contact histories and order unchanged; the next `loads` must then have the new count.
 //!
 //! **Sub-stepping.** `dt_coupling` must be a whole multiple of the DEM step (to a relative
 //! 1e-9); tumble takes `dt_coupling / dt` steps of its own `dt` with the loads held constant and

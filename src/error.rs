@@ -47,6 +47,29 @@ pub enum RunError {
     },
 }
 
+/// A particle that cannot be added to, or removed from, a running simulation.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum EditError {
+    #[error(
+        "material {material} is not a particle material of this scene, so its contact laws with the \
+         other materials were never set up. Fix: add a material that the case's [[particles]] \
+         already use ({known:?})"
+    )]
+    UnknownMaterial { material: u16, known: Vec<u16> },
+    #[error(
+        "the new particle's {what} is not valid ({value:e}). Fix: a finite position and velocity \
+         and a radius > 0"
+    )]
+    Invalid { what: &'static str, value: f64 },
+    #[error(
+        "the new particle at {position:?} m lies outside the domain. Fix: insert inside \
+         [simulation] domain"
+    )]
+    OutsideDomain { position: [f64; 3] },
+    #[error("no particle has id {id}. Fix: remove only ids that `particle_state` lists")]
+    UnknownId { id: u64 },
+}
+
 impl RunError {
     /// Wraps an I/O error with the path it concerns.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {

@@ -25,6 +25,9 @@ pub struct NeighborSettings {
 /// a thousand steps; the reordering costs about one neighbour list build.
 pub const DEFAULT_SORT_INTERVAL: u64 = 1000;
 
+/// In a slot mapping (`new_to_old`), a particle that did not exist before: it has no history.
+pub const NEW_PARTICLE: u32 = u32::MAX;
+
 /// Below this many particles the default is not to reorder: all their data (about 250 bytes
 /// each with the pair list) fit in a core's 256 KiB to 1 MiB L2 cache, so the order in memory
 /// costs nothing.
@@ -261,12 +264,22 @@ impl NeighborList {
     }
 
     /// Tells the list that the particle storage was reordered (slot `k` now holds the particle
-    /// that was in slot `new_to_old[k]`): the list must be rebuilt, and the next
+    /// that was in slot `new_to_old[k]`, or a new particle where it is [`NEW_PARTICLE`]; slots
+    /// not named were removed): the list must be rebuilt, and the next
     /// [`NeighborList::carry_over`] follows the particles to their new slots.
     pub fn reorder(&mut self, new_to_old: &[u32]) {
         // Compose with a reordering not yet carried over.
         let composed = match self.previous_slot.take() {
-            Some(earlier) => new_to_old.iter().map(|&k| earlier[k as usize]).collect(),
+            Some(earlier) => new_to_old
+                .iter()
+                .map(|&k| {
+                    if k == NEW_PARTICLE {
+                        NEW_PARTICLE
+                    } else {
+                        earlier[k as usize]
+                    }
+                })
+                .collect(),
             None => new_to_old.to_vec(),
         };
         self.previous_slot = Some(composed);
@@ -297,7 +310,9 @@ impl NeighborList {
                 } else {
                     (oj, oi, true)
                 };
-                if owner >= old_rows {
+                // A new particle (NEW_PARTICLE) is never a previous owner, nor a previous
+                // partner: its pairs start afresh.
+                if owner >= old_rows || partner == NEW_PARTICLE as usize {
                     continue;
                 }
                 let row = self.previous_row_start[owner] as usize

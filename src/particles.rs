@@ -121,12 +121,12 @@ impl Particles {
     }
 
     /// Reorders the storage: slot `k` receives the particle that was in slot `new_to_old[k]`.
-    /// Ids travel with their particles.
+    /// Ids travel with their particles; particles whose slot is not named are dropped.
     pub fn permute(&mut self, new_to_old: &[u32]) {
         fn apply<T: Copy>(v: &mut Vec<T>, new_to_old: &[u32]) {
             *v = new_to_old.iter().map(|&k| v[k as usize]).collect();
         }
-        debug_assert_eq!(new_to_old.len(), self.len());
+        debug_assert!(new_to_old.iter().all(|&k| (k as usize) < self.len()));
         apply(&mut self.id, new_to_old);
         apply(&mut self.tag, new_to_old);
         apply(&mut self.material, new_to_old);

@@ -94,6 +94,14 @@ impl Scene {
             neighbor: self.neighbor,
             domain: self.domain,
             max_overlap_ratio: self.max_overlap_ratio,
+            particle_densities: (0..self.materials.len() as u16)
+                .map(|m| {
+                    self.particles
+                        .iter()
+                        .any(|p| p.material == m)
+                        .then(|| self.density(m))
+                })
+                .collect(),
         }))
     }
 }

@@ -2,11 +2,11 @@
 
 use crate::Vec3;
 use crate::contact::kernel::{ContactStats, ForceInput, ForceKernel, StoredDisplacement};
-use crate::error::RunError;
+use crate::error::{EditError, RunError};
 use crate::integrate::{self, Integrator};
 use crate::kinematics::Motion;
-use crate::neighbor::{NeighborList, NeighborSettings};
-use crate::particles::Particles;
+use crate::neighbor::{NEW_PARTICLE, NeighborList, NeighborSettings};
+use crate::particles::{ParticleInit, Particles};
 use crate::wall::{Wall, WallLoad};
 use std::time::{Duration, Instant};
 
@@ -52,6 +52,9 @@ pub struct SimulationParts {
     pub domain: Option<Domain>,
     /// Largest overlap over radius tolerated before the run is stopped.
     pub max_overlap_ratio: f64,
+    /// Density of each material, `None` for those no particle of the scene has (their contact
+    /// laws with the others are not set up, so [`Simulation::add_particles`] refuses them).
+    pub particle_densities: Vec<Option<f64>>,
 }
 
 /// A running DEM system.
@@ -71,6 +74,7 @@ pub struct Simulation {
     forces_current: bool,
     domain: Option<Domain>,
     max_overlap_ratio: f64,
+    particle_densities: Vec<Option<f64>>,
     rotation: bool,
     /// Threads to run on when the system is large enough (`None`: one).
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
@@ -102,6 +106,7 @@ impl Simulation {
             forces_current: false,
             domain: parts.domain,
             max_overlap_ratio: parts.max_overlap_ratio,
+            particle_densities: parts.particle_densities,
             rotation,
             pool: None,
             times: None,
@@ -315,14 +320,114 @@ impl Simulation {
         let cell = 2.0 * self.particles.max_radius();
         let order = crate::neighbor::spatial_order(&self.particles.position, cell);
         self.particles.permute(&order);
-        self.kernel.reorder(&order);
-        self.neighbors.reorder(&order);
-        self.neighbors
-            .build(&self.particles.position, &self.particles.radius);
-        self.kernel.carry_over(&self.neighbors);
+        self.remap(&order);
         if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
             t.neighbor += start.elapsed();
         }
+    }
+
+    /// Adds particles between steps and returns their ids (new ids, never reused). Every other
+    /// particle keeps its id, its slot's contact histories (pair and wall) and its triangle
+    /// caches. A new particle starts without contact history and must have a material that the
+    /// scene's particles already use, a finite position inside the domain and velocity, and a
+    /// radius > 0. It may overlap others: the next step's health check stops the run if an
+    /// overlap exceeds the scene's limit. Forces stay those of the last evaluation (zero for a
+    /// new particle): with velocity Verlet the next half kick uses them, as LAMMPS does for
+    /// inserted atoms.
+    pub fn add_particles(&mut self, new: &[ParticleInit]) -> Result<Vec<u64>, EditError> {
+        for init in new {
+            let known = || {
+                (0..self.particle_densities.len() as u16)
+                    .filter(|&m| self.particle_densities[m as usize].is_some())
+                    .collect()
+            };
+            if self
+                .particle_densities
+                .get(init.material as usize)
+                .copied()
+                .flatten()
+                .is_none()
+            {
+                return Err(EditError::UnknownMaterial {
+                    material: init.material,
+                    known: known(),
+                });
+            }
+            let finite = |what: &'static str, v: Vec3| match v
+                .to_array()
+                .into_iter()
+                .find(|c| !c.is_finite())
+            {
+                Some(value) => Err(EditError::Invalid { what, value }),
+                None => Ok(()),
+            };
+            finite("position", init.position)?;
+            finite("velocity", init.velocity)?;
+            finite("angular velocity", init.angular_velocity)?;
+            if !(init.radius > 0.0 && init.radius.is_finite()) {
+                return Err(EditError::Invalid {
+                    what: "radius",
+                    value: init.radius,
+                });
+            }
+            if let Some(d) = &self.domain
+                && !d.contains(init.position)
+            {
+                return Err(EditError::OutsideDomain {
+                    position: init.position.to_array(),
+                });
+            }
+        }
+        let old = self.particles.len() as u32;
+        let ids = new
+            .iter()
+            .map(|init| {
+                let density = self.particle_densities[init.material as usize].unwrap_or(f64::NAN);
+                self.particles.push(init, density)
+            })
+            .collect();
+        let mapping: Vec<u32> = (0..old)
+            .chain(std::iter::repeat_n(NEW_PARTICLE, new.len()))
+            .collect();
+        self.remap(&mapping);
+        Ok(ids)
+    }
+
+    /// Removes the particles with these ids between steps (all or none: an unknown id is an
+    /// error and removes nothing). The others keep their ids, histories and caches; contacts
+    /// with a removed particle end.
+    pub fn remove_particles(&mut self, ids: &[u64]) -> Result<(), EditError> {
+        let mut doomed: Vec<u64> = ids.to_vec();
+        doomed.sort_unstable();
+        doomed.dedup();
+        let mut present = self.particles.id.clone();
+        present.sort_unstable();
+        if let Some(&id) = doomed.iter().find(|id| present.binary_search(id).is_err()) {
+            return Err(EditError::UnknownId { id });
+        }
+        let keep: Vec<u32> = (0..self.particles.len() as u32)
+            .filter(|&i| {
+                doomed
+                    .binary_search(&self.particles.id[i as usize])
+                    .is_err()
+            })
+            .collect();
+        self.particles.permute(&keep);
+        self.remap(&keep);
+        Ok(())
+    }
+
+    /// Follows a change of the particle storage (`new_to_old`, as [`NeighborList::reorder`])
+    /// with the wall contacts and triangle caches, and rebuilds the neighbour list carrying
+    /// the pair histories over. The forces stay those of the last evaluation, moved with their
+    /// particles (zero for new ones): velocity Verlet's next half kick uses them, as LAMMPS
+    /// does for inserted and deleted atoms.
+    fn remap(&mut self, new_to_old: &[u32]) {
+        self.kernel.reorder(new_to_old);
+        self.neighbors.reorder(new_to_old);
+        self.neighbors
+            .build(&self.particles.position, &self.particles.radius);
+        self.kernel.carry_over(&self.neighbors);
     }
 
     fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {

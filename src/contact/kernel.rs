@@ -11,7 +11,7 @@ use super::tangential::TangentialModel;
 use super::{ContactKinematics, PairModel, contact_force};
 use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NEW_PARTICLE, NeighborList};
 use crate::particles::Particles;
 use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
 use rayon::prelude::*;
@@ -67,8 +67,10 @@ pub trait ForceKernel: Send + Sync {
     /// Moves particle-particle histories to the neighbour list's new build.
     fn carry_over(&mut self, neighbors: &NeighborList);
     /// Follows a reordering of the particle storage (slot `k` now holds the particle that was
-    /// in slot `new_to_old[k]`) with the wall contacts' histories and triangle caches. The
-    /// pair histories follow at the next [`ForceKernel::carry_over`].
+    /// in slot `new_to_old[k]`, or a new particle where it is
+    /// [`crate::neighbor::NEW_PARTICLE`]; slots not named were removed) with the wall
+    /// contacts' histories and triangle caches. The pair histories follow at the next
+    /// [`ForceKernel::carry_over`].
     fn reorder(&mut self, new_to_old: &[u32]);
     /// Whether contacts produce torques (false when friction is zero everywhere).
     fn rotation(&self) -> bool;
@@ -111,6 +113,8 @@ type WallTask<'a, S> = (
 /// One work unit of particle-wall contacts: its particles' contact histories and scratch.
 #[derive(Clone, Debug)]
 struct WallChunk<S> {
+    /// How many particles the chunk covers.
+    particles: usize,
     contacts: Vec<WallContact<S>>,
     previous: Vec<WallContact<S>>,
     /// Per wall, each of the chunk's particles' nearby mesh triangles (empty for other walls).
@@ -124,23 +128,27 @@ struct WallChunk<S> {
 
 impl<S> WallChunk<S> {
     fn new(walls: &[Wall], particles: usize) -> Self {
+        let mesh: Vec<bool> = walls
+            .iter()
+            .map(|w| matches!(w.shape, Shape::Mesh(_)))
+            .collect();
+        Self::with_layout(&mesh, particles)
+    }
+
+    /// A chunk of `particles` particles for walls of which those flagged in `mesh` are meshes
+    /// (they get a triangle cache per particle).
+    fn with_layout(mesh: &[bool], particles: usize) -> Self {
         Self {
+            particles,
             contacts: Vec::new(),
             previous: Vec::new(),
-            near: walls
+            near: mesh
                 .iter()
-                .map(|w| {
-                    let n = if matches!(w.shape, Shape::Mesh(_)) {
-                        particles
-                    } else {
-                        0
-                    };
-                    vec![NearTriangles::default(); n]
-                })
+                .map(|&m| vec![NearTriangles::default(); if m { particles } else { 0 }])
                 .collect(),
             hits: Vec::new(),
             scratch: WallScratch::default(),
-            loads: vec![WallLoad::default(); walls.len()],
+            loads: vec![WallLoad::default(); mesh.len()],
             stats: ContactStats::default(),
         }
     }
@@ -601,48 +609,67 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn reorder(&mut self, new_to_old: &[u32]) {
+        let Some(first) = self.wall_chunks.first() else {
+            return; // No force evaluated yet: nothing stored to follow.
+        };
+        let mesh: Vec<bool> = first.near.iter().map(|v| !v.is_empty()).collect();
+        let walls = first.loads.len();
+        let old_n: usize = self.wall_chunks.iter().map(|c| c.particles).sum();
         let n = new_to_old.len();
-        if self.wall_chunks.len() != n.div_ceil(CHUNK) {
-            return; // Not yet sized for these particles: nothing stored to follow.
-        }
-        let mut old_to_new = vec![0u32; n];
+        let mut old_to_new = vec![NEW_PARTICLE; old_n];
         for (new, &old) in new_to_old.iter().enumerate() {
-            old_to_new[old as usize] = new as u32;
+            if old != NEW_PARTICLE {
+                old_to_new[old as usize] = new as u32;
+            }
         }
-        // Contacts, renumbered and regrouped by particle (each particle's in their old order).
-        let mut contacts: Vec<WallContact<H::State>> = Vec::new();
-        for chunk in &mut self.wall_chunks {
-            contacts.extend(chunk.contacts.drain(..).map(|mut c| {
+        // Contacts of the particles that remain, renumbered and regrouped by particle (each
+        // particle's in their old order).
+        let mut contacts: Vec<WallContact<H::State>> = self
+            .wall_chunks
+            .iter_mut()
+            .flat_map(|c| c.contacts.drain(..))
+            .filter_map(|mut c| {
                 c.particle = old_to_new[c.particle as usize];
-                c
-            }));
-            chunk.previous.clear();
-        }
+                (c.particle != NEW_PARTICLE).then_some(c)
+            })
+            .collect();
         contacts.sort_by_key(|c| c.particle);
+        // Triangle caches, per mesh wall, indexed by old slot.
+        let mut old_near: Vec<Vec<NearTriangles>> = (0..walls)
+            .map(|w| {
+                self.wall_chunks
+                    .iter_mut()
+                    .flat_map(|c| std::mem::take(&mut c.near[w]))
+                    .collect()
+            })
+            .collect();
+        let mut chunks: Vec<WallChunk<H::State>> = (0..n.div_ceil(CHUNK))
+            .map(|c| WallChunk::with_layout(&mesh, CHUNK.min(n - c * CHUNK)))
+            .collect();
         let mut rest = contacts.as_slice();
-        for (c, chunk) in self.wall_chunks.iter_mut().enumerate() {
+        for (c, chunk) in chunks.iter_mut().enumerate() {
             let end = rest.partition_point(|x| (x.particle as usize) < (c + 1) * CHUNK);
             chunk.contacts.extend_from_slice(&rest[..end]);
             rest = &rest[end..];
-        }
-        // Triangle caches, moved (not copied) to the particles' new chunks.
-        for w in 0..self.wall_chunks.first().map_or(0, |c| c.near.len()) {
-            if self.wall_chunks[0].near[w].is_empty() {
-                continue;
-            }
-            let mut old: Vec<NearTriangles> = self
-                .wall_chunks
-                .iter_mut()
-                .flat_map(|c| std::mem::take(&mut c.near[w]))
-                .collect();
-            for (c, chunk) in self.wall_chunks.iter_mut().enumerate() {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                chunk.near[w] = new_to_old[range]
+            let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+            for (w, old) in old_near.iter_mut().enumerate() {
+                if !mesh[w] {
+                    continue;
+                }
+                // Moved, not copied; a new particle starts with an empty (invalid) cache.
+                chunk.near[w] = new_to_old[range.clone()]
                     .iter()
-                    .map(|&k| std::mem::take(&mut old[k as usize]))
+                    .map(|&k| {
+                        if k == NEW_PARTICLE {
+                            NearTriangles::default()
+                        } else {
+                            std::mem::take(&mut old[k as usize])
+                        }
+                    })
                     .collect();
             }
         }
+        self.wall_chunks = chunks;
     }
 
     fn rotation(&self) -> bool {
