@@ -59,6 +59,8 @@
 //! assert!(sim.particle_state().velocities[0].norm() < 1e-12);
 //! ```
 
+pub mod grid;
+
 use crate::Vec3;
 use crate::error::RunError;
 use crate::sim::Simulation;
