@@ -114,6 +114,12 @@ pub struct CouplingReport {
     pub impulse: Vector3<f64>,
     /// Angular momentum the torques gave them, N m s.
     pub angular_impulse: Vector3<f64>,
+    /// Momentum the walls gave the particles, `sum F_wall dt` over the sub-steps' force
+    /// evaluations (the reaction of the walls' loads), N s. With gravity `M g dt_coupling`, the
+    /// loads' `impulse` and this, the particles' momentum balances exactly with the Euler
+    /// integrators (particle-particle forces cancel in pairs); velocity Verlet owes half a step
+    /// of the change, as for the loads.
+    pub wall_impulse: Vector3<f64>,
 }
 
 /// Why a coupling step was refused or stopped.
@@ -224,6 +230,7 @@ impl Coupled for Simulation {
             .as_ref()
             .map(|t| t.iter().map(to_glam).collect());
         let substeps = substeps as u64;
+        let mut wall_impulse = Vec3::ZERO;
         for _ in 0..substeps {
             // Storage order may change between steps (reordering by cell), ids do not.
             self.step_with(|p| {
@@ -236,6 +243,7 @@ impl Coupled for Simulation {
                     }
                 }
             });
+            wall_impulse -= self.wall_loads().iter().map(|l| l.force).sum::<Vec3>() * dt;
         }
         self.check_health()?;
         let total = |v: &[Vec3]| v.iter().copied().sum::<Vec3>() * dt_coupling;
@@ -246,6 +254,7 @@ impl Coupled for Simulation {
             angular_impulse: torque
                 .as_deref()
                 .map_or(Vector3::zeros(), |t| to_na(total(t))),
+            wall_impulse: to_na(wall_impulse),
         })
     }
 }
