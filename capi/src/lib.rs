@@ -1,0 +1,417 @@
+//! tumble's C ABI (`include/tumble.h`): create a simulation from a case file or a string,
+//! read its particles into caller arrays, step it with caller forces, read the wall loads,
+//! free it.
+//!
+//! Contract (the same as [`tumble::coupling`]; `docs/coupling.md` has it in full):
+//! - Every per-particle array is in ascending particle id (`tumble_ids`); vectors are
+//!   interleaved `x0 y0 z0 x1 y1 z1 ...`, SI units, world frame.
+//! - The caller owns every array it passes and must size it for `tumble_particle_count`
+//!   (`3 n` doubles for vectors); the library owns the `TumbleSimulation` until
+//!   `tumble_free`.
+//! - Every function returns a `TumbleStatus`; on an error, `tumble_last_error` gives the
+//!   message (per thread, valid until the next call on that thread). A panic inside the
+//!   library is caught and reported as `TUMBLE_STATUS_PANIC`; it never unwinds into C.
+//! - One simulation may be used from one thread at a time; different simulations are
+//!   independent.
+
+#![allow(clippy::missing_safety_doc)] // Every function's safety contract is in its C comment.
+
+use nalgebra::Vector3;
+use std::cell::RefCell;
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use tumble::coupling::{Coupled, ExternalLoads};
+use tumble::sim::Simulation;
+
+/// What a call did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TumbleStatus {
+    /// Success.
+    Ok = 0,
+    /// A null pointer, an array of the wrong length, or a non-finite value.
+    InvalidArgument = 1,
+    /// The case file or string was rejected (the message names the field and the fix).
+    Case = 2,
+    /// The simulation stopped: a blow-up, a particle out of the domain, a coupling step that
+    /// is not a multiple of the DEM step.
+    Run = 3,
+    /// A file could not be read or written.
+    Io = 4,
+    /// A bug in tumble (a panic), caught at the boundary.
+    Panic = 5,
+}
+
+/// A simulation, opaque to C.
+pub struct TumbleSimulation {
+    sim: Simulation,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+fn set_error(message: impl Into<String>) {
+    let text = message.into().replace('\0', " ");
+    LAST_ERROR.with(|e| *e.borrow_mut() = CString::new(text).unwrap_or_default());
+}
+
+/// Runs `f`, turning an error into its status and message, and a panic into `Panic`.
+fn guard(f: impl FnOnce() -> Result<(), (TumbleStatus, String)>) -> TumbleStatus {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(())) => {
+            set_error("");
+            TumbleStatus::Ok
+        }
+        Ok(Err((status, message))) => {
+            set_error(message);
+            status
+        }
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            set_error(format!("internal error (please report it): {what}"));
+            TumbleStatus::Panic
+        }
+    }
+}
+
+fn invalid(message: impl Into<String>) -> (TumbleStatus, String) {
+    (TumbleStatus::InvalidArgument, message.into())
+}
+
+unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, (TumbleStatus, String)> {
+    if p.is_null() {
+        return Err(invalid(format!("{what} is NULL")));
+    }
+    // SAFETY: the caller passes a NUL-terminated string (the header says so).
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| invalid(format!("{what} is not UTF-8")))
+}
+
+unsafe fn simulation<'a>(
+    p: *const TumbleSimulation,
+) -> Result<&'a TumbleSimulation, (TumbleStatus, String)> {
+    // SAFETY: a non-null pointer came from tumble_create_* and was not freed (header).
+    unsafe { p.as_ref() }.ok_or_else(|| invalid("the simulation is NULL"))
+}
+
+unsafe fn simulation_mut<'a>(
+    p: *mut TumbleSimulation,
+) -> Result<&'a mut TumbleSimulation, (TumbleStatus, String)> {
+    // SAFETY: as `simulation`, and no other call uses it meanwhile (one thread at a time).
+    unsafe { p.as_mut() }.ok_or_else(|| invalid("the simulation is NULL"))
+}
+
+/// A caller array of `len` values as a slice, or an error naming it.
+unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    len: usize,
+    what: &str,
+) -> Result<&'a mut [T], (TumbleStatus, String)> {
+    if p.is_null() {
+        return Err(invalid(format!("{what} is NULL")));
+    }
+    // SAFETY: the caller provides `len` writable values (header).
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
+}
+
+unsafe fn slice<'a, T>(
+    p: *const T,
+    len: usize,
+    what: &str,
+) -> Result<&'a [T], (TumbleStatus, String)> {
+    if p.is_null() {
+        return Err(invalid(format!("{what} is NULL")));
+    }
+    // SAFETY: the caller provides `len` readable values (header).
+    Ok(unsafe { std::slice::from_raw_parts(p, len) })
+}
+
+fn check_count(
+    sim: &TumbleSimulation,
+    n: usize,
+    what: &str,
+) -> Result<usize, (TumbleStatus, String)> {
+    let have = sim.sim.particles().len();
+    if n != have {
+        return Err(invalid(format!(
+            "{what}: sized for {n} particles, the simulation has {have}. Fix: size it with tumble_particle_count"
+        )));
+    }
+    Ok(have)
+}
+
+fn create(
+    scene: Result<tumble::scene::Scene, tumble::config::CaseError>,
+    out: *mut *mut TumbleSimulation,
+) -> Result<(), (TumbleStatus, String)> {
+    if out.is_null() {
+        return Err(invalid("the output pointer is NULL"));
+    }
+    let scene = scene.map_err(|e| (TumbleStatus::Case, e.to_string()))?;
+    let sim = scene
+        .simulation()
+        .map_err(|e| (TumbleStatus::Case, e.to_string()))?;
+    let boxed = Box::into_raw(Box::new(TumbleSimulation { sim }));
+    // SAFETY: `out` is non-null and points to writable storage for a pointer (header).
+    unsafe { *out = boxed };
+    Ok(())
+}
+
+/// Creates a simulation at t = 0 from the case file at `path` (relative paths in it resolve
+/// against its folder). On success `*out` owns it: free it with `tumble_free`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_create_from_file(
+    path: *const c_char,
+    out: *mut *mut TumbleSimulation,
+) -> TumbleStatus {
+    guard(|| {
+        let path = unsafe { c_str(path, "path") }?;
+        create(tumble::config::load(Path::new(path)), out)
+    })
+}
+
+/// Creates a simulation from case-file text. `name` is the file name that messages quote and
+/// relative paths resolve against (e.g. "coupled.toml" for the working folder).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_create_from_string(
+    text: *const c_char,
+    name: *const c_char,
+    out: *mut *mut TumbleSimulation,
+) -> TumbleStatus {
+    guard(|| {
+        let text = unsafe { c_str(text, "text") }?;
+        let name = unsafe { c_str(name, "name") }?;
+        create(tumble::config::load_str(text, Path::new(name)), out)
+    })
+}
+
+/// Frees a simulation (NULL is ignored).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_free(sim: *mut TumbleSimulation) {
+    if !sim.is_null() {
+        // SAFETY: it came from tumble_create_* (Box::into_raw) and is freed once (header).
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(sim) })));
+    }
+}
+
+/// The message of the last failed call on this thread ("" after a success). The string is
+/// owned by the library and valid until the next call on this thread.
+#[unsafe(no_mangle)]
+pub extern "C" fn tumble_last_error() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// Number of particles (0 for NULL).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_particle_count(sim: *const TumbleSimulation) -> usize {
+    unsafe { sim.as_ref() }.map_or(0, |s| s.sim.particles().len())
+}
+
+/// Number of walls, in case-file order (0 for NULL).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_wall_count(sim: *const TumbleSimulation) -> usize {
+    unsafe { sim.as_ref() }.map_or(0, |s| s.sim.walls().len())
+}
+
+/// The DEM's time step, s (0 for NULL).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_dem_dt(sim: *const TumbleSimulation) -> f64 {
+    unsafe { sim.as_ref() }.map_or(0.0, |s| s.sim.dt())
+}
+
+/// Simulated time, s (0 for NULL).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_time(sim: *const TumbleSimulation) -> f64 {
+    unsafe { sim.as_ref() }.map_or(0.0, |s| s.sim.time())
+}
+
+/// Copies the particle ids, ascending, into `ids` (`n` values, n = tumble_particle_count).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_ids(
+    sim: *const TumbleSimulation,
+    ids: *mut u64,
+    n: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        check_count(sim, n, "ids")?;
+        let out = unsafe { slice_mut(ids, n, "ids") }?;
+        let p = sim.sim.particles();
+        for (o, i) in out.iter_mut().zip(p.by_id()) {
+            *o = p.id[i];
+        }
+        Ok(())
+    })
+}
+
+/// Which per-particle quantity to copy.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TumbleField {
+    /// Centres, m (3 values per particle).
+    Position = 0,
+    /// m/s (3 per particle).
+    Velocity = 1,
+    /// rad/s (3 per particle).
+    AngularVelocity = 2,
+    /// m (1 per particle).
+    Radius = 3,
+    /// kg (1 per particle).
+    Mass = 4,
+    /// m^3 (1 per particle).
+    Volume = 5,
+}
+
+impl TumbleField {
+    fn width(self) -> usize {
+        match self {
+            Self::Position | Self::Velocity | Self::AngularVelocity => 3,
+            Self::Radius | Self::Mass | Self::Volume => 1,
+        }
+    }
+}
+
+/// Copies one quantity of every particle, in id order, into `values`: `len` doubles, which
+/// must be 3 n for vectors (interleaved x, y, z) and n for scalars. `field` is a
+/// `TumbleField`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_get(
+    sim: *const TumbleSimulation,
+    field: i32,
+    values: *mut f64,
+    len: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        // An int from C, not the enum: a value outside the enum must be an error, not UB.
+        let field = match field {
+            0 => TumbleField::Position,
+            1 => TumbleField::Velocity,
+            2 => TumbleField::AngularVelocity,
+            3 => TumbleField::Radius,
+            4 => TumbleField::Mass,
+            5 => TumbleField::Volume,
+            other => return Err(invalid(format!("{other} is not a TumbleField"))),
+        };
+        let p = sim.sim.particles();
+        let width = field.width();
+        if len != width * p.len() {
+            return Err(invalid(format!(
+                "{field:?}: {len} values for {} particles, expected {}",
+                p.len(),
+                width * p.len()
+            )));
+        }
+        let out = unsafe { slice_mut(values, len, "values") }?;
+        for (k, i) in p.by_id().into_iter().enumerate() {
+            let vector = |v: &[tumble::Vec3]| v[i].to_array();
+            match field {
+                TumbleField::Position => {
+                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.position))
+                }
+                TumbleField::Velocity => {
+                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.velocity))
+                }
+                TumbleField::AngularVelocity => {
+                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.angular_velocity))
+                }
+                TumbleField::Radius => out[k] = p.radius[i],
+                TumbleField::Mass => out[k] = p.mass[i],
+                TumbleField::Volume => {
+                    out[k] = 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3)
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Advances `dt_coupling` seconds (a whole multiple of tumble_dem_dt) holding the forces
+/// `forces` (3 n doubles, id order, N) and, unless NULL, the torques `torques` (3 n, N m)
+/// constant. `substeps` (unless NULL) receives the number of DEM steps taken. On an error
+/// the state is unchanged if the arguments were refused (TUMBLE_STATUS_INVALID_ARGUMENT) and
+/// is the failing step's if the run stopped (TUMBLE_STATUS_RUN).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_step(
+    sim: *mut TumbleSimulation,
+    forces: *const f64,
+    torques: *const f64,
+    n: usize,
+    dt_coupling: f64,
+    substeps: *mut u64,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        check_count(sim, n, "forces")?;
+        let vectors = |v: &[f64]| -> Vec<Vector3<f64>> {
+            v.chunks_exact(3)
+                .map(|c| Vector3::new(c[0], c[1], c[2]))
+                .collect()
+        };
+        let force = vectors(unsafe { slice(forces, 3 * n, "forces") }?);
+        let torque = if torques.is_null() {
+            None
+        } else {
+            Some(vectors(unsafe { slice(torques, 3 * n, "torques") }?))
+        };
+        let report = sim
+            .sim
+            .step_with_external_forces(&ExternalLoads { force, torque }, dt_coupling)
+            .map_err(|e| {
+                use tumble::coupling::CouplingError as E;
+                let status = match e {
+                    E::WrongLength { .. } | E::NonFinite { .. } | E::NotAMultiple { .. } => {
+                        TumbleStatus::InvalidArgument
+                    }
+                    E::Run(_) => TumbleStatus::Run,
+                };
+                (status, e.to_string())
+            })?;
+        if !substeps.is_null() {
+            // SAFETY: non-null, points to a u64 (header).
+            unsafe { *substeps = report.substeps };
+        }
+        Ok(())
+    })
+}
+
+/// Copies each wall's load of the last force evaluation, in case-file order: the force the
+/// particles exert on it (N) into `forces` and its moment about the wall's load axis point
+/// (N m) into `moments` (either may be NULL); each 3 * walls doubles, walls =
+/// tumble_wall_count.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_wall_loads(
+    sim: *const TumbleSimulation,
+    forces: *mut f64,
+    moments: *mut f64,
+    walls: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        let loads = sim.sim.wall_loads();
+        if walls != loads.len() {
+            return Err(invalid(format!(
+                "sized for {walls} walls, the simulation has {}",
+                loads.len()
+            )));
+        }
+        for (p, pick) in [(forces, 0), (moments, 1)] {
+            if p.is_null() {
+                continue;
+            }
+            let out = unsafe { slice_mut(p, 3 * walls, "wall loads") }?;
+            for (o, l) in out.chunks_exact_mut(3).zip(loads) {
+                let v = if pick == 0 { l.force } else { l.moment };
+                o.copy_from_slice(&v.to_array());
+            }
+        }
+        Ok(())
+    })
+}

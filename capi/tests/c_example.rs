@@ -1,0 +1,63 @@
+//! Builds `examples/c/coupled.c` against `include/tumble.h` and the shared library, runs it,
+//! and checks that it reproduces the Stokes terminal velocity through the C ABI (issue 7).
+//! Needs a C compiler: `$CC`, else `cc`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The folder holding this test binary's `libtumble_c.so` (target/<profile>/deps/..).
+fn library_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test knows its own path");
+    let deps = exe.parent().expect("target/<profile>/deps");
+    let name = format!(
+        "{}tumble_c{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
+    for dir in [deps, deps.parent().unwrap_or(deps)] {
+        if dir.join(&name).exists() {
+            return dir.to_path_buf();
+        }
+    }
+    panic!(
+        "{name} is not next to {}: build it with cargo build -p tumble-c",
+        exe.display()
+    );
+}
+
+#[test]
+fn the_c_example_settles_at_the_stokes_velocity() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let lib = library_dir();
+    let out = std::env::temp_dir().join(format!("tumble-coupled-{}", std::process::id()));
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let build = Command::new(&cc)
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .arg("-I")
+        .arg(root.join("include"))
+        .arg(root.join("examples/c/coupled.c"))
+        .arg("-L")
+        .arg(&lib)
+        .args(["-ltumble_c", "-lm", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler `{cc}` (set CC): {e}"));
+    assert!(
+        build.status.success(),
+        "the C example does not compile:\n{}",
+        String::from_utf8_lossy(&build.stderr)
+    );
+    let run = Command::new(&out)
+        .env("LD_LIBRARY_PATH", &lib)
+        .env("DYLD_LIBRARY_PATH", &lib)
+        .output()
+        .expect("the C example runs");
+    let _ = std::fs::remove_file(&out);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "the C example failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(stdout.contains("all checks passed"), "{stdout}");
+}

@@ -1,0 +1,119 @@
+/* tumble's C ABI. Generated from capi/src/lib.rs by cbindgen (capi/build.rs): do not edit. */
+
+#ifndef TUMBLE_H
+#define TUMBLE_H
+
+
+
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+// What a call did.
+typedef enum TumbleStatus {
+  // Success.
+  TUMBLE_STATUS_OK = 0,
+  // A null pointer, an array of the wrong length, or a non-finite value.
+  TUMBLE_STATUS_INVALID_ARGUMENT = 1,
+  // The case file or string was rejected (the message names the field and the fix).
+  TUMBLE_STATUS_CASE = 2,
+  // The simulation stopped: a blow-up, a particle out of the domain, a coupling step that
+  // is not a multiple of the DEM step.
+  TUMBLE_STATUS_RUN = 3,
+  // A file could not be read or written.
+  TUMBLE_STATUS_IO = 4,
+  // A bug in tumble (a panic), caught at the boundary.
+  TUMBLE_STATUS_PANIC = 5,
+} TumbleStatus;
+
+// Which per-particle quantity to copy.
+typedef enum TumbleField {
+  // Centres, m (3 values per particle).
+  TUMBLE_FIELD_POSITION = 0,
+  // m/s (3 per particle).
+  TUMBLE_FIELD_VELOCITY = 1,
+  // rad/s (3 per particle).
+  TUMBLE_FIELD_ANGULAR_VELOCITY = 2,
+  // m (1 per particle).
+  TUMBLE_FIELD_RADIUS = 3,
+  // kg (1 per particle).
+  TUMBLE_FIELD_MASS = 4,
+  // m^3 (1 per particle).
+  TUMBLE_FIELD_VOLUME = 5,
+} TumbleField;
+
+// A simulation, opaque to C.
+typedef struct TumbleSimulation TumbleSimulation;
+
+#ifdef __cplusplus
+extern "C" {
+#endif // __cplusplus
+
+// Creates a simulation at t = 0 from the case file at `path` (relative paths in it resolve
+// against its folder). On success `*out` owns it: free it with `tumble_free`.
+enum TumbleStatus tumble_create_from_file(const char *path, struct TumbleSimulation **out);
+
+// Creates a simulation from case-file text. `name` is the file name that messages quote and
+// relative paths resolve against (e.g. "coupled.toml" for the working folder).
+enum TumbleStatus tumble_create_from_string(const char *text,
+                                            const char *name,
+                                            struct TumbleSimulation **out);
+
+// Frees a simulation (NULL is ignored).
+void tumble_free(struct TumbleSimulation *sim);
+
+// The message of the last failed call on this thread ("" after a success). The string is
+// owned by the library and valid until the next call on this thread.
+const char *tumble_last_error(void);
+
+// Number of particles (0 for NULL).
+size_t tumble_particle_count(const struct TumbleSimulation *sim);
+
+// Number of walls, in case-file order (0 for NULL).
+size_t tumble_wall_count(const struct TumbleSimulation *sim);
+
+// The DEM's time step, s (0 for NULL).
+double tumble_dem_dt(const struct TumbleSimulation *sim);
+
+// Simulated time, s (0 for NULL).
+double tumble_time(const struct TumbleSimulation *sim);
+
+// Copies the particle ids, ascending, into `ids` (`n` values, n = tumble_particle_count).
+enum TumbleStatus tumble_ids(const struct TumbleSimulation *sim, uint64_t *ids, size_t n);
+
+// Copies one quantity of every particle, in id order, into `values`: `len` doubles, which
+// must be 3 n for vectors (interleaved x, y, z) and n for scalars. `field` is a
+// `TumbleField`.
+enum TumbleStatus tumble_get(const struct TumbleSimulation *sim,
+                             int32_t field,
+                             double *values,
+                             size_t len);
+
+// Advances `dt_coupling` seconds (a whole multiple of tumble_dem_dt) holding the forces
+// `forces` (3 n doubles, id order, N) and, unless NULL, the torques `torques` (3 n, N m)
+// constant. `substeps` (unless NULL) receives the number of DEM steps taken. On an error
+// the state is unchanged if the arguments were refused (TUMBLE_STATUS_INVALID_ARGUMENT) and
+// is the failing step's if the run stopped (TUMBLE_STATUS_RUN).
+enum TumbleStatus tumble_step(struct TumbleSimulation *sim,
+                              const double *forces,
+                              const double *torques,
+                              size_t n,
+                              double dt_coupling,
+                              uint64_t *substeps);
+
+// Copies each wall's load of the last force evaluation, in case-file order: the force the
+// particles exert on it (N) into `forces` and its moment about the wall's load axis point
+// (N m) into `moments` (either may be NULL); each 3 * walls doubles, walls =
+// tumble_wall_count.
+enum TumbleStatus tumble_wall_loads(const struct TumbleSimulation *sim,
+                                    double *forces,
+                                    double *moments,
+                                    size_t walls);
+
+#ifdef __cplusplus
+}  // extern "C"
+#endif  // __cplusplus
+
+#endif  /* TUMBLE_H */
