@@ -37,6 +37,10 @@ pub enum RunError {
         step: u64,
         time: f64,
     },
+    #[error(transparent)]
+    Checkpoint(#[from] crate::output::checkpoint::CheckpointError),
+    #[error(transparent)]
+    Resume(#[from] crate::sim::StateMismatch),
     #[error("cannot build the force laws: {0}")]
     Model(#[from] crate::contact::select::ModelError),
     #[error("cannot write {path}: {source}")]

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -26,8 +27,12 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
         /// Output folder (created if missing).
-        #[arg(long, short)]
-        out: PathBuf,
+        #[arg(long, short, required_unless_present = "resume")]
+        out: Option<PathBuf>,
+        /// Continue the run in this output folder from its newest checkpoint (written with
+        /// [output] checkpoint_every); the result is bit-identical to an uninterrupted run.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
         /// No progress output.
         #[arg(long, short)]
         quiet: bool,
@@ -568,9 +573,23 @@ fn main() -> ExitCode {
         Command::Run {
             case,
             out,
+            resume,
             quiet,
             threads,
         } => {
+            let out = match (out, &resume) {
+                (Some(o), Some(r)) if o != *r => {
+                    eprintln!(
+                        "tumble: --out {} and --resume {} differ. Fix: give one folder",
+                        o.display(),
+                        r.display()
+                    );
+                    return ExitCode::from(2);
+                }
+                (Some(o), _) => o,
+                (None, Some(r)) => r.clone(),
+                (None, None) => unreachable!("clap requires --out unless --resume"),
+            };
             let threads = threads.unwrap_or_else(every_core);
             let scene = match tumble::config::load(&case) {
                 Ok(s) => s,
@@ -606,8 +625,28 @@ fn main() -> ExitCode {
                     out.display()
                 );
             }
+            // Ctrl-C or SIGTERM: stop at the end of the step with a checkpoint; twice: now.
+            static STOP: AtomicBool = AtomicBool::new(false);
+            let handler = ctrlc::set_handler(|| {
+                if STOP.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+                eprintln!(
+                    "\ntumble: stopping at the end of this step and writing a checkpoint (again to abort)"
+                );
+            });
+            if let Err(e) = handler {
+                eprintln!(
+                    "warning: cannot catch Ctrl-C ({e}); an interrupted run resumes from its last checkpoint"
+                );
+            }
+            let options = tumble::run::RunOptions {
+                threads,
+                resume: resume.is_some(),
+                stop: Some(&STOP),
+            };
             let mut last_line = Instant::now();
-            let result = tumble::run::run(&scene, &out, threads, |p| {
+            let result = tumble::run::run_with(&scene, &out, &options, |p| {
                 let msg = format!(
                     "t = {:.4}/{} s, {:.0} steps/s, {} contacts",
                     p.time,
@@ -633,6 +672,15 @@ fn main() -> ExitCode {
             }
             match result {
                 Ok(summary) => {
+                    if let Some(c) = &summary.stopped {
+                        eprintln!(
+                            "tumble: stopped; continue with: tumble run {} --resume {} (checkpoint {})",
+                            case.display(),
+                            out.display(),
+                            c.display()
+                        );
+                        return ExitCode::from(130);
+                    }
                     if !quiet {
                         eprintln!(
                             "done: {} steps in {} ({:.3e} particle-steps/s), {} neighbour list builds, model {}",

@@ -18,7 +18,7 @@ pub struct ParticleInit {
 ///
 /// Index `i` is the storage slot; `id[i]` is the particle's stable identity, which survives
 /// reordering and removal of other particles.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     pub id: Vec<u64>,
     pub tag: Vec<u32>,

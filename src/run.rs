@@ -2,10 +2,12 @@
 
 use crate::error::RunError;
 use crate::observe::{self, Sample};
+use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
 use crate::output::csv::{TimeseriesWriter, write_particles};
 use crate::output::vtk::SnapshotSeries;
 use crate::scene::Scene;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Where a run stands, reported after every sample.
@@ -13,9 +15,11 @@ use std::time::Instant;
 pub struct Progress<'a> {
     pub step: u64,
     pub steps: u64,
+    /// The step this invocation started from (0, or a resumed checkpoint's).
+    pub first_step: u64,
     pub time: f64,
     pub duration: f64,
-    /// Wall-clock seconds since the start.
+    /// Wall-clock seconds since this invocation started.
     pub elapsed: f64,
     pub sample: &'a Sample,
 }
@@ -23,7 +27,7 @@ pub struct Progress<'a> {
 impl Progress<'_> {
     /// Steps per wall-clock second so far.
     pub fn steps_per_second(&self) -> f64 {
-        self.step as f64 / self.elapsed.max(1e-9)
+        (self.step - self.first_step) as f64 / self.elapsed.max(1e-9)
     }
 
     /// Estimated wall-clock seconds to the end.
@@ -32,14 +36,19 @@ impl Progress<'_> {
     }
 }
 
-/// What a finished run did.
+/// What a finished (or stopped) run did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSummary {
+    /// Steps taken by this invocation.
     pub steps: u64,
     pub particles: usize,
     pub wall_seconds: f64,
     pub neighbor_builds: u64,
     pub model: String,
+    /// Where the run continued from (`--resume`), if it did.
+    pub resumed_from: Option<PathBuf>,
+    /// The checkpoint written when the run was stopped early (see [`RunOptions::stop`]).
+    pub stopped: Option<PathBuf>,
 }
 
 impl RunSummary {
@@ -49,16 +58,48 @@ impl RunSummary {
     }
 }
 
+/// How to run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions<'a> {
+    /// Threads (0 or 1: the calling thread). The results do not depend on it.
+    pub threads: usize,
+    /// Continue from the newest readable checkpoint in `OUT/checkpoints` instead of starting.
+    pub resume: bool,
+    /// When this becomes true (a signal handler sets it), the run stops at the end of the
+    /// current step, writes a checkpoint and flushes every output.
+    pub stop: Option<&'a AtomicBool>,
+}
+
 /// Runs `scene` for its whole duration on `threads` threads (the results do not depend on
-/// it), writing into `out`:
-/// `timeseries.csv` (+ `timeseries_columns.csv`), `final.csv`, `case.toml` (a copy of the
-/// input) with `case_path.txt` (where it was), and, when `vtk_every > 0`, `vtk/particles_*.vtp` with `particles.pvd`.
-///
-/// If the run stops on a blow-up, `final.csv` still receives the last state, for diagnosis.
+/// it), writing into `out`; see [`run_with`].
 pub fn run(
     scene: &Scene,
     out: &Path,
     threads: usize,
+    on_progress: impl FnMut(&Progress<'_>) + Send,
+) -> Result<RunSummary, RunError> {
+    let options = RunOptions {
+        threads,
+        ..RunOptions::default()
+    };
+    run_with(scene, out, &options, on_progress)
+}
+
+/// Runs `scene` to its end, writing into `out`: `timeseries.csv` (+ `timeseries_columns.csv`),
+/// `final.csv`, `case.toml` (a copy of the input) with `case_path.txt` (where it was), when
+/// `vtk_every > 0` `vtk/particles_*.vtp` with `particles.pvd`, and when `[output]
+/// checkpoint_every > 0` `checkpoints/step-*.tck` (the last two).
+///
+/// A resumed run (`options.resume`) continues bit for bit as if it had not stopped: the state
+/// comes from the newest readable checkpoint, `timeseries.csv` is cut back to the rows written
+/// by then and appended to, and the snapshot series goes on from the same index.
+///
+/// If the run stops on a blow-up, `final.csv` still receives the last state, for diagnosis,
+/// and the checkpoints written before stay.
+pub fn run_with(
+    scene: &Scene,
+    out: &Path,
+    options: &RunOptions<'_>,
     mut on_progress: impl FnMut(&Progress<'_>) + Send,
 ) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
@@ -73,24 +114,45 @@ pub fn run(
         }
     }
     let mut sim = scene.simulation()?;
-    sim.set_threads(threads)
+    sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
-    let mut series =
-        TimeseriesWriter::create(out, sim.walls()).map_err(|e| RunError::io(out, e))?;
-    let mut snapshots = if scene.vtk_every > 0 {
-        let mut s = SnapshotSeries::create(out).map_err(|e| RunError::io(out, e))?;
-        s.write(sim.particles(), sim.walls(), 0.0)
-            .map_err(|e| RunError::io(out.join("vtk"), e))?;
-        Some(s)
+    let checkpoints = CheckpointDir::new(out);
+    let (mut series, mut snapshots, resumed_from) = if options.resume {
+        let (path, checkpoint, _skipped) = checkpoints.latest()?;
+        sim.restore_state(checkpoint.simulation)?;
+        let o = checkpoint.outputs;
+        let series = TimeseriesWriter::resume(out, o.timeseries_bytes)
+            .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
+        let snapshots = if scene.vtk_every > 0 {
+            Some(
+                SnapshotSeries::resume(out, o.snapshots, o.snapshot_count)
+                    .map_err(|e| RunError::io(out.join("vtk"), e))?,
+            )
+        } else {
+            None
+        };
+        (series, snapshots, Some(path))
     } else {
-        None
+        let series =
+            TimeseriesWriter::create(out, sim.walls()).map_err(|e| RunError::io(out, e))?;
+        let snapshots = if scene.vtk_every > 0 {
+            let mut s = SnapshotSeries::create(out).map_err(|e| RunError::io(out, e))?;
+            s.write(sim.particles(), sim.walls(), 0.0)
+                .map_err(|e| RunError::io(out.join("vtk"), e))?;
+            Some(s)
+        } else {
+            None
+        };
+        (series, snapshots, None)
     };
     let steps = scene.steps();
+    let first_step = sim.steps();
     let roles = scene.roles();
     let start = Instant::now();
     let final_path = out.join("final.csv");
+    let mut stopped = None;
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
-        for step in 1..=steps {
+        for step in first_step + 1..=steps {
             sim.step();
             if sim.contact_stats().max_overlap_ratio > scene.max_overlap_ratio {
                 sim.check_health()?;
@@ -104,6 +166,7 @@ pub fn run(
                 on_progress(&Progress {
                     step,
                     steps,
+                    first_step,
                     time: sim.time(),
                     duration: scene.duration,
                     elapsed: start.elapsed().as_secs_f64(),
@@ -116,6 +179,27 @@ pub fn run(
                 s.write(sim.particles(), sim.walls(), sim.time())
                     .map_err(|e| RunError::io(out.join("vtk"), e))?;
             }
+            let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+            let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;
+            if due || (stop && step < steps) {
+                sim.check_health()?;
+                let (entries, count) = snapshots.as_ref().map(|s| s.state()).unwrap_or_default();
+                let checkpoint = Checkpoint {
+                    simulation: sim.save_state(),
+                    outputs: OutputState {
+                        timeseries_bytes: series
+                            .bytes()
+                            .map_err(|e| RunError::io(series.path(), e))?,
+                        snapshots: entries,
+                        snapshot_count: count,
+                    },
+                };
+                let path = checkpoints.save(step, &checkpoint)?;
+                if stop {
+                    stopped = Some(path);
+                    break;
+                }
+            }
         }
         Ok(())
     });
@@ -123,10 +207,12 @@ pub fn run(
     write_particles(&final_path, sim.particles()).map_err(|e| RunError::io(&final_path, e))?;
     result?;
     Ok(RunSummary {
-        steps,
+        steps: sim.steps() - first_step,
         particles: sim.particles().len(),
         wall_seconds,
         neighbor_builds: sim.neighbor_builds(),
         model: sim.model_description(),
+        resumed_from,
+        stopped,
     })
 }

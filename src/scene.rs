@@ -37,6 +37,8 @@ pub struct Scene {
     pub gravity: Vec3,
     pub output_every: u64,
     pub vtk_every: u64,
+    /// Steps between checkpoints (0: none).
+    pub checkpoint_every: u64,
     pub seed: u64,
     pub model: ModelSpec,
     pub materials: Vec<Material>,

@@ -57,6 +57,46 @@ pub struct SimulationParts {
     pub particle_densities: Vec<Option<f64>>,
 }
 
+/// Everything that changes as a [`Simulation`] runs, for a checkpoint: with the scene it was
+/// built from, [`Simulation::restore_state`] continues bit for bit where
+/// [`Simulation::save_state`] left off.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct SimulationState {
+    pub step: u64,
+    pub time: f64,
+    /// What the scene must still say, checked on restore.
+    pub dt: f64,
+    pub integrator: Integrator,
+    pub model: String,
+    pub walls: Vec<String>,
+    particles: Particles,
+    forces_current: bool,
+    stats: ContactStats,
+    wall_loads: Vec<WallLoad>,
+    /// The kernel's contact histories and triangle caches ([`ForceKernel::save_contacts`]).
+    contacts: Vec<u8>,
+}
+
+impl SimulationState {
+    /// Number of particles.
+    pub fn particles(&self) -> usize {
+        self.particles.len()
+    }
+}
+
+/// A checkpoint that does not belong to the simulation it is restored into.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error(
+    "the checkpoint was written with {what} = {saved}, the case now has {now}. Fix: resume with \
+     the case file the run started with (only [simulation] duration and the output settings may \
+     change)"
+)]
+pub struct StateMismatch {
+    pub what: &'static str,
+    pub saved: String,
+    pub now: String,
+}
+
 /// A running DEM system.
 pub struct Simulation {
     particles: Particles,
@@ -324,6 +364,68 @@ impl Simulation {
         if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
             t.neighbor += start.elapsed();
         }
+    }
+
+    /// The state to checkpoint (see [`SimulationState`]).
+    pub fn save_state(&self) -> SimulationState {
+        SimulationState {
+            step: self.step,
+            time: self.time,
+            dt: self.dt,
+            integrator: self.integrator,
+            model: self.model_description(),
+            walls: self.walls.iter().map(|w| w.name.clone()).collect(),
+            particles: self.particles.clone(),
+            forces_current: self.forces_current,
+            stats: self.stats,
+            wall_loads: self.wall_loads.clone(),
+            contacts: self.kernel.save_contacts(&self.neighbors),
+        }
+    }
+
+    /// Continues from `state`, saved by a simulation of the same scene (the same time step,
+    /// integrator, force models and walls; checked). The neighbour list is rebuilt; the
+    /// results do not depend on when it was built.
+    pub fn restore_state(&mut self, state: SimulationState) -> Result<(), StateMismatch> {
+        let check = |what, saved: String, now: String| {
+            if saved == now {
+                Ok(())
+            } else {
+                Err(StateMismatch { what, saved, now })
+            }
+        };
+        check(
+            "[simulation] dt",
+            format!("{:e}", state.dt),
+            format!("{:e}", self.dt),
+        )?;
+        check(
+            "[simulation] integrator",
+            format!("{:?}", state.integrator),
+            format!("{:?}", self.integrator),
+        )?;
+        check("[model]", state.model.clone(), self.model_description())?;
+        let names: Vec<String> = self.walls.iter().map(|w| w.name.clone()).collect();
+        check("the walls", state.walls.join(", "), names.join(", "))?;
+        let n = state.particles.len();
+        self.particles = state.particles;
+        self.step = state.step;
+        self.time = state.time;
+        self.forces_current = state.forces_current;
+        self.stats = state.stats;
+        self.wall_loads = state.wall_loads;
+        self.set_wall_time(self.time);
+        self.neighbors = NeighborList::new(*self.neighbors.settings());
+        self.neighbors
+            .build(&self.particles.position, &self.particles.radius);
+        self.kernel
+            .restore_contacts(&self.neighbors, &state.contacts)
+            .map_err(|e| StateMismatch {
+                what: "the contact state",
+                saved: e,
+                now: format!("{n} particles"),
+            })?;
+        Ok(())
     }
 
     /// Adds particles between steps and returns their ids (new ids, never reused). Every other

@@ -304,4 +304,8 @@ pub struct OutputSection {
     pub end_wall: Option<String>,
     /// Walls whose y forces sum to `force_shell_y` (default: every cylinder wall).
     pub shell_walls: Option<Vec<String>>,
+    /// Steps between checkpoints in `OUT/checkpoints` (0 or absent: none); the last two are
+    /// kept, and `tumble run CASE --out OUT --resume` continues from the newest.
+    #[serde(default)]
+    pub checkpoint_every: u64,
 }

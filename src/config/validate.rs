@@ -739,6 +739,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         gravity,
         output_every: sim.output_every,
         vtk_every: sim.vtk_every,
+        checkpoint_every: case.output.checkpoint_every,
         seed: sim.seed,
         model: spec,
         materials,

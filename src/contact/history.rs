@@ -12,7 +12,14 @@ pub trait HistoryModel: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// Name used in case files and reports.
     const NAME: &'static str;
     /// Per-contact memory; zero-sized for [`NoHistory`].
-    type State: Copy + Default + PartialEq + Send + Sync + std::fmt::Debug;
+    type State: Copy
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + std::fmt::Debug
+        + serde::Serialize
+        + serde::de::DeserializeOwned;
 
     /// This step's tangential displacement from the stored state, the unit normal `n` and
     /// the tangential relative velocity `v_t` (already perpendicular to `n`).
@@ -87,7 +94,7 @@ impl HistoryModel for Uncorrected {
 }
 
 /// State of the scalar correction: a signed displacement along the last tangent.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScalarState {
     /// Signed displacement `delta_t` along `tangent`.
     pub delta: f64,

@@ -17,7 +17,7 @@ use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
 use rayon::prelude::*;
 
 /// Counts of one force evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactStats {
     /// Particle-particle contacts (`dn > 0`).
     pub particle_particle: usize,
@@ -78,10 +78,28 @@ pub trait ForceKernel: Send + Sync {
     fn describe(&self) -> String;
     /// The stored tangential displacement of every live contact.
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement>;
+    /// The contact state for a checkpoint: pair histories by particle pair (storage slots),
+    /// wall contacts with their histories, mesh triangle caches.
+    fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8>;
+    /// Restores what [`ForceKernel::save_contacts`] wrote into a kernel of the same models,
+    /// for `neighbors` freshly built at the saved positions.
+    fn restore_contacts(&mut self, neighbors: &NeighborList, bytes: &[u8]) -> Result<(), String>;
 }
 
+/// What [`ForceKernel::save_contacts`] writes.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct ContactState<S> {
+    /// `(owner, partner, history)` of every pair with a history (storage slots).
+    pairs: Vec<(u32, u32, S)>,
+    walls: usize,
+    chunks: Vec<SavedChunk<S>>,
+}
+
+/// A wall chunk in a checkpoint: its particle count, contacts and per-wall triangle caches.
+type SavedChunk<S> = (usize, Vec<WallContact<S>>, Vec<Vec<NearTriangles>>);
+
 /// History of one particle-wall contact, identified by particle, wall and body-frame point.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct WallContact<S> {
     particle: u32,
     wall: u16,
@@ -682,6 +700,65 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
         } else {
             format!("{} (frictionless)", N::NAME)
         }
+    }
+
+    fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8> {
+        let mut pairs = Vec::new();
+        for i in 0..neighbors.rows() {
+            let (first, row) = neighbors.row(i);
+            for (k, &j) in row.iter().enumerate() {
+                if let Some(state) = self.pair_history.get(first + k)
+                    && *state != H::State::default()
+                {
+                    pairs.push((i as u32, j, *state));
+                }
+            }
+        }
+        let state = ContactState {
+            pairs,
+            walls: self.wall_chunks.first().map_or(0, |c| c.loads.len()),
+            chunks: self
+                .wall_chunks
+                .iter()
+                .map(|c| (c.particles, c.contacts.clone(), c.near.clone()))
+                .collect(),
+        };
+        // Serialising plain numbers and vectors into memory cannot fail.
+        postcard::to_stdvec(&state).unwrap_or_default()
+    }
+
+    fn restore_contacts(&mut self, neighbors: &NeighborList, bytes: &[u8]) -> Result<(), String> {
+        let state: ContactState<H::State> =
+            postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
+        self.pair_history = vec![H::State::default(); neighbors.len()];
+        self.slots = vec![Slot::default(); neighbors.len()];
+        for (i, j, s) in state.pairs {
+            if i as usize >= neighbors.rows() {
+                return Err(format!(
+                    "contact state: pair owner {i} beyond the particles"
+                ));
+            }
+            // A pair no longer in the list is apart: the next evaluation would forget it.
+            let (first, row) = neighbors.row(i as usize);
+            if let Ok(k) = row.binary_search(&j) {
+                self.pair_history[first + k] = s;
+            }
+        }
+        self.wall_chunks = state
+            .chunks
+            .into_iter()
+            .map(|(particles, contacts, near)| WallChunk {
+                particles,
+                contacts,
+                previous: Vec::new(),
+                near,
+                hits: Vec::new(),
+                scratch: WallScratch::default(),
+                loads: vec![WallLoad::default(); state.walls],
+                stats: ContactStats::default(),
+            })
+            .collect();
+        Ok(())
     }
 
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement> {

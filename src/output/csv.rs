@@ -47,6 +47,32 @@ impl TimeseriesWriter {
         Ok(Self { out, path })
     }
 
+    /// Reopens `dir/timeseries.csv` of an interrupted run, cut back to its first `bytes`
+    /// bytes (the rows up to its last checkpoint), to append to it.
+    pub fn resume(dir: &Path, bytes: u64) -> std::io::Result<Self> {
+        let path = dir.join("timeseries.csv");
+        let file = std::fs::OpenOptions::new().write(true).open(&path)?;
+        let len = file.metadata()?.len();
+        if len < bytes {
+            return Err(std::io::Error::other(format!(
+                "{} has {len} bytes, fewer than the {bytes} its checkpoint recorded: it was \
+                 replaced or cut since",
+                path.display()
+            )));
+        }
+        file.set_len(bytes)?;
+        let mut out = BufWriter::new(file);
+        use std::io::Seek;
+        out.seek(std::io::SeekFrom::End(0))?;
+        Ok(Self { out, path })
+    }
+
+    /// Bytes written so far (whole rows: each row is flushed as it is written).
+    pub fn bytes(&mut self) -> std::io::Result<u64> {
+        use std::io::Seek;
+        self.out.stream_position()
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -1,6 +1,7 @@
 //! Writers of run outputs: the observable time series and particle tables (CSV), particle
 //! snapshots (VTK XML PolyData with a ParaView `.pvd` series).
 
+pub mod checkpoint;
 pub mod csv;
 pub mod vtk;
 

@@ -33,6 +33,25 @@ impl SnapshotSeries {
         })
     }
 
+    /// Continues the series of an interrupted run from its state at a checkpoint
+    /// ([`SnapshotSeries::state`]); the index is rewritten at the next snapshot.
+    pub fn resume(
+        dir: &Path,
+        entries: Vec<(f64, usize, String)>,
+        snapshots: usize,
+    ) -> std::io::Result<Self> {
+        let mut s = Self::create(dir)?;
+        s.entries = entries;
+        s.snapshots = snapshots;
+        s.write_index()?;
+        Ok(s)
+    }
+
+    /// The index entries and the snapshot count, for a checkpoint.
+    pub fn state(&self) -> (Vec<(f64, usize, String)>, usize) {
+        (self.entries.clone(), self.snapshots)
+    }
+
     /// Writes the particles and the mesh walls (posed for time `t`) and rewrites the index.
     pub fn write(&mut self, p: &Particles, walls: &[Wall], t: f64) -> std::io::Result<PathBuf> {
         let k = self.snapshots;
@@ -56,6 +75,12 @@ impl SnapshotSeries {
                 self.entries.push((t, part, format!("vtk/{name}")));
             }
         }
+        self.write_index()?;
+        Ok(path)
+    }
+
+    /// Rewrites the `.pvd` index from the entries.
+    fn write_index(&self) -> std::io::Result<()> {
         let mut xml = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
         );
@@ -65,8 +90,7 @@ impl SnapshotSeries {
             ));
         }
         xml.push_str("  </Collection>\n</VTKFile>\n");
-        super::write_atomic(&self.pvd, xml.as_bytes())?;
-        Ok(path)
+        super::write_atomic(&self.pvd, xml.as_bytes())
     }
 }
 

@@ -162,7 +162,7 @@ pub(crate) fn on_line(x: Vec3, p: Vec3, axis: Vec3, scale: f64) -> bool {
 }
 
 /// The force and moment that particles exert on one wall during one force evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallLoad {
     /// Sum of `-F` over the wall's contacts (the reaction of the force on each particle).
     pub force: Vec3,
@@ -351,7 +351,7 @@ impl Wall {
 }
 
 /// One particle's nearby triangles of one mesh wall (see [`Wall::contacts_cached`]).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct NearTriangles {
     /// Body-frame point where the list was filled.
     anchor: Vec3,

@@ -1,0 +1,183 @@
+//! Checkpoint and restart (issue 8): a run stopped at any step and resumed from any of its
+//! checkpoints writes exactly the bytes of the uninterrupted run, with pair, wall and mesh
+//! contact histories in flight; damaged, foreign or mismatched checkpoints are refused with
+//! a clear error.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use tumble::integrate::Integrator;
+use tumble::output::checkpoint::{self, CheckpointDir, CheckpointError};
+use tumble::run::{RunOptions, run_with};
+use tumble::scene::Scene;
+
+/// A settled drum bed turning (1200 beads, thousands of lasting pair and wall contacts):
+/// 3000 steps, a sample every 100, a snapshot every 1500, a checkpoint every 1000.
+fn drum(case: &str, integrator: Integrator) -> Scene {
+    let mut scene = tumble::config::load(Path::new(case)).unwrap();
+    scene.integrator = integrator;
+    scene.duration = 3000.0 * scene.dt;
+    scene.output_every = 100;
+    scene.vtk_every = 1500;
+    scene.checkpoint_every = 1000;
+    scene
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tumble-ckpt-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Runs to the end, or (with `stop_at`) stops at the end of that step as Ctrl-C would.
+fn run(scene: &Scene, out: &Path, resume: bool, stop_at: Option<u64>) -> tumble::run::RunSummary {
+    let stop = AtomicBool::new(false);
+    let options = RunOptions {
+        threads: 1,
+        resume,
+        stop: Some(&stop),
+    };
+    run_with(scene, out, &options, |p| {
+        if stop_at.is_some_and(|s| p.step >= s) {
+            stop.store(true, Ordering::Relaxed);
+        }
+    })
+    .unwrap()
+}
+
+/// Every output file, by relative path, with its bytes (checkpoints and the case copy aside).
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(dir).unwrap().display().to_string();
+            if p.is_dir() {
+                if rel != "checkpoints" {
+                    stack.push(p);
+                }
+            } else {
+                files.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn a_resumed_run_is_the_uninterrupted_run() {
+    for (case, integrator) in [
+        (
+            "cases/bench/xu2010-mesh-20rpm-settled.toml",
+            Integrator::ForwardEuler,
+        ),
+        (
+            "cases/bench/xu2010-mesh-20rpm-settled.toml",
+            Integrator::VelocityVerlet,
+        ),
+        (
+            "cases/bench/xu2010-20rpm-settled.toml",
+            Integrator::SymplecticEuler,
+        ),
+    ] {
+        let scene = drum(case, integrator);
+        let whole = fresh("whole");
+        run(&scene, &whole, false, None);
+        let expected = outputs(&whole);
+        assert!(expected.iter().any(|(f, _)| f.ends_with(".vtp")));
+
+        // Stopped mid-way between checkpoints (step 1700, after a sample and a snapshot), then
+        // resumed from the checkpoint the stop wrote.
+        let stopped = fresh("stopped");
+        let summary = run(&scene, &stopped, false, Some(1700));
+        let at = summary.stopped.expect("the run stopped with a checkpoint");
+        assert!(at.ends_with("step-000000001700.tck"), "{}", at.display());
+        assert_eq!(summary.steps, 1700);
+        let resumed = run(&scene, &stopped, true, None);
+        assert_eq!(resumed.resumed_from, Some(at));
+        assert_eq!(resumed.steps, 1300);
+        assert!(
+            outputs(&stopped) == expected,
+            "{case}, {integrator:?}: resumed from 1700"
+        );
+
+        // Resumed from an older checkpoint (step 1000) of a run that went further: the
+        // outputs written after it are cut back and written again, identically.
+        let older = fresh("older");
+        run(&scene, &older, false, Some(1700));
+        std::fs::remove_file(older.join("checkpoints/step-000000001700.tck")).unwrap();
+        let resumed = run(&scene, &older, true, None);
+        assert_eq!(resumed.steps, 2000);
+        assert!(
+            outputs(&older) == expected,
+            "{case}, {integrator:?}: resumed from 1000"
+        );
+
+        // The last two checkpoints are kept.
+        let kept = CheckpointDir::new(&whole).list();
+        let names: Vec<_> = kept
+            .iter()
+            .map(|p| p.file_name().unwrap().to_owned())
+            .collect();
+        assert_eq!(names, ["step-000000002000.tck", "step-000000003000.tck"]);
+        for d in [whole, stopped, older] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+#[test]
+fn bad_checkpoints_are_refused_clearly() {
+    let scene = drum(
+        "cases/bench/xu2010-20rpm-settled.toml",
+        Integrator::SymplecticEuler,
+    );
+    let mut short = scene.clone();
+    short.duration = 2000.0 * scene.dt;
+    let dir = fresh("bad");
+    run(&short, &dir, false, None);
+    let files = CheckpointDir::new(&dir).list();
+    let newest = files.last().unwrap().clone();
+    let good = std::fs::read(&newest).unwrap();
+    let path = Path::new("x.tck");
+
+    let mut flipped = good.clone();
+    let k = flipped.len() / 2;
+    flipped[k] ^= 0x10;
+    assert!(matches!(
+        checkpoint::decode(&flipped, path),
+        Err(CheckpointError::Corrupt { .. })
+    ));
+    let cut = &good[..good.len() - 100];
+    let e = checkpoint::decode(cut, path).unwrap_err();
+    assert!(e.to_string().contains("truncated"), "{e}");
+    let e = checkpoint::decode(b"timeseries.csv is not a checkpoint", path).unwrap_err();
+    assert!(matches!(e, CheckpointError::NotACheckpoint { .. }), "{e}");
+    let mut future = good.clone();
+    future[8] = 99;
+    let e = checkpoint::decode(&future, path).unwrap_err();
+    assert!(
+        matches!(e, CheckpointError::Version { found: 99, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("Fix:"));
+
+    // A damaged newest checkpoint: the run resumes from the one before.
+    std::fs::write(&newest, cut).unwrap();
+    let (from, _, skipped) = CheckpointDir::new(&dir).latest().unwrap();
+    assert_eq!(from, files[files.len() - 2]);
+    assert!(matches!(skipped, Some(CheckpointError::Corrupt { .. })));
+
+    // Another case's time step is refused, naming the field.
+    let mut other = short.clone();
+    other.dt *= 0.5;
+    let options = RunOptions {
+        threads: 1,
+        resume: true,
+        stop: None,
+    };
+    let e = run_with(&other, &dir, &options, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("[simulation] dt"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
