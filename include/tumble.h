@@ -112,6 +112,16 @@ enum TumbleStatus tumble_wall_loads(const struct TumbleSimulation *sim,
                                     double *moments,
                                     size_t walls);
 
+// Writes the simulation's complete state to the checkpoint file `path` (atomically: a
+// temporary file, flushed and renamed). `tumble_restore_checkpoint` on a simulation created
+// from the same case continues from it bit for bit.
+enum TumbleStatus tumble_write_checkpoint(const struct TumbleSimulation *sim, const char *path);
+
+// Replaces the simulation's state with the checkpoint at `path`, written by
+// `tumble_write_checkpoint` (or `tumble run`) for the same case: the same time step,
+// integrator, models and walls, else TUMBLE_STATUS_CASE and nothing changes.
+enum TumbleStatus tumble_restore_checkpoint(struct TumbleSimulation *sim, const char *path);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

@@ -1,6 +1,6 @@
 //! tumble's C ABI (`include/tumble.h`): create a simulation from a case file or a string,
 //! read its particles into caller arrays, step it with caller forces, read the wall loads,
-//! free it.
+//! write and restore checkpoints, free it.
 //!
 //! Contract (the same as [`tumble::coupling`]; `docs/coupling.md` has it in full):
 //! - Every per-particle array is in ascending particle id (`tumble_ids`); vectors are
@@ -22,6 +22,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use tumble::coupling::{Coupled, ExternalLoads};
+use tumble::output::checkpoint::{self, Checkpoint, OutputState};
 use tumble::sim::Simulation;
 
 /// What a call did.
@@ -414,4 +415,49 @@ pub unsafe extern "C" fn tumble_wall_loads(
         }
         Ok(())
     })
+}
+
+/// Writes the simulation's complete state to the checkpoint file `path` (atomically: a
+/// temporary file, flushed and renamed). `tumble_restore_checkpoint` on a simulation created
+/// from the same case continues from it bit for bit.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_write_checkpoint(
+    sim: *const TumbleSimulation,
+    path: *const c_char,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        let path = unsafe { c_str(path, "path") }?;
+        let checkpoint = Checkpoint {
+            simulation: sim.sim.save_state(),
+            outputs: OutputState::default(),
+        };
+        checkpoint::write(Path::new(path), &checkpoint).map_err(checkpoint_error)
+    })
+}
+
+/// Replaces the simulation's state with the checkpoint at `path`, written by
+/// `tumble_write_checkpoint` (or `tumble run`) for the same case: the same time step,
+/// integrator, models and walls, else TUMBLE_STATUS_CASE and nothing changes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_restore_checkpoint(
+    sim: *mut TumbleSimulation,
+    path: *const c_char,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        let path = unsafe { c_str(path, "path") }?;
+        let checkpoint = checkpoint::read(Path::new(path)).map_err(checkpoint_error)?;
+        sim.sim
+            .restore_state(checkpoint.simulation)
+            .map_err(|e| (TumbleStatus::Case, e.to_string()))
+    })
+}
+
+fn checkpoint_error(e: checkpoint::CheckpointError) -> (TumbleStatus, String) {
+    let status = match e {
+        checkpoint::CheckpointError::Io { .. } => TumbleStatus::Io,
+        _ => TumbleStatus::Case,
+    };
+    (status, e.to_string())
 }

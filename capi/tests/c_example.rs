@@ -48,6 +48,7 @@ fn the_c_example_settles_at_the_stokes_velocity() {
         String::from_utf8_lossy(&build.stderr)
     );
     let run = Command::new(&out)
+        .arg(out.with_extension("tck"))
         .env("LD_LIBRARY_PATH", &lib)
         .env("DYLD_LIBRARY_PATH", &lib)
         .output()

@@ -6,13 +6,14 @@
  *   cargo build --release -p tumble-c
  *   cc -std=c99 -Wall -Wextra -Werror -Iinclude examples/c/coupled.c \
  *      -Ltarget/release -ltumble_c -lm -o coupled
- *   LD_LIBRARY_PATH=target/release ./coupled
+ *   LD_LIBRARY_PATH=target/release ./coupled [checkpoint file, default tumble-coupled.tck]
  *
  * tests/c_example.rs (in capi/) builds and runs it. Exit status 0 when every check passes. */
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include "tumble.h"
 
 static const char *CASE_TEXT =
@@ -47,7 +48,8 @@ static void check(int ok, const char *what) {
     }
 }
 
-int main(void) {
+int main(int argc, char **argv) {
+    const char *checkpoint = argc > 1 ? argv[1] : "tumble-coupled.tck";
     const double g = 9.81, d = 1e-3, rho_p = 2500.0, rho_f = 1000.0, mu = 1.0;
     const double pi = 3.14159265358979323846;
     TumbleSimulation *sim = NULL;
@@ -88,6 +90,27 @@ int main(void) {
     printf("settling at %.6e m/s after %.4f s; Stokes: %.6e m/s (error %+.2e)\n", v,
            tumble_time(sim), v_t, v / v_t - 1.0);
     check(fabs(v - v_t) < 5e-3 * v_t, "terminal velocity within 0.5%");
+
+    /* A checkpoint: ten more coupling steps from it give the same state, bit for bit. */
+    double after[6], again[6];
+    check(tumble_write_checkpoint(sim, checkpoint) == TUMBLE_STATUS_OK, "checkpoint written");
+    for (int k = 0; k < 10; k++) {
+        tumble_step(sim, force, NULL, n, dt_c, NULL);
+    }
+    tumble_get(sim, TUMBLE_FIELD_VELOCITY, after, 3 * n);
+    tumble_get(sim, TUMBLE_FIELD_POSITION, after + 3, 3 * n);
+    double t_after = tumble_time(sim);
+    check(tumble_restore_checkpoint(sim, checkpoint) == TUMBLE_STATUS_OK, "checkpoint restored");
+    for (int k = 0; k < 10; k++) {
+        tumble_step(sim, force, NULL, n, dt_c, NULL);
+    }
+    tumble_get(sim, TUMBLE_FIELD_VELOCITY, again, 3 * n);
+    tumble_get(sim, TUMBLE_FIELD_POSITION, again + 3, 3 * n);
+    check(memcmp(after, again, sizeof after) == 0 && tumble_time(sim) == t_after,
+          "the restored run repeats the original bit for bit");
+    remove(checkpoint);
+    check(tumble_restore_checkpoint(sim, checkpoint) == TUMBLE_STATUS_IO,
+          "a missing checkpoint is an I/O error");
 
     /* Errors are codes with a message, and change nothing. */
     double before = tumble_time(sim);
