@@ -231,11 +231,20 @@ impl Coupled for Simulation {
             .map(|t| t.iter().map(to_glam).collect());
         let substeps = substeps as u64;
         let mut wall_impulse = Vec3::ZERO;
+        // Load index of each storage slot, rebuilt only when the storage order changes (tumble
+        // reorders particles by cell every so often; ids stay).
+        let (mut slot_ids, mut load_of): (Vec<u64>, Vec<usize>) = (Vec::new(), Vec::new());
         for _ in 0..substeps {
-            // Storage order may change between steps (reordering by cell), ids do not.
             self.step_with(|p| {
-                for i in 0..p.len() {
-                    if let Ok(k) = state_ids.binary_search(&p.id[i]) {
+                if p.id != slot_ids {
+                    slot_ids.clone_from(&p.id);
+                    load_of =
+                        p.id.iter()
+                            .map(|id| state_ids.binary_search(id).unwrap_or(usize::MAX))
+                            .collect();
+                }
+                for (i, &k) in load_of.iter().enumerate() {
+                    if k != usize::MAX {
                         p.force[i] += force[k];
                         if let Some(t) = &torque {
                             p.torque[i] += t[k];

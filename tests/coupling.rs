@@ -124,3 +124,59 @@ fn bad_coupling_steps_are_refused() {
     // Nothing moved.
     assert_eq!(sim.steps(), 0);
 }
+
+#[test]
+fn loads_follow_their_ids_when_the_storage_is_reordered() {
+    // 64 spheres far apart in free space, each with its own load; one simulation reorders its
+    // storage by cell every 7 steps, inside the coupling steps. Without contacts every
+    // particle's motion is exact arithmetic on its own load, so both must agree bit for bit
+    // by id: a load applied to the wrong particle would show at once.
+    let mut positions = String::new();
+    for k in 0..64 {
+        // A 4 x 4 x 4 lattice in scrambled order (37 is coprime to 64): far from cell order.
+        let s = (k * 37) % 64;
+        let (i, j, l) = (s % 4, (s / 4) % 4, s / 16);
+        positions += &format!(
+            "[{}, {}, {}], ",
+            0.01 * i as f64,
+            0.01 * j as f64,
+            0.01 * l as f64
+        );
+    }
+    let text = format!(
+        "[simulation]\ndt = 1e-6\nduration = 1.0\nintegrator = \"symplectic_euler\"\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}\
+         [[particles]]\nmaterial = \"glass\"\nradius = 0.001\npositions = [{positions}]\n",
+        common::material("glass", 5e8, 0.25, 2500.0),
+        common::pair("glass", "glass", 0.3, 0.9),
+    );
+    let scene = common::scene(&text);
+    let mut reordering = scene.clone();
+    reordering.neighbor.sort_interval = Some(7);
+    let (mut a, mut b) = (
+        scene.simulation().unwrap(),
+        reordering.simulation().unwrap(),
+    );
+    for step in 0..5 {
+        let loads = ExternalLoads {
+            force: (0..64)
+                .map(|k| Vector3::new(k as f64 * 1e-5, -(step as f64) * 1e-6, 1e-6))
+                .collect(),
+            torque: Some(
+                (0..64)
+                    .map(|k| Vector3::new(0.0, 0.0, k as f64 * 1e-9))
+                    .collect(),
+            ),
+        };
+        a.step_with_external_forces(&loads, 50e-6).unwrap();
+        b.step_with_external_forces(&loads, 50e-6).unwrap();
+    }
+    let moved = b
+        .particles()
+        .id
+        .iter()
+        .enumerate()
+        .any(|(k, &id)| id != k as u64);
+    assert!(moved, "the storage must have been reordered");
+    assert_eq!(a.particle_state(), b.particle_state());
+}

@@ -62,3 +62,30 @@ fn the_c_example_settles_at_the_stokes_velocity() {
     );
     assert!(stdout.contains("all checks passed"), "{stdout}");
 }
+
+#[test]
+fn the_header_compiles_as_cpp() {
+    // C++ codes include the same header; skipped (with a note) where no C++ compiler exists.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cxx = std::env::var("CXX").unwrap_or_else(|_| "c++".into());
+    match Command::new(&cxx)
+        .args([
+            "-std=c++11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            "-x",
+            "c++",
+        ])
+        .arg(root.join("include/tumble.h"))
+        .output()
+    {
+        Ok(out) => assert!(
+            out.status.success(),
+            "include/tumble.h is not valid C++:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(e) => eprintln!("no C++ compiler `{cxx}` ({e}): the C++ check is skipped"),
+    }
+}
