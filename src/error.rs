@@ -37,6 +37,21 @@ pub enum RunError {
         step: u64,
         time: f64,
     },
+    #[error(
+        "the particles' kinetic plus potential energy grew by {growth:.3e} J ({percent:.0}% of \
+         the {scale:.3e} J they could ever release) by step {step} (t = {time:.6} s), with no \
+         moving wall or external load to supply it. Likely cause: the integrator gains energy \
+         at this time step (forward Euler does at every contact) or dt is too large for the \
+         stiffness. Fix: lower [simulation] dt or use integrator = \"velocity_verlet\"; the \
+         last checkpoint before this one stays"
+    )]
+    EnergyGrowth {
+        growth: f64,
+        percent: f64,
+        scale: f64,
+        step: u64,
+        time: f64,
+    },
     #[error(transparent)]
     Checkpoint(#[from] crate::output::checkpoint::CheckpointError),
     #[error(transparent)]

@@ -85,6 +85,67 @@ pub fn run(
     run_with(scene, out, &options, on_progress)
 }
 
+/// Watches a system without work input (no moving wall) for energy it cannot have: its
+/// kinetic plus gravitational potential energy may only fall below the start's, give or take
+/// the elastic energy of the contacts (not counted). A rise of more than
+/// [`EnergyWatch::TOLERANCE`] of what the particles could release (their kinetic energy plus
+/// the potential energy of their centroid above their lowest point, at the start, and at least
+/// one radius of fall) is an integrator or time-step blow-up.
+struct EnergyWatch {
+    start: f64,
+    scale: f64,
+}
+
+impl EnergyWatch {
+    /// Share of the releasable energy that counts as growth.
+    const TOLERANCE: f64 = 0.1;
+
+    /// `None` when a wall moves (the drive does work).
+    fn new(sim: &crate::sim::Simulation) -> Option<Self> {
+        let fixed = sim
+            .walls()
+            .iter()
+            .all(|w| matches!(w.motion, crate::kinematics::Motion::Fixed));
+        let p = sim.particles();
+        if !fixed || p.is_empty() {
+            return None;
+        }
+        let g = sim.gravity();
+        let m = p.total_mass();
+        let height = |x: crate::Vec3| -g.normalize_or_zero().dot(x);
+        let lowest = p
+            .position
+            .iter()
+            .map(|&x| height(x))
+            .fold(f64::INFINITY, f64::min);
+        let fall = (height(p.centroid()) - lowest).max(p.max_radius());
+        let start = Self::energy(sim);
+        Some(Self {
+            start,
+            scale: p.kinetic_energy() + m * g.length() * fall,
+        })
+    }
+
+    fn energy(sim: &crate::sim::Simulation) -> f64 {
+        let p = sim.particles();
+        p.kinetic_energy() - p.total_mass() * sim.gravity().dot(p.centroid())
+    }
+
+    fn check(&self, sim: &crate::sim::Simulation) -> Result<(), RunError> {
+        let growth = Self::energy(sim) - self.start;
+        if growth > Self::TOLERANCE * self.scale {
+            return Err(RunError::EnergyGrowth {
+                growth,
+                percent: 100.0 * growth / self.scale,
+                scale: self.scale,
+                step: sim.steps(),
+                time: sim.time(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Runs `scene` to its end, writing into `out`: `timeseries.csv` (+ `timeseries_columns.csv`),
 /// `final.csv`, `case.toml` (a copy of the input) with `case_path.txt` (where it was), when
 /// `vtk_every > 0` `vtk/particles_*.vtp` with `particles.pvd`, and when `[output]
@@ -117,10 +178,12 @@ pub fn run_with(
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let checkpoints = CheckpointDir::new(out);
+    let mut resumed_energy = None;
     let (mut series, mut snapshots, resumed_from) = if options.resume {
         let (path, checkpoint, _skipped) = checkpoints.latest()?;
         sim.restore_state(checkpoint.simulation)?;
         let o = checkpoint.outputs;
+        resumed_energy = Some(o.energy_reference);
         let series = TimeseriesWriter::resume(out, o.timeseries_bytes)
             .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
         let snapshots = if scene.vtk_every > 0 {
@@ -147,6 +210,10 @@ pub fn run_with(
     };
     let steps = scene.steps();
     let first_step = sim.steps();
+    let energy = match &resumed_energy {
+        Some(reference) => reference.map(|(start, scale)| EnergyWatch { start, scale }),
+        None => EnergyWatch::new(&sim),
+    };
     let roles = scene.roles();
     let start = Instant::now();
     let final_path = out.join("final.csv");
@@ -163,6 +230,9 @@ pub fn run_with(
                     .write(&sample)
                     .map_err(|e| RunError::io(series.path(), e))?;
                 sim.check_health()?;
+                if let Some(w) = &energy {
+                    w.check(sim)?;
+                }
                 on_progress(&Progress {
                     step,
                     steps,
@@ -192,6 +262,7 @@ pub fn run_with(
                             .map_err(|e| RunError::io(series.path(), e))?,
                         snapshots: entries,
                         snapshot_count: count,
+                        energy_reference: energy.as_ref().map(|w| (w.start, w.scale)),
                     },
                 };
                 let path = checkpoints.save(step, &checkpoint)?;

@@ -32,6 +32,8 @@ pub struct OutputState {
     /// The VTK series' index entries `(time, part, file)` and snapshot count.
     pub snapshots: Vec<(f64, usize, String)>,
     pub snapshot_count: usize,
+    /// The energy watch's reference (start energy, releasable energy), when it runs.
+    pub energy_reference: Option<(f64, f64)>,
 }
 
 /// Why a checkpoint could not be read or written.

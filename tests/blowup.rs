@@ -1,0 +1,43 @@
+//! Blow-up detection (issue 8): a run that creates energy, or whose state becomes non-finite,
+//! stops with a message naming the step, the likely cause and the fix.
+
+mod common;
+use common::*;
+use tumble::error::RunError;
+
+/// A glass bead dropped 2 cm onto a floor, bouncing for 0.6 s, nothing moving but the bead.
+fn bouncing(integrator: &str) -> tumble::scene::Scene {
+    scene(&format!(
+        "[simulation]\ndt = 2e-5\nduration = 0.6\nintegrator = \"{integrator}\"\noutput_every = 50\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
+         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
+         [[particles]]\nmaterial = \"glass\"\nradius = 0.005\npositions = [[0, 0.025, 0]]\n",
+        material("glass", 5e7, 0.25, 2500.0),
+        rigid("floor", 0.3),
+        pair("glass", "floor", 0.3, 0.9),
+    ))
+}
+
+#[test]
+fn energy_created_without_work_input_stops_the_run() {
+    // Forward Euler gains energy in every contact (its rebound speed exceeds the restitution
+    // the damping was calibrated for: SPEC's integrator section); at this accepted time step
+    // the bead bounces higher each time. Velocity Verlet at the same step loses energy.
+    let out = std::env::temp_dir().join(format!("tumble-blowup-{}", std::process::id()));
+    let e = tumble::run::run(&bouncing("forward_euler"), &out, 1, |_| {}).unwrap_err();
+    match &e {
+        RunError::EnergyGrowth { percent, step, .. } => {
+            assert!(*percent > 10.0 && *step > 0, "{e}")
+        }
+        other => panic!("expected the energy watch, got: {other}"),
+    }
+    let text = e.to_string();
+    assert!(
+        text.contains("Fix:") && text.contains("velocity_verlet"),
+        "{text}"
+    );
+    // The last state is kept for diagnosis.
+    assert!(out.join("final.csv").exists());
+    tumble::run::run(&bouncing("velocity_verlet"), &out, 1, |_| {}).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -1,0 +1,195 @@
+//! Interruption (issue 8): SIGTERM stops `tumble run` at the end of a step with a checkpoint,
+//! and `kill -9` at any moment loses at most one checkpoint interval, never leaves a truncated
+//! CSV row or VTK file behind, and the resumed run writes exactly the uninterrupted run's
+//! outputs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The settled paper drum turning, 12,000 steps (several seconds on one thread), a sample
+/// every 200 steps, a snapshot and a checkpoint every 2000.
+fn case(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string("cases/bench/xu2010-20rpm-settled.toml").unwrap();
+    let text = text
+        .replace("duration = 0.02", "duration = 0.012")
+        .replace("output_every = 1000", "output_every = 200")
+        .replace("vtk_every = 0", "vtk_every = 2000")
+        .replace("[output]", "[output]\ncheckpoint_every = 2000");
+    // The settled bed it starts from, by absolute path (the case is written elsewhere).
+    let state = std::fs::canonicalize("cases/states/xu2010-settled.csv").unwrap();
+    let text = text.replace(
+        "\"../states/xu2010-settled.csv\"",
+        &format!("{:?}", state.display().to_string()),
+    );
+    assert!(text.contains("checkpoint_every") && text.contains("duration = 0.012"));
+    assert!(!text.contains("../states"));
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn tumble(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tumble"));
+    c.args(args)
+        .args(["--threads", "1", "--quiet"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    c
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tumble-int-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Every output file but the checkpoints and the case copy, with its bytes.
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(dir).unwrap().display().to_string();
+            if p.is_dir() {
+                if rel != "checkpoints" {
+                    stack.push(p);
+                }
+            } else if !rel.ends_with(".tmp") {
+                files.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// What a killed run leaves must be whole: every CSV row complete, every VTK file complete.
+fn assert_whole(dir: &Path) {
+    if let Ok(text) = std::fs::read_to_string(dir.join("timeseries.csv")) {
+        let header = text.split_inclusive('\n').next().unwrap_or("");
+        let columns = header.split(',').count();
+        for line in text.split_inclusive('\n') {
+            assert!(line.ends_with('\n'), "a truncated row: {line:?}");
+            assert_eq!(line.split(',').count(), columns, "a short row: {line:?}");
+        }
+    }
+    for e in std::fs::read_dir(dir.join("vtk"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "vtp") {
+            let bytes = std::fs::read(&p).unwrap();
+            let tail =
+                String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(32)..]).to_string();
+            assert!(tail.contains("</VTKFile>"), "{} is truncated", p.display());
+        }
+    }
+}
+
+#[test]
+fn killed_and_stopped_runs_resume_to_the_same_bytes() {
+    let root = fresh("root");
+    let case = case(&root);
+    let case_arg = case.to_str().unwrap();
+    let whole = root.join("whole");
+    let run = tumble(&["run", case_arg, "--out", whole.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let expected = outputs(&whole);
+
+    // SIGTERM: a clean stop with a checkpoint (exit status 130), then --resume.
+    let term = root.join("term");
+    let mut child = tumble(&["run", case_arg, "--out", term.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    wait_for_rows(&term, 10);
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    let stderr = child
+        .stderr
+        .take()
+        .map(std::io::read_to_string)
+        .unwrap()
+        .unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("--resume"),
+        "tells how to continue: {stderr}"
+    );
+    assert_whole(&term);
+    let resumed = tumble(&["run", case_arg, "--resume", term.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert!(outputs(&term) == expected, "resumed after SIGTERM");
+
+    // kill -9 at three moments: whole files only, then --resume gives the same bytes.
+    let mut resumed_runs = 0;
+    for (k, after_rows) in [12, 27, 44].into_iter().enumerate() {
+        let dir = root.join(format!("kill{k}"));
+        let mut child = tumble(&["run", case_arg, "--out", dir.to_str().unwrap()])
+            .spawn()
+            .unwrap();
+        wait_for_rows(&dir, after_rows);
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        assert_whole(&dir);
+        if tumble::output::checkpoint::CheckpointDir::new(&dir)
+            .list()
+            .is_empty()
+        {
+            continue; // Killed before its first checkpoint: nothing to resume.
+        }
+        let resumed = tumble(&["run", case_arg, "--resume", dir.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(
+            resumed.status.success(),
+            "{}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        assert!(
+            outputs(&dir) == expected,
+            "resumed after kill -9 at row {after_rows}"
+        );
+        resumed_runs += 1;
+    }
+    assert!(
+        resumed_runs >= 2,
+        "the kills came too early to test resuming"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// Waits until `dir/timeseries.csv` has `rows` data rows (or 60 s).
+fn wait_for_rows(dir: &Path, rows: usize) {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        let n = std::fs::read_to_string(dir.join("timeseries.csv"))
+            .map(|t| t.lines().count().saturating_sub(1))
+            .unwrap_or(0);
+        if n >= rows {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    panic!("the run in {} did not get to {rows} rows", dir.display());
+}
