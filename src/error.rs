@@ -28,11 +28,14 @@ pub enum RunError {
     },
     #[error(
         "an overlap reached {ratio:.3} of the particle radius (limit {limit}) at step {step} \
-         (t = {time:.6} s). Likely cause: the stiffness is too low for the impact speeds, or the \
-         time step is too large. Fix: raise youngs_modulus or lower [simulation] dt"
+         (t = {time:.6} s), {between}. Likely cause: the stiffness is too low for the impact \
+         speeds, or the time step is too large (or, against a mesh, a particle pushed through a \
+         gap between triangles). Fix: raise youngs_modulus or lower [simulation] dt"
     )]
     Overlap {
         ratio: f64,
+        /// Which contact: "between particles 12 and 40" or "between particle 7 and wall shell".
+        between: String,
         limit: f64,
         step: u64,
         time: f64,

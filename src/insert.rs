@@ -196,7 +196,26 @@ pub enum FillError {
     },
     #[error("the region is too small to hold even one sphere of radius {radius}")]
     TooThin { radius: f64 },
+    #[error(
+        "{requested} spheres of mean radius {radius:.3e} m would fill {fraction:.3} of the region \
+         (volume {volume:.4e} m^3) before any is placed; random insertion jams near 0.3. Enlarge \
+         the region or lower count"
+    )]
+    Impossible {
+        requested: usize,
+        radius: f64,
+        volume: f64,
+        fraction: f64,
+    },
+    #[error(
+        "{requested} spheres is more than tumble fills in one case ({MAX_FILL}; memory is about \
+         1 KB per sphere). Fix: lower count, or load a bigger bed from a file"
+    )]
+    TooMany { requested: usize },
 }
+
+/// The most spheres one fill places (about 50 GB of simulation state).
+pub const MAX_FILL: usize = 50_000_000;
 
 /// A uniform hash grid of placed spheres for overlap tests.
 struct Grid {
@@ -243,6 +262,23 @@ pub fn fill(
     existing: &[ParticleInit],
     walls: &[Wall],
 ) -> Result<Vec<ParticleInit>, FillError> {
+    if fill.count > MAX_FILL {
+        return Err(FillError::TooMany {
+            requested: fill.count,
+        });
+    }
+    // Refuse at once what cannot fit (a solid fraction above random close packing).
+    let volume = fill.region.volume();
+    let each = 4.0 / 3.0 * std::f64::consts::PI * fill.radius.mean().powi(3);
+    let fraction = each * fill.count as f64 / volume;
+    if fraction.is_nan() || fraction > 0.64 {
+        return Err(FillError::Impossible {
+            requested: fill.count,
+            radius: fill.radius.mean(),
+            volume,
+            fraction,
+        });
+    }
     let mut rng = Rng::new(fill.seed);
     let r_max = fill
         .radius
@@ -400,6 +436,15 @@ mod tests {
     fn impossible_fill_is_reported_not_looped() {
         let mut r = request(5000);
         r.radius = RadiusSpec::Fixed(0.01);
+        // Beyond random close packing: refused before a single try.
+        assert!(matches!(
+            fill(&r, &[], &[]),
+            Err(FillError::Impossible { .. })
+        ));
+        // Possible on paper (half the volume) but beyond random insertion's jamming near 0.3:
+        // tried, and reported when the tries stop succeeding.
+        let each = 4.0 / 3.0 * std::f64::consts::PI * 0.01f64.powi(3);
+        r.count = (0.5 * r.region.volume() / each) as usize;
         assert!(matches!(fill(&r, &[], &[]), Err(FillError::Jammed { .. })));
     }
 }

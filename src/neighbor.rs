@@ -193,16 +193,26 @@ impl NeighborList {
         // Keep the grid at most a few cells per sphere, whatever the extent (a stray sphere far
         // away coarsens the grid instead of exhausting memory).
         let max_cells = (8 * n + 64) as f64;
-        let dims = |cell: f64| -> [usize; 3] {
-            let e = (hi - lo) / cell;
-            [e.x as usize + 1, e.y as usize + 1, e.z as usize + 1]
-        };
+        // Counted in f64 first: a tiny cell over a wide extent must coarsen, not overflow. An
+        // extent that is not finite (a particle at 1e308 or NaN, which the health check stops
+        // next) gets a single cell rather than an endless loop.
+        let cells_along = |cell: f64| ((hi - lo) / cell).floor() + Vec3::ONE;
         while {
-            let d = dims(cell);
-            (d[0] as f64) * (d[1] as f64) * (d[2] as f64) > max_cells
+            let d = cells_along(cell);
+            d.x * d.y * d.z > max_cells && d.is_finite() && cell.is_finite()
         } {
             cell *= 1.5;
         }
+        if !(cells_along(cell).is_finite() && cell.is_finite()) {
+            cell = f64::INFINITY;
+        }
+        let dims = |cell: f64| -> [usize; 3] {
+            if cell.is_infinite() {
+                return [1, 1, 1];
+            }
+            let d = cells_along(cell);
+            [d.x as usize, d.y as usize, d.z as usize]
+        };
         let d = dims(cell);
         let n_cells = d[0] * d[1] * d[2];
         let inv = 1.0 / cell;

@@ -196,8 +196,8 @@ pub fn run_with(
         };
         (series, snapshots, Some(path))
     } else {
-        let series =
-            TimeseriesWriter::create(out, sim.walls()).map_err(|e| RunError::io(out, e))?;
+        let series = TimeseriesWriter::create(out, sim.walls())
+            .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
         let snapshots = if scene.vtk_every > 0 {
             let mut s = SnapshotSeries::create(out).map_err(|e| RunError::io(out, e))?;
             s.write(sim.particles(), sim.walls(), 0.0)

@@ -600,6 +600,7 @@ impl Simulation {
         }
         if self.stats.max_overlap_ratio > self.max_overlap_ratio {
             return Err(RunError::Overlap {
+                between: self.deepest_contact(),
                 ratio: self.stats.max_overlap_ratio,
                 limit: self.max_overlap_ratio,
                 step: self.step,
@@ -607,6 +608,44 @@ impl Simulation {
             });
         }
         Ok(())
+    }
+
+    /// Names the contact with the largest overlap over the smaller radius, for the overlap
+    /// error (a scan of every pair and wall: only when the run stops).
+    fn deepest_contact(&self) -> String {
+        let p = &self.particles;
+        let mut worst = (0.0, String::from("at an unknown contact"));
+        for i in 0..self.neighbors.rows() {
+            let (_, row) = self.neighbors.row(i);
+            for &j in row {
+                let j = j as usize;
+                let overlap = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).length();
+                let ratio = overlap / p.radius[i].min(p.radius[j]);
+                if ratio > worst.0 {
+                    worst = (
+                        ratio,
+                        format!("between particles {} and {}", p.id[i], p.id[j]),
+                    );
+                }
+            }
+        }
+        let (mut scratch, mut hits) = (crate::wall::WallScratch::default(), Vec::new());
+        for i in 0..p.len() {
+            for w in &self.walls {
+                hits.clear();
+                w.contacts(p.position[i], p.radius[i], &mut scratch, &mut hits);
+                for h in &hits {
+                    let ratio = h.overlap / p.radius[i];
+                    if ratio > worst.0 {
+                        worst = (
+                            ratio,
+                            format!("between particle {} and wall {}", p.id[i], w.name),
+                        );
+                    }
+                }
+            }
+        }
+        worst.1
     }
 
     /// The drive: the first rotating wall's rotation, if any.

@@ -41,3 +41,26 @@ fn energy_created_without_work_input_stops_the_run() {
     tumble::run::run(&bouncing("velocity_verlet"), &out, 1, |_| {}).unwrap();
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn an_excessive_overlap_names_the_contact() {
+    // A very soft bead thrown at 3 m/s onto the floor: Hertz gives a peak overlap of about
+    // (15 m v^2 / (16 E* sqrt R))^(2/5) = 1.8 radii here (E* = E / (1 - nu^2) against a rigid
+    // floor), far beyond the limit.
+    let mut s = scene(&format!(
+        "[simulation]\ndt = 2e-5\nduration = 0.05\nintegrator = \"velocity_verlet\"\noutput_every = 10\nimpact_velocity = 3.0\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
+         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
+         [[particles]]\nmaterial = \"soft\"\nradius = 0.005\npositions = [[0, 0.006, 0]]\n",
+        material("soft", 2e4, 0.25, 2500.0),
+        rigid("floor", 0.3),
+        pair("soft", "floor", 0.3, 0.9),
+    ));
+    s.particles[0].velocity = tumble::Vec3::new(0.0, -3.0, 0.0);
+    let out = std::env::temp_dir().join(format!("tumble-overlap-{}", std::process::id()));
+    let e = tumble::run::run(&s, &out, 1, |_| {}).unwrap_err();
+    assert!(matches!(e, RunError::Overlap { .. }), "{e}");
+    let text = e.to_string();
+    assert!(text.contains("between particle 0 and wall floor"), "{text}");
+    let _ = std::fs::remove_dir_all(&out);
+}

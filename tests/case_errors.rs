@@ -219,8 +219,14 @@ fn model_choices_are_checked() {
 
 #[test]
 fn particle_groups_are_checked() {
+    // More than can fit at all (solid fraction 39.5): refused before any try.
     rejected(
         &edit("count = 40", "count = 50000"),
+        &["`particles[0].count`", "would fill 39.5"],
+    );
+    // Half the region's volume: possible on paper, beyond random insertion (jams near 0.3).
+    rejected(
+        &edit("count = 40", "count = 630"),
         &["`particles[0].count`", "placed only"],
     );
     let list = "[[particles]]\nmaterial = \"beads\"\nradius = 0.004\npositions = [[0, 0, 0], [0.02, 0, 0]]\nvelocities = [[1, 0, 0]]\n";

@@ -121,6 +121,9 @@ impl Problems<'_> {
     }
 }
 
+/// The most steps a run may have: 1e12 steps is years of CPU time for one particle.
+const MAX_STEPS: f64 = 1e12;
+
 /// Builds and validates the scene of a parsed case file. `text` is the file's text (for line
 /// numbers), `file` its path (for messages and relative paths).
 pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
@@ -136,6 +139,16 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     let sim = &case.simulation;
     pr.positive(k!["simulation", "dt"], sim.dt, "dt");
     pr.positive(k!["simulation", "duration"], sim.duration, "duration");
+    let steps = sim.duration / sim.dt;
+    if sim.dt > 0.0 && sim.duration > 0.0 && (steps.is_nan() || steps > MAX_STEPS) {
+        pr.fix(
+            k!["simulation", "dt"],
+            format!(
+                "duration / dt = {steps:.3e} steps, more than any run can take ({MAX_STEPS:.0e})"
+            ),
+            "raise dt to the stable limit `tumble check` reports, or shorten duration",
+        );
+    }
     if sim.output_every == 0 {
         pr.fix(
             k!["simulation", "output_every"],
@@ -555,9 +568,13 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         pr.fix(
             k!["simulation", "dt"],
             format!(
-                "at {impact_velocity:.3} m/s a particle moves {travel:.3e} m per step, {:.0}% of the smallest radius \
-                 {r_smallest:.3e} m (limit {:.0}%): it could pass through a thin wall without touching it",
-                100.0 * travel / r_smallest,
+                "at {impact_velocity:.3} m/s a particle moves {travel:.3e} m per step, {} radii of the smallest \
+                 sphere ({r_smallest:.3e} m; limit {:.0}% of a radius): it could pass through a thin wall without \
+                 touching it",
+                match travel / r_smallest {
+                    x if x < 1e4 => format!("{x:.3}"),
+                    x => format!("{x:.3e}"),
+                },
                 100.0 * MAX_TRAVEL_PER_STEP
             ),
             format!(

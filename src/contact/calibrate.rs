@@ -57,6 +57,9 @@ pub fn restitution<N: NormalModel>(model: &N, m_eff: f64, r_eff: f64, v: f64, cl
     0.0
 }
 
+/// Above this many DEM steps per contact the discrete restitution is the continuous one.
+const MAX_DISCRETE_STEPS_PER_CONTACT: f64 = 1e5;
+
 /// Realised restitution of the same head-on impact integrated the way the DEM integrates it:
 /// with `integrator` at step `dt`, the contact starting exactly at a step. This exposes the
 /// integrator's own error, e.g. the energy that forward Euler adds to a stiff contact
@@ -76,7 +79,13 @@ pub fn discrete_restitution<N: NormalModel>(
         r_eff,
         clip,
     };
-    let max_steps = (100.0 * model.elastic_contact_time(m_eff, r_eff, v) / dt) as usize + 10;
+    let steps_per_contact = model.elastic_contact_time(m_eff, r_eff, v) / dt;
+    // Resolved by millions of steps (or by none: a NaN or infinite ratio from odd inputs), the
+    // step cannot change the result: the continuous impact answers, in bounded time.
+    if steps_per_contact.is_nan() || steps_per_contact > MAX_DISCRETE_STEPS_PER_CONTACT {
+        return restitution(model, m_eff, r_eff, v, clip);
+    }
+    let max_steps = (100.0 * steps_per_contact) as usize + 10;
     let (mut x, mut u) = (0.0_f64, v);
     let mut a = impact.accel(x, u);
     for _ in 0..max_steps {
