@@ -7,15 +7,9 @@ use tumble::error::RunError;
 
 /// A glass bead dropped 2 cm onto a floor, bouncing for 0.6 s, nothing moving but the bead.
 fn bouncing(integrator: &str) -> tumble::scene::Scene {
-    scene(&format!(
-        "[simulation]\ndt = 2e-5\nduration = 0.6\nintegrator = \"{integrator}\"\noutput_every = 50\n\n\
-         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
-         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
-         [[particles]]\nmaterial = \"glass\"\nradius = 0.005\npositions = [[0, 0.025, 0]]\n",
-        material("glass", 5e7, 0.25, 2500.0),
-        rigid("floor", 0.3),
-        pair("glass", "floor", 0.3, 0.9),
-    ))
+    let sim =
+        format!("dt = 2e-5\nduration = 0.6\nintegrator = \"{integrator}\"\noutput_every = 50");
+    bead_on_floor(&sim, 5e7, 0.9, 0.025)
 }
 
 #[test]
@@ -47,15 +41,8 @@ fn an_excessive_overlap_names_the_contact() {
     // A very soft bead thrown at 3 m/s onto the floor: Hertz gives a peak overlap of about
     // (15 m v^2 / (16 E* sqrt R))^(2/5) = 1.8 radii here (E* = E / (1 - nu^2) against a rigid
     // floor), far beyond the limit.
-    let mut s = scene(&format!(
-        "[simulation]\ndt = 2e-5\nduration = 0.05\nintegrator = \"velocity_verlet\"\noutput_every = 10\nimpact_velocity = 3.0\n\n\
-         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
-         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
-         [[particles]]\nmaterial = \"soft\"\nradius = 0.005\npositions = [[0, 0.006, 0]]\n",
-        material("soft", 2e4, 0.25, 2500.0),
-        rigid("floor", 0.3),
-        pair("soft", "floor", 0.3, 0.9),
-    ));
+    let sim = "dt = 2e-5\nduration = 0.05\nintegrator = \"velocity_verlet\"\noutput_every = 10\nimpact_velocity = 3.0";
+    let mut s = bead_on_floor(sim, 2e4, 0.9, 0.006);
     s.particles[0].velocity = tumble::Vec3::new(0.0, -3.0, 0.0);
     let out = std::env::temp_dir().join(format!("tumble-overlap-{}", std::process::id()));
     let e = tumble::run::run(&s, &out, 1, |_| {}).unwrap_err();

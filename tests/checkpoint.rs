@@ -3,6 +3,8 @@
 //! contact histories in flight; damaged, foreign or mismatched checkpoints are refused with
 //! a clear error.
 
+mod common;
+use common::outputs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use tumble::integrate::Integrator;
@@ -42,27 +44,6 @@ fn run(scene: &Scene, out: &Path, resume: bool, stop_at: Option<u64>) -> tumble:
         }
     })
     .unwrap()
-}
-
-/// Every output file, by relative path, with its bytes (checkpoints and the case copy aside).
-fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            let rel = p.strip_prefix(dir).unwrap().display().to_string();
-            if p.is_dir() {
-                if rel != "checkpoints" {
-                    stack.push(p);
-                }
-            } else {
-                files.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
 }
 
 #[test]

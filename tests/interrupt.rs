@@ -3,6 +3,8 @@
 //! CSV row or VTK file behind, and the resumed run writes exactly the uninterrupted run's
 //! outputs.
 
+mod common;
+use common::outputs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -39,31 +41,20 @@ fn tumble(args: &[&str]) -> Command {
     c
 }
 
+/// Runs tumble to completion and fails the test with its messages if it does not succeed.
+fn run_ok(args: &[&str]) {
+    let out = tumble(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn fresh(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tumble-int-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-/// Every output file but the checkpoints and the case copy, with its bytes.
-fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            let rel = p.strip_prefix(dir).unwrap().display().to_string();
-            if p.is_dir() {
-                if rel != "checkpoints" {
-                    stack.push(p);
-                }
-            } else if !rel.ends_with(".tmp") {
-                files.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
 }
 
 /// What a killed run leaves must be whole: every CSV row complete, every VTK file complete.
@@ -97,14 +88,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
     let case = case(&root);
     let case_arg = case.to_str().unwrap();
     let whole = root.join("whole");
-    let run = tumble(&["run", case_arg, "--out", whole.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    run_ok(&["run", case_arg, "--out", whole.to_str().unwrap()]);
     let expected = outputs(&whole);
 
     // SIGTERM: a clean stop with a checkpoint (exit status 130), then --resume.
@@ -131,14 +115,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         "tells how to continue: {stderr}"
     );
     assert_whole(&term);
-    let resumed = tumble(&["run", case_arg, "--resume", term.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
+    run_ok(&["run", case_arg, "--resume", term.to_str().unwrap()]);
     assert!(outputs(&term) == expected, "resumed after SIGTERM");
 
     // kill -9 at three moments: whole files only, then --resume gives the same bytes.
@@ -158,14 +135,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         {
             continue; // Killed before its first checkpoint: nothing to resume.
         }
-        let resumed = tumble(&["run", case_arg, "--resume", dir.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(
-            resumed.status.success(),
-            "{}",
-            String::from_utf8_lossy(&resumed.stderr)
-        );
+        run_ok(&["run", case_arg, "--resume", dir.to_str().unwrap()]);
         assert!(
             outputs(&dir) == expected,
             "resumed after kill -9 at row {after_rows}"

@@ -6,15 +6,8 @@ use common::*;
 use std::path::PathBuf;
 
 fn bead(checkpoint_every: u64) -> tumble::scene::Scene {
-    let mut s = scene(&format!(
-        "[simulation]\ndt = 2e-5\nduration = 0.01\nintegrator = \"velocity_verlet\"\noutput_every = 50\n\n\
-         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
-         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
-         [[particles]]\nmaterial = \"glass\"\nradius = 0.005\npositions = [[0, 0.006, 0]]\n",
-        material("glass", 5e7, 0.25, 2500.0),
-        rigid("floor", 0.3),
-        pair("glass", "floor", 0.3, 0.5),
-    ));
+    let sim = "dt = 2e-5\nduration = 0.01\nintegrator = \"velocity_verlet\"\noutput_every = 50";
+    let mut s = bead_on_floor(sim, 5e7, 0.5, 0.006);
     s.checkpoint_every = checkpoint_every;
     s
 }

@@ -137,3 +137,39 @@ pub fn two_sphere_case_gap(
         -v
     )
 }
+
+/// One bead (radius 5 mm, centre at height `y`, at rest) over a rigid floor at y = 0, with
+/// the given `[simulation]` lines, Young's modulus and restitution.
+pub fn bead_on_floor(simulation: &str, youngs_modulus: f64, restitution: f64, y: f64) -> Scene {
+    scene(&format!(
+        "[simulation]\n{simulation}\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}{}\
+         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
+         [[particles]]\nmaterial = \"bead\"\nradius = 0.005\npositions = [[0, {y}, 0]]\n",
+        material("bead", youngs_modulus, 0.25, 2500.0),
+        rigid("floor", 0.3),
+        pair("bead", "floor", 0.3, restitution),
+    ))
+}
+
+/// Every output file of a run folder, by relative path, with its bytes: everything but the
+/// checkpoints and temporary files.
+pub fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(dir).unwrap().display().to_string();
+            if p.is_dir() {
+                if rel != "checkpoints" {
+                    stack.push(p);
+                }
+            } else if !rel.ends_with(".tmp") {
+                files.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
