@@ -120,7 +120,13 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
 
     // kill -9 at three moments: whole files only, then --resume gives the same bytes.
     let mut resumed_runs = 0;
-    for (k, after_rows) in [12, 27, 44].into_iter().enumerate() {
+    // Moments drawn afresh each run (from the process id: printed on failure), between the
+    // first checkpoint (row 10) and the end (row 60).
+    let seed = std::process::id() as usize;
+    let moments: Vec<usize> = (1..=3)
+        .map(|k| 11 + (seed * 7919 * k + 13 * k) % 48)
+        .collect();
+    for (k, after_rows) in moments.into_iter().enumerate() {
         let dir = root.join(format!("kill{k}"));
         let mut child = tumble(&["run", case_arg, "--out", dir.to_str().unwrap()])
             .spawn()
