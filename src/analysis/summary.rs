@@ -404,7 +404,7 @@ pub fn write_plots(
     Ok(())
 }
 
-/// Reads `dir/summary.json` as [`write`] left it.
+/// Reads `dir/summary.json` as [`write()`] left it.
 pub fn read(dir: &Path) -> Result<Summary, AnalysisError> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| AnalysisError::io(&path, e))?;
