@@ -393,6 +393,22 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         }
     }
 
+    /// `(owner, partner, history)` of every pair of the list with a non-default history.
+    fn live_pair_histories<'a>(
+        &'a self,
+        neighbors: &'a NeighborList,
+    ) -> impl Iterator<Item = (usize, u32, &'a H::State)> + 'a {
+        (0..neighbors.rows()).flat_map(move |i| {
+            let (first, row) = neighbors.row(i);
+            row.iter().enumerate().filter_map(move |(k, &j)| {
+                self.pair_history
+                    .get(first + k)
+                    .filter(|s| **s != H::State::default())
+                    .map(|s| (i, j, s))
+            })
+        })
+    }
+
     /// The force laws of material pair `(a, b)`.
     pub fn pair(&self, a: usize, b: usize) -> &PairModel<N, T> {
         self.pairs.get(a, b)
@@ -703,19 +719,11 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8> {
-        let mut pairs = Vec::new();
-        for i in 0..neighbors.rows() {
-            let (first, row) = neighbors.row(i);
-            for (k, &j) in row.iter().enumerate() {
-                if let Some(state) = self.pair_history.get(first + k)
-                    && *state != H::State::default()
-                {
-                    pairs.push((i as u32, j, *state));
-                }
-            }
-        }
         let state = ContactState {
-            pairs,
+            pairs: self
+                .live_pair_histories(neighbors)
+                .map(|(i, j, s)| (i as u32, j, *s))
+                .collect(),
             walls: self.wall_chunks.first().map_or(0, |c| c.loads.len()),
             chunks: self
                 .wall_chunks
@@ -762,22 +770,15 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement> {
-        let mut out = Vec::new();
-        for i in 0..neighbors.rows() {
-            let (first, row) = neighbors.row(i);
-            for (k, &j) in row.iter().enumerate() {
-                if let Some(state) = self.pair_history.get(first + k)
-                    && *state != H::State::default()
-                {
-                    out.push(StoredDisplacement {
-                        particle: i,
-                        partner: Some(j as usize),
-                        wall: None,
-                        displacement: H::displacement(state),
-                    });
-                }
-            }
-        }
+        let mut out: Vec<StoredDisplacement> = self
+            .live_pair_histories(neighbors)
+            .map(|(i, j, state)| StoredDisplacement {
+                particle: i,
+                partner: Some(j as usize),
+                wall: None,
+                displacement: H::displacement(state),
+            })
+            .collect();
         out.extend(
             self.wall_chunks
                 .iter()
