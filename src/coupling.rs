@@ -8,8 +8,8 @@
 //! ascending particle id, the order of [`ParticleState::ids`]. Ids are stable for the life of a
 //! particle, whatever tumble does with its memory (it reorders particles by cell every so
 //! often), so a particle keeps its id from one coupling step to the next. Particles added
-//! ([`Simulation::add_particles`], new ids never reused) or removed
-//! ([`Simulation::remove_particles`]) between coupling steps leave every other particle's id,
+//! ([`Coupled::add_particles`], new ids never reused) or removed
+//! ([`Coupled::remove_particles`]) between coupling steps leave every other particle's id,
 //! contact histories and order unchanged; the next `loads` must then have the new count.
 //!
 //! **Sub-stepping.** `dt_coupling` must be a whole multiple of the DEM step (to a relative
@@ -62,7 +62,8 @@
 pub mod grid;
 
 use crate::Vec3;
-use crate::error::RunError;
+use crate::error::{EditError, RunError};
+use crate::particles::ParticleInit;
 use crate::sim::Simulation;
 use nalgebra::Vector3;
 
@@ -101,6 +102,24 @@ impl ExternalLoads {
             torque: None,
         }
     }
+}
+
+/// A particle the other solver adds between coupling steps (for example where its inflow
+/// boundary injects solids).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewParticle {
+    /// Centre, m.
+    pub position: Vector3<f64>,
+    /// m/s.
+    pub velocity: Vector3<f64>,
+    /// rad/s.
+    pub angular_velocity: Vector3<f64>,
+    /// m.
+    pub radius: f64,
+    /// Index of a material that the scene's particles already use (case-file order).
+    pub material: u16,
+    /// Colour tag, as in the case file.
+    pub tag: u32,
 }
 
 /// What one coupling step did.
@@ -153,6 +172,10 @@ pub trait Coupled {
         loads: &ExternalLoads,
         dt_coupling: f64,
     ) -> Result<CouplingReport, CouplingError>;
+    /// Adds particles between coupling steps; returns their ids (above every earlier id).
+    fn add_particles(&mut self, new: &[NewParticle]) -> Result<Vec<u64>, EditError>;
+    /// Removes the particles with these ids between coupling steps (all or none).
+    fn remove_particles(&mut self, ids: &[u64]) -> Result<(), EditError>;
 }
 
 fn to_na(v: Vec3) -> Vector3<f64> {
@@ -184,6 +207,25 @@ impl Coupled for Simulation {
                 .collect(),
             masses: order.iter().map(|&i| p.mass[i]).collect(),
         }
+    }
+
+    fn add_particles(&mut self, new: &[NewParticle]) -> Result<Vec<u64>, EditError> {
+        let inits: Vec<ParticleInit> = new
+            .iter()
+            .map(|p| ParticleInit {
+                position: to_glam(&p.position),
+                velocity: to_glam(&p.velocity),
+                angular_velocity: to_glam(&p.angular_velocity),
+                radius: p.radius,
+                material: p.material,
+                tag: p.tag,
+            })
+            .collect();
+        Simulation::add_particles(self, &inits)
+    }
+
+    fn remove_particles(&mut self, ids: &[u64]) -> Result<(), EditError> {
+        Simulation::remove_particles(self, ids)
     }
 
     fn step_with_external_forces(

@@ -180,3 +180,36 @@ fn loads_follow_their_ids_when_the_storage_is_reordered() {
     assert!(moved, "the storage must have been reordered");
     assert_eq!(a.particle_state(), b.particle_state());
 }
+
+#[test]
+fn particles_added_and_removed_between_coupling_steps_keep_the_ids() {
+    use tumble::coupling::NewParticle;
+    let mut sim = one_sphere(1e-3, 2500.0);
+    let dt_c = 50.0 * sim.dem_dt();
+    let at = |x: f64| NewParticle {
+        position: Vector3::new(x, 0.0, 0.0),
+        velocity: Vector3::zeros(),
+        angular_velocity: Vector3::zeros(),
+        radius: 5e-4,
+        material: 0,
+        tag: 3,
+    };
+    let zero = |n| ExternalLoads::forces(vec![Vector3::zeros(); n]);
+    sim.step_with_external_forces(&zero(1), dt_c).unwrap();
+    let ids = Coupled::add_particles(&mut sim, &[at(0.01), at(0.02)]).unwrap();
+    assert_eq!(ids, vec![1, 2]);
+    // The loads now need three entries, in id order: a force on id 2 only moves id 2.
+    let mut loads = zero(3);
+    loads.force[2] = Vector3::new(1e-6, 0.0, 0.0);
+    sim.step_with_external_forces(&loads, dt_c).unwrap();
+    let s = sim.particle_state();
+    assert_eq!(s.ids, vec![0, 1, 2]);
+    assert!(s.velocities[2].x > 0.0 && s.velocities[0].x == 0.0 && s.velocities[1].x == 0.0);
+    Coupled::remove_particles(&mut sim, &[1]).unwrap();
+    assert_eq!(sim.particle_state().ids, vec![0, 2]);
+    assert!(matches!(
+        sim.step_with_external_forces(&zero(3), dt_c),
+        Err(CouplingError::WrongLength { expected: 2, .. })
+    ));
+    sim.step_with_external_forces(&zero(2), dt_c).unwrap();
+}
