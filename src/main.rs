@@ -354,6 +354,13 @@ fn bench_command(
     }
     let _ = std::fs::remove_dir_all(&dir);
     print!("{}", tumble::bench::table(&results));
+    if !scaling.is_empty() {
+        println!(
+            "note: the scaling drums start as a lattice above the shell and fall for the whole \
+             timed window; their contacts per particle are a relaxation transient that depends on \
+             the size, so compare the cost per contact (docs/performance.md, Scaling)"
+        );
+    }
     ExitCode::SUCCESS
 }
 
