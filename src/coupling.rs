@@ -63,6 +63,7 @@ pub mod grid;
 
 use crate::Vec3;
 use crate::error::{EditError, RunError};
+use crate::material::sphere_volume;
 use crate::particles::ParticleInit;
 use crate::sim::Simulation;
 use nalgebra::Vector3;
@@ -201,10 +202,7 @@ impl Coupled for Simulation {
             velocities: pick(&p.velocity),
             angular_velocities: pick(&p.angular_velocity),
             radii: order.iter().map(|&i| p.radius[i]).collect(),
-            volumes: order
-                .iter()
-                .map(|&i| 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3))
-                .collect(),
+            volumes: order.iter().map(|&i| sphere_volume(p.radius[i])).collect(),
             masses: order.iter().map(|&i| p.mass[i]).collect(),
         }
     }

@@ -2,6 +2,7 @@
 //! addition), reproducible from a seed.
 
 use crate::Vec3;
+use crate::material::sphere_volume;
 use crate::particles::ParticleInit;
 use crate::rng::Rng;
 use crate::wall::{Wall, WallHit, WallScratch};
@@ -269,7 +270,7 @@ pub fn fill(
     }
     // Refuse at once what cannot fit (a solid fraction above random close packing).
     let volume = fill.region.volume();
-    let each = 4.0 / 3.0 * std::f64::consts::PI * fill.radius.mean().powi(3);
+    let each = sphere_volume(fill.radius.mean());
     let fraction = each * fill.count as f64 / volume;
     if fraction.is_nan() || fraction > 0.64 {
         return Err(FillError::Impossible {
@@ -303,13 +304,10 @@ pub fn fill(
     let mut solid: f64 = existing
         .iter()
         .filter(|p| fill.region.contains(p.position))
-        .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+        .map(|p| sphere_volume(p.radius))
         .sum();
     while placed < fill.count {
         if failures >= max_consecutive_failures {
-            let volume = fill.region.volume();
-            let r = fill.radius.mean();
-            let each = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
             return Err(FillError::Jammed {
                 placed,
                 requested: fill.count,
@@ -344,7 +342,7 @@ pub fn fill(
             material: fill.material,
             tag: fill.tags.tag(x),
         });
-        solid += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        solid += sphere_volume(r);
         placed += 1;
     }
     let mut added = all.split_off(existing.len());
@@ -443,8 +441,7 @@ mod tests {
         ));
         // Possible on paper (half the volume) but beyond random insertion's jamming near 0.3:
         // tried, and reported when the tries stop succeeding.
-        let each = 4.0 / 3.0 * std::f64::consts::PI * 0.01f64.powi(3);
-        r.count = (0.5 * r.region.volume() / each) as usize;
+        r.count = (0.5 * r.region.volume() / sphere_volume(0.01)) as usize;
         assert!(matches!(fill(&r, &[], &[]), Err(FillError::Jammed { .. })));
     }
 }

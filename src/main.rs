@@ -679,6 +679,11 @@ fn main() -> ExitCode {
             }
             match result {
                 Ok(summary) => {
+                    if let (Some(skipped), Some(from)) =
+                        (&summary.skipped_checkpoint, &summary.resumed_from)
+                    {
+                        eprintln!("warning: {skipped}; resumed from {}", from.display());
+                    }
                     if let Some(c) = &summary.stopped {
                         eprintln!(
                             "tumble: stopped; continue with: tumble run {} --resume {} (checkpoint {})",

@@ -61,6 +61,11 @@ pub fn effective_mass(mi: f64, mj: f64) -> f64 {
     mi * mj / (mi + mj)
 }
 
+/// Volume of a sphere, `4/3 pi R^3`.
+pub fn sphere_volume(radius: f64) -> f64 {
+    4.0 / 3.0 * PI * radius.powi(3)
+}
+
 /// Mass of a sphere, `m = rho 4/3 pi R^3` (SPEC section 1).
 pub fn sphere_mass(density: f64, radius: f64) -> f64 {
     density * 4.0 / 3.0 * PI * radius.powi(3)

@@ -47,6 +47,9 @@ pub struct RunSummary {
     pub model: String,
     /// Where the run continued from (`--resume`), if it did.
     pub resumed_from: Option<PathBuf>,
+    /// Why a newer checkpoint than `resumed_from` could not be used (damaged), if one was
+    /// skipped.
+    pub skipped_checkpoint: Option<String>,
     /// The checkpoint written when the run was stopped early (see [`RunOptions::stop`]).
     pub stopped: Option<PathBuf>,
 }
@@ -178,42 +181,39 @@ pub fn run_with(
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let checkpoints = CheckpointDir::new(out);
-    let mut resumed_energy = None;
-    let (mut series, mut snapshots, resumed_from) = if options.resume {
-        let (path, checkpoint, _skipped) = checkpoints.latest()?;
+    // Resuming: the newest readable checkpoint's state, and where its outputs stood.
+    let resumed = if options.resume {
+        let (path, checkpoint, skipped) = checkpoints.latest()?;
         sim.restore_state(checkpoint.simulation)?;
-        let o = checkpoint.outputs;
-        resumed_energy = Some(o.energy_reference);
-        let series = TimeseriesWriter::resume(out, o.timeseries_bytes)
-            .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
-        let snapshots = if scene.vtk_every > 0 {
-            Some(
-                SnapshotSeries::resume(out, o.snapshots, o.snapshot_count)
-                    .map_err(|e| RunError::io(out.join("vtk"), e))?,
-            )
-        } else {
-            None
-        };
-        (series, snapshots, Some(path))
+        Some((path, checkpoint.outputs, skipped))
     } else {
-        let series = TimeseriesWriter::create(out, sim.walls())
-            .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
-        let snapshots = if scene.vtk_every > 0 {
-            let mut s = SnapshotSeries::create(out).map_err(|e| RunError::io(out, e))?;
-            s.write(sim.particles(), sim.walls(), 0.0)
-                .map_err(|e| RunError::io(out.join("vtk"), e))?;
-            Some(s)
-        } else {
-            None
+        None
+    };
+    let mut series = match &resumed {
+        Some((_, o, _)) => TimeseriesWriter::resume(out, o.timeseries_bytes),
+        None => TimeseriesWriter::create(out, sim.walls()),
+    }
+    .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
+    let mut snapshots = if scene.vtk_every > 0 {
+        let series = match &resumed {
+            Some((_, o, _)) => SnapshotSeries::resume(out, o.snapshots.clone(), o.snapshot_count),
+            None => SnapshotSeries::create(out).and_then(|mut s| {
+                s.write(sim.particles(), sim.walls(), 0.0)?;
+                Ok(s)
+            }),
         };
-        (series, snapshots, None)
+        Some(series.map_err(|e| RunError::io(out.join("vtk"), e))?)
+    } else {
+        None
+    };
+    let energy = match &resumed {
+        Some((_, o, _)) => o
+            .energy_reference
+            .map(|(start, scale)| EnergyWatch { start, scale }),
+        None => EnergyWatch::new(&sim),
     };
     let steps = scene.steps();
     let first_step = sim.steps();
-    let energy = match &resumed_energy {
-        Some(reference) => reference.map(|(start, scale)| EnergyWatch { start, scale }),
-        None => EnergyWatch::new(&sim),
-    };
     let roles = scene.roles();
     let start = Instant::now();
     let final_path = out.join("final.csv");
@@ -283,7 +283,10 @@ pub fn run_with(
         wall_seconds,
         neighbor_builds: sim.neighbor_builds(),
         model: sim.model_description(),
-        resumed_from,
+        skipped_checkpoint: resumed
+            .as_ref()
+            .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
+        resumed_from: resumed.map(|r| r.0),
         stopped,
     })
 }

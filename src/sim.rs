@@ -77,13 +77,6 @@ pub struct SimulationState {
     contacts: Vec<u8>,
 }
 
-impl SimulationState {
-    /// Number of particles.
-    pub fn particles(&self) -> usize {
-        self.particles.len()
-    }
-}
-
 /// A checkpoint that does not belong to the simulation it is restored into.
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error(

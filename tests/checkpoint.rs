@@ -149,6 +149,13 @@ fn bad_checkpoints_are_refused_clearly() {
     let (from, _, skipped) = CheckpointDir::new(&dir).latest().unwrap();
     assert_eq!(from, files[files.len() - 2]);
     assert!(matches!(skipped, Some(CheckpointError::Corrupt { .. })));
+    // ... and says so.
+    let resumed = run(&short, &dir, true, None);
+    assert_eq!(resumed.resumed_from.as_ref(), Some(&files[files.len() - 2]));
+    let note = resumed
+        .skipped_checkpoint
+        .expect("the damaged checkpoint is reported");
+    assert!(note.contains("damaged"), "{note}");
 
     // Another case's time step is refused, naming the field.
     let mut other = short.clone();

@@ -22,6 +22,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use tumble::coupling::{Coupled, ExternalLoads};
+use tumble::material::sphere_volume;
 use tumble::output::checkpoint::{self, Checkpoint, OutputState};
 use tumble::sim::Simulation;
 
@@ -311,23 +312,24 @@ pub unsafe extern "C" fn tumble_get(
             )));
         }
         let out = unsafe { slice_mut(values, len, "values") }?;
-        for (k, i) in p.by_id().into_iter().enumerate() {
-            let vector = |v: &[tumble::Vec3]| v[i].to_array();
-            match field {
-                TumbleField::Position => {
-                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.position))
-                }
-                TumbleField::Velocity => {
-                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.velocity))
-                }
-                TumbleField::AngularVelocity => {
-                    out[3 * k..3 * k + 3].copy_from_slice(&vector(&p.angular_velocity))
-                }
-                TumbleField::Radius => out[k] = p.radius[i],
-                TumbleField::Mass => out[k] = p.mass[i],
-                TumbleField::Volume => {
-                    out[k] = 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3)
-                }
+        let order = p.by_id();
+        let vectors = match field {
+            TumbleField::Position => Some(&p.position),
+            TumbleField::Velocity => Some(&p.velocity),
+            TumbleField::AngularVelocity => Some(&p.angular_velocity),
+            TumbleField::Radius | TumbleField::Mass | TumbleField::Volume => None,
+        };
+        if let Some(v) = vectors {
+            for (o, &i) in out.chunks_exact_mut(3).zip(&order) {
+                o.copy_from_slice(&v[i].to_array());
+            }
+        } else {
+            for (o, &i) in out.iter_mut().zip(&order) {
+                *o = match field {
+                    TumbleField::Mass => p.mass[i],
+                    TumbleField::Volume => sphere_volume(p.radius[i]),
+                    _ => p.radius[i],
+                };
             }
         }
         Ok(())

@@ -69,7 +69,7 @@ impl Drum {
         let centre = rotation.axis_point + (centre - rotation.axis_point).dot(axis) * axis;
         let (mut mass, mut radii) = (0.0, 0.0);
         for p in &scene.particles {
-            mass += scene.density(p.material) * 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3);
+            mass += crate::material::sphere_mass(scene.density(p.material), p.radius);
             radii += p.radius;
         }
         Ok(Self {

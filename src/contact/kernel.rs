@@ -756,14 +756,9 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
             .chunks
             .into_iter()
             .map(|(particles, contacts, near)| WallChunk {
-                particles,
                 contacts,
-                previous: Vec::new(),
                 near,
-                hits: Vec::new(),
-                scratch: WallScratch::default(),
-                loads: vec![WallLoad::default(); state.walls],
-                stats: ContactStats::default(),
+                ..WallChunk::with_layout(&vec![false; state.walls], particles)
             })
             .collect();
         Ok(())

@@ -49,6 +49,14 @@ impl Grid {
         i + self.dims[0] * (j + self.dims[1] * k)
     }
 
+    /// The lowest corner of cell `(i, j, k)`.
+    pub fn cell_min(&self, i: usize, j: usize, k: usize) -> Vector3<f64> {
+        self.origin
+            + self
+                .cell
+                .component_mul(&Vector3::new(i as f64, j as f64, k as f64))
+    }
+
     /// Deposits every particle's volume and velocity onto the grid.
     pub fn deposit(&self, state: &ParticleState) -> CellFields {
         let n = self.len();
@@ -74,10 +82,7 @@ impl Grid {
             for k in range[2].0..range[2].1 {
                 for j in range[1].0..range[1].1 {
                     for i in range[0].0..range[0].1 {
-                        let lo = self.origin
-                            + self
-                                .cell
-                                .component_mul(&Vector3::new(i as f64, j as f64, k as f64));
+                        let lo = self.cell_min(i, j, k);
                         let v = sphere_box_volume(centre, radius, lo, lo + self.cell);
                         if v > 0.0 {
                             shares.push((self.index(i, j, k), v));
@@ -115,10 +120,7 @@ impl Grid {
     }
 }
 
-/// `4/3 pi R^3`.
-pub fn sphere_volume(radius: f64) -> f64 {
-    4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
-}
+pub use crate::material::sphere_volume;
 
 /// Volume of the sphere (`centre`, `radius`) inside the box `[lo, hi]`.
 pub fn sphere_box_volume(
@@ -328,10 +330,7 @@ mod tests {
             for k in 0..grid.dims[2] {
                 for j in 0..grid.dims[1] {
                     for i in 0..grid.dims[0] {
-                        let lo = grid.origin
-                            + grid
-                                .cell
-                                .component_mul(&Vector3::new(i as f64, j as f64, k as f64));
+                        let lo = grid.cell_min(i, j, k);
                         sum += sphere_box_volume(c, r, lo, lo + grid.cell);
                     }
                 }
