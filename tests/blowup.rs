@@ -17,7 +17,7 @@ fn energy_created_without_work_input_stops_the_run() {
     // Forward Euler gains energy in every contact (its rebound speed exceeds the restitution
     // the damping was calibrated for: SPEC's integrator section); at this accepted time step
     // the bead bounces higher each time. Velocity Verlet at the same step loses energy.
-    let out = std::env::temp_dir().join(format!("tumble-blowup-{}", std::process::id()));
+    let out = fresh_path("blowup");
     let e = tumble::run::run(&bouncing("forward_euler"), &out, 1, |_| {}).unwrap_err();
     match &e {
         RunError::EnergyGrowth { percent, step, .. } => {
@@ -44,7 +44,7 @@ fn an_excessive_overlap_names_the_contact() {
     let sim = "dt = 2e-5\nduration = 0.05\nintegrator = \"velocity_verlet\"\noutput_every = 10\nimpact_velocity = 3.0";
     let mut s = bead_on_floor(sim, 2e4, 0.9, 0.006);
     s.particles[0].velocity = tumble::Vec3::new(0.0, -3.0, 0.0);
-    let out = std::env::temp_dir().join(format!("tumble-overlap-{}", std::process::id()));
+    let out = fresh_path("overlap");
     let e = tumble::run::run(&s, &out, 1, |_| {}).unwrap_err();
     assert!(matches!(e, RunError::Overlap { .. }), "{e}");
     let text = e.to_string();

@@ -25,9 +25,7 @@ fn drum(case: &str, integrator: Integrator) -> Scene {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tumble-ckpt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::fresh_path(&format!("ckpt-{name}"))
 }
 
 /// Runs to the end, or (with `stop_at`) stops at the end of that step as Ctrl-C would.

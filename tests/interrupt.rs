@@ -52,9 +52,7 @@ fn run_ok(args: &[&str]) {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tumble-int-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::fresh_path(&format!("int-{name}"))
 }
 
 /// What a killed run leaves must be whole: every CSV row complete, every VTK file complete.

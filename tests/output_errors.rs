@@ -13,10 +13,7 @@ fn bead(checkpoint_every: u64) -> tumble::scene::Scene {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tumble-outerr-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::remove_file(&dir);
-    dir
+    common::fresh_path(&format!("outerr-{name}"))
 }
 
 #[test]

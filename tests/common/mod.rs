@@ -173,3 +173,12 @@ pub fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
     files.sort();
     files
 }
+
+/// An empty scratch path for one test: `tumble-<name>-<pid>` in the temporary folder, with
+/// whatever an earlier run left there (folder or file) removed.
+pub fn fresh_path(name: &str) -> std::path::PathBuf {
+    let path = std::env::temp_dir().join(format!("tumble-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&path);
+    let _ = std::fs::remove_file(&path);
+    path
+}
