@@ -90,109 +90,216 @@ pub fn run(
     })
 }
 
-/// The lifter drum of the scaling cases: 8 rectangular lifters, length half the diameter,
-/// turning at 70% of its critical speed, `n` beads (radius 2.5 mm) on a face-centred cubic
-/// lattice whose bed fills 30% of the drum's volume, each bead touching its twelve neighbours
-/// (overlaps of about the weight's, so the dense packing is stable from the first step). The
-/// shell is a mesh written to `dir`; the caps are analytic.
-pub fn scaling_scene(n: usize, dir: &Path) -> Result<Scene, String> {
-    let r: f64 = 0.0025;
-    // FCC: nearest neighbours at a/sqrt(2) = 2 R (1 - 1e-4); four beads per cube of side a.
-    let a = 2.0 * r * (1.0 - 1e-4) * 2f64.sqrt();
-    // Drum volume pi D^3 / 8 (L = D/2) holding the bed (a^3/4 per bead) at 30%.
-    let diameter = (8.0 * n as f64 * a.powi(3) / 4.0 / (0.3 * std::f64::consts::PI)).cbrt();
-    let length = 0.5 * diameter;
-    let lifter = (0.04 * diameter).max(2.0 * r);
-    let spec = DrumSpec {
-        diameter,
-        length,
-        segments: 180,
-        lifters: Some(Lifters {
-            count: 8,
-            height: lifter,
-            width: lifter,
-            profile: LifterProfile::Rectangle,
-        }),
-    };
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let stl = dir.join(format!("scaling-drum-{n}.stl"));
-    let triangles = spec.triangles(false).map_err(|e| e.to_string())?;
-    crate::wall::stl::write(&stl, &triangles).map_err(|e| format!("{}: {e}", stl.display()))?;
-    let radius = 0.5 * diameter;
-    let rpm = 0.7 * 60.0 / std::f64::consts::TAU * (9.81 / radius).sqrt();
-    let rotation =
-        format!("rotation = {{ rpm = {rpm}, axis = [0, 0, 1], axis_point = [0, 0, 0] }}");
-    let margin = 0.1 * diameter;
-    let text = format!(
-        "[simulation]\ndt = 5e-6\nduration = 1\nimpact_velocity = 1.0\nallow_initial_overlap = true\n\
-         domain = {{ min = [{lo}, {lo}, {zlo}], max = [{hi}, {hi}, {zhi}] }}\n\n\
-         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n\
-         [[material]]\nname = \"beads\"\nyoungs_modulus = 1e8\npoisson = 0.25\ndensity = 2500\n\n\
-         [[material]]\nname = \"liner\"\nyoungs_modulus = 1e9\npoisson = 0.3\n\n\
-         [[pair]]\nmaterials = [\"beads\", \"beads\"]\nfriction = 0.3\nrestitution = 0.8\n\n\
-         [[pair]]\nmaterials = [\"beads\", \"liner\"]\nfriction = 0.5\nrestitution = 0.7\n\n\
-         [[wall]]\nname = \"shell\"\nkind = \"mesh\"\nmaterial = \"liner\"\nfile = \"{file}\"\n{rotation}\n\n\
-         [[wall]]\nname = \"back\"\nkind = \"disc\"\nmaterial = \"liner\"\ncentre = [0, 0, {zb}]\nnormal = [0, 0, 1]\nradius = {radius}\n{rotation}\n\n\
-         [[wall]]\nname = \"front\"\nkind = \"disc\"\nmaterial = \"liner\"\ncentre = [0, 0, {zf}]\nnormal = [0, 0, -1]\nradius = {radius}\n{rotation}\n\n\
-         [[particles]]\nmaterial = \"beads\"\nradius = {r}\npositions = [[0, 0, 0]]\n",
-        lo = -radius - margin,
-        hi = radius + margin,
-        zlo = -0.5 * length - margin,
-        zhi = 0.5 * length + margin,
-        file = stl.display(),
-        zb = -0.5 * length,
-        zf = 0.5 * length,
-    );
-    let mut scene =
-        crate::config::load_str(&text, &dir.join("scaling.toml")).map_err(|e| e.to_string())?;
-    // The lattice: the n lowest sites inside the lifters' circle and between the caps.
-    let inner = radius - lifter - 1.5 * r;
-    let half = 0.5 * length - 1.5 * r;
-    let cells = (inner / a).ceil() as i64 + 1;
-    let layers = (half / a).ceil() as i64 + 1;
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
-    let mut sites: Vec<Vec3> = Vec::new();
-    for iy in -cells..=cells {
-        for ix in -cells..=cells {
-            for iz in -layers..=layers {
-                for b in &basis {
-                    let p = Vec3::new(ix as f64 + b[0], iy as f64 + b[1], iz as f64 + b[2]) * a;
-                    if p.x * p.x + p.y * p.y <= inner * inner && p.z.abs() <= half {
-                        sites.push(p);
-                    }
-                }
-            }
+/// Beads in one slice of the scaling drum.
+pub const SLICE_BEADS: usize = 10_000;
+
+/// Bump when the slice's preparation changes, so that an old cached slice is not reused.
+const SLICE_VERSION: u32 = 1;
+
+/// Simulated time the poured slice settles with the drum at rest, s.
+const SLICE_SETTLE: f64 = 0.25;
+
+/// Simulated time the settled slice then turns, s: about half a revolution, long enough for
+/// the cascading flow to establish itself.
+const SLICE_TURN: f64 = 0.5;
+
+/// The lifter drum of the scaling cases, built from identical slices along its axis.
+///
+/// One slice is a drum of length half its diameter with 8 rectangular lifters (4% of the
+/// diameter high and wide), turning at 70% of its critical speed, holding
+/// [`SLICE_BEADS`] beads of radius 2.5 mm (a bed of about a third of the drum's volume).
+/// A drum of `n` beads is `n / SLICE_BEADS` slices long, so every size has the same bed
+/// depth, pressure and flow, and the cost per particle-step compares the code, not the physics.
+/// The shell is a mesh; the caps are analytic discs.
+#[derive(Clone, Copy, Debug)]
+pub struct ScalingDrum {
+    pub bead_radius: f64,
+    pub diameter: f64,
+    /// Length of one slice.
+    pub slice_length: f64,
+    pub lifter: f64,
+    /// Angular speed, rad/s.
+    pub omega: f64,
+}
+
+impl Default for ScalingDrum {
+    fn default() -> Self {
+        let r: f64 = 0.0025;
+        // Sized as the drum that holds the slice's beads on an FCC lattice of touching
+        // spheres (a^3 / 4 per bead, a = 2 sqrt(2) R) at 30% of its volume pi D^3 / 8.
+        let a = 2.0 * r * 2f64.sqrt();
+        let diameter =
+            (8.0 * SLICE_BEADS as f64 * a.powi(3) / 4.0 / (0.3 * std::f64::consts::PI)).cbrt();
+        Self {
+            bead_radius: r,
+            diameter,
+            slice_length: 0.5 * diameter,
+            lifter: 0.04 * diameter,
+            omega: 0.7 * (9.81 / (0.5 * diameter)).sqrt(),
         }
     }
-    if sites.len() < n {
-        return Err(format!(
-            "the drum holds only {} lattice sites for {n} beads",
-            sites.len()
-        ));
+}
+
+/// A turned slice of the scaling drum: its beads and the angle the drum had turned when they
+/// were saved.
+#[derive(Clone, Debug)]
+pub struct ScalingSlice {
+    pub beads: Vec<ParticleInit>,
+    pub angle: f64,
+}
+
+impl ScalingDrum {
+    /// Writes the shell of a drum `slices` long, turned by `angle` about its axis, to `path`.
+    fn write_shell(&self, slices: usize, angle: f64, path: &Path) -> Result<(), String> {
+        let spec = DrumSpec {
+            diameter: self.diameter,
+            length: slices as f64 * self.slice_length,
+            segments: 180,
+            lifters: Some(Lifters {
+                count: 8,
+                height: self.lifter,
+                width: self.lifter,
+                profile: LifterProfile::Rectangle,
+            }),
+        };
+        let turn = crate::Quat::from_rotation_z(angle);
+        let triangles: Vec<[Vec3; 3]> = spec
+            .triangles(false)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|t| t.map(|v| turn * v))
+            .collect();
+        crate::wall::stl::write(path, &triangles).map_err(|e| format!("{}: {e}", path.display()))
     }
-    sites.sort_by(|a, b| {
-        a.y.total_cmp(&b.y)
-            .then(a.x.total_cmp(&b.x))
-            .then(a.z.total_cmp(&b.z))
-    });
-    let material = scene.particles[0].material;
-    scene.particles = sites[..n]
-        .iter()
-        .map(|&position| ParticleInit {
-            position,
-            velocity: Vec3::ZERO,
-            angular_velocity: Vec3::ZERO,
-            radius: r,
-            material,
-            tag: 0,
-        })
-        .collect();
-    Ok(scene)
+
+    /// The case file of a drum `slices` long whose shell is the STL file `stl_name` next to
+    /// it, turning from `start`, with the `[[particles]]` table `particles`.
+    fn case_text(&self, slices: usize, stl_name: &str, start: f64, particles: &str) -> String {
+        let radius = 0.5 * self.diameter;
+        let length = slices as f64 * self.slice_length;
+        let margin = 0.1 * self.diameter;
+        let rpm = self.omega * 60.0 / std::f64::consts::TAU;
+        let rotation = format!(
+            "rotation = {{ rpm = {rpm}, start = {start}, axis = [0, 0, 1], axis_point = [0, 0, 0] }}"
+        );
+        format!(
+            "[simulation]\ndt = 5e-6\nduration = 1\nimpact_velocity = 2.0\nallow_initial_overlap = true\nseed = 1\n\
+             domain = {{ min = [{lo}, {lo}, {zlo}], max = [{hi}, {hi}, {zhi}] }}\n\n\
+             [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n\
+             [[material]]\nname = \"beads\"\nyoungs_modulus = 1e8\npoisson = 0.25\ndensity = 2500\n\n\
+             [[material]]\nname = \"liner\"\nyoungs_modulus = 1e9\npoisson = 0.3\n\n\
+             [[pair]]\nmaterials = [\"beads\", \"beads\"]\nfriction = 0.3\nrestitution = 0.8\n\n\
+             [[pair]]\nmaterials = [\"beads\", \"liner\"]\nfriction = 0.5\nrestitution = 0.7\n\n\
+             [[wall]]\nname = \"shell\"\nkind = \"mesh\"\nmaterial = \"liner\"\nfile = \"{file}\"\n{rotation}\n\n\
+             [[wall]]\nname = \"back\"\nkind = \"disc\"\nmaterial = \"liner\"\ncentre = [0, 0, {zb}]\nnormal = [0, 0, 1]\nradius = {radius}\n{rotation}\n\n\
+             [[wall]]\nname = \"front\"\nkind = \"disc\"\nmaterial = \"liner\"\ncentre = [0, 0, {zf}]\nnormal = [0, 0, -1]\nradius = {radius}\n{rotation}\n\n\
+             [[particles]]\nmaterial = \"beads\"\nradius = {r}\n{particles}\n",
+            lo = -radius - margin,
+            hi = radius + margin,
+            zlo = -0.5 * length - margin,
+            zhi = 0.5 * length + margin,
+            file = stl_name,
+            zb = -0.5 * length,
+            zf = 0.5 * length,
+            r = self.bead_radius,
+        )
+    }
+
+    /// One slice, poured, settled and turned, read from `cache` or made there (a few minutes
+    /// on two threads; `progress` is told the fraction done).
+    pub fn slice(
+        &self,
+        cache: &Path,
+        threads: usize,
+        mut progress: impl FnMut(f64) + Send,
+    ) -> Result<ScalingSlice, String> {
+        let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
+        let beads_file = cache.join(format!("{name}.csv"));
+        let angle_file = cache.join(format!("{name}.angle"));
+        if let (Ok(csv), Ok(angle)) = (
+            std::fs::read_to_string(&beads_file),
+            std::fs::read_to_string(&angle_file),
+        ) && let (Ok(beads), Ok(angle)) = (
+            crate::output::csv::read_particles(&csv, 0),
+            angle.trim().parse::<f64>(),
+        ) && beads.len() == SLICE_BEADS
+        {
+            return Ok(ScalingSlice { beads, angle });
+        }
+        std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
+        let stl = cache.join(format!("{name}.stl"));
+        self.write_shell(1, 0.0, &stl)?;
+        // Poured at random inside the lifters' circle, clear of the caps.
+        let r = self.bead_radius;
+        let fill = format!(
+            "count = {SLICE_BEADS}\nregion = {{ kind = \"cylinder\", centre = [0, 0, 0], axis = [0, 0, 1], radius = {}, length = {} }}",
+            0.5 * self.diameter - self.lifter - 1.5 * r,
+            self.slice_length - 3.0 * r
+        );
+        let text = self.case_text(1, &format!("{name}.stl"), SLICE_SETTLE, &fill);
+        let scene = crate::config::load_str(&text, &cache.join(format!("{name}.toml")))
+            .map_err(|e| e.to_string())?;
+        let mut sim = scene.simulation().map_err(|e| e.to_string())?;
+        sim.set_threads(threads).map_err(|e| e.to_string())?;
+        let steps = ((SLICE_SETTLE + SLICE_TURN) / scene.dt).round() as u64;
+        sim.with_threads(|sim| {
+            for k in 0..steps {
+                sim.step();
+                if k % 1000 == 0 {
+                    progress(k as f64 / steps as f64);
+                }
+            }
+        });
+        sim.check_health().map_err(|e| e.to_string())?;
+        let angle = sim.drive().map_or(0.0, |d| d.angle(sim.time()));
+        crate::output::csv::write_particles(&beads_file, sim.particles())
+            .map_err(|e| format!("{}: {e}", beads_file.display()))?;
+        std::fs::write(&angle_file, format!("{angle}\n"))
+            .map_err(|e| format!("{}: {e}", angle_file.display()))?;
+        let beads = crate::output::csv::read_particles(
+            &std::fs::read_to_string(&beads_file)
+                .map_err(|e| format!("{}: {e}", beads_file.display()))?,
+            0,
+        )
+        .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
+        Ok(ScalingSlice { beads, angle })
+    }
+
+    /// The drum of `n` beads (a multiple of the slice's count): `n / SLICE_BEADS` copies of
+    /// `slice` side by side along the axis, the shell turned to where the slice left it and
+    /// turning on at the same speed. The shell is written to `dir`. The beads keep their
+    /// velocities; the tangential springs of their contacts start from zero.
+    pub fn scene(&self, n: usize, slice: &ScalingSlice, dir: &Path) -> Result<Scene, String> {
+        let unit = slice.beads.len();
+        if unit == 0 || n == 0 || !n.is_multiple_of(unit) {
+            return Err(format!(
+                "the scaling drums are built from slices of {unit} beads; \
+                 {n} is not a multiple of {unit}"
+            ));
+        }
+        let slices = n / unit;
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let stl_name = format!("scaling-drum-{slices}.stl");
+        self.write_shell(slices, slice.angle, &dir.join(&stl_name))?;
+        let text = self.case_text(slices, &stl_name, 0.0, "positions = [[0, 0, 0]]");
+        let mut scene =
+            crate::config::load_str(&text, &dir.join("scaling.toml")).map_err(|e| e.to_string())?;
+        let material = scene.particles[0].material;
+        scene.particles = (0..slices)
+            .flat_map(|k| {
+                let shift = (k as f64 - 0.5 * (slices - 1) as f64) * self.slice_length;
+                slice.beads.iter().map(move |b| ParticleInit {
+                    position: b.position + Vec3::new(0.0, 0.0, shift),
+                    material,
+                    tag: k as u32,
+                    ..*b
+                })
+            })
+            .collect();
+        // The drum turns on from the slice's angle: its time starts at zero, so the mesh
+        // carries the angle and the caps are symmetric.
+        Ok(scene)
+    }
 }
 
 /// The results as a table.
@@ -236,4 +343,71 @@ pub fn table(results: &[BenchResult]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A slice of three beads, resting against the back cap, the shell and the front cap.
+    fn toy_slice(drum: &ScalingDrum) -> ScalingSlice {
+        let (r, l) = (drum.bead_radius, drum.slice_length);
+        let bead = |x: f64, y: f64, z: f64| ParticleInit {
+            position: Vec3::new(x, y, z),
+            velocity: Vec3::new(0.1, 0.0, 0.0),
+            angular_velocity: Vec3::ZERO,
+            radius: r,
+            material: 0,
+            tag: 0,
+        };
+        ScalingSlice {
+            beads: vec![
+                bead(0.0, -0.05, -0.5 * l + r),
+                bead(0.0, -0.5 * drum.diameter + r, 0.0),
+                bead(0.01, -0.05, 0.5 * l - r),
+            ],
+            angle: 0.3,
+        }
+    }
+
+    #[test]
+    fn the_drum_is_the_slice_repeated_along_its_axis() {
+        let drum = ScalingDrum::default();
+        let slice = toy_slice(&drum);
+        let dir = std::env::temp_dir().join(format!("tumble-scaling-{}", std::process::id()));
+        let scene = drum.scene(9, &slice, &dir).expect("three slices");
+        assert_eq!(scene.particles.len(), 9);
+        for (k, copy) in scene.particles.chunks(3).enumerate() {
+            let shift = (k as f64 - 1.0) * drum.slice_length;
+            for (b, s) in copy.iter().zip(&slice.beads) {
+                assert_eq!(b.tag, k as u32);
+                assert_eq!(b.velocity, s.velocity);
+                assert!((b.position - s.position - Vec3::new(0.0, 0.0, shift)).length() < 1e-15);
+            }
+        }
+        // The copies meet where the slices' caps were: the front bead of one copy and the
+        // back bead of the next are one diameter apart, not overlapping.
+        let gap = scene.particles[3].position.z - scene.particles[2].position.z;
+        assert!((gap - 2.0 * drum.bead_radius).abs() < 1e-12, "{gap}");
+        // The caps bound the whole length.
+        let length = 3.0 * drum.slice_length;
+        let zs: Vec<f64> = scene.particles.iter().map(|b| b.position.z).collect();
+        let lo = zs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert!((lo + 0.5 * length - drum.bead_radius).abs() < 1e-12);
+        assert!((hi - 0.5 * length + drum.bead_radius).abs() < 1e-12);
+        // The shell is turned to the slice's angle: the trailing foot of lifter 0, at
+        // (sqrt(R^2 - w^2/4), -w/2) unturned, is there turned by 0.3 rad and not unturned.
+        let crate::wall::Shape::Mesh(shell) = &scene.walls[0].shape else {
+            panic!("the shell is a mesh")
+        };
+        let (r, w) = (0.5 * drum.diameter, drum.lifter);
+        let foot = Vec3::new((r * r - 0.25 * w * w).sqrt(), -0.5 * w, 0.5 * length);
+        let has = |p: Vec3| shell.vertices().iter().any(|v| (*v - p).length() < 1e-6);
+        assert!(has(crate::Quat::from_rotation_z(0.3) * foot));
+        assert!(!has(foot));
+        let err = drum.scene(10, &slice, &dir).expect_err("not whole slices");
+        assert!(err.contains("not a multiple of 3"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -79,10 +79,14 @@ enum Command {
         /// Runs of each case and thread count (all are printed).
         #[arg(long, default_value_t = 1)]
         repeat: usize,
-        /// Lifter drums of these particle counts (e.g. 10000,100000,1000000), each timed over
-        /// 500 steps after 10 untimed ones.
+        /// Lifter drums of these particle counts (multiples of 10000, e.g.
+        /// 10000,100000,1000000), each timed over 500 steps after 10 untimed ones. The drums
+        /// are copies of one turned slice of 10,000 beads side by side along the axis.
         #[arg(long, value_delimiter = ',')]
         scaling: Vec<usize>,
+        /// Where the scaling drum's prepared slice is kept (it takes minutes to make).
+        #[arg(long, default_value = "target/tumble-bench")]
+        cache: PathBuf,
     },
     /// Analyse a run's outputs: steady-window statistics of every observable, the angle of
     /// repose, the torque check, mixing and the regime, into DIR/summary.json and summary.md.
@@ -296,6 +300,7 @@ fn bench_command(
     warmup: u64,
     repeat: usize,
     scaling: &[usize],
+    cache: &std::path::Path,
 ) -> ExitCode {
     if cases.is_empty() && scaling.is_empty() {
         cases = vec![
@@ -339,28 +344,39 @@ fn bench_command(
             return ExitCode::from(1);
         }
     }
-    let dir = std::env::temp_dir().join(format!("tumble-bench-{}", std::process::id()));
-    for &n in scaling {
-        let scene = match tumble::bench::scaling_scene(n, &dir) {
+    if !scaling.is_empty() {
+        let drum = tumble::bench::ScalingDrum::default();
+        let workers = threads.iter().copied().max().unwrap_or(1);
+        let slice = match drum.slice(cache, workers, |f| {
+            eprint!(
+                "\rpreparing the scaling drum's slice (once, kept in {}): {:3.0}%",
+                cache.display(),
+                100.0 * f
+            )
+        }) {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("tumble bench: {e}");
+                eprintln!("\ntumble bench: {e}");
                 return ExitCode::from(1);
             }
         };
-        if !timed(format!("lifter drum, {n} beads"), &scene, 10, 500) {
-            return ExitCode::from(1);
+        eprintln!();
+        let dir = std::env::temp_dir().join(format!("tumble-bench-{}", std::process::id()));
+        for &n in scaling {
+            let scene = match drum.scene(n, &slice, &dir) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("tumble bench: {e}");
+                    return ExitCode::from(1);
+                }
+            };
+            if !timed(format!("lifter drum, {n} beads"), &scene, 10, 500) {
+                return ExitCode::from(1);
+            }
         }
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    let _ = std::fs::remove_dir_all(&dir);
     print!("{}", tumble::bench::table(&results));
-    if !scaling.is_empty() {
-        println!(
-            "note: the scaling drums start as a lattice above the shell and fall for the whole \
-             timed window; their contacts per particle are a relaxation transient that depends on \
-             the size, so compare the cost per contact (docs/performance.md, Scaling)"
-        );
-    }
     ExitCode::SUCCESS
 }
 
@@ -514,7 +530,8 @@ fn main() -> ExitCode {
             warmup,
             repeat,
             scaling,
-        } => bench_command(cases, &threads, steps, warmup, repeat, &scaling),
+            cache,
+        } => bench_command(cases, &threads, steps, warmup, repeat, &scaling, &cache),
         Command::Verify {
             quick,
             only,

@@ -179,7 +179,7 @@ struct Slot {
     force: Vec3,
     /// `n x F_t`: the torques are `a_i` and `a_j` times it (SPEC section 4).
     lever: Vec3,
-    /// Half the overlap, so that `a = R - h`; zero without contact.
+    /// Half the overlap, so that `a = R - h` (the slot is read only while its pair touches).
     half_overlap: f64,
 }
 
@@ -197,6 +197,11 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     pair_history: Vec<H::State>,
     pair_history_scratch: Vec<H::State>,
     slots: Vec<Slot>,
+    /// Per slot: 1 if its pair touches (its slot is valid) after a force evaluation; between
+    /// evaluations, 0 promises that the pair's history is clear. A byte per pair, so that the
+    /// pairs apart, most of a Verlet list, cost a byte of memory traffic instead of a slot and
+    /// a history.
+    touching: Vec<u8>,
     wall_chunks: Vec<WallChunk<H::State>>,
 }
 
@@ -276,6 +281,7 @@ struct PassOne<'a, N, T> {
 /// their own rows.
 struct PassOneOut<'a, S> {
     slots: &'a mut [Slot],
+    touching: &'a mut [u8],
     history: &'a mut [S],
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
@@ -295,6 +301,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         let at = ctx.neighbors.row_slots(mid).start - ctx.neighbors.row_slots(rows.start).start;
         let half = mid - rows.start;
         let (s1, s2) = out.slots.split_at_mut(at);
+        let (c1, c2) = out.touching.split_at_mut(at);
         let (h1, h2) = out.history.split_at_mut(at);
         let (f1, f2) = out.force.split_at_mut(half);
         let (t1, t2) = out.torque.split_at_mut(half);
@@ -305,6 +312,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                     rows.start..mid,
                     PassOneOut {
                         slots: s1,
+                        touching: c1,
                         history: h1,
                         force: f1,
                         torque: t1,
@@ -318,6 +326,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                     mid..rows.end,
                     PassOneOut {
                         slots: s2,
+                        touching: c2,
                         history: h2,
                         force: f2,
                         torque: t2,
@@ -351,15 +360,14 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                     t += (owner.r - slot.half_overlap) * slot.lever;
                 }
                 out.slots[k] = slot;
-            } else {
-                // Apart: the slot is clear and the history forgotten. Written only when they
-                // are not already, so pairs that stay apart cost no stores.
-                if out.slots[k].half_overlap > 0.0 {
-                    out.slots[k] = Slot::default();
-                }
+                out.touching[k] = 1;
+            } else if out.touching[k] != 0 {
+                // Apart after touching (or after a rebuild): the history is forgotten. A pair
+                // that stays apart reads only its flag.
                 if out.history[k] != H::State::default() {
                     out.history[k] = H::State::default();
                 }
+                out.touching[k] = 0;
             }
             k += 1;
         }
@@ -389,6 +397,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             pair_history: Vec::new(),
             pair_history_scratch: Vec::new(),
             slots: Vec::new(),
+            touching: Vec::new(),
             wall_chunks: Vec::new(),
         }
     }
@@ -422,6 +431,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         }
         self.pair_history.resize(n_slots, H::State::default());
         self.slots.resize(n_slots, Slot::default());
+        self.touching.resize(n_slots, 1);
         let p = &mut *input.particles;
         // Pass 1: every slot, and each owner's own row.
         let ctx = PassOne {
@@ -437,21 +447,22 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         };
         let out = PassOneOut {
             slots: &mut self.slots,
+            touching: &mut self.touching,
             history: &mut self.pair_history,
             force: &mut p.force,
             torque: &mut p.torque,
         };
         let stats = pass_one::<N, T, H>(&ctx, 0..neighbors.rows(), out, input.parallel);
         // Pass 2: each particle adds the slots in which it is the partner, in list order.
-        let slots = &self.slots;
+        let (slots, touching) = (&self.slots, &self.touching);
         let radius = &p.radius;
         let gather = |(c, (force, torque)): (usize, (&mut [Vec3], &mut [Vec3]))| {
             for k in 0..force.len() {
                 let i = c * CHUNK + k;
                 let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
                 for &s in neighbors.incoming(i) {
-                    let s = &slots[s as usize];
-                    if s.half_overlap > 0.0 {
+                    if touching[s as usize] != 0 {
+                        let s = &slots[s as usize];
                         f -= s.force;
                         if T::ENABLED {
                             t += (radius[i] - s.half_overlap) * s.lever;
@@ -637,9 +648,11 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
             H::reversed,
         );
         std::mem::swap(&mut self.pair_history, &mut self.pair_history_scratch);
-        // Slots are rewritten by every force evaluation; the new list starts them clear.
-        self.slots.clear();
+        // Slots are rewritten by every force evaluation; their flags say that any pair of the
+        // new list may have a history.
         self.slots.resize(neighbors.len(), Slot::default());
+        self.touching.clear();
+        self.touching.resize(neighbors.len(), 1);
     }
 
     fn reorder(&mut self, new_to_old: &[u32]) {
@@ -740,6 +753,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
             postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
         self.pair_history = vec![H::State::default(); neighbors.len()];
         self.slots = vec![Slot::default(); neighbors.len()];
+        self.touching = vec![1; neighbors.len()];
         for (i, j, s) in state.pairs {
             if i as usize >= neighbors.rows() {
                 return Err(format!(
