@@ -7,6 +7,7 @@
 //! results do not depend on them at all (not just to round-off).
 
 use crate::Vec3;
+use rayon::prelude::*;
 
 /// Tuning of the neighbour search.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,6 +33,9 @@ pub const NEW_PARTICLE: u32 = u32::MAX;
 /// each with the pair list) fit in a core's 256 KiB to 1 MiB L2 cache, so the order in memory
 /// costs nothing.
 pub const SORT_MIN_PARTICLES: usize = 1024;
+
+/// Rows per work unit of a parallel list build.
+const BUILD_CHUNK: usize = 2048;
 
 impl NeighborSettings {
     /// The settings with the defaults: skin `skin`, smallest cells, default reordering.
@@ -78,6 +82,10 @@ pub struct NeighborList {
     cell_start: Vec<u32>,
     cell_members: Vec<u32>,
     cell_fill: Vec<u32>,
+    /// Search the rows in parallel (in fixed chunks: the list is the same either way).
+    parallel: bool,
+    /// Per chunk of rows: its partners and its rows' ends (scratch of the parallel search).
+    chunk_rows: Vec<(Vec<u32>, Vec<u32>)>,
 }
 
 impl NeighborList {
@@ -98,7 +106,14 @@ impl NeighborList {
             cell_start: Vec::new(),
             cell_members: Vec::new(),
             cell_fill: Vec::new(),
+            parallel: false,
+            chunk_rows: Vec::new(),
         }
+    }
+
+    /// Searches the rows of large lists on rayon's threads (the list is identical either way).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
     }
 
     pub fn settings(&self) -> &NeighborSettings {
@@ -236,16 +251,18 @@ impl NeighborList {
             &mut self.cell_members,
             &mut self.cell_fill,
         );
-        for i in 0..n {
-            let row_begin = self.partner.len();
+        // Row `i`: its partners `j > i` within reach, ascending.
+        let (cell_start, cell_members) = (&self.cell_start, &self.cell_members);
+        let search = |i: usize, out: &mut Vec<u32>| {
+            let row_begin = out.len();
             let xi = position[i];
             let c = coord(xi);
             for cz in c[2].saturating_sub(1)..=(c[2] + 1).min(d[2] - 1) {
                 for cy in c[1].saturating_sub(1)..=(c[1] + 1).min(d[1] - 1) {
                     for cx in c[0].saturating_sub(1)..=(c[0] + 1).min(d[0] - 1) {
                         let k = index([cx, cy, cz]);
-                        let members = &self.cell_members
-                            [self.cell_start[k] as usize..self.cell_start[k + 1] as usize];
+                        let members =
+                            &cell_members[cell_start[k] as usize..cell_start[k + 1] as usize];
                         for &j in members {
                             let j = j as usize;
                             if j <= i {
@@ -253,14 +270,39 @@ impl NeighborList {
                             }
                             let cutoff = radius[i] + radius[j] + skin;
                             if (position[j] - xi).length_squared() < cutoff * cutoff {
-                                self.partner.push(j as u32);
+                                out.push(j as u32);
                             }
                         }
                     }
                 }
             }
-            self.partner[row_begin..].sort_unstable();
-            self.row_start.push(self.partner.len() as u32);
+            out[row_begin..].sort_unstable();
+        };
+        if self.parallel && n >= 2 * BUILD_CHUNK {
+            // Fixed chunks of rows, each into its own buffers, joined in order: the same list
+            // as the serial search, at any thread count.
+            self.chunk_rows.resize_with(n.div_ceil(BUILD_CHUNK), Default::default);
+            self.chunk_rows
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(c, (partners, ends))| {
+                    partners.clear();
+                    ends.clear();
+                    for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                        search(i, partners);
+                        ends.push(partners.len() as u32);
+                    }
+                });
+            for (partners, ends) in &self.chunk_rows {
+                let base = self.partner.len() as u32;
+                self.partner.extend_from_slice(partners);
+                self.row_start.extend(ends.iter().map(|e| base + e));
+            }
+        } else {
+            for i in 0..n {
+                search(i, &mut self.partner);
+                self.row_start.push(self.partner.len() as u32);
+            }
         }
         // The transpose, by counting sort on the partner; slots are visited in ascending
         // order, so each sphere's incoming slots are in ascending order of their owner.
@@ -413,6 +455,27 @@ mod tests {
             }
         }
         pairs
+    }
+
+    #[test]
+    fn the_parallel_search_builds_the_serial_list() {
+        let mut rng = Rng::new(11);
+        let n = 5 * BUILD_CHUNK + 17;
+        let position: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.5)
+            .collect();
+        let radius: Vec<f64> = (0..n).map(|_| rng.range(0.005, 0.01)).collect();
+        let build = |parallel: bool| {
+            let mut list = NeighborList::new(NeighborSettings::with_skin(0.002));
+            list.set_parallel(parallel);
+            list.build(&position, &radius);
+            list
+        };
+        let (serial, parallel) = (build(false), build(true));
+        assert!(serial.len() > n / 2, "a list with pairs: {}", serial.len());
+        assert_eq!(serial.row_start, parallel.row_start);
+        assert_eq!(serial.partner, parallel.partner);
+        assert_eq!(serial.incoming_slot, parallel.incoming_slot);
     }
 
     #[test]

@@ -151,6 +151,7 @@ impl Simulation {
     /// Runs the force and integration chunks on `threads` threads (1: on the calling thread).
     /// The results do not depend on it, bit for bit.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), rayon::ThreadPoolBuildError> {
+        self.neighbors.set_parallel(threads > 1);
         self.pool = if threads > 1 {
             Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
