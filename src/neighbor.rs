@@ -281,7 +281,8 @@ impl NeighborList {
         if self.parallel && n >= 2 * BUILD_CHUNK {
             // Fixed chunks of rows, each into its own buffers, joined in order: the same list
             // as the serial search, at any thread count.
-            self.chunk_rows.resize_with(n.div_ceil(BUILD_CHUNK), Default::default);
+            self.chunk_rows
+                .resize_with(n.div_ceil(BUILD_CHUNK), Default::default);
             self.chunk_rows
                 .par_iter_mut()
                 .enumerate()
@@ -343,40 +344,65 @@ impl NeighborList {
     /// than `R_i + R_j`, so no contact's history is lost. When a reordering made the pair's
     /// owner the partner, the value is passed through `reverse` (a tangential displacement
     /// changes sign with the point of view).
-    pub fn carry_over<S: Copy + Default>(
+    pub fn carry_over<S: Copy + Default + Send + Sync>(
         &self,
         old: &[S],
         new: &mut Vec<S>,
-        reverse: impl Fn(S) -> S,
+        reverse: impl Fn(S) -> S + Sync,
     ) {
         new.clear();
         new.resize(self.partner.len(), S::default());
         let old_rows = self.previous_row_start.len() - 1;
         let old_slot = |i: usize| self.carry_slot.as_ref().map_or(i, |p| p[i] as usize);
-        for i in 0..self.rows() {
-            let oi = old_slot(i);
-            for b in self.row_slots(i) {
-                let oj = old_slot(self.partner[b] as usize);
-                let (owner, partner, reversed) = if oi < oj {
-                    (oi, oj, false)
-                } else {
-                    (oj, oi, true)
-                };
-                // A new particle (NEW_PARTICLE) is never a previous owner, nor a previous
-                // partner: its pairs start afresh.
-                if owner >= old_rows || partner == NEW_PARTICLE as usize {
-                    continue;
-                }
-                let row = self.previous_row_start[owner] as usize
-                    ..self.previous_row_start[owner + 1] as usize;
-                if let Ok(a) = self.previous_partner[row.clone()].binary_search(&(partner as u32)) {
-                    let value = old[row.start + a];
-                    new[b] = if reversed { reverse(value) } else { value };
+        // Rows `rows`, whose slots begin at `first`, into `out`.
+        let carry = |rows: std::ops::Range<usize>, first: usize, out: &mut [S]| {
+            for i in rows {
+                let oi = old_slot(i);
+                for b in self.row_slots(i) {
+                    let oj = old_slot(self.partner[b] as usize);
+                    let (owner, partner, reversed) = if oi < oj {
+                        (oi, oj, false)
+                    } else {
+                        (oj, oi, true)
+                    };
+                    // A new particle (NEW_PARTICLE) is never a previous owner, nor a previous
+                    // partner: its pairs start afresh.
+                    if owner >= old_rows || partner == NEW_PARTICLE as usize {
+                        continue;
+                    }
+                    let row = self.previous_row_start[owner] as usize
+                        ..self.previous_row_start[owner + 1] as usize;
+                    if let Ok(a) =
+                        self.previous_partner[row.clone()].binary_search(&(partner as u32))
+                    {
+                        let value = old[row.start + a];
+                        out[b - first] = if reversed { reverse(value) } else { value };
+                    }
                 }
             }
+        };
+        let n = self.rows();
+        if self.parallel && n >= 2 * BUILD_CHUNK {
+            // Each pair's value is found independently: chunks of rows, each writing its own
+            // slots.
+            let mut parts = Vec::with_capacity(n.div_ceil(BUILD_CHUNK));
+            let mut rest = &mut new[..];
+            for c in 0..n.div_ceil(BUILD_CHUNK) {
+                let rows = c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n);
+                let first = self.row_start[rows.start] as usize;
+                let (part, tail) = rest.split_at_mut(self.row_start[rows.end] as usize - first);
+                rest = tail;
+                parts.push((rows, first, part));
+            }
+            parts
+                .into_par_iter()
+                .for_each(|(rows, first, part)| carry(rows, first, part));
+        } else {
+            carry(0..n, 0, new);
         }
     }
 }
+
 /// Counting sort of the indices `0..keys.len()` by key (each key below `buckets`): bucket `b`
 /// holds `members[start[b]..start[b + 1]]`, in ascending index. `fill` is scratch.
 fn bucket(
@@ -476,6 +502,24 @@ mod tests {
         assert_eq!(serial.row_start, parallel.row_start);
         assert_eq!(serial.partner, parallel.partner);
         assert_eq!(serial.incoming_slot, parallel.incoming_slot);
+        // Carried over to a list built after the spheres moved, by both searches.
+        let moved: Vec<Vec3> = position
+            .iter()
+            .map(|x| *x + Vec3::new(rng.range(-1.0, 1.0), rng.uniform(), 0.0) * 1e-3)
+            .collect();
+        let values: Vec<u32> = (0..serial.len() as u32).collect();
+        let carried = |mut list: NeighborList| {
+            list.build(&moved, &radius);
+            let mut new = Vec::new();
+            list.carry_over(&values, &mut new, |v| v);
+            new
+        };
+        let (a, b) = (carried(serial), carried(parallel));
+        assert!(
+            a.iter().filter(|&&v| v != 0).count() > a.len() / 2,
+            "most pairs survive"
+        );
+        assert_eq!(a, b);
     }
 
     #[test]
