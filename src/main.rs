@@ -344,6 +344,18 @@ fn bench_command(
             return ExitCode::from(1);
         }
     }
+    if let Some(&n) = scaling
+        .iter()
+        .find(|&&n| n == 0 || !n.is_multiple_of(tumble::bench::SLICE_BEADS))
+    {
+        eprintln!(
+            "tumble bench: --scaling {n}: the scaling drums are whole slices of {} beads; \
+             give multiples of {}, e.g. --scaling 10000,100000,1000000",
+            tumble::bench::SLICE_BEADS,
+            tumble::bench::SLICE_BEADS
+        );
+        return ExitCode::from(2);
+    }
     if !scaling.is_empty() {
         let drum = tumble::bench::ScalingDrum::default();
         let workers = threads.iter().copied().max().unwrap_or(1);

@@ -266,3 +266,19 @@ fn verify_prints_the_table_and_writes_the_report() {
     let unknown = tumble().args(["verify", "--only", "t99"]).output().unwrap();
     assert_eq!(unknown.status.code(), Some(2));
 }
+
+#[test]
+fn bench_refuses_a_scaling_count_that_is_not_whole_slices_before_preparing_anything() {
+    let cache = scratch("bench_scaling_count");
+    let out = tumble()
+        .args(["bench", "--scaling", "10000,15000", "--cache"])
+        .arg(&cache)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "bad input is exit code 2");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--scaling 15000"), "{err}");
+    assert!(err.contains("multiples of 10000"), "{err}");
+    // Refused up front: no slice was poured into the cache.
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 0);
+}
