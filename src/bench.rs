@@ -140,6 +140,19 @@ impl Default for ScalingDrum {
     }
 }
 
+/// How many slices of `unit` beads make `n` beads, or why `n` is not a drum size.
+pub fn whole_slices(n: usize, unit: usize) -> Result<usize, String> {
+    if unit == 0 || n == 0 || !n.is_multiple_of(unit) {
+        return Err(format!(
+            "the scaling drums are whole slices of {unit} beads; {n} is not a multiple of \
+             {unit}: give multiples of {unit}, e.g. {unit},{},{}",
+            10 * unit,
+            100 * unit
+        ));
+    }
+    Ok(n / unit)
+}
+
 /// A turned slice of the scaling drum: its beads and the angle the drum had turned when they
 /// were saved.
 #[derive(Clone, Debug)]
@@ -216,15 +229,28 @@ impl ScalingDrum {
         let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
         let beads_file = cache.join(format!("{name}.csv"));
         let angle_file = cache.join(format!("{name}.angle"));
-        if let (Ok(csv), Ok(angle)) = (
-            std::fs::read_to_string(&beads_file),
-            std::fs::read_to_string(&angle_file),
-        ) && let (Ok(beads), Ok(angle)) = (
-            crate::output::csv::read_particles(&csv, 0),
-            angle.trim().parse::<f64>(),
-        ) && beads.len() == SLICE_BEADS
-        {
-            return Ok(ScalingSlice { beads, angle });
+        let read = || -> Result<ScalingSlice, String> {
+            let text = |path: &Path| {
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
+            };
+            let beads = crate::output::csv::read_particles(&text(&beads_file)?, 0)
+                .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
+            let angle = text(&angle_file)?
+                .trim()
+                .parse::<f64>()
+                .map_err(|e| format!("{}: {e}", angle_file.display()))?;
+            if beads.len() != SLICE_BEADS {
+                return Err(format!(
+                    "{}: {} beads, not {SLICE_BEADS}",
+                    beads_file.display(),
+                    beads.len()
+                ));
+            }
+            Ok(ScalingSlice { beads, angle })
+        };
+        // A missing or damaged cache is made again.
+        if let Ok(slice) = read() {
+            return Ok(slice);
         }
         std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
         let stl = cache.join(format!("{name}.stl"));
@@ -256,13 +282,8 @@ impl ScalingDrum {
             .map_err(|e| format!("{}: {e}", beads_file.display()))?;
         std::fs::write(&angle_file, format!("{angle}\n"))
             .map_err(|e| format!("{}: {e}", angle_file.display()))?;
-        let beads = crate::output::csv::read_particles(
-            &std::fs::read_to_string(&beads_file)
-                .map_err(|e| format!("{}: {e}", beads_file.display()))?,
-            0,
-        )
-        .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
-        Ok(ScalingSlice { beads, angle })
+        // Read back, so that a fresh slice and a cached one are the same numbers.
+        read()
     }
 
     /// The drum of `n` beads (a multiple of the slice's count): `n / SLICE_BEADS` copies of
@@ -270,14 +291,7 @@ impl ScalingDrum {
     /// turning on at the same speed. The shell is written to `dir`. The beads keep their
     /// velocities; the tangential springs of their contacts start from zero.
     pub fn scene(&self, n: usize, slice: &ScalingSlice, dir: &Path) -> Result<Scene, String> {
-        let unit = slice.beads.len();
-        if unit == 0 || n == 0 || !n.is_multiple_of(unit) {
-            return Err(format!(
-                "the scaling drums are built from slices of {unit} beads; \
-                 {n} is not a multiple of {unit}"
-            ));
-        }
-        let slices = n / unit;
+        let slices = whole_slices(n, slice.beads.len())?;
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let stl_name = format!("scaling-drum-{slices}.stl");
         self.write_shell(slices, slice.angle, &dir.join(&stl_name))?;
@@ -408,6 +422,7 @@ mod tests {
         assert!(!has(foot));
         let err = drum.scene(10, &slice, &dir).expect_err("not whole slices");
         assert!(err.contains("not a multiple of 3"), "{err}");
+        assert!(err.contains("give multiples of 3"), "{err}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

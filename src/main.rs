@@ -344,16 +344,12 @@ fn bench_command(
             return ExitCode::from(1);
         }
     }
-    if let Some(&n) = scaling
-        .iter()
-        .find(|&&n| n == 0 || !n.is_multiple_of(tumble::bench::SLICE_BEADS))
-    {
-        eprintln!(
-            "tumble bench: --scaling {n}: the scaling drums are whole slices of {} beads; \
-             give multiples of {}, e.g. --scaling 10000,100000,1000000",
-            tumble::bench::SLICE_BEADS,
-            tumble::bench::SLICE_BEADS
-        );
+    if let Some((n, e)) = scaling.iter().find_map(|&n| {
+        tumble::bench::whole_slices(n, tumble::bench::SLICE_BEADS)
+            .err()
+            .map(|e| (n, e))
+    }) {
+        eprintln!("tumble bench: --scaling {n}: {e}");
         return ExitCode::from(2);
     }
     if !scaling.is_empty() {

@@ -37,6 +37,11 @@ pub const SORT_MIN_PARTICLES: usize = 1024;
 /// Rows per work unit of a parallel list build.
 const BUILD_CHUNK: usize = 2048;
 
+/// The rows of work unit `c` of `n` rows.
+fn row_chunk(c: usize, n: usize) -> std::ops::Range<usize> {
+    c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n)
+}
+
 impl NeighborSettings {
     /// The settings with the defaults: skin `skin`, smallest cells, default reordering.
     pub fn with_skin(skin: f64) -> Self {
@@ -114,6 +119,11 @@ impl NeighborList {
     /// Searches the rows of large lists on rayon's threads (the list is identical either way).
     pub fn set_parallel(&mut self, parallel: bool) {
         self.parallel = parallel;
+    }
+
+    /// Whether `n` rows are worth splitting into [`row_chunk`]s on threads.
+    fn parallel_rows(&self, n: usize) -> bool {
+        self.parallel && n >= 2 * BUILD_CHUNK
     }
 
     pub fn settings(&self) -> &NeighborSettings {
@@ -278,7 +288,7 @@ impl NeighborList {
             }
             out[row_begin..].sort_unstable();
         };
-        if self.parallel && n >= 2 * BUILD_CHUNK {
+        if self.parallel_rows(n) {
             // Fixed chunks of rows, each into its own buffers, joined in order: the same list
             // as the serial search, at any thread count.
             self.chunk_rows
@@ -289,7 +299,7 @@ impl NeighborList {
                 .for_each(|(c, (partners, ends))| {
                     partners.clear();
                     ends.clear();
-                    for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                    for i in row_chunk(c, n) {
                         search(i, partners);
                         ends.push(partners.len() as u32);
                     }
@@ -382,13 +392,13 @@ impl NeighborList {
             }
         };
         let n = self.rows();
-        if self.parallel && n >= 2 * BUILD_CHUNK {
+        if self.parallel_rows(n) {
             // Each pair's value is found independently: chunks of rows, each writing its own
             // slots.
             let mut parts = Vec::with_capacity(n.div_ceil(BUILD_CHUNK));
             let mut rest = &mut new[..];
             for c in 0..n.div_ceil(BUILD_CHUNK) {
-                let rows = c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n);
+                let rows = row_chunk(c, n);
                 let first = self.row_start[rows.start] as usize;
                 let (part, tail) = rest.split_at_mut(self.row_start[rows.end] as usize - first);
                 rest = tail;
