@@ -157,6 +157,13 @@ impl NeighborList {
         &self.incoming_slot[self.incoming_start[j] as usize..self.incoming_start[j + 1] as usize]
     }
 
+    /// The first row whose pair slots begin at `slot` or later (`rows()` if none).
+    pub fn first_row_from(&self, slot: usize) -> usize {
+        self.row_start
+            .partition_point(|&s| (s as usize) < slot)
+            .min(self.rows())
+    }
+
     /// The pair slots of row `i` (those in which `i` is the owner).
     #[inline(always)]
     pub fn row_slots(&self, i: usize) -> std::ops::Range<usize> {

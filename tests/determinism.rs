@@ -1,6 +1,8 @@
 //! Bit-identical results at any thread count (issue 5): forces are computed into per-pair slots
 //! and per-chunk wall buffers, then summed in a fixed order, so the threads only change who does
-//! the work, never the arithmetic.
+//! the work, never the arithmetic. (The pair kernel splits its first pass into two tasks per
+//! thread and gathers inside a task where it can: five threads make ten tasks, with particles
+//! left over at every task boundary.)
 
 mod common;
 use common::*;
@@ -9,7 +11,7 @@ use tumble::geometry::{DrumSpec, LifterProfile, Lifters};
 use tumble::sim::PARALLEL_MIN_PARTICLES;
 
 #[test]
-fn one_and_two_threads_give_the_same_bits() {
+fn one_two_and_five_threads_give_the_same_bits() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("determinism");
     std::fs::create_dir_all(&dir).unwrap();
     // A lifter drum as a mesh (so mesh walls run in chunks too) plus analytic end caps.
@@ -58,7 +60,7 @@ fn one_and_two_threads_give_the_same_bits() {
         }
         (sim, pp, pw)
     };
-    let ((one, pp, pw), (two, _, _)) = (run(1), run(2));
+    let ((one, pp, pw), (two, _, _), (five, _, _)) = (run(1), run(2), run(5));
     assert!(
         one.particles().len() >= PARALLEL_MIN_PARTICLES,
         "big enough to run in parallel"
@@ -67,12 +69,24 @@ fn one_and_two_threads_give_the_same_bits() {
         pp > 100_000 && pw > 1_000,
         "contacts over the run: {pp} particle-particle, {pw} wall"
     );
-    let (a, b) = (one.particles(), two.particles());
-    for i in 0..a.len() {
-        assert_eq!(a.position[i], b.position[i], "particle {i}");
-        assert_eq!(a.velocity[i], b.velocity[i], "particle {i}");
-        assert_eq!(a.angular_velocity[i], b.angular_velocity[i], "particle {i}");
+    for other in [&two, &five] {
+        let (a, b) = (one.particles(), other.particles());
+        let threads = other.threads();
+        for i in 0..a.len() {
+            assert_eq!(
+                a.position[i], b.position[i],
+                "particle {i}, {threads} threads"
+            );
+            assert_eq!(
+                a.velocity[i], b.velocity[i],
+                "particle {i}, {threads} threads"
+            );
+            assert_eq!(
+                a.angular_velocity[i], b.angular_velocity[i],
+                "particle {i}, {threads} threads"
+            );
+        }
+        assert_eq!(one.wall_loads(), other.wall_loads());
+        assert_eq!(one.contact_stats(), other.contact_stats());
     }
-    assert_eq!(one.wall_loads(), two.wall_loads());
-    assert_eq!(one.contact_stats(), two.contact_stats());
 }

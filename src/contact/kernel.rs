@@ -186,9 +186,10 @@ struct Slot {
 /// The generic kernel.
 ///
 /// Particle-particle forces are computed in two passes: each pair slot of the Verlet list gets
-/// its force, torque lever and half overlap (in fixed chunks of slots), then each particle sums
-/// its own slots and those in which it is the partner, in list order (in fixed chunks of
-/// particles). Particle-wall forces are computed per chunk of particles, each chunk keeping its
+/// its force, torque lever and half overlap, and each owner sums its own row (pass 1); then
+/// each particle adds the slots in which it is the partner, in ascending order of the owner
+/// (pass 2). Pass 2 of a chunk of particles follows pass 1 of the same chunk at once wherever
+/// the slots it reads are done, while they are still in cache (see [`pass_one`]). Particle-wall forces are computed per chunk of particles, each chunk keeping its
 /// own contact histories and its share of the wall loads, which are summed in chunk order.
 /// Nothing depends on how many threads run the chunks.
 pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
@@ -202,6 +203,8 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     /// pairs apart, most of a Verlet list, cost a byte of memory traffic instead of a slot and
     /// a history.
     touching: Vec<u8>,
+    /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
+    gathered: Vec<u8>,
     wall_chunks: Vec<WallChunk<H::State>>,
 }
 
@@ -285,26 +288,42 @@ struct PassOneOut<'a, S> {
     history: &'a mut [S],
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
+    /// Per row: 1 if pass 2 was done for it in pass 1 (see [`pass_one`]).
+    gathered: &'a mut [u8],
 }
 
 /// Pass 1 over the rows `rows`: every slot's force, and each owner's sum over its own row (in
-/// row order). In parallel it halves the rows recursively down to `CHUNK` rows per task; every
-/// result is the same either way.
+/// row order). With `split = Some(m)` it halves the rows recursively (at the middle pair) into
+/// tasks of at most about `m` pairs or `CHUNK` rows, run in parallel. Large tasks leave few
+/// particles to [`gather_left_over`] (those within a layer of cells of a task's first row);
+/// the results do not depend on the split.
+///
+/// Within a task, each chunk of `CHUNK` rows is followed at once by pass 2 for those of its
+/// particles whose incoming slots all belong to the task's rows: their owners come before
+/// them, so those slots are done, and were written so recently that they are still in cache.
+/// The other particles (those near the task's first row, of which some owners belong to the
+/// task before) are left to [`gather_left_over`]. Either way each particle adds its own row
+/// and then its incoming slots in ascending order, so every result is the same at any thread
+/// count; on one thread the task is every row and nothing is left over.
 fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     ctx: &PassOne<'_, N, T>,
     rows: std::ops::Range<usize>,
-    out: PassOneOut<'_, H::State>,
-    parallel: bool,
+    mut out: PassOneOut<'_, H::State>,
+    split: Option<usize>,
 ) -> ContactStats {
-    if parallel && rows.len() > CHUNK {
-        let mid = rows.start + rows.len() / 2;
-        let at = ctx.neighbors.row_slots(mid).start - ctx.neighbors.row_slots(rows.start).start;
+    let nb = ctx.neighbors;
+    let task_slots = nb.row_slots(rows.start).start..nb.row_slots(rows.end - 1).end;
+    if split.is_some_and(|m| task_slots.len() > m && rows.len() > 2 * CHUNK) {
+        let middle = nb.first_row_from(task_slots.start + task_slots.len() / 2);
+        let mid = middle.clamp(rows.start + CHUNK, rows.end - CHUNK);
+        let at = nb.row_slots(mid).start - task_slots.start;
         let half = mid - rows.start;
         let (s1, s2) = out.slots.split_at_mut(at);
         let (c1, c2) = out.touching.split_at_mut(at);
         let (h1, h2) = out.history.split_at_mut(at);
         let (f1, f2) = out.force.split_at_mut(half);
         let (t1, t2) = out.torque.split_at_mut(half);
+        let (g1, g2) = out.gathered.split_at_mut(half);
         let (a, b) = rayon::join(
             || {
                 pass_one::<N, T, H>(
@@ -316,8 +335,9 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                         history: h1,
                         force: f1,
                         torque: t1,
+                        gathered: g1,
                     },
-                    true,
+                    split,
                 )
             },
             || {
@@ -330,8 +350,9 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                         history: h2,
                         force: f2,
                         torque: t2,
+                        gathered: g2,
                     },
-                    true,
+                    split,
                 )
             },
         );
@@ -340,6 +361,44 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     let mut stats = ContactStats::default();
     let mut k = 0;
     let first = rows.start;
+    let first_slot = task_slots.start;
+    for chunk_start in rows.clone().step_by(CHUNK) {
+        let chunk = chunk_start..(chunk_start + CHUNK).min(rows.end);
+        pass_one_rows::<N, T, H>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
+        // Pass 2 for the chunk's particles whose incoming slots are all this task's.
+        for j in chunk {
+            let incoming = ctx.neighbors.incoming(j);
+            let ready = incoming.first().is_none_or(|&s| s as usize >= first_slot);
+            out.gathered[j - first] = ready as u8;
+            if ready {
+                let (f, t) = gather_partner::<T>(
+                    incoming,
+                    |s| s - first_slot,
+                    out.slots,
+                    out.touching,
+                    ctx.radius[j],
+                );
+                out.force[j - first] += f;
+                if T::ENABLED {
+                    out.torque[j - first] += t;
+                }
+            }
+        }
+    }
+    stats
+}
+
+/// Pass 1 for the rows `rows` of a task whose rows begin at `first`; `next` is the task's slot
+/// of the rows' first pair (and is left after their last).
+#[inline(always)]
+fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel>(
+    ctx: &PassOne<'_, N, T>,
+    rows: std::ops::Range<usize>,
+    first: usize,
+    next: &mut usize,
+    out: &mut PassOneOut<'_, H::State>,
+    stats: &mut ContactStats,
+) {
     for i in rows {
         let owner = Owner {
             x: ctx.position[i],
@@ -352,8 +411,8 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
         let (_, row) = ctx.neighbors.row(i);
         for &j in row {
-            let slot =
-                pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], &mut stats);
+            let k = std::mem::replace(next, *next + 1);
+            let slot = pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], stats);
             if slot.half_overlap > 0.0 {
                 f += slot.force;
                 if T::ENABLED {
@@ -369,14 +428,60 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                 }
                 out.touching[k] = 0;
             }
-            k += 1;
         }
         out.force[i - first] += f;
         if T::ENABLED {
             out.torque[i - first] += t;
         }
     }
-    stats
+}
+
+/// Pass 2 for one particle of radius `radius` whose incoming slots are `incoming`: the sum of
+/// minus the forces and of the torques of those that touch, in order. `index` maps a slot to
+/// its place in `slots` and `touching`.
+#[inline(always)]
+fn gather_partner<T: TangentialModel>(
+    incoming: &[u32],
+    index: impl Fn(usize) -> usize,
+    slots: &[Slot],
+    touching: &[u8],
+    radius: f64,
+) -> (Vec3, Vec3) {
+    let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
+    for &s in incoming {
+        let s = index(s as usize);
+        if touching[s] != 0 {
+            let s = &slots[s];
+            f -= s.force;
+            if T::ENABLED {
+                t += (radius - s.half_overlap) * s.lever;
+            }
+        }
+    }
+    (f, t)
+}
+
+/// Pass 2 for the particles [`pass_one`]'s tasks left over (those with an incoming slot
+/// before their task's first row), in chunks of `CHUNK` particles.
+fn gather_left_over<T: TangentialModel>(
+    neighbors: &NeighborList,
+    slots: &[Slot],
+    touching: &[u8],
+    radius: &[f64],
+    gathered: &[u8],
+    (c, (force, torque)): (usize, (&mut [Vec3], &mut [Vec3])),
+) {
+    for k in 0..force.len() {
+        let j = c * CHUNK + k;
+        if gathered[j] == 0 {
+            let incoming = neighbors.incoming(j);
+            let (f, t) = gather_partner::<T>(incoming, |s| s, slots, touching, radius[j]);
+            force[k] += f;
+            if T::ENABLED {
+                torque[k] += t;
+            }
+        }
+    }
 }
 
 /// Counts add, the largest overlap is the largest: exact in any order.
@@ -398,6 +503,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             pair_history_scratch: Vec::new(),
             slots: Vec::new(),
             touching: Vec::new(),
+            gathered: Vec::new(),
             wall_chunks: Vec::new(),
         }
     }
@@ -432,6 +538,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         self.pair_history.resize(n_slots, H::State::default());
         self.slots.resize(n_slots, Slot::default());
         self.touching.resize(n_slots, 1);
+        self.gathered.resize(neighbors.rows(), 0);
         let p = &mut *input.particles;
         // Pass 1: every slot, and each owner's own row.
         let ctx = PassOne {
@@ -451,43 +558,24 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             history: &mut self.pair_history,
             force: &mut p.force,
             torque: &mut p.torque,
+            gathered: &mut self.gathered,
         };
-        let stats = pass_one::<N, T, H>(&ctx, 0..neighbors.rows(), out, input.parallel);
-        // Pass 2: each particle adds the slots in which it is the partner, in list order.
-        let (slots, touching) = (&self.slots, &self.touching);
-        let radius = &p.radius;
-        let gather = |(c, (force, torque)): (usize, (&mut [Vec3], &mut [Vec3]))| {
-            for k in 0..force.len() {
-                let i = c * CHUNK + k;
-                let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
-                for &s in neighbors.incoming(i) {
-                    if touching[s as usize] != 0 {
-                        let s = &slots[s as usize];
-                        f -= s.force;
-                        if T::ENABLED {
-                            t += (radius[i] - s.half_overlap) * s.lever;
-                        }
-                    }
-                }
-                force[k] += f;
-                if T::ENABLED {
-                    torque[k] += t;
-                }
-            }
-        };
-        if input.parallel {
-            p.force
-                .par_chunks_mut(CHUNK)
-                .zip(p.torque.par_chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(gather);
-        } else {
-            p.force
-                .chunks_mut(CHUNK)
-                .zip(p.torque.chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(gather);
+        let n = neighbors.rows();
+        if !input.parallel {
+            return pass_one::<N, T, H>(&ctx, 0..n, out, None);
         }
+        // Two tasks per thread, of about equal numbers of pairs.
+        let split = n_slots.div_ceil(2 * rayon::current_num_threads());
+        let stats = pass_one::<N, T, H>(&ctx, 0..n, out, Some(split));
+        let (slots, touching, radius) = (&self.slots, &self.touching, &p.radius);
+        let gathered = &self.gathered;
+        p.force
+            .par_chunks_mut(CHUNK)
+            .zip(p.torque.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|task| {
+                gather_left_over::<T>(neighbors, slots, touching, radius, gathered, task)
+            });
         stats
     }
 
