@@ -117,9 +117,10 @@ const TAKEN: u16 = u16::MAX;
 /// corner).
 pub const WALL_MATCH_FRACTION: f64 = 0.25;
 
-/// Particles per work unit. Fixed, so that the work is split the same way whatever the number
-/// of threads, and every sum is done in the same order: results are bit-identical at any
-/// thread count.
+/// Particles per work unit of the wall forces and of pass 2 of the pair forces. Fixed, so that
+/// every sum is done in the same order whatever the number of threads (pass 1's tasks follow
+/// the thread count, but each particle's sums do not): results are bit-identical at any thread
+/// count.
 pub const CHUNK: usize = 128;
 
 /// A chunk's index, its wall state, and its particles' forces and torques.
