@@ -190,8 +190,9 @@ struct Slot {
 /// its force, torque lever and half overlap, and each owner sums its own row (pass 1); then
 /// each particle adds the slots in which it is the partner, in ascending order of the owner
 /// (pass 2). Pass 2 of a chunk of particles follows pass 1 of the same chunk at once wherever
-/// the slots it reads are done, while they are still in cache (see [`pass_one`]). Particle-wall forces are computed per chunk of particles, each chunk keeping its
-/// own contact histories and its share of the wall loads, which are summed in chunk order.
+/// the slots it reads are done, while they are still in cache (see [`pass_one`]).
+/// Particle-wall forces are computed per chunk of particles, each chunk keeping its own contact
+/// histories and its share of the wall loads, which are summed in chunk order.
 /// Nothing depends on how many threads run the chunks.
 pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     pairs: PairTable<PairModel<N, T>>,
@@ -368,13 +369,13 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         pass_one_rows::<N, T, H>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
         // Pass 2 for the chunk's particles whose incoming slots are all this task's.
         for j in chunk {
-            let incoming = ctx.neighbors.incoming(j);
+            let incoming = nb.incoming(j);
             let ready = incoming.first().is_none_or(|&s| s as usize >= first_slot);
             out.gathered[j - first] = ready as u8;
             if ready {
                 let (f, t) = gather_partner::<T>(
                     incoming,
-                    |s| s - first_slot,
+                    first_slot,
                     out.slots,
                     out.touching,
                     ctx.radius[j],
@@ -438,19 +439,19 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel>(
 }
 
 /// Pass 2 for one particle of radius `radius` whose incoming slots are `incoming`: the sum of
-/// minus the forces and of the torques of those that touch, in order. `index` maps a slot to
-/// its place in `slots` and `touching`.
+/// minus the forces and of the torques of those that touch, in order. Slot `s` is at `s - base`
+/// in `slots` and `touching`.
 #[inline(always)]
 fn gather_partner<T: TangentialModel>(
     incoming: &[u32],
-    index: impl Fn(usize) -> usize,
+    base: usize,
     slots: &[Slot],
     touching: &[u8],
     radius: f64,
 ) -> (Vec3, Vec3) {
     let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
     for &s in incoming {
-        let s = index(s as usize);
+        let s = s as usize - base;
         if touching[s] != 0 {
             let s = &slots[s];
             f -= s.force;
@@ -476,7 +477,7 @@ fn gather_left_over<T: TangentialModel>(
         let j = c * CHUNK + k;
         if gathered[j] == 0 {
             let incoming = neighbors.incoming(j);
-            let (f, t) = gather_partner::<T>(incoming, |s| s, slots, touching, radius[j]);
+            let (f, t) = gather_partner::<T>(incoming, 0, slots, touching, radius[j]);
             force[k] += f;
             if T::ENABLED {
                 torque[k] += t;
