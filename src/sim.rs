@@ -114,8 +114,11 @@ pub struct Simulation {
     times: Option<PhaseTimes>,
 }
 
-/// Below this many particles integration runs on one thread even when forces do not.
-pub const PARALLEL_MIN_INTEGRATION: usize = 32_768;
+/// Below this many particles integration runs on one thread even when forces do not: it is a
+/// few microseconds of streaming. Above, one thread would also pull in every load the other
+/// threads just wrote (10^4 beads on 2 threads: 10.4-10.9 ns per particle-step serial, 4.6-4.9
+/// parallel; see docs/performance.md).
+pub const PARALLEL_MIN_INTEGRATION: usize = 4096;
 
 /// Below this many particles the chunks run on one thread: the work per step is too small to
 /// pay for waking a second one (the results are identical either way).
@@ -275,8 +278,9 @@ impl Simulation {
         }
     }
 
-    /// Evaluates all contact forces of the current state with the walls at time `t`.
-    fn evaluate_forces(&mut self, t: f64) {
+    /// Evaluates all contact forces of the current state with the walls at time `t`; the
+    /// particles' loads are zeroed first unless `cleared` says they already are.
+    fn evaluate_forces(&mut self, t: f64, cleared: bool) {
         self.set_wall_time(t);
         let start = self.times.is_some().then(Instant::now);
         if self.neighbors.needs_rebuild(&self.particles.position) {
@@ -287,7 +291,9 @@ impl Simulation {
         if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
             t.neighbor += start.elapsed();
         }
-        self.particles.clear_loads();
+        if !cleared {
+            self.particles.clear_loads();
+        }
         self.wall_loads.fill(WallLoad::default());
         let parallel = self.parallel();
         self.stats = self.kernel.compute(ForceInput {
@@ -534,25 +540,22 @@ impl Simulation {
         let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
         match self.integrator {
             Integrator::ForwardEuler => {
-                self.evaluate_forces(self.time);
+                self.evaluate_forces(self.time, false);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::forward_euler(p, g, dt, rot, par));
             }
             Integrator::SymplecticEuler => {
-                self.evaluate_forces(self.time);
+                self.evaluate_forces(self.time, false);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::symplectic_euler(p, g, dt, rot, par));
             }
             Integrator::VelocityVerlet => {
                 if !self.forces_current {
-                    self.evaluate_forces(self.time);
+                    self.evaluate_forces(self.time, false);
                     external(&mut self.particles);
                 }
-                self.integrate(|p| {
-                    integrate::half_kick(p, g, dt, rot, par);
-                    integrate::drift(p, dt, par);
-                });
-                self.evaluate_forces(self.time + dt);
+                self.integrate(|p| integrate::half_kick_drift_clear(p, g, dt, rot, par));
+                self.evaluate_forces(self.time + dt, true);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::half_kick(p, g, dt, rot, par));
                 self.forces_current = true;

@@ -295,10 +295,10 @@ struct PassOneOut<'a, S> {
 }
 
 /// Pass 1 over the rows `rows`: every slot's force, and each owner's sum over its own row (in
-/// row order). With `split = Some(m)` it halves the rows recursively (at the middle pair) into
-/// tasks of at most about `m` pairs or `CHUNK` rows, run in parallel. Large tasks leave few
-/// particles to [`gather_left_over`] (those within a layer of cells of a task's first row);
-/// the results do not depend on the split.
+/// row order). With `tasks > 1` it splits the rows recursively (at pair boundaries) into
+/// `tasks` tasks of about equal numbers of pairs and at least `CHUNK` rows, run in parallel.
+/// Large tasks leave few particles to [`gather_left_over`] (those within a layer of cells of a
+/// task's first row); the results do not depend on the split.
 ///
 /// Within a task, each chunk of `CHUNK` rows is followed at once by pass 2 for those of its
 /// particles whose incoming slots all belong to the task's rows: their owners come before
@@ -311,12 +311,13 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     ctx: &PassOne<'_, N, T>,
     rows: std::ops::Range<usize>,
     mut out: PassOneOut<'_, H::State>,
-    split: Option<usize>,
+    tasks: usize,
 ) -> ContactStats {
     let nb = ctx.neighbors;
     let task_slots = nb.row_slots(rows.start).start..nb.row_slots(rows.end - 1).end;
-    if split.is_some_and(|m| task_slots.len() > m && rows.len() > 2 * CHUNK) {
-        let middle = nb.first_row_from(task_slots.start + task_slots.len() / 2);
+    if tasks > 1 && rows.len() > 2 * CHUNK {
+        let left = tasks / 2;
+        let middle = nb.first_row_from(task_slots.start + task_slots.len() * left / tasks);
         let mid = middle.clamp(rows.start + CHUNK, rows.end - CHUNK);
         let at = nb.row_slots(mid).start - task_slots.start;
         let half = mid - rows.start;
@@ -339,7 +340,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                         torque: t1,
                         gathered: g1,
                     },
-                    split,
+                    left,
                 )
             },
             || {
@@ -354,7 +355,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                         torque: t2,
                         gathered: g2,
                     },
-                    split,
+                    tasks - left,
                 )
             },
         );
@@ -564,11 +565,11 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         };
         let n = neighbors.rows();
         if !input.parallel {
-            return pass_one::<N, T, H>(&ctx, 0..n, out, None);
+            return pass_one::<N, T, H>(&ctx, 0..n, out, 1);
         }
         // Two tasks per thread, of about equal numbers of pairs.
-        let split = n_slots.div_ceil(2 * rayon::current_num_threads());
-        let stats = pass_one::<N, T, H>(&ctx, 0..n, out, Some(split));
+        let tasks = 2 * rayon::current_num_threads();
+        let stats = pass_one::<N, T, H>(&ctx, 0..n, out, tasks);
         let (slots, touching, radius) = (&self.slots, &self.touching, &p.radius);
         let gathered = &self.gathered;
         p.force
