@@ -116,7 +116,8 @@ impl NeighborList {
         }
     }
 
-    /// Searches the rows of large lists on rayon's threads (the list is identical either way).
+    /// Searches the rows of large lists, and checks whether they need rebuilding, on rayon's
+    /// threads (the list is identical either way).
     pub fn set_parallel(&mut self, parallel: bool) {
         self.parallel = parallel;
     }
@@ -185,10 +186,16 @@ impl NeighborList {
             return true;
         }
         let limit = 0.25 * self.settings.skin * self.settings.skin;
-        position
-            .iter()
-            .zip(&self.position_at_build)
-            .any(|(x, x0)| (*x - *x0).length_squared() > limit)
+        let moved = |(x, x0): (&Vec3, &Vec3)| (*x - *x0).length_squared() > limit;
+        if self.parallel_rows(position.len()) {
+            // Read every step, and written by all threads in the last drift.
+            position
+                .par_chunks(BUILD_CHUNK)
+                .zip(self.position_at_build.par_chunks(BUILD_CHUNK))
+                .any(|(x, x0)| x.iter().zip(x0).any(moved))
+        } else {
+            position.iter().zip(&self.position_at_build).any(moved)
+        }
     }
 
     /// Rebuilds the list with linked cells. The previous list is kept for
@@ -515,6 +522,14 @@ mod tests {
             list
         };
         let (serial, parallel) = (build(false), build(true));
+        // Half the skin is the rebuild trigger, for a sphere in the last (short) chunk too.
+        for list in [&serial, &parallel] {
+            let mut x = position.clone();
+            x[n - 1].x += 0.99e-3;
+            assert!(!list.needs_rebuild(&x));
+            x[n - 1].x += 0.02e-3;
+            assert!(list.needs_rebuild(&x));
+        }
         assert!(serial.len() > n / 2, "a list with pairs: {}", serial.len());
         assert_eq!(serial.row_start, parallel.row_start);
         assert_eq!(serial.partner, parallel.partner);
