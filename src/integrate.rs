@@ -33,132 +33,82 @@ impl Integrator {
 /// Particles per parallel work unit.
 const CHUNK: usize = 1024;
 
-/// One particle's state as a sweep sees it.
-struct Body<'a> {
-    x: &'a mut Vec3,
-    v: &'a mut Vec3,
-    w: &'a mut Vec3,
-    force: &'a mut Vec3,
-    torque: &'a mut Vec3,
-    inv_m: f64,
-    inv_i: f64,
+/// Applies `f(x, v, force, inv_mass)` to every particle's translation.
+fn each_translation(
+    p: &mut Particles,
+    parallel: bool,
+    f: impl Fn(&mut Vec3, &mut Vec3, Vec3, f64) + Sync,
+) {
+    let (x, v, force, inv_m) = (&mut p.position, &mut p.velocity, &p.force, &p.inv_mass);
+    if parallel {
+        x.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks_mut(CHUNK))
+            .zip(force.par_chunks(CHUNK).zip(inv_m.par_chunks(CHUNK)))
+            .for_each(|((x, v), (force, inv_m))| {
+                for k in 0..x.len() {
+                    f(&mut x[k], &mut v[k], force[k], inv_m[k]);
+                }
+            });
+    } else {
+        for i in 0..x.len() {
+            f(&mut x[i], &mut v[i], force[i], inv_m[i]);
+        }
+    }
 }
 
-/// Applies `f` to every particle in one pass over the storage (each particle on its own, so
-/// the result does not depend on `parallel`). One pass instead of one per quantity: at 10^5
-/// particles and more the state comes from memory, and each pass costs a trip. `f` should
-/// capture by value (`move`): what it borrows is read again for every particle.
-fn sweep(p: &mut Particles, parallel: bool, f: impl Fn(Body<'_>) + Sync) {
-    let run = |x: &mut [Vec3],
-               v: &mut [Vec3],
-               w: &mut [Vec3],
-               (force, torque): (&mut [Vec3], &mut [Vec3]),
-               (inv_m, inv_i): (&[f64], &[f64])| {
-        // Equal lengths up front, so that the loop has no bounds checks.
-        let n = x.len();
-        let (v, w, force, torque) = (&mut v[..n], &mut w[..n], &mut force[..n], &mut torque[..n]);
-        let (inv_m, inv_i) = (&inv_m[..n], &inv_i[..n]);
-        for k in 0..n {
-            f(Body {
-                x: &mut x[k],
-                v: &mut v[k],
-                w: &mut w[k],
-                force: &mut force[k],
-                torque: &mut torque[k],
-                inv_m: inv_m[k],
-                inv_i: inv_i[k],
-            });
+fn angular_kick(p: &mut Particles, dt: f64, parallel: bool) {
+    let (w, torque, inv_i) = (&mut p.angular_velocity, &p.torque, &p.inv_inertia);
+    let kick = |w: &mut [Vec3], torque: &[Vec3], inv_i: &[f64]| {
+        for k in 0..w.len() {
+            w[k] += torque[k] * (inv_i[k] * dt);
         }
     };
-    let Particles {
-        position,
-        velocity,
-        angular_velocity,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
-        ..
-    } = p;
     if parallel {
-        position
-            .par_chunks_mut(CHUNK)
-            .zip(velocity.par_chunks_mut(CHUNK))
-            .zip(angular_velocity.par_chunks_mut(CHUNK))
-            .zip(
-                force
-                    .par_chunks_mut(CHUNK)
-                    .zip(torque.par_chunks_mut(CHUNK)),
-            )
-            .zip(
-                inv_mass
-                    .par_chunks(CHUNK)
-                    .zip(inv_inertia.par_chunks(CHUNK)),
-            )
-            .for_each(|((((x, v), w), loads), inverse)| run(x, v, w, loads, inverse));
+        w.par_chunks_mut(CHUNK)
+            .zip(torque.par_chunks(CHUNK).zip(inv_i.par_chunks(CHUNK)))
+            .for_each(|(w, (t, i))| kick(w, t, i));
     } else {
-        run(
-            position,
-            velocity,
-            angular_velocity,
-            (force, torque),
-            (inv_mass, inv_inertia),
-        );
+        kick(w, torque, inv_i);
     }
 }
 
 /// Eqs. 14-15: `x += v dt`, then `v += a dt` (and `w += alpha dt`).
 pub fn forward_euler(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    sweep(p, parallel, move |b| {
-        *b.x += *b.v * dt;
-        *b.v += (*b.force * b.inv_m + gravity) * dt;
-        if rotation {
-            *b.w += *b.torque * (b.inv_i * dt);
-        }
+    each_translation(p, parallel, |x, v, f, inv_m| {
+        *x += *v * dt;
+        *v += (f * inv_m + gravity) * dt;
     });
+    if rotation {
+        angular_kick(p, dt, parallel);
+    }
 }
 
 /// `v += a dt`, then `x += v dt` (and `w += alpha dt`).
 pub fn symplectic_euler(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    sweep(p, parallel, move |b| {
-        *b.v += (*b.force * b.inv_m + gravity) * dt;
-        *b.x += *b.v * dt;
-        if rotation {
-            *b.w += *b.torque * (b.inv_i * dt);
-        }
+    each_translation(p, parallel, |x, v, f, inv_m| {
+        *v += (f * inv_m + gravity) * dt;
+        *x += *v * dt;
     });
+    if rotation {
+        angular_kick(p, dt, parallel);
+    }
 }
 
-/// Velocity Verlet's second half kick: `v += a dt/2` (and `w += alpha dt/2`).
+/// Velocity Verlet half kick: `v += a dt/2` (and `w += alpha dt/2`).
 pub fn half_kick(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
     let h = 0.5 * dt;
-    sweep(p, parallel, move |b| {
-        *b.v += (*b.force * b.inv_m + gravity) * h;
-        if rotation {
-            *b.w += *b.torque * (b.inv_i * h);
-        }
+    each_translation(p, parallel, |_, v, f, inv_m| {
+        *v += (f * inv_m + gravity) * h;
     });
+    if rotation {
+        angular_kick(p, h, parallel);
+    }
 }
 
-/// Velocity Verlet's first half kick and drift, `v += a dt/2` (and `w += alpha dt/2`), then
-/// `x += v dt`; the forces and torques, used up, are zeroed for the next evaluation (as
-/// [`Particles::clear_loads`]) in the same pass.
-pub fn half_kick_drift_clear(
-    p: &mut Particles,
-    gravity: Vec3,
-    dt: f64,
-    rotation: bool,
-    parallel: bool,
-) {
-    let h = 0.5 * dt;
-    sweep(p, parallel, move |b| {
-        *b.v += (*b.force * b.inv_m + gravity) * h;
-        if rotation {
-            *b.w += *b.torque * (b.inv_i * h);
-        }
-        *b.x += *b.v * dt;
-        *b.force = Vec3::ZERO;
-        *b.torque = Vec3::ZERO;
+/// Velocity Verlet drift: `x += v dt`.
+pub fn drift(p: &mut Particles, dt: f64, parallel: bool) {
+    each_translation(p, parallel, |x, v, _, _| {
+        *x += *v * dt;
     });
 }
 
@@ -189,57 +139,21 @@ mod tests {
         p
     }
 
+    /// The parallel passes (chunks of `CHUNK` on rayon's threads) give the same bits as the
+    /// serial ones, a short last chunk included.
     #[test]
     fn threads_change_no_bit() {
         let g = Vec3::new(0.0, -9.81, 0.0);
         type Step = fn(&mut Particles, Vec3, f64, bool, bool);
-        let steps: [Step; 4] = [
-            forward_euler,
-            symplectic_euler,
-            half_kick,
-            half_kick_drift_clear,
-        ];
+        let drift_only: Step = |p, _, dt, _, parallel| drift(p, dt, parallel);
+        let steps: [Step; 4] = [forward_euler, symplectic_euler, half_kick, drift_only];
         for step in steps {
-            let (mut serial, mut parallel) = (particles(5000), particles(5000));
+            let (mut serial, mut parallel) = (particles(5 * CHUNK + 17), particles(5 * CHUNK + 17));
             step(&mut serial, g, 1e-5, true, false);
             step(&mut parallel, g, 1e-5, true, true);
             assert_eq!(serial.position, parallel.position);
             assert_eq!(serial.velocity, parallel.velocity);
             assert_eq!(serial.angular_velocity, parallel.angular_velocity);
-            assert_eq!(serial.force, parallel.force);
-        }
-    }
-
-    /// Velocity Verlet's first half: `v' = v + (F/m + g) dt/2`, `x' = x + v' dt`,
-    /// `w' = w + T/I dt/2`, and the loads zeroed; without rotation `w` stays.
-    #[test]
-    fn half_kick_drift_clear_is_the_first_half_of_velocity_verlet() {
-        let g = Vec3::new(0.0, 0.0, -9.81);
-        let dt = 1e-4;
-        for rotation in [true, false] {
-            let before = particles(3);
-            let mut p = before.clone();
-            half_kick_drift_clear(&mut p, g, dt, rotation, false);
-            for i in 0..3 {
-                let v = before.velocity[i] + (before.force[i] / before.mass[i] + g) * (0.5 * dt);
-                let w =
-                    before.angular_velocity[i] + before.torque[i] / before.inertia(i) * (0.5 * dt);
-                let x = before.position[i] + v * dt;
-                // One rounding per operation, and 1/m is rounded once more: a few ulps.
-                assert!((p.velocity[i] - v).length() <= 1e-15 * v.length().max(1.0));
-                assert!((p.position[i] - x).length() <= 1e-15 * x.length().max(1.0));
-                let expected_w = if rotation {
-                    w
-                } else {
-                    before.angular_velocity[i]
-                };
-                assert!(
-                    (p.angular_velocity[i] - expected_w).length()
-                        <= 1e-15 * expected_w.length().max(1.0)
-                );
-                assert_eq!(p.force[i], Vec3::ZERO);
-                assert_eq!(p.torque[i], Vec3::ZERO);
-            }
         }
     }
 }

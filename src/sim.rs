@@ -116,7 +116,7 @@ pub struct Simulation {
 
 /// Below this many particles integration runs on one thread even when forces do not: it is a
 /// few microseconds of streaming. Above, one thread would also pull in every load the other
-/// threads just wrote (10^4 beads on 2 threads: 10.4-10.9 ns per particle-step serial, 4.6-4.9
+/// threads just wrote (10^4 beads on 2 threads: 7.2-9.3 ns per particle-step serial, 4.1-5.3
 /// parallel; see docs/performance.md).
 pub const PARALLEL_MIN_INTEGRATION: usize = 4096;
 
@@ -278,9 +278,8 @@ impl Simulation {
         }
     }
 
-    /// Evaluates all contact forces of the current state with the walls at time `t`; the
-    /// particles' loads are zeroed first unless `cleared` says they already are.
-    fn evaluate_forces(&mut self, t: f64, cleared: bool) {
+    /// Evaluates all contact forces of the current state with the walls at time `t`.
+    fn evaluate_forces(&mut self, t: f64) {
         self.set_wall_time(t);
         let start = self.times.is_some().then(Instant::now);
         if self.neighbors.needs_rebuild(&self.particles.position) {
@@ -291,9 +290,7 @@ impl Simulation {
         if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
             t.neighbor += start.elapsed();
         }
-        if !cleared {
-            self.particles.clear_loads();
-        }
+        self.particles.clear_loads();
         self.wall_loads.fill(WallLoad::default());
         let parallel = self.parallel();
         self.stats = self.kernel.compute(ForceInput {
@@ -540,22 +537,25 @@ impl Simulation {
         let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
         match self.integrator {
             Integrator::ForwardEuler => {
-                self.evaluate_forces(self.time, false);
+                self.evaluate_forces(self.time);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::forward_euler(p, g, dt, rot, par));
             }
             Integrator::SymplecticEuler => {
-                self.evaluate_forces(self.time, false);
+                self.evaluate_forces(self.time);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::symplectic_euler(p, g, dt, rot, par));
             }
             Integrator::VelocityVerlet => {
                 if !self.forces_current {
-                    self.evaluate_forces(self.time, false);
+                    self.evaluate_forces(self.time);
                     external(&mut self.particles);
                 }
-                self.integrate(|p| integrate::half_kick_drift_clear(p, g, dt, rot, par));
-                self.evaluate_forces(self.time + dt, true);
+                self.integrate(|p| {
+                    integrate::half_kick(p, g, dt, rot, par);
+                    integrate::drift(p, dt, par);
+                });
+                self.evaluate_forces(self.time + dt);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::half_kick(p, g, dt, rot, par));
                 self.forces_current = true;
