@@ -355,20 +355,26 @@ fn bench_command(
     if !scaling.is_empty() {
         let drum = tumble::bench::ScalingDrum::default();
         let workers = threads.iter().copied().max().unwrap_or(1);
-        let slice = match drum.slice(cache, workers, |f| {
+        // The progress line, when the slice has to be prepared, ends with a newline.
+        let mut prepared = false;
+        let slice = drum.slice(cache, workers, |f| {
+            prepared = true;
             eprint!(
                 "\rpreparing the scaling drum's slice (once, kept in {}): {:3.0}%",
                 cache.display(),
                 100.0 * f
             )
-        }) {
+        });
+        if prepared {
+            eprintln!();
+        }
+        let slice = match slice {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("\ntumble bench: {e}");
+                eprintln!("tumble bench: {e}");
                 return ExitCode::from(1);
             }
         };
-        eprintln!();
         let dir = std::env::temp_dir().join(format!("tumble-bench-{}", std::process::id()));
         for &n in scaling {
             let scene = match drum.scene(n, &slice, &dir) {
