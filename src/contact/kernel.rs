@@ -543,7 +543,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         self.touching.resize(n_slots, 1);
         self.gathered.resize(neighbors.rows(), 0);
         let p = &mut *input.particles;
-        // Pass 1: every slot, and each owner's own row.
+        // Pass 1 (every slot, each owner's own row) with pass 2 inline wherever it can be.
         let ctx = PassOne {
             pairs: &self.pairs,
             position: &p.position,
