@@ -8,8 +8,11 @@
 //!   (33.06 deg), widened on both sides by three times this run's measured run-to-run spread.
 //!   The issue asked for the experiment plus or minus that tolerance; the fast variant sits
 //!   1.9 deg above the experiment (four independently filled beds: 33.07, 33.59, 33.74,
-//!   34.02 deg), outside that band and just outside EDEM's +1.3 deg, so the test holds the
-//!   model to what it does and docs/validation.md discusses the discrepancy.
+//!   34.02 deg), outside that band and just outside EDEM's +1.3 deg. That band takes the
+//!   experiment's 31.75 deg as exact; it is one frame (the paper's Fig. 5), and one snapshot
+//!   of the model's bed scatters by 1.85 deg about its mean at 20 RPM, so the tolerance
+//!   derived from both spreads is +-5.7 deg. The test's band lies inside that and still fails
+//!   the printed forward Euler scheme (29.2 deg); docs/validation.md discusses it.
 //! - 80 RPM (Froude 0.86): cataracting, beads in flight above the surface.
 //! - Both: the torque identity of SPEC section 9 (time-averaged drive torque = the gravity
 //!   torque of the mean centroid) within 3%; the drive power positive and larger at 80 RPM.
@@ -73,6 +76,15 @@ fn run_and_analyze(rpm: u32, duration: f64, from: f64) -> Summary {
         },
     )
     .unwrap();
+    // Every window snapshot's surface is in surface.csv; those with an angle are the ones the
+    // mean over revolutions took.
+    let surface = std::fs::read_to_string(out.join("surface.csv")).unwrap();
+    let with_angle = surface
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1).is_some_and(|a| !a.is_empty()))
+        .count();
+    assert_eq!(with_angle, s.repose.as_ref().unwrap().snapshots);
     let _ = std::fs::remove_dir_all(&dir);
     s
 }

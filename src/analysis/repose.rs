@@ -191,9 +191,11 @@ pub fn fit_surface(bed: &Section, options: &SurfaceOptions) -> Option<SurfaceFit
         .iter()
         .map(|p| (p[1] - a - b * p[0]).powi(2) / (1.0 + b * b))
         .sum();
-    let third = |lower: bool| {
+    // The thirds at either end of the chord, in the order of `s`: `s` runs uphill when the
+    // surface rises towards `+h`, downhill otherwise.
+    let third = |first: bool| {
         let (lo, hi) = (points[0][0], points[points.len() - 1][0]);
-        let cut = if lower {
+        let cut = if first {
             lo + (hi - lo) / 3.0
         } else {
             hi - (hi - lo) / 3.0
@@ -201,10 +203,11 @@ pub fn fit_surface(bed: &Section, options: &SurfaceOptions) -> Option<SurfaceFit
         let part: Vec<[f64; 2]> = points
             .iter()
             .copied()
-            .filter(|p| if lower { p[0] <= cut } else { p[0] >= cut })
+            .filter(|p| if first { p[0] <= cut } else { p[0] >= cut })
             .collect();
         fit_line(&part).map_or(f64::NAN, |(_, b)| (phi + b.atan()).to_degrees())
     };
+    let uphill = angle >= 0.0;
     Some(SurfaceFit {
         angle_degrees: angle.to_degrees(),
         point: to_world(0.0, a),
@@ -212,8 +215,8 @@ pub fn fit_surface(bed: &Section, options: &SurfaceOptions) -> Option<SurfaceFit
         segment: [to_world(s0, a + b * s0), to_world(s1, a + b * s1)],
         points_fitted: central.len(),
         rms_residual: (residuals / central.len() as f64).sqrt(),
-        lower_third_degrees: third(true),
-        upper_third_degrees: third(false),
+        lower_third_degrees: third(uphill),
+        upper_third_degrees: third(!uphill),
         airborne_fraction: airborne as f64 / bed.len() as f64,
     })
 }
@@ -287,6 +290,39 @@ pub(crate) mod tests {
                 // Only at the chord's ends, where bins thin out, may a top bead lack support.
                 assert!(fit.airborne_fraction < 0.01, "{}", fit.airborne_fraction);
             }
+        }
+    }
+
+    /// A bed whose surface is two straight pieces meeting at `h = 0`: `lower` degrees below,
+    /// `upper` degrees above, rising towards `+h` (`mirror`: towards `-h`). Every surface bead
+    /// sits on a short stack of beads, so that it counts as resting on the bed.
+    fn kinked_bed(lower: f64, upper: f64, mirror: bool) -> Section {
+        let (r, half_chord) = (0.005_f64, 0.1_f64);
+        let mut bed = Section::default();
+        let mut h = -half_chord;
+        while h <= half_chord {
+            let slope = if h < 0.0 { lower } else { upper };
+            let v = h * slope.to_radians().tan() - r;
+            for k in 0..6 {
+                let x = if mirror { -h } else { h };
+                bed.push(x, v - f64::from(k) * 0.3 * r, r);
+            }
+            h += 0.3 * r;
+        }
+        bed
+    }
+
+    #[test]
+    fn thirds_are_named_by_height() {
+        // The shallow piece is the lower one whichever way the surface rises; the thirds'
+        // fits see only their own piece (the kink is in the middle third), so they recover
+        // the pieces' angles up to the bead discretisation.
+        for mirror in [false, true] {
+            let fit =
+                fit_surface(&kinked_bed(20.0, 45.0, mirror), &SurfaceOptions::default()).unwrap();
+            let (lower, upper) = (fit.lower_third_degrees.abs(), fit.upper_third_degrees.abs());
+            assert!((lower - 20.0).abs() < 1.0, "mirror {mirror}: lower {lower}");
+            assert!((upper - 45.0).abs() < 1.0, "mirror {mirror}: upper {upper}");
         }
     }
 

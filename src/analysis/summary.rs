@@ -41,6 +41,11 @@ pub struct Repose {
     /// Spread of the revolution means, and the standard error of their mean, degrees.
     pub revolution_std_dev_degrees: f64,
     pub std_error_degrees: f64,
+    /// Spread of the single snapshots' angles about their mean, degrees: how far one
+    /// photograph of the bed (one frame, as the paper's Table 6 reads it) scatters. `None` in
+    /// summaries written before it was measured, or with fewer than two snapshots.
+    #[serde(default)]
+    pub snapshot_std_dev_degrees: Option<f64>,
     /// `(revolution index since the start, mean angle, snapshots)`.
     pub revolutions: Vec<(u64, f64, usize)>,
     pub snapshots: usize,
@@ -215,6 +220,7 @@ fn analyze_scene(
             co_rotation: drum.co_rotation(&snap),
         });
     }
+    write_surface(dir, &results)?;
     let central = options.surface.central_fraction;
     let repose = repose_summary(&drum, &results, |r| r.fit.as_ref(), margin, central);
     let repose_at_end_walls = repose_summary(
@@ -285,8 +291,10 @@ fn repose_summary(
     central_fraction: f64,
 ) -> Option<Repose> {
     let mut revolutions: Vec<(u64, f64, usize)> = Vec::new();
+    let mut angles = Vec::new();
     for r in results {
         let Some(fit) = fit(r) else { continue };
+        angles.push(fit.angle_degrees.abs());
         let k = ((r.t - drum.start) * drum.omega.abs() / std::f64::consts::TAU).floor() as u64;
         match revolutions.last_mut() {
             Some(last) if last.0 == k => {
@@ -308,6 +316,7 @@ fn repose_summary(
         mean_degrees: mean,
         revolution_std_dev_degrees: sd,
         std_error_degrees: sd / (means.len() as f64).sqrt(),
+        snapshot_std_dev_degrees: (angles.len() > 1).then(|| mean_std(&angles).1),
         snapshots: revolutions.iter().map(|r| r.2).sum(),
         revolutions,
         end_margin,
@@ -337,6 +346,31 @@ fn write_moving_average(dir: &Path, series: &Series) -> Result<(), AnalysisError
         text.push('\n');
     }
     let path = dir.join("moving_average.csv");
+    crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
+}
+
+/// `dir/surface.csv`: the free surface of every snapshot in the window: its angle (central
+/// fit, and from the end-wall layer alone), the angles of its lower and upper thirds, and the
+/// share of beads in flight; a cell is empty where the snapshot showed no surface.
+fn write_surface(dir: &Path, results: &[SnapshotResult]) -> Result<(), AnalysisError> {
+    let mut text = String::from(
+        "t,angle_deg,angle_end_walls_deg,lower_third_deg,upper_third_deg,airborne_fraction\n",
+    );
+    let cell = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
+    for r in results {
+        let fit = r.fit.as_ref();
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{}",
+            r.t,
+            cell(fit.map(|f| f.angle_degrees.abs())),
+            cell(r.fit_at_ends.as_ref().map(|f| f.angle_degrees.abs())),
+            cell(fit.map(|f| f.lower_third_degrees.abs())),
+            cell(fit.map(|f| f.upper_third_degrees.abs())),
+            cell(fit.map(|f| f.airborne_fraction)),
+        );
+    }
+    let path = dir.join("surface.csv");
     crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
 }
 
@@ -466,11 +500,14 @@ pub fn markdown(s: &Summary) -> String {
             let _ = writeln!(
                 m,
                 "Upper dynamic angle of repose: **{:.2} deg** +- {:.2} (standard error; spread \
-                 between revolutions {:.2}), {} snapshots over {} revolutions; beads within {:.4} m \
-                 of the end walls left out, line fitted over the central {:.0}% of the chord.\n",
+                 between revolutions {:.2}, between single snapshots {}), {} snapshots over {} \
+                 revolutions; beads within {:.4} m of the end walls left out, line fitted over \
+                 the central {:.0}% of the chord (every snapshot's surface: `surface.csv`).\n",
                 r.mean_degrees,
                 r.std_error_degrees,
                 r.revolution_std_dev_degrees,
+                r.snapshot_std_dev_degrees
+                    .map_or("-".into(), |s| format!("{s:.2}")),
                 r.snapshots,
                 r.revolutions.len(),
                 r.end_margin,

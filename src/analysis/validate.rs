@@ -161,11 +161,16 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
         fidelity.name()
     );
     m.push_str("Upper dynamic angle of repose, degrees (paper Table 6; tumble: mean over ");
-    m.push_str("revolutions +- standard error).\n\n");
-    m.push_str("| RPM | experiment | EDEM | CFLOWSS | tumble | tumble - experiment | tumble, end-wall layer |\n");
-    m.push_str("|---|---|---|---|---|---|---|\n");
+    m.push_str("revolutions +- standard error; one snapshot: the spread of single snapshots' ");
+    m.push_str("angles, and the difference to the experiment in units of it).\n\n");
+    m.push_str(
+        "| RPM | experiment | EDEM | CFLOWSS | tumble | tumble - experiment | one snapshot | ",
+    );
+    m.push_str("difference / one snapshot | tumble, end-wall layer |\n");
+    m.push_str("|---|---|---|---|---|---|---|---|---|\n");
     let mut diffs = Vec::new();
     let mut variance = 0.0;
+    let mut frames: Vec<(f64, f64)> = Vec::new();
     for s in summaries {
         let reference = TABLE_6.iter().find(|r| (r.rpm - s.rpm).abs() < 0.5);
         let ours = s.repose.as_ref();
@@ -176,16 +181,24 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
         };
         let cell = show(ours);
         let at_ends = show(s.repose_at_end_walls.as_ref());
+        let frame = ours.and_then(|o| o.snapshot_std_dev_degrees);
+        let frame_cell = frame.map_or("-".into(), |f| format!("{f:.2}"));
         match reference {
             Some(r) => {
                 let d = ours.map(|o| o.mean_degrees - r.experiment);
                 if let (Some(d), Some(o)) = (d, ours) {
                     diffs.push(d);
                     variance += o.std_error_degrees.powi(2);
+                    if let Some(f) = frame {
+                        frames.push((d, f));
+                    }
                 }
+                let z = d
+                    .zip(frame)
+                    .map_or("-".into(), |(d, f)| format!("{:+.2}", d / f));
                 let _ = writeln!(
                     m,
-                    "| {:.0} | {} | {} | {} | {cell} | {} | {at_ends} |",
+                    "| {:.0} | {} | {} | {} | {cell} | {} | {frame_cell} | {z} | {at_ends} |",
                     r.rpm,
                     r.experiment,
                     r.edem,
@@ -194,7 +207,11 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
                 );
             }
             None => {
-                let _ = writeln!(m, "| {:.0} | - | - | - | {cell} | - | {at_ends} |", s.rpm);
+                let _ = writeln!(
+                    m,
+                    "| {:.0} | - | - | - | {cell} | - | {frame_cell} | - | {at_ends} |",
+                    s.rpm
+                );
             }
         }
     }
@@ -211,6 +228,9 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
             table_6_error(|r| r.edem),
             table_6_error(|r| r.cflowss)
         );
+        if frames.len() == diffs.len() {
+            let _ = writeln!(m, "{}", single_frame_note(&frames));
+        }
     }
     m.push_str("\n| RPM | regime (Froude) | regime (bed) | contacts all | pp | pw | power (W) | ");
     m.push_str("torque check |\n|---|---|---|---|---|---|---|---|\n");
@@ -245,6 +265,28 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
         "\nMedians over each run's steady window +- their standard error (batch medians).\n",
     );
     m
+}
+
+/// Table 6's angles are readings of single frames (the paper's Fig. 5, one instant, t = 10.88
+/// s), so each carries the scatter of one snapshot of the bed. Given `(tumble - experiment, one
+/// snapshot's spread)` per speed, and supposing the experiment's bed fluctuates as the
+/// model's does: the mean absolute difference an unbiased model would show against single
+/// frames, `E|N(0, s)| = s sqrt(2/pi)`, and the chi-square of the differences in units of the
+/// spread (its expectation is the number of speeds).
+fn single_frame_note(frames: &[(f64, f64)]) -> String {
+    let n = frames.len() as f64;
+    let expected =
+        frames.iter().map(|(_, s)| s).sum::<f64>() / n * (2.0 / std::f64::consts::PI).sqrt();
+    let chi2: f64 = frames.iter().map(|(d, s)| (d / s).powi(2)).sum();
+    format!(
+        "The paper measured Table 6's angles as its Fig. 5 shows, one instant (t = 10.88 s), so \
+         each carries the scatter of one snapshot of the bed (the column \"one snapshot\"). If \
+         the experiment's bed fluctuates as the model's does, an unbiased model would differ \
+         from single frames by {expected:.2} deg on average; the chi-square of the differences \
+         in units of one snapshot's spread is {chi2:.2} over {} speeds (expected {}).\n",
+        frames.len(),
+        frames.len()
+    )
 }
 
 /// One setting of the speed-against-error study and what it gave.
@@ -540,6 +582,15 @@ fn write_study(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn single_frame_expectation() {
+        // Spreads 1 and 2 deg: an unbiased model's mean |difference| is 1.5 sqrt(2/pi) =
+        // 1.197 deg; differences of 1 and -2 deg are one spread each, chi-square 2.
+        let note = single_frame_note(&[(1.0, 1.0), (-2.0, 2.0)]);
+        assert!(note.contains("by 1.20 deg"), "{note}");
+        assert!(note.contains("is 2.00 over 2 speeds"), "{note}");
+    }
 
     #[test]
     fn study_variant_of_the_paper_case() {
