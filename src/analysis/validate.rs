@@ -170,7 +170,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
     m.push_str("|---|---|---|---|---|---|---|---|---|\n");
     let mut diffs = Vec::new();
     let mut variance = 0.0;
-    let mut frames: Vec<(f64, f64)> = Vec::new();
+    let mut frames: Vec<(f64, f64, &ReposeReference)> = Vec::new();
     for s in summaries {
         let reference = TABLE_6.iter().find(|r| (r.rpm - s.rpm).abs() < 0.5);
         let ours = s.repose.as_ref();
@@ -190,7 +190,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
                     diffs.push(d);
                     variance += o.std_error_degrees.powi(2);
                     if let Some(f) = frame {
-                        frames.push((d, f));
+                        frames.push((o.mean_degrees, f, r));
                     }
                 }
                 let z = d
@@ -268,25 +268,44 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity) -> String {
 }
 
 /// Table 6's angles are readings of single frames (the paper's Fig. 5, one instant, t = 10.88
-/// s), so each carries the scatter of one snapshot of the bed. Given `(tumble - experiment, one
-/// snapshot's spread)` per speed, and supposing the experiment's bed fluctuates as the
-/// model's does: the mean absolute difference an unbiased model would show against single
-/// frames, `E|N(0, s)| = s sqrt(2/pi)`, and the chi-square of the differences in units of the
-/// spread (its expectation is the number of speeds).
-fn single_frame_note(frames: &[(f64, f64)]) -> String {
+/// s), so each carries the scatter of one snapshot of the bed. Given `(our mean angle, one
+/// snapshot's spread, Table 6's row)` per speed, and supposing the experiment's bed (and the
+/// two codes') fluctuates as the model's does: the mean absolute difference an unbiased model
+/// would show against single frames, `E|N(0, s)| = s sqrt(2/pi)`, and, against each of
+/// Table 6's columns, the differences in units of the spread and their chi-square (its
+/// expectation is the number of speeds).
+fn single_frame_note(frames: &[(f64, f64, &ReposeReference)]) -> String {
     let n = frames.len() as f64;
     let expected =
-        frames.iter().map(|(_, s)| s).sum::<f64>() / n * (2.0 / std::f64::consts::PI).sqrt();
-    let chi2: f64 = frames.iter().map(|(d, s)| (d / s).powi(2)).sum();
-    format!(
+        frames.iter().map(|(_, s, _)| s).sum::<f64>() / n * (2.0 / std::f64::consts::PI).sqrt();
+    let mut m = format!(
         "The paper measured Table 6's angles as its Fig. 5 shows, one instant (t = 10.88 s), so \
          each carries the scatter of one snapshot of the bed (the column \"one snapshot\"). If \
-         the experiment's bed fluctuates as the model's does, an unbiased model would differ \
-         from single frames by {expected:.2} deg on average; the chi-square of the differences \
-         in units of one snapshot's spread is {chi2:.2} over {} speeds (expected {}).\n",
+         the beds fluctuate as the model's does, an unbiased model would differ from single \
+         frames by {expected:.2} deg on average. Differences in units of one snapshot's \
+         spread, and their chi-square over {} speeds (expected {}):\n\n",
         frames.len(),
         frames.len()
-    )
+    );
+    let columns: [(&str, fn(&ReposeReference) -> f64); 3] = [
+        ("experiment", |r| r.experiment),
+        ("EDEM", |r| r.edem),
+        ("CFLOWSS", |r| r.cflowss),
+    ];
+    for (name, value) in columns {
+        let z: Vec<f64> = frames
+            .iter()
+            .map(|(ours, s, r)| (ours - value(r)) / s)
+            .collect();
+        let listed: Vec<String> = z.iter().map(|z| format!("{z:+.2}")).collect();
+        let _ = writeln!(
+            m,
+            "- against {name}: {}; chi-square {:.2}",
+            listed.join(", "),
+            z.iter().map(|z| z * z).sum::<f64>()
+        );
+    }
+    m
 }
 
 /// One setting of the speed-against-error study and what it gave.
@@ -585,11 +604,21 @@ mod tests {
 
     #[test]
     fn single_frame_expectation() {
-        // Spreads 1 and 2 deg: an unbiased model's mean |difference| is 1.5 sqrt(2/pi) =
-        // 1.197 deg; differences of 1 and -2 deg are one spread each, chi-square 2.
-        let note = single_frame_note(&[(1.0, 1.0), (-2.0, 2.0)]);
-        assert!(note.contains("by 1.20 deg"), "{note}");
-        assert!(note.contains("is 2.00 over 2 speeds"), "{note}");
+        // Spreads 1 and 3 deg: an unbiased model's mean |difference| is 2 sqrt(2/pi) = 1.596
+        // deg. Our angles 1 deg above and 2 deg below the experiment at 20 and 40 RPM are
+        // +1 and -2/3 spreads (chi-square 1.44); EDEM sits 1.31 and 2.17 deg above the
+        // experiment there (Table 6), so they are -0.31 and -1.39 spreads from EDEM's (2.03).
+        let [a, b, _] = &TABLE_6;
+        let note = single_frame_note(&[(a.experiment + 1.0, 1.0, a), (b.experiment - 2.0, 3.0, b)]);
+        assert!(note.contains("by 1.60 deg"), "{note}");
+        assert!(
+            note.contains("against experiment: +1.00, -0.67; chi-square 1.44"),
+            "{note}"
+        );
+        assert!(
+            note.contains("against EDEM: -0.31, -1.39; chi-square 2.03"),
+            "{note}"
+        );
     }
 
     #[test]
