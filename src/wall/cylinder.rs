@@ -18,7 +18,7 @@ pub struct CylinderShell {
 impl CylinderShell {
     /// Overlap `R - (R_c - r)` with `r` the centre's distance from the axis; the normal is
     /// radial, from the sphere towards the shell.
-    #[inline]
+    #[inline(always)]
     pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
         let rel = centre - self.centre;
         let z = rel.dot(self.axis);

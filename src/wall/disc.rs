@@ -18,7 +18,7 @@ pub struct Disc {
 }
 
 impl Disc {
-    #[inline]
+    #[inline(always)]
     pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
         let rel = centre - self.centre;
         let h = rel.dot(self.normal);

@@ -358,6 +358,7 @@ impl MeshShape {
     ///    less than the coplanar angle are one contact, the deeper kept: the facets of a
     ///    tessellated curve do not double the force, while a concave corner (a lifter meeting
     ///    the shell) keeps one contact per face.
+    #[inline(never)]
     pub fn query(
         &self,
         centre: Vec3,

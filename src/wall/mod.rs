@@ -60,7 +60,7 @@ pub enum Shape {
 
 impl Shape {
     /// Appends the contacts of a sphere (centre in the body frame).
-    #[inline]
+    #[inline(always)]
     pub fn query(
         &self,
         centre: Vec3,
@@ -259,7 +259,7 @@ impl Wall {
 
     /// Appends the contacts of a sphere with centre `x` (world) and radius `radius` to `out`,
     /// using `scratch` for the body-frame query.
-    #[inline]
+    #[inline(always)]
     pub fn contacts(
         &self,
         x: Vec3,

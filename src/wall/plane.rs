@@ -13,7 +13,7 @@ pub struct Plane {
 
 impl Plane {
     /// SPEC section 2 for a plane: overlap `R - h` with `h` the signed distance of the centre.
-    #[inline]
+    #[inline(always)]
     pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
         let h = (centre - self.point).dot(self.normal);
         if h < radius {
