@@ -138,6 +138,9 @@ struct WallChunk<S> {
     previous: Vec<WallContact<S>>,
     /// Per wall, each of the chunk's particles' nearby mesh triangles (empty for other walls).
     near: Vec<Vec<NearTriangles>>,
+    /// Per particle, bit `w` set when wall `w` must be queried until the next neighbour list
+    /// build (walls from 64 on always are): see [`Kernel::particle_wall`].
+    must_test: Vec<u64>,
     hits: Vec<WallHit>,
     scratch: WallScratch,
     /// This chunk's share of each wall's load.
@@ -165,12 +168,29 @@ impl<S> WallChunk<S> {
                 .iter()
                 .map(|&m| vec![NearTriangles::default(); if m { particles } else { 0 }])
                 .collect(),
+            must_test: vec![u64::MAX; particles],
             hits: Vec::new(),
             scratch: WallScratch::default(),
             loads: vec![WallLoad::default(); mesh.len()],
             stats: ContactStats::default(),
         }
     }
+}
+
+/// The walls a sphere at `x` of radius `radius` must be queried against while it stays within
+/// `reach` of `x`: bit `w` for wall `w`, clear only for a wall that stays in place and whose
+/// gap bound exceeds `reach`. With `reach` the skin and `x` taken at most half a skin from the
+/// list's build positions (the kernel takes it at the first evaluation after a build, at the
+/// build positions), no sphere moves that far before the next build.
+fn must_test(walls: &[Wall], x: Vec3, radius: f64, reach: f64) -> u64 {
+    walls
+        .iter()
+        .take(64)
+        .enumerate()
+        .fold(0, |mask, (w, wall)| match wall.static_gap(x, radius) {
+            Some(gap) if gap > reach => mask,
+            _ => mask | 1 << w,
+        })
 }
 
 /// What pass 1 leaves in one pair slot of the Verlet list.
@@ -208,6 +228,8 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
     gathered: Vec<u8>,
     wall_chunks: Vec<WallChunk<H::State>>,
+    /// The neighbour list build for which the chunks' `must_test` masks were made.
+    walls_pruned_for: Option<u64>,
 }
 
 /// The owner's state, loaded once per row.
@@ -508,6 +530,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             touching: Vec::new(),
             gathered: Vec::new(),
             wall_chunks: Vec::new(),
+            walls_pruned_for: None,
         }
     }
 
@@ -599,7 +622,22 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             self.wall_chunks = (0..chunks)
                 .map(|c| WallChunk::new(walls, CHUNK.min(n - c * CHUNK)))
                 .collect();
+            self.walls_pruned_for = None;
         }
+        // Walls that stay in place (fixed, or turning about their own axis) are queried only
+        // for the particles that were within a skin of them at the neighbour list's build:
+        // until the next build no particle moves more than half the skin, and each shape's
+        // gap bound shrinks by at most the distance moved (`Shape::gap`). A skipped query is
+        // one that would have found nothing, so the results are the same as without it.
+        // (`tests/scenes.rs` checks that a drum's trajectories do not depend on the skin.)
+        let list = input.neighbors;
+        let static_walls = walls
+            .iter()
+            .any(|w| w.static_gap(Vec3::ZERO, 0.0).is_some());
+        let prune = static_walls && list.rows() == n && list.builds() > 0;
+        let refresh = prune && self.walls_pruned_for != Some(list.builds());
+        self.walls_pruned_for = prune.then_some(list.builds());
+        let reach = list.settings().skin;
         let pairs = &self.pairs;
         let (dt, clip) = (input.dt, self.clip_tensile);
         let (position, velocity, angular_velocity) =
@@ -622,7 +660,14 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
                 let (xi, ri, mi) = (position[i], radius[i], mass[i]);
                 let (vi, wi) = (velocity[i], angular_velocity[i]);
                 let mat_i = material[i] as usize;
+                if refresh {
+                    chunk.must_test[k] = must_test(walls, xi, ri, reach);
+                }
+                let must = if prune { chunk.must_test[k] } else { u64::MAX };
                 for (w, wall) in walls.iter().enumerate() {
+                    if w < 64 && must & (1 << w) == 0 {
+                        continue;
+                    }
                     chunk.hits.clear();
                     match chunk.near[w].get_mut(k) {
                         Some(near) => {
@@ -808,6 +853,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
             }
         }
         self.wall_chunks = chunks;
+        self.walls_pruned_for = None;
     }
 
     fn rotation(&self) -> bool {
@@ -866,6 +912,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                 ..WallChunk::with_layout(&vec![false; state.walls], particles)
             })
             .collect();
+        self.walls_pruned_for = None;
         Ok(())
     }
 

@@ -76,6 +76,27 @@ impl Shape {
         }
     }
 
+    /// A lower bound of how far the centre `x` of a sphere of `radius` must move before the
+    /// sphere can touch the shape: at most zero while it touches. Each bound is a maximum of
+    /// distances to sets that contain the touching centres, so it changes by at most the
+    /// distance `x` moves. `None` for a mesh (its triangle cache prunes it instead).
+    pub fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+        match self {
+            // Touching: h < R (the solid is behind the plane).
+            Shape::Plane(s) => Some((x - s.point).dot(s.normal) - radius),
+            // Touching: |z| <= half length and r > R_c - R.
+            Shape::Cylinder(s) => {
+                let rel = x - s.centre;
+                let z = rel.dot(s.axis);
+                let r = (rel - z * s.axis).length();
+                Some((z.abs() - s.half_length).max(s.radius - radius - r))
+            }
+            // Touching: |h| < R.
+            Shape::Disc(s) => Some((x - s.centre).dot(s.normal).abs() - radius),
+            Shape::Mesh(_) => None,
+        }
+    }
+
     /// The axis a shape naturally turns about: `(point, unit direction)`; for a mesh, the z
     /// axis through the centre of its bounding box.
     pub fn natural_axis(&self) -> (Vec3, Vec3) {
@@ -202,6 +223,17 @@ impl Wall {
     /// Moves the wall to its pose at time `t`.
     pub fn set_time(&mut self, t: f64) {
         self.pose = Pose::at(&self.motion, t);
+    }
+
+    /// [`Shape::gap`] of a wall that stays in place (fixed, or turning about its own axis);
+    /// `None` for a wall whose surface moves, or a mesh.
+    #[inline]
+    pub fn static_gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+        if self.invariant {
+            self.shape.gap(x, radius)
+        } else {
+            None
+        }
     }
 
     /// The current pose.
@@ -407,6 +439,61 @@ mod tests {
         assert_eq!(hits.len(), 1);
         assert!((hits[0].overlap - 0.001).abs() < 1e-12);
         assert!((hits[0].normal - Vec3::new(-0.6, 0.0, -0.8)).length() < 1e-12);
+    }
+
+    #[test]
+    fn gap_bounds_hold_for_the_analytic_shapes() {
+        // What the kernel's wall pruning relies on (Shape::gap): a touching sphere has a gap of
+        // at most zero, and the gap falls by at most the distance the centre moves. Random
+        // centres in a box around each shape, radii 1 to 10 mm, moves up to 5 cm.
+        let shapes = [
+            Shape::Plane(Plane {
+                point: Vec3::new(0.0, -0.1, 0.0),
+                normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
+            }),
+            Shape::Cylinder(CylinderShell {
+                centre: Vec3::new(0.01, 0.0, 0.0),
+                axis: Vec3::new(0.0, 0.2, 1.0).normalize(),
+                radius: 0.1,
+                half_length: 0.05,
+            }),
+            Shape::Disc(Disc {
+                centre: Vec3::new(0.0, 0.0, 0.05),
+                normal: Vec3::new(0.0, 0.1, -1.0).normalize(),
+                radius: 0.1,
+                inner_radius: 0.02,
+            }),
+        ];
+        let mut rng = crate::rng::Rng::new(7);
+        let point = |rng: &mut crate::rng::Rng, half: f64| {
+            Vec3::new(
+                rng.range(-half, half),
+                rng.range(-half, half),
+                rng.range(-half, half),
+            )
+        };
+        let (mut touching, mut hits, mut candidates) = (0, Vec::new(), Vec::new());
+        for shape in &shapes {
+            for _ in 0..20_000 {
+                let x = point(&mut rng, 0.13);
+                let radius = rng.range(0.001, 0.01);
+                let gap = shape.gap(x, radius).unwrap();
+                hits.clear();
+                shape.query(x, radius, &mut candidates, &mut hits);
+                if !hits.is_empty() {
+                    touching += 1;
+                    assert!(gap <= 0.0, "{shape:?}: touching at {x} with gap {gap}");
+                }
+                let moved = x + point(&mut rng, 0.05);
+                let after = shape.gap(moved, radius).unwrap();
+                let bound = gap - (moved - x).length() - 1e-15;
+                assert!(
+                    after >= bound,
+                    "{shape:?}: gap {gap} -> {after}, below {bound}"
+                );
+            }
+        }
+        assert!(touching > 1000, "only {touching} touching samples");
     }
 
     #[test]
