@@ -358,7 +358,15 @@ impl Wall {
             }
         }
         let body = self.pose.to_body(x);
-        if !cache.valid || (body - cache.anchor).length_squared() > margin * margin {
+        // An empty list that failed the test above is refilled even when the body-frame point
+        // is still within the margin (a bead turning with the drum barely moves in the body
+        // frame, but the world-frame bound counts its motion twice): refilling re-anchors
+        // the bound, so the bead takes the cheap path again for the next margin's worth of
+        // motion instead of moving into the body frame at every step.
+        if !cache.valid
+            || cache.triangles.is_empty()
+            || (body - cache.anchor).length_squared() > margin * margin
+        {
             mesh.triangles_near(body, radius + margin, &mut cache.triangles);
             cache.anchor = body;
             cache.anchor_world = x;
