@@ -139,8 +139,9 @@ struct WallChunk<S> {
     /// Per wall, each of the chunk's particles' nearby mesh triangles (empty for other walls).
     near: Vec<Vec<NearTriangles>>,
     /// Per particle, bit `w` set when wall `w` must be queried until the next neighbour list
-    /// build (walls from 64 on always are): see [`Kernel::particle_wall`].
-    must_test: Vec<u64>,
+    /// build (walls from 32 on always are): see [`Kernel::particle_wall`]. Empty in scenes
+    /// without a wall that stays in place.
+    must_test: Vec<u32>,
     hits: Vec<WallHit>,
     scratch: WallScratch,
     /// This chunk's share of each wall's load.
@@ -168,7 +169,7 @@ impl<S> WallChunk<S> {
                 .iter()
                 .map(|&m| vec![NearTriangles::default(); if m { particles } else { 0 }])
                 .collect(),
-            must_test: vec![u64::MAX; particles],
+            must_test: Vec::new(),
             hits: Vec::new(),
             scratch: WallScratch::default(),
             loads: vec![WallLoad::default(); mesh.len()],
@@ -182,10 +183,10 @@ impl<S> WallChunk<S> {
 /// gap bound exceeds `reach`. With `reach` the skin and `x` taken at most half a skin from the
 /// list's build positions (the kernel takes it at the first evaluation after a build, at the
 /// build positions), no sphere moves that far before the next build.
-fn must_test(walls: &[Wall], x: Vec3, radius: f64, reach: f64) -> u64 {
+fn must_test(walls: &[Wall], x: Vec3, radius: f64, reach: f64) -> u32 {
     walls
         .iter()
-        .take(64)
+        .take(32)
         .enumerate()
         .fold(0, |mask, (w, wall)| match wall.static_gap(x, radius) {
             Some(gap) if gap > reach => mask,
@@ -645,6 +646,9 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         let (radius, mass, material) = (&p.radius, &p.mass, &p.material);
         let work = |(c, (chunk, (force, torque))): WallTask<'_, H::State>| {
             std::mem::swap(&mut chunk.contacts, &mut chunk.previous);
+            if refresh {
+                chunk.must_test.resize(force.len(), u32::MAX);
+            }
             chunk.contacts.clear();
             chunk.loads.fill(WallLoad::default());
             chunk.stats = ContactStats::default();
@@ -663,9 +667,9 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
                 if refresh {
                     chunk.must_test[k] = must_test(walls, xi, ri, reach);
                 }
-                let must = if prune { chunk.must_test[k] } else { u64::MAX };
+                let must = if prune { chunk.must_test[k] } else { u32::MAX };
                 for (w, wall) in walls.iter().enumerate() {
-                    if w < 64 && must & (1 << w) == 0 {
+                    if w < 32 && must & (1 << w) == 0 {
                         continue;
                     }
                     chunk.hits.clear();
