@@ -89,7 +89,9 @@ enum Command {
         cache: PathBuf,
     },
     /// Analyse a run's outputs: steady-window statistics of every observable, the angle of
-    /// repose, the torque check, mixing and the regime, into DIR/summary.json and summary.md.
+    /// repose, the torque check, mixing and the regime, into DIR/summary.json and summary.md
+    /// (with DIR/moving_average.csv, every window snapshot's free surface in DIR/surface.csv,
+    /// and DIR/plots/).
     Analyze {
         /// The run's output folder.
         dir: PathBuf,
