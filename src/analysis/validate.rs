@@ -287,12 +287,13 @@ fn single_frame_note(frames: &[(f64, f64, &ReposeReference)]) -> String {
         frames.len(),
         frames.len()
     );
-    for name in ["experiment", "EDEM", "CFLOWSS"] {
-        let value = |r: &ReposeReference| match name {
-            "EDEM" => r.edem,
-            "CFLOWSS" => r.cflowss,
-            _ => r.experiment,
-        };
+    type Column = fn(&ReposeReference) -> f64;
+    let columns: [(&str, Column); 3] = [
+        ("experiment", |r| r.experiment),
+        ("EDEM", |r| r.edem),
+        ("CFLOWSS", |r| r.cflowss),
+    ];
+    for (name, value) in columns {
         let z: Vec<f64> = frames
             .iter()
             .map(|(ours, s, r)| (ours - value(r)) / s)

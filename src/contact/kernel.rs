@@ -229,7 +229,8 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
     gathered: Vec<u8>,
     wall_chunks: Vec<WallChunk<H::State>>,
-    /// The neighbour list build for which the chunks' `must_test` masks were made.
+    /// The neighbour list build for which the chunks' `must_test` masks were made (the
+    /// masks of chunks made since are empty).
     walls_pruned_for: Option<u64>,
 }
 
@@ -623,7 +624,6 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             self.wall_chunks = (0..chunks)
                 .map(|c| WallChunk::new(walls, CHUNK.min(n - c * CHUNK)))
                 .collect();
-            self.walls_pruned_for = None;
         }
         // Walls that stay in place (fixed, or turning about their own axis) are queried only
         // for the particles that were within a skin of them at the neighbour list's build:
@@ -636,7 +636,13 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             .iter()
             .any(|w| w.static_gap(Vec3::ZERO, 0.0).is_some());
         let prune = static_walls && list.rows() == n && list.builds() > 0;
-        let refresh = prune && self.walls_pruned_for != Some(list.builds());
+        // New chunks (first evaluation, a new particle count, a reordering, a restart; all
+        // chunks are replaced together) have no masks yet.
+        let unmasked = self
+            .wall_chunks
+            .first()
+            .is_some_and(|c| c.must_test.is_empty());
+        let refresh = prune && (unmasked || self.walls_pruned_for != Some(list.builds()));
         self.walls_pruned_for = prune.then_some(list.builds());
         let reach = list.settings().skin;
         let pairs = &self.pairs;
@@ -857,7 +863,6 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
             }
         }
         self.wall_chunks = chunks;
-        self.walls_pruned_for = None;
     }
 
     fn rotation(&self) -> bool {
@@ -916,7 +921,6 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                 ..WallChunk::with_layout(&vec![false; state.walls], particles)
             })
             .collect();
-        self.walls_pruned_for = None;
         Ok(())
     }
 

@@ -45,6 +45,15 @@ impl CylinderShell {
         });
     }
 
+    /// [`super::Shape::gap`]: a sphere touches only while `|z| <= half_length` and
+    /// `r > R_c - R` (see [`CylinderShell::query`]).
+    pub fn gap(&self, centre: Vec3, radius: f64) -> f64 {
+        let rel = centre - self.centre;
+        let z = rel.dot(self.axis);
+        let r = (rel - z * self.axis).length();
+        (z.abs() - self.half_length).max(self.radius - radius - r)
+    }
+
     /// Unchanged by a rotation about its own axis.
     pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
         super::parallel(self.axis, axis) && super::on_line(self.centre, pivot, axis, self.radius)

@@ -55,6 +55,11 @@ impl Disc {
         }
     }
 
+    /// [`super::Shape::gap`]: a sphere touches the face or the rim only while `|h| < R`.
+    pub fn gap(&self, centre: Vec3, radius: f64) -> f64 {
+        (centre - self.centre).dot(self.normal).abs() - radius
+    }
+
     /// Unchanged by a rotation about its own normal through its centre.
     pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
         super::parallel(self.normal, axis) && super::on_line(self.centre, pivot, axis, self.radius)

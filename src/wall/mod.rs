@@ -82,17 +82,9 @@ impl Shape {
     /// distance `x` moves. `None` for a mesh (its triangle cache prunes it instead).
     pub fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
         match self {
-            // Touching: h < R (the solid is behind the plane).
-            Shape::Plane(s) => Some((x - s.point).dot(s.normal) - radius),
-            // Touching: |z| <= half length and r > R_c - R.
-            Shape::Cylinder(s) => {
-                let rel = x - s.centre;
-                let z = rel.dot(s.axis);
-                let r = (rel - z * s.axis).length();
-                Some((z.abs() - s.half_length).max(s.radius - radius - r))
-            }
-            // Touching: |h| < R.
-            Shape::Disc(s) => Some((x - s.centre).dot(s.normal).abs() - radius),
+            Shape::Plane(s) => Some(s.gap(x, radius)),
+            Shape::Cylinder(s) => Some(s.gap(x, radius)),
+            Shape::Disc(s) => Some(s.gap(x, radius)),
             Shape::Mesh(_) => None,
         }
     }

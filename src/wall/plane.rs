@@ -25,6 +25,11 @@ impl Plane {
         }
     }
 
+    /// [`super::Shape::gap`]: a sphere touches while `h < R`.
+    pub fn gap(&self, centre: Vec3, radius: f64) -> f64 {
+        (centre - self.point).dot(self.normal) - radius
+    }
+
     /// Unchanged by a rotation about an axis parallel to its normal.
     pub fn invariant_under(&self, _pivot: Vec3, axis: Vec3) -> bool {
         super::parallel(self.normal, axis)
