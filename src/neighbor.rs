@@ -80,6 +80,8 @@ pub struct NeighborList {
     /// ascending order of `i` (compressed rows).
     incoming_start: Vec<u32>,
     incoming_slot: Vec<u32>,
+    /// Mean over the rows of the storage distance from the owner to its farthest partner.
+    mean_reach: f64,
     position_at_build: Vec<Vec3>,
     builds: u64,
     // Linked-cell scratch, kept to avoid allocating at each build.
@@ -105,6 +107,7 @@ impl NeighborList {
             carry_slot: None,
             incoming_start: vec![0],
             incoming_slot: Vec::new(),
+            mean_reach: 0.0,
             position_at_build: Vec::new(),
             builds: 0,
             cell_of: Vec::new(),
@@ -215,6 +218,7 @@ impl NeighborList {
             self.incoming_start.clear();
             self.incoming_start.push(0);
             self.incoming_slot.clear();
+            self.mean_reach = 0.0;
             return;
         }
         let skin = self.settings.skin;
@@ -338,6 +342,17 @@ impl NeighborList {
             &mut self.incoming_slot,
             &mut self.cell_fill,
         );
+        let reach: u64 = (0..n)
+            .filter_map(|i| self.row(i).1.last().map(|&j| (j as usize - i) as u64))
+            .sum();
+        self.mean_reach = reach as f64 / n as f64;
+    }
+
+    /// How far ahead in the storage, on average over the rows, a row's farthest partner is
+    /// (with cells in storage order, about the spheres in a layer of cells). Past the caches'
+    /// reach, the force kernel prefetches partners.
+    pub fn mean_reach(&self) -> f64 {
+        self.mean_reach
     }
 
     /// Tells the list that the particle storage was reordered (slot `k` now holds the particle
@@ -634,5 +649,32 @@ mod tests {
                 assert_eq!(new[first + k], expected, "pair ({i}, {j})");
             }
         }
+    }
+
+    #[test]
+    fn mean_reach_is_the_mean_storage_distance_to_the_farthest_partner() {
+        // Spheres of radius 1 every 1.5 along x, skin 0.1: each row holds its next sphere
+        // only (reach 1), the last row is empty, so the mean over n rows is (n - 1) / n. Every
+        // other sphere stored from the far end, the next sphere along x is n/2 slots away.
+        let n = 10;
+        let radius = vec![1.0; n];
+        let mut list = NeighborList::new(NeighborSettings::with_skin(0.1));
+        let along: Vec<Vec3> = (0..n).map(|k| Vec3::X * 1.5 * k as f64).collect();
+        list.build(&along, &radius);
+        assert_eq!(list.mean_reach(), (n - 1) as f64 / n as f64);
+        // Storage 0, 2, 4, 6, 8 then 9, 7, 5, 3, 1 along x: sphere 2k (slot k) has partners
+        // 2k - 1 and 2k + 1 in slots n - k and n - 1 - k, all > k; spheres 2k + 1 (slot
+        // n - 1 - k) have no partner after them. Farthest partner of slot k: n - k (k >= 1),
+        // n - 1 for k = 0.
+        let order: Vec<usize> = (0..n / 2)
+            .map(|k| 2 * k)
+            .chain((0..n / 2).rev().map(|k| 2 * k + 1))
+            .collect();
+        let folded: Vec<Vec3> = order.iter().map(|&k| along[k]).collect();
+        list.build(&folded, &radius);
+        let expected: usize = (n - 1) + (1..n / 2).map(|k| (n - k) - k).sum::<usize>();
+        assert_eq!(list.mean_reach(), expected as f64 / n as f64);
+        list.build(&[], &[]);
+        assert_eq!(list.mean_reach(), 0.0);
     }
 }

@@ -232,6 +232,9 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     /// The neighbour list build for which the chunks' `must_test` masks were made (the
     /// masks of chunks made since are empty).
     walls_pruned_for: Option<u64>,
+    /// Pass 1 prefetches partners when the list's mean reach exceeds this
+    /// ([`PREFETCH_REACH`]; the tests move it to run both paths on one scene).
+    prefetch_reach: f64,
 }
 
 /// The owner's state, loaded once per row.
@@ -304,6 +307,8 @@ struct PassOne<'a, N, T> {
     material: &'a [u16],
     neighbors: &'a NeighborList,
     step: (f64, bool),
+    /// Prefetch partners (the list reaches past the caches: [`PREFETCH_REACH`]).
+    prefetch: bool,
 }
 
 /// What pass 1 writes for a range of rows: their slots, and the owners' force and torque from
@@ -391,7 +396,18 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     let first_slot = task_slots.start;
     for chunk_start in rows.clone().step_by(CHUNK) {
         let chunk = chunk_start..(chunk_start + CHUNK).min(rows.end);
-        pass_one_rows::<N, T, H>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
+        if ctx.prefetch {
+            pass_one_rows::<N, T, H, true>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
+        } else {
+            pass_one_rows::<N, T, H, false>(
+                ctx,
+                chunk.clone(),
+                first,
+                &mut k,
+                &mut out,
+                &mut stats,
+            );
+        }
         // Pass 2 for the chunk's particles whose incoming slots are all this task's.
         for j in chunk {
             let incoming = nb.incoming(j);
@@ -415,10 +431,35 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     stats
 }
 
+/// How many rows ahead pass 1 prefetches a row's farthest partner.
+const PREFETCH_ROWS: usize = 8;
+
+/// Pass 1 prefetches partners when a row's farthest partner is on average more than this many
+/// spheres ahead in the storage ([`NeighborList::mean_reach`]): then the spheres of a layer of
+/// cells, a few hundred bytes of traffic each, no longer fit the core's own cache between a
+/// sphere's first read as a partner and its turn as an owner.
+const PREFETCH_REACH: f64 = 1024.0;
+
+/// Asks the core to fetch `data[index]` into its caches (a no-op off x86-64 or out of range).
+#[inline(always)]
+fn prefetch<T>(data: &[T], index: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if index < data.len() {
+        // SAFETY: a prefetch is a hint that never faults; the address is inside `data`.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                data.as_ptr().add(index).cast::<i8>(),
+            )
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (data, index);
+}
+
 /// Pass 1 for the rows `rows` of a task whose rows begin at `first`; `next` is the task's slot
 /// of the rows' first pair (and is left after their last).
 #[inline(always)]
-fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel>(
+fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREFETCH: bool>(
     ctx: &PassOne<'_, N, T>,
     rows: std::ops::Range<usize>,
     first: usize,
@@ -427,6 +468,18 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     stats: &mut ContactStats,
 ) {
     for i in rows {
+        // The farthest partner of a row a few rows on is, in a list ordered by cells, usually
+        // a sphere of the next layer of cells read for the first time this step: the one read
+        // that misses all caches in a large scene. Its nearer partners were the farthest of
+        // earlier rows.
+        if PREFETCH
+            && i + PREFETCH_ROWS < ctx.neighbors.rows()
+            && let Some(&j) = ctx.neighbors.row(i + PREFETCH_ROWS).1.last()
+        {
+            prefetch(ctx.position, j as usize);
+            prefetch(ctx.velocity, j as usize);
+            prefetch(ctx.angular_velocity, j as usize);
+        }
         let owner = Owner {
             x: ctx.position[i],
             v: ctx.velocity[i],
@@ -533,6 +586,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             gathered: Vec::new(),
             wall_chunks: Vec::new(),
             walls_pruned_for: None,
+            prefetch_reach: PREFETCH_REACH,
         }
     }
 
@@ -579,6 +633,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             material: &p.material,
             neighbors,
             step: (input.dt, self.clip_tensile),
+            prefetch: neighbors.mean_reach() > self.prefetch_reach,
         };
         let out = PassOneOut {
             slots: &mut self.slots,
@@ -946,5 +1001,88 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                 }),
         );
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::history::VectorCorrection;
+    use crate::contact::normal::LinearSpringDashpot;
+    use crate::contact::tangential::LinearTangential;
+    use crate::neighbor::NeighborSettings;
+    use crate::particles::ParticleInit;
+
+    /// Prefetching is a hint to the memory system: the forces are the same bits with and
+    /// without it, on one thread and on several (tasks with left-over gathers).
+    #[test]
+    fn prefetching_partners_changes_no_force() {
+        // Spheres on a jittered lattice closer than their diameter, moving and spinning, so
+        // that most pairs touch and rows have several partners.
+        let mut particles = Particles::default();
+        let mut seed = 7_u64;
+        let mut random = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..4000 {
+            let (x, y, z) = ((k % 40) as f64, (k / 40 % 20) as f64, (k / 800) as f64);
+            let jitter = Vec3::new(random(), random(), random()) * 0.2e-3;
+            particles.push(
+                &ParticleInit {
+                    position: Vec3::new(x, y, z) * 1.9e-3 + jitter,
+                    velocity: Vec3::new(random(), random(), random()),
+                    angular_velocity: Vec3::new(random(), random(), random()) * 100.0,
+                    radius: 1e-3 + 0.05e-3 * random(),
+                    material: 0,
+                    tag: 0,
+                },
+                2500.0,
+            );
+        }
+        let mut neighbors = NeighborList::new(NeighborSettings::with_skin(0.5e-3));
+        neighbors.build(&particles.position, &particles.radius);
+        let pair = PairModel {
+            normal: LinearSpringDashpot {
+                k_n: 1e4,
+                beta: 0.3,
+            },
+            tangential: LinearTangential {
+                k_t: 5e3,
+                eta_t: 0.01,
+            },
+            friction: 0.4,
+        };
+        let forces = |reach: f64, parallel: bool| {
+            let mut kernel = Kernel::<_, _, VectorCorrection>::new(PairTable::new(1, pair), false);
+            kernel.prefetch_reach = reach;
+            let mut p = particles.clone();
+            let mut stats = ContactStats::default();
+            // Three evaluations, so that the second and third start from stored histories.
+            for _ in 0..3 {
+                p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
+                p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
+                stats = kernel.compute(ForceInput {
+                    particles: &mut p,
+                    neighbors: &neighbors,
+                    walls: &[],
+                    wall_loads: &mut [],
+                    dt: 1e-6,
+                    parallel,
+                    times: None,
+                });
+            }
+            (p.force, p.torque, stats)
+        };
+        let plain = forces(f64::INFINITY, false);
+        assert!(plain.2.particle_particle > 8000, "{:?}", plain.2);
+        for parallel in [false, true] {
+            let prefetched = forces(0.0, parallel);
+            assert!(prefetched.0 == plain.0, "forces, parallel {parallel}");
+            assert!(prefetched.1 == plain.1, "torques, parallel {parallel}");
+            assert_eq!(prefetched.2, plain.2);
+        }
     }
 }
