@@ -199,16 +199,14 @@ fn must_test(walls: &[Wall], x: Vec3, radius: f64, reach: f64) -> u32 {
 struct Slot {
     /// Force on the owner `i` (the partner `j` gets the opposite).
     force: Vec3,
-    /// `n x F_t`: the torques are `a_i` and `a_j` times it (SPEC section 4).
-    lever: Vec3,
-    /// Half the overlap, so that `a = R - h` (the slot is read only while its pair touches).
-    half_overlap: f64,
+    /// Torque on the partner, `a_j n x F_t` (SPEC section 4).
+    partner_torque: Vec3,
 }
 
 /// The generic kernel.
 ///
 /// Particle-particle forces are computed in two passes: each pair slot of the Verlet list gets
-/// its force, torque lever and half overlap, and each owner sums its own row (pass 1); then
+/// its force and the partner's torque, and each owner sums its own row (pass 1); then
 /// each particle adds the slots in which it is the partner, in ascending order of the owner
 /// (pass 2). Pass 2 of a chunk of particles follows pass 1 of the same chunk at once wherever
 /// the slots it reads are done, while they are still in cache (see [`pass_one`]).
@@ -248,7 +246,8 @@ struct Owner {
     material: usize,
 }
 
-/// Pass 1 for one pair slot: the contact force and the history update.
+/// Pass 1 for one pair slot: the contact force and the history update; for a pair that
+/// overlaps, its slot and the torque on the owner, `a_i n x F_t`.
 #[inline(always)]
 fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     ctx: &PassOne<'_, N, T>,
@@ -256,13 +255,13 @@ fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     j: usize,
     history: &mut H::State,
     stats: &mut ContactStats,
-) -> Slot {
+) -> Option<(Slot, Vec3)> {
     let delta = ctx.position[j] - i.x;
     let rj = ctx.radius[j];
     let reach = i.r + rj;
     let dist_sq = delta.length_squared();
     if dist_sq >= reach * reach {
-        return Slot::default();
+        return None;
     }
     let dist = dist_sq.sqrt();
     let n = delta / dist;
@@ -285,15 +284,20 @@ fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     let f = contact_force::<N, T, H>(pair, &c, history, dt, clip);
     stats.particle_particle += 1;
     stats.max_overlap_ratio = stats.max_overlap_ratio.max(overlap / i.r.min(rj));
-    Slot {
-        force: f.force,
-        lever: if T::ENABLED {
-            n.cross(f.tangential)
-        } else {
-            Vec3::ZERO
-        },
-        half_overlap: 0.5 * overlap,
+    // A distance that rounds to the reach exactly is no contact.
+    if overlap <= 0.0 {
+        return None;
     }
+    let lever = if T::ENABLED {
+        n.cross(f.tangential)
+    } else {
+        Vec3::ZERO
+    };
+    let slot = Slot {
+        force: f.force,
+        partner_torque: a_j * lever,
+    };
+    Some((slot, a_i * lever))
 }
 
 /// What pass 1 reads.
@@ -414,13 +418,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
             let ready = incoming.first().is_none_or(|&s| s as usize >= first_slot);
             out.gathered[j - first] = ready as u8;
             if ready {
-                let (f, t) = gather_partner::<T>(
-                    incoming,
-                    first_slot,
-                    out.slots,
-                    out.touching,
-                    ctx.radius[j],
-                );
+                let (f, t) = gather_partner::<T>(incoming, first_slot, out.slots, out.touching);
                 out.force[j - first] += f;
                 if T::ENABLED {
                     out.torque[j - first] += t;
@@ -492,11 +490,11 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
         let (_, row) = ctx.neighbors.row(i);
         for &j in row {
             let k = std::mem::replace(next, *next + 1);
-            let slot = pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], stats);
-            if slot.half_overlap > 0.0 {
+            let contact = pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], stats);
+            if let Some((slot, owner_torque)) = contact {
                 f += slot.force;
                 if T::ENABLED {
-                    t += (owner.r - slot.half_overlap) * slot.lever;
+                    t += owner_torque;
                 }
                 out.slots[k] = slot;
                 out.touching[k] = 1;
@@ -516,16 +514,15 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
     }
 }
 
-/// Pass 2 for one particle of radius `radius` whose incoming slots are `incoming`: the sum of
-/// minus the forces and of the torques of those that touch, in order. Slot `s` is at `s - base`
-/// in `slots` and `touching`.
+/// Pass 2 for one particle whose incoming slots are `incoming`: the sum of minus the forces and
+/// of the partner torques of those that touch, in order. Slot `s` is at `s - base` in `slots`
+/// and `touching`.
 #[inline(always)]
 fn gather_partner<T: TangentialModel>(
     incoming: &[u32],
     base: usize,
     slots: &[Slot],
     touching: &[u8],
-    radius: f64,
 ) -> (Vec3, Vec3) {
     let (mut f, mut t) = (Vec3::ZERO, Vec3::ZERO);
     for &s in incoming {
@@ -534,7 +531,7 @@ fn gather_partner<T: TangentialModel>(
             let s = &slots[s];
             f -= s.force;
             if T::ENABLED {
-                t += (radius - s.half_overlap) * s.lever;
+                t += s.partner_torque;
             }
         }
     }
@@ -547,7 +544,6 @@ fn gather_left_over<T: TangentialModel>(
     neighbors: &NeighborList,
     slots: &[Slot],
     touching: &[u8],
-    radius: &[f64],
     gathered: &[u8],
     (c, (force, torque)): (usize, (&mut [Vec3], &mut [Vec3])),
 ) {
@@ -555,7 +551,7 @@ fn gather_left_over<T: TangentialModel>(
         let j = c * CHUNK + k;
         if gathered[j] == 0 {
             let incoming = neighbors.incoming(j);
-            let (f, t) = gather_partner::<T>(incoming, 0, slots, touching, radius[j]);
+            let (f, t) = gather_partner::<T>(incoming, 0, slots, touching);
             force[k] += f;
             if T::ENABLED {
                 torque[k] += t;
@@ -650,15 +646,13 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         // Two tasks per thread, of about equal numbers of pairs.
         let tasks = 2 * rayon::current_num_threads();
         let stats = pass_one::<N, T, H>(&ctx, 0..n, out, tasks);
-        let (slots, touching, radius) = (&self.slots, &self.touching, &p.radius);
+        let (slots, touching) = (&self.slots, &self.touching);
         let gathered = &self.gathered;
         p.force
             .par_chunks_mut(CHUNK)
             .zip(p.torque.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|task| {
-                gather_left_over::<T>(neighbors, slots, touching, radius, gathered, task)
-            });
+            .for_each(|task| gather_left_over::<T>(neighbors, slots, touching, gathered, task));
         stats
     }
 
