@@ -264,8 +264,12 @@ fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         return None;
     }
     let dist = dist_sq.sqrt();
-    let n = delta / dist;
     let overlap = reach - dist;
+    // The square root can round a distance just under the reach up to it: no contact.
+    if overlap <= 0.0 {
+        return None;
+    }
+    let n = delta / dist;
     // SPEC section 2: branch lengths and relative velocity at the contact point.
     let (a_i, a_j) = (i.r - 0.5 * overlap, rj - 0.5 * overlap);
     let mut v_r = i.v - ctx.velocity[j];
@@ -284,10 +288,6 @@ fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     let f = contact_force::<N, T, H>(pair, &c, history, dt, clip);
     stats.particle_particle += 1;
     stats.max_overlap_ratio = stats.max_overlap_ratio.max(overlap / i.r.min(rj));
-    // A distance that rounds to the reach exactly is no contact.
-    if overlap <= 0.0 {
-        return None;
-    }
     let lever = if T::ENABLED {
         n.cross(f.tangential)
     } else {
