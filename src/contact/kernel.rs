@@ -1014,13 +1014,8 @@ mod tests {
         // Spheres on a jittered lattice closer than their diameter, moving and spinning, so
         // that most pairs touch and rows have several partners.
         let mut particles = Particles::default();
-        let mut seed = 7_u64;
-        let mut random = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = crate::rng::Rng::new(7);
+        let mut random = move || rng.range(-0.5, 0.5);
         for k in 0..4000 {
             let (x, y, z) = ((k % 40) as f64, (k / 40 % 20) as f64, (k / 800) as f64);
             let jitter = Vec3::new(random(), random(), random()) * 0.2e-3;
