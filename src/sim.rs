@@ -290,7 +290,6 @@ impl Simulation {
         if let (Some(t), Some(start)) = (self.times.as_mut(), start) {
             t.neighbor += start.elapsed();
         }
-        self.particles.clear_loads();
         self.wall_loads.fill(WallLoad::default());
         let parallel = self.parallel();
         self.stats = self.kernel.compute(ForceInput {

@@ -62,7 +62,8 @@ pub struct StoredDisplacement {
 
 /// A force kernel chosen once per scene.
 pub trait ForceKernel: Send + Sync {
-    /// Adds all contact forces and torques of the current state, and the wall loads.
+    /// Sets every particle's force and torque to the sum of its contact loads in the current
+    /// state (what they held before is overwritten), and adds the wall loads.
     fn compute(&mut self, input: ForceInput<'_>) -> ContactStats;
     /// Moves particle-particle histories to the neighbour list's new build.
     fn carry_over(&mut self, neighbors: &NeighborList);
@@ -507,10 +508,11 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
                 out.touching[k] = 0;
             }
         }
-        out.force[i - first] += f;
-        if T::ENABLED {
-            out.torque[i - first] += t;
-        }
+        // A row is its owner's first load of the evaluation: it replaces the last one. `0 + f`
+        // rather than `f` keeps the bits of a sum started from zero (a zero of either sign
+        // becomes +0), and saves clearing the arrays in a pass of their own.
+        out.force[i - first] = Vec3::ZERO + f;
+        out.torque[i - first] = Vec3::ZERO + t;
     }
 }
 
@@ -611,6 +613,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         let neighbors = input.neighbors;
         let n_slots = neighbors.len();
         if neighbors.rows() != input.particles.len() || n_slots == 0 {
+            input.particles.clear_loads();
             return ContactStats::default();
         }
         self.pair_history.resize(n_slots, H::State::default());
@@ -1007,12 +1010,10 @@ mod tests {
     use crate::neighbor::NeighborSettings;
     use crate::particles::ParticleInit;
 
-    /// Prefetching is a hint to the memory system: the forces are the same bits with and
-    /// without it, on one thread and on several (tasks with left-over gathers).
-    #[test]
-    fn prefetching_partners_changes_no_force() {
-        // Spheres on a jittered lattice closer than their diameter, moving and spinning, so
-        // that most pairs touch and rows have several partners.
+    /// Spheres on a jittered 40 x 20 x 5 lattice closer than their diameter, moving and
+    /// spinning, so that most pairs touch and rows have several partners; spaced `spacing`
+    /// diameters of about 2 mm apart.
+    fn jittered_lattice(spacing: f64) -> Particles {
         let mut particles = Particles::default();
         let mut rng = crate::rng::Rng::new(7);
         let mut random = move || rng.range(-0.5, 0.5);
@@ -1021,7 +1022,7 @@ mod tests {
             let jitter = Vec3::new(random(), random(), random()) * 0.2e-3;
             particles.push(
                 &ParticleInit {
-                    position: Vec3::new(x, y, z) * 1.9e-3 + jitter,
+                    position: Vec3::new(x, y, z) * spacing * 2e-3 + jitter,
                     velocity: Vec3::new(random(), random(), random()),
                     angular_velocity: Vec3::new(random(), random(), random()) * 100.0,
                     radius: 1e-3 + 0.05e-3 * random(),
@@ -1031,8 +1032,10 @@ mod tests {
                 2500.0,
             );
         }
-        let mut neighbors = NeighborList::new(NeighborSettings::with_skin(0.5e-3));
-        neighbors.build(&particles.position, &particles.radius);
+        particles
+    }
+
+    fn spring_dashpot_kernel() -> Kernel<LinearSpringDashpot, LinearTangential, VectorCorrection> {
         let pair = PairModel {
             normal: LinearSpringDashpot {
                 k_n: 1e4,
@@ -1044,26 +1047,48 @@ mod tests {
             },
             friction: 0.4,
         };
+        Kernel::new(PairTable::new(1, pair), false)
+    }
+
+    /// Three evaluations of the kernel on `particles` (so that the second and third start
+    /// from stored histories), each on loads set to `stale` before it: the loads and counts
+    /// of the last.
+    fn evaluate(
+        kernel: &mut Kernel<LinearSpringDashpot, LinearTangential, VectorCorrection>,
+        particles: &Particles,
+        neighbors: &NeighborList,
+        parallel: bool,
+        stale: Vec3,
+    ) -> (Vec<Vec3>, Vec<Vec3>, ContactStats) {
+        let mut p = particles.clone();
+        let mut stats = ContactStats::default();
+        for _ in 0..3 {
+            p.force.fill(stale);
+            p.torque.fill(stale);
+            stats = kernel.compute(ForceInput {
+                particles: &mut p,
+                neighbors,
+                walls: &[],
+                wall_loads: &mut [],
+                dt: 1e-6,
+                parallel,
+                times: None,
+            });
+        }
+        (p.force, p.torque, stats)
+    }
+
+    /// Prefetching is a hint to the memory system: the forces are the same bits with and
+    /// without it, on one thread and on several (tasks with left-over gathers).
+    #[test]
+    fn prefetching_partners_changes_no_force() {
+        let particles = jittered_lattice(0.95);
+        let mut neighbors = NeighborList::new(NeighborSettings::with_skin(0.5e-3));
+        neighbors.build(&particles.position, &particles.radius);
         let forces = |reach: f64, parallel: bool| {
-            let mut kernel = Kernel::<_, _, VectorCorrection>::new(PairTable::new(1, pair), false);
+            let mut kernel = spring_dashpot_kernel();
             kernel.prefetch_reach = reach;
-            let mut p = particles.clone();
-            let mut stats = ContactStats::default();
-            // Three evaluations, so that the second and third start from stored histories.
-            for _ in 0..3 {
-                p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
-                p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
-                stats = kernel.compute(ForceInput {
-                    particles: &mut p,
-                    neighbors: &neighbors,
-                    walls: &[],
-                    wall_loads: &mut [],
-                    dt: 1e-6,
-                    parallel,
-                    times: None,
-                });
-            }
-            (p.force, p.torque, stats)
+            evaluate(&mut kernel, &particles, &neighbors, parallel, Vec3::ZERO)
         };
         let plain = forces(f64::INFINITY, false);
         assert!(plain.2.particle_particle > 8000, "{:?}", plain.2);
@@ -1072,6 +1097,43 @@ mod tests {
             assert!(prefetched.0 == plain.0, "forces, parallel {parallel}");
             assert!(prefetched.1 == plain.1, "torques, parallel {parallel}");
             assert_eq!(prefetched.2, plain.2);
+        }
+    }
+
+    /// An evaluation sets the loads, whatever they held: the same bits from stale loads (NaN,
+    /// which would survive any sum) as from cleared ones, on one thread and on several, with
+    /// pairs in the list and without.
+    #[test]
+    fn an_evaluation_replaces_the_loads_before_it() {
+        for spacing in [0.95, 2.0] {
+            let particles = jittered_lattice(spacing);
+            let mut neighbors = NeighborList::new(NeighborSettings::with_skin(0.5e-3));
+            neighbors.build(&particles.position, &particles.radius);
+            assert_eq!(neighbors.len() == 0, spacing > 1.5);
+            for parallel in [false, true] {
+                let run = |stale| {
+                    evaluate(
+                        &mut spring_dashpot_kernel(),
+                        &particles,
+                        &neighbors,
+                        parallel,
+                        stale,
+                    )
+                };
+                let (cleared, stale) = (run(Vec3::ZERO), run(Vec3::splat(f64::NAN)));
+                assert!(
+                    stale.0 == cleared.0,
+                    "forces, spacing {spacing}, parallel {parallel}"
+                );
+                assert!(
+                    stale.1 == cleared.1,
+                    "torques, spacing {spacing}, parallel {parallel}"
+                );
+                assert_eq!(stale.2, cleared.2);
+                if spacing > 1.5 {
+                    assert!(stale.0.iter().chain(&stale.1).all(|&l| l == Vec3::ZERO));
+                }
+            }
         }
     }
 }
