@@ -1109,7 +1109,7 @@ mod tests {
             let particles = jittered_lattice(spacing);
             let mut neighbors = NeighborList::new(NeighborSettings::with_skin(0.5e-3));
             neighbors.build(&particles.position, &particles.radius);
-            assert_eq!(neighbors.len() == 0, spacing > 1.5);
+            assert_eq!(neighbors.is_empty(), spacing > 1.5);
             for parallel in [false, true] {
                 let run = |stale| {
                     evaluate(
