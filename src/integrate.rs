@@ -33,82 +33,125 @@ impl Integrator {
 /// Particles per parallel work unit.
 const CHUNK: usize = 1024;
 
-/// Applies `f(x, v, force, inv_mass)` to every particle's translation.
-fn each_translation(
-    p: &mut Particles,
-    parallel: bool,
-    f: impl Fn(&mut Vec3, &mut Vec3, Vec3, f64) + Sync,
-) {
-    let (x, v, force, inv_m) = (&mut p.position, &mut p.velocity, &p.force, &p.inv_mass);
-    if parallel {
-        x.par_chunks_mut(CHUNK)
-            .zip(v.par_chunks_mut(CHUNK))
-            .zip(force.par_chunks(CHUNK).zip(inv_m.par_chunks(CHUNK)))
-            .for_each(|((x, v), (force, inv_m))| {
-                for k in 0..x.len() {
-                    f(&mut x[k], &mut v[k], force[k], inv_m[k]);
-                }
-            });
-    } else {
-        for i in 0..x.len() {
-            f(&mut x[i], &mut v[i], force[i], inv_m[i]);
+/// The arrays the integrators update and read, for a range of particles.
+struct Chunk<'a> {
+    x: &'a mut [Vec3],
+    v: &'a mut [Vec3],
+    w: &'a mut [Vec3],
+    force: &'a [Vec3],
+    torque: &'a [Vec3],
+    inv_m: &'a [f64],
+    inv_i: &'a [f64],
+}
+
+impl Chunk<'_> {
+    /// Applies `f(x, v, force, inv_mass)` to every particle's translation.
+    #[inline(always)]
+    fn translate(&mut self, f: impl Fn(&mut Vec3, &mut Vec3, Vec3, f64)) {
+        for k in 0..self.x.len() {
+            f(&mut self.x[k], &mut self.v[k], self.force[k], self.inv_m[k]);
+        }
+    }
+
+    /// `w += alpha dt`.
+    #[inline(always)]
+    fn spin(&mut self, dt: f64) {
+        for k in 0..self.w.len() {
+            self.w[k] += self.torque[k] * (self.inv_i[k] * dt);
         }
     }
 }
 
-fn angular_kick(p: &mut Particles, dt: f64, parallel: bool) {
-    let (w, torque, inv_i) = (&mut p.angular_velocity, &p.torque, &p.inv_inertia);
-    let kick = |w: &mut [Vec3], torque: &[Vec3], inv_i: &[f64]| {
-        for k in 0..w.len() {
-            w[k] += torque[k] * (inv_i[k] * dt);
-        }
-    };
+/// Runs `f` on the whole arrays, or with `parallel` on chunks of `CHUNK` particles on rayon's
+/// threads. Either way `f` makes its passes (simple loops that vectorise) one after the other
+/// over each chunk, so a scheme's passes over a chunk find it in cache, and on threads a sweep
+/// is one parallel region: at 2*10^4 beads the synchronisation of a region costs as much as
+/// the work of one pass.
+fn sweep(p: &mut Particles, parallel: bool, f: impl Fn(Chunk<'_>) + Sync) {
+    let (x, v, w) = (&mut p.position, &mut p.velocity, &mut p.angular_velocity);
+    let (force, torque) = (&p.force, &p.torque);
+    let (inv_m, inv_i) = (&p.inv_mass, &p.inv_inertia);
     if parallel {
-        w.par_chunks_mut(CHUNK)
-            .zip(torque.par_chunks(CHUNK).zip(inv_i.par_chunks(CHUNK)))
-            .for_each(|(w, (t, i))| kick(w, t, i));
+        (
+            x.par_chunks_mut(CHUNK),
+            v.par_chunks_mut(CHUNK),
+            w.par_chunks_mut(CHUNK),
+            force.par_chunks(CHUNK),
+            torque.par_chunks(CHUNK),
+            inv_m.par_chunks(CHUNK),
+            inv_i.par_chunks(CHUNK),
+        )
+            .into_par_iter()
+            .for_each(|(x, v, w, force, torque, inv_m, inv_i)| {
+                f(Chunk {
+                    x,
+                    v,
+                    w,
+                    force,
+                    torque,
+                    inv_m,
+                    inv_i,
+                })
+            });
     } else {
-        kick(w, torque, inv_i);
+        f(Chunk {
+            x,
+            v,
+            w,
+            force,
+            torque,
+            inv_m,
+            inv_i,
+        });
     }
 }
 
 /// Eqs. 14-15: `x += v dt`, then `v += a dt` (and `w += alpha dt`).
 pub fn forward_euler(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    each_translation(p, parallel, |x, v, f, inv_m| {
-        *x += *v * dt;
-        *v += (f * inv_m + gravity) * dt;
+    sweep(p, parallel, |mut c| {
+        c.translate(|x, v, f, inv_m| {
+            *x += *v * dt;
+            *v += (f * inv_m + gravity) * dt;
+        });
+        if rotation {
+            c.spin(dt);
+        }
     });
-    if rotation {
-        angular_kick(p, dt, parallel);
-    }
 }
 
 /// `v += a dt`, then `x += v dt` (and `w += alpha dt`).
 pub fn symplectic_euler(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    each_translation(p, parallel, |x, v, f, inv_m| {
-        *v += (f * inv_m + gravity) * dt;
-        *x += *v * dt;
+    sweep(p, parallel, |mut c| {
+        c.translate(|x, v, f, inv_m| {
+            *v += (f * inv_m + gravity) * dt;
+            *x += *v * dt;
+        });
+        if rotation {
+            c.spin(dt);
+        }
     });
-    if rotation {
-        angular_kick(p, dt, parallel);
-    }
 }
 
-/// Velocity Verlet half kick: `v += a dt/2` (and `w += alpha dt/2`).
+/// Velocity Verlet's half kick `v += a dt/2` (and `w += alpha dt/2`), which ends a step.
 pub fn half_kick(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
     let h = 0.5 * dt;
-    each_translation(p, parallel, |_, v, f, inv_m| {
-        *v += (f * inv_m + gravity) * h;
+    sweep(p, parallel, |mut c| {
+        c.translate(|_, v, f, inv_m| *v += (f * inv_m + gravity) * h);
+        if rotation {
+            c.spin(h);
+        }
     });
-    if rotation {
-        angular_kick(p, h, parallel);
-    }
 }
 
-/// Velocity Verlet drift: `x += v dt`.
-pub fn drift(p: &mut Particles, dt: f64, parallel: bool) {
-    each_translation(p, parallel, |x, v, _, _| {
-        *x += *v * dt;
+/// Velocity Verlet's half kick and drift `x += v dt` with the kicked `v`, which begin a step.
+pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
+    let h = 0.5 * dt;
+    sweep(p, parallel, |mut c| {
+        c.translate(|_, v, f, inv_m| *v += (f * inv_m + gravity) * h);
+        if rotation {
+            c.spin(h);
+        }
+        c.translate(|x, v, _, _| *x += *v * dt);
     });
 }
 
@@ -145,8 +188,7 @@ mod tests {
     fn threads_change_no_bit() {
         let g = Vec3::new(0.0, -9.81, 0.0);
         type Step = fn(&mut Particles, Vec3, f64, bool, bool);
-        let drift_only: Step = |p, _, dt, _, parallel| drift(p, dt, parallel);
-        let steps: [Step; 4] = [forward_euler, symplectic_euler, half_kick, drift_only];
+        let steps: [Step; 4] = [forward_euler, symplectic_euler, half_kick, kick_drift];
         for step in steps {
             let (mut serial, mut parallel) = (particles(5 * CHUNK + 17), particles(5 * CHUNK + 17));
             step(&mut serial, g, 1e-5, true, false);

@@ -550,10 +550,7 @@ impl Simulation {
                     self.evaluate_forces(self.time);
                     external(&mut self.particles);
                 }
-                self.integrate(|p| {
-                    integrate::half_kick(p, g, dt, rot, par);
-                    integrate::drift(p, dt, par);
-                });
+                self.integrate(|p| integrate::kick_drift(p, g, dt, rot, par));
                 self.evaluate_forces(self.time + dt);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::half_kick(p, g, dt, rot, par));
