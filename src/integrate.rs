@@ -62,24 +62,30 @@ impl Chunk<'_> {
     }
 }
 
-/// Runs `f` on the whole arrays, or with `parallel` on chunks of `CHUNK` particles on rayon's
-/// threads. Either way `f` makes its passes (simple loops that vectorise) one after the other
-/// over each chunk, so a scheme's passes over a chunk find it in cache, and on threads a sweep
-/// is one parallel region: at 2*10^4 beads the synchronisation of a region costs as much as
-/// the work of one pass.
+/// Runs `f` on the whole arrays, or with `parallel` on chunks of at most `CHUNK` particles on
+/// rayon's threads. Either way `f` makes its passes (simple loops that vectorise) one after the
+/// other over each chunk, so a scheme's passes over a chunk find it in cache, and on threads a
+/// sweep is one parallel region (with a region per pass, velocity Verlet's integration at
+/// 2*10^4 beads was no faster on 2 threads than on one).
 fn sweep(p: &mut Particles, parallel: bool, f: impl Fn(Chunk<'_>) + Sync) {
     let (x, v, w) = (&mut p.position, &mut p.velocity, &mut p.angular_velocity);
     let (force, torque) = (&p.force, &p.torque);
     let (inv_m, inv_i) = (&p.inv_mass, &p.inv_inertia);
     if parallel {
+        // At most `CHUNK`, and small systems split evenly over the threads.
+        let chunk = x
+            .len()
+            .div_ceil(rayon::current_num_threads())
+            .next_multiple_of(8)
+            .min(CHUNK);
         (
-            x.par_chunks_mut(CHUNK),
-            v.par_chunks_mut(CHUNK),
-            w.par_chunks_mut(CHUNK),
-            force.par_chunks(CHUNK),
-            torque.par_chunks(CHUNK),
-            inv_m.par_chunks(CHUNK),
-            inv_i.par_chunks(CHUNK),
+            x.par_chunks_mut(chunk),
+            v.par_chunks_mut(chunk),
+            w.par_chunks_mut(chunk),
+            force.par_chunks(chunk),
+            torque.par_chunks(chunk),
+            inv_m.par_chunks(chunk),
+            inv_i.par_chunks(chunk),
         )
             .into_par_iter()
             .for_each(|(x, v, w, force, torque, inv_m, inv_i)| {
@@ -182,15 +188,18 @@ mod tests {
         p
     }
 
-    /// The parallel passes (chunks of `CHUNK` on rayon's threads) give the same bits as the
-    /// serial ones, a short last chunk included.
+    /// The parallel passes (chunks on rayon's threads) give the same bits as the serial ones,
+    /// with chunks of `CHUNK` and a short last one, and with a small system split evenly.
     #[test]
     fn threads_change_no_bit() {
         let g = Vec3::new(0.0, -9.81, 0.0);
         type Step = fn(&mut Particles, Vec3, f64, bool, bool);
         let steps: [Step; 4] = [forward_euler, symplectic_euler, half_kick, kick_drift];
-        for step in steps {
-            let (mut serial, mut parallel) = (particles(5 * CHUNK + 17), particles(5 * CHUNK + 17));
+        for (step, n) in steps
+            .into_iter()
+            .flat_map(|s| [(s, 5 * CHUNK + 17), (s, 1201)])
+        {
+            let (mut serial, mut parallel) = (particles(n), particles(n));
             step(&mut serial, g, 1e-5, true, false);
             step(&mut parallel, g, 1e-5, true, true);
             assert_eq!(serial.position, parallel.position);

@@ -114,12 +114,6 @@ pub struct Simulation {
     times: Option<PhaseTimes>,
 }
 
-/// Below this many particles integration runs on one thread even when forces do not: it is a
-/// few microseconds of streaming. Above, one thread would also pull in every load the other
-/// threads just wrote (10^4 beads on 2 threads: 7.2-9.3 ns per particle-step serial, 4.1-5.3
-/// parallel; see docs/performance.md).
-pub const PARALLEL_MIN_INTEGRATION: usize = 4096;
-
 /// Below this many particles the chunks run on one thread: the work per step is too small to
 /// pay for waking a second one (the results are identical either way).
 pub const PARALLEL_MIN_PARTICLES: usize = 1000;
@@ -531,8 +525,9 @@ impl Simulation {
     fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {
         let start = self.times.is_some().then(Instant::now);
         self.sort_if_due();
-        // Integration is a few flops per particle: worth threads only for large systems.
-        let par = self.parallel() && self.particles.len() >= PARALLEL_MIN_INTEGRATION;
+        // Integration on the threads too: on one, it would pull in every load the other threads
+        // just wrote (see docs/performance.md, Scaling).
+        let par = self.parallel();
         let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
         match self.integrator {
             Integrator::ForwardEuler => {
