@@ -60,6 +60,16 @@ impl Chunk<'_> {
             self.w[k] += self.torque[k] * (self.inv_i[k] * dt);
         }
     }
+
+    /// Velocity Verlet's half kick: `v += a dt/2` (and `w += alpha dt/2`).
+    #[inline(always)]
+    fn half_kick(&mut self, gravity: Vec3, dt: f64, rotation: bool) {
+        let h = 0.5 * dt;
+        self.translate(|_, v, f, inv_m| *v += (f * inv_m + gravity) * h);
+        if rotation {
+            self.spin(h);
+        }
+    }
 }
 
 /// Runs `f` on the whole arrays, or with `parallel` on chunks of at most `CHUNK` particles on
@@ -138,25 +148,15 @@ pub fn symplectic_euler(p: &mut Particles, gravity: Vec3, dt: f64, rotation: boo
     });
 }
 
-/// Velocity Verlet's half kick `v += a dt/2` (and `w += alpha dt/2`), which ends a step.
+/// Velocity Verlet's half kick, which ends a step.
 pub fn half_kick(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    let h = 0.5 * dt;
-    sweep(p, parallel, |mut c| {
-        c.translate(|_, v, f, inv_m| *v += (f * inv_m + gravity) * h);
-        if rotation {
-            c.spin(h);
-        }
-    });
+    sweep(p, parallel, |mut c| c.half_kick(gravity, dt, rotation));
 }
 
 /// Velocity Verlet's half kick and drift `x += v dt` with the kicked `v`, which begin a step.
 pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, rotation: bool, parallel: bool) {
-    let h = 0.5 * dt;
     sweep(p, parallel, |mut c| {
-        c.translate(|_, v, f, inv_m| *v += (f * inv_m + gravity) * h);
-        if rotation {
-            c.spin(h);
-        }
+        c.half_kick(gravity, dt, rotation);
         c.translate(|x, v, _, _| *x += *v * dt);
     });
 }
