@@ -1010,9 +1010,9 @@ mod tests {
     use crate::neighbor::NeighborSettings;
     use crate::particles::ParticleInit;
 
-    /// Spheres on a jittered 40 x 20 x 5 lattice closer than their diameter, moving and
-    /// spinning, so that most pairs touch and rows have several partners; spaced `spacing`
-    /// diameters of about 2 mm apart.
+    /// 4000 spheres of radius about 1 mm, moving and spinning, on a jittered 40 x 20 x 5
+    /// lattice of pitch `spacing` diameters: below 1 most pairs touch and rows have several
+    /// partners, at 2 no pair is within the skin.
     fn jittered_lattice(spacing: f64) -> Particles {
         let mut particles = Particles::default();
         let mut rng = crate::rng::Rng::new(7);
