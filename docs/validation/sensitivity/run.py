@@ -64,6 +64,10 @@ VARIANTS = {
         "bead-bead friction 0.3 instead of 0.1545",
         lambda t, v: replace_once(t, GLASS_GLASS_FRICTION, "friction = 0.3", v),
     ),
+    "mu_pp_0.5": (
+        "bead-bead friction 0.5 instead of 0.1545",
+        lambda t, v: replace_once(t, GLASS_GLASS_FRICTION, "friction = 0.5", v),
+    ),
     "mu_pw_0.5": (
         "bead-wall friction 0.5 instead of 1.0 (shell and end walls)",
         lambda t, v: replace_once(t, GLASS_PERSPEX_FRICTION, "friction = 0.5 ", v),
