@@ -21,6 +21,7 @@ import json
 import pathlib
 import re
 import resource
+import shutil
 import subprocess
 import sys
 import time
@@ -99,6 +100,8 @@ def case_text(variant, rpm):
     state = REPO / "cases/states/xu2010-settled.csv"
     text = f'{text[:particles]}[[particles]]\nmaterial = "glass"\nfile = "{state}"\n\n{text[output:]}'
     text = replace_once(text, "seed = 2010", "seed = 2010\nallow_initial_overlap = true", variant)
+    if text.count("start = 2.0") != 3:
+        sys.exit(f"variant {variant}: expected the three walls to start turning at 2 s")
     text = text.replace("start = 2.0", "start = 0.0")
     return VARIANTS[variant][1](text, variant), 60.0 / rpm
 
@@ -110,7 +113,7 @@ def main():
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--speeds", default="20,40,60")
     ap.add_argument("--threads", default="2")
-    ap.add_argument("--duration", type=float, default=8.0, help="s, runs from the settled bed")
+    ap.add_argument("--duration", type=float, default=9.0, help="s, runs from the settled bed")
     ap.add_argument("--keep", action="store_true", help="keep the run folders")
     ap.add_argument("--table", action="store_true", help="run nothing; print the table of OUT")
     args = ap.parse_args()
@@ -127,7 +130,7 @@ def main():
                 folder.mkdir(exist_ok=True)
                 text, window_from = case_text(variant, rpm)
                 if window_from is not None:
-                    text = text.replace("duration = 12.0", f"duration = {args.duration}")
+                    text = replace_once(text, "duration = 12.0", f"duration = {args.duration}", variant)
                 case = folder / "case.toml"
                 case.write_text(text)
                 run = folder / "run"
@@ -144,7 +147,7 @@ def main():
                 (run / "summary.json").replace(summary)
                 (run / "surface.csv").replace(folder / "surface.csv")
                 if not args.keep:
-                    subprocess.run(["rm", "-rf", str(run)], check=True)
+                    shutil.rmtree(run)
                 s = json.loads(summary.read_text())
                 r, e = s["repose"], s.get("repose_at_end_walls") or {}
                 power = next(o["stats"]["median"] for o in s["observables"] if o["name"] == "power")
@@ -166,18 +169,27 @@ def print_table(out):
         rows[(variant, int(rpm.removesuffix("rpm")))] = (s["mean_degrees"], s["std_error_degrees"])
     order = list(VARIANTS) + sorted({v for v, _ in rows} - set(VARIANTS))
     speeds = sorted({rpm for _, rpm in rows})
-    print("\n| variant | " + " | ".join(f"{r} RPM (exp. {EXPERIMENT[r]})" for r in speeds) + " | MAD to exp. |")
+    print("\n| variant | " + " | ".join(f"{r} RPM" for r in speeds) + " | MAD to exp. |")
     print("|---|" + "---|" * (len(speeds) + 1))
+    for name, table in (("experiment", EXPERIMENT), ("EDEM", EDEM), ("CFLOWSS", CFLOWSS)):
+        cells = [f"{table[r]}" if r in table else "" for r in speeds]
+        mad = [abs(table[r] - EXPERIMENT[r]) for r in speeds if r in table and r in EXPERIMENT]
+        shown = f"{sum(mad) / len(mad):.2f}" if name != "experiment" and mad else ""
+        print(f"| {name} | " + " | ".join(cells) + f" | {shown} |")
     for variant in (v for v in order if any(k[0] == v for k in rows)):
         cells, diffs = [], []
         for rpm in speeds:
             if (variant, rpm) in rows:
                 a, e = rows[(variant, rpm)]
-                cells.append(f"{a:.2f} +- {e:.2f} ({a - EXPERIMENT[rpm]:+.2f})")
-                diffs.append(abs(a - EXPERIMENT[rpm]))
+                if rpm in EXPERIMENT:
+                    cells.append(f"{a:.2f} +- {e:.2f} ({a - EXPERIMENT[rpm]:+.2f})")
+                    diffs.append(abs(a - EXPERIMENT[rpm]))
+                else:
+                    cells.append(f"{a:.2f} +- {e:.2f}")
             else:
                 cells.append("")
-        mad = f"{sum(diffs) / len(diffs):.2f}" if len(diffs) == len(speeds) else ""
+        complete = len(diffs) == len([r for r in speeds if r in EXPERIMENT]) > 0
+        mad = f"{sum(diffs) / len(diffs):.2f}" if complete else ""
         print(f"| {variant} | " + " | ".join(cells) + f" | {mad} |")
 
 
