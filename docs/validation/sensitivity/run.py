@@ -25,6 +25,7 @@ import shutil
 import subprocess
 import sys
 import time
+import tomllib
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 EXPERIMENT = {20: 31.75, 40: 46.41, 60: 45.5}  # the paper's Table 6 (Xu et al. 2010)
@@ -42,13 +43,19 @@ def replace_once(text, old, new, variant):
 
 
 def end_walls_friction(text, mu, variant):
-    """The two end discs get their own material, so their friction differs from the shell's."""
+    """The two end discs get a copy of the shell's material and pair with friction `mu`, so
+    only their friction differs from the shell's."""
+    case = tomllib.loads(text)
+    perspex = next(m for m in case["material"] if m["name"] == "perspex")
+    pair = next(p for p in case["pair"] if p["materials"] == ["glass", "perspex"])
     text = replace_once(
         text,
         "[[pair]]\nmaterials = [\"glass\", \"perspex\"]",
-        "[[material]]\nname = \"perspex_end\"\nyoungs_modulus = 2.0e9\npoisson = 0.3\n\n"
+        f"[[material]]\nname = \"perspex_end\"\nyoungs_modulus = {perspex['youngs_modulus']}\n"
+        f"poisson = {perspex['poisson']}\n\n"
         "[[pair]]\nmaterials = [\"glass\", \"perspex_end\"]\n"
-        f"friction = {mu}\nrestitution = 0.8\ntangential_damping = 0.0\n\n"
+        f"friction = {mu}\nrestitution = {pair['restitution']}\n"
+        f"tangential_damping = {pair['tangential_damping']}\n\n"
         "[[pair]]\nmaterials = [\"glass\", \"perspex\"]",
         variant,
     )
@@ -110,7 +117,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tumble", default=str(REPO / "target/release/tumble"))
     ap.add_argument("--out", default="runs/sensitivity")
-    ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument(
+        "--variants",
+        default=",".join(VARIANTS),
+        help="comma-separated, of: "
+        + "; ".join(f"{name} ({what})" for name, (what, _) in VARIANTS.items())
+        + "; seed-N (the whole fast case with fill seed N)",
+    )
     ap.add_argument("--speeds", default="20,40,60")
     ap.add_argument("--threads", default="2")
     ap.add_argument("--duration", type=float, default=9.0, help="s, runs from the settled bed")
