@@ -60,7 +60,7 @@ pub enum RunError {
     #[error(transparent)]
     Resume(#[from] crate::sim::StateMismatch),
     #[error("cannot build the force laws: {0}")]
-    Model(#[from] crate::contact::select::ModelError),
+    Model(#[from] crate::contact::select::BuildError),
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,

@@ -97,19 +97,8 @@ pub fn linear_contact_time(m_eff: f64, k: f64) -> f64 {
     PI * (m_eff / k).sqrt()
 }
 
-/// Properties of one (symmetric) material pair, as given in the case file.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairProps {
-    /// Sliding friction coefficient `mu`.
-    pub friction: f64,
-    /// Normal coefficient of restitution `e`.
-    pub restitution: f64,
-    /// Tangential damping `eta_t` (units depend on the tangential model; Table 2).
-    pub tangential_damping: f64,
-}
-
 /// A symmetric `n x m` table indexed by material ids (particle materials x all materials).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PairTable<T> {
     n: usize,
     entries: Vec<T>,

@@ -1,5 +1,6 @@
 //! The derived numbers of a scene, as `tumble check` prints them.
 
+use crate::contact::part::{Axis, Key, KeyKind, Values};
 use crate::kinematics::Motion;
 use crate::material::{sphere_inertia, sphere_mass};
 use crate::scene::Scene;
@@ -15,16 +16,67 @@ pub fn froude(omega: f64, r: f64, g: f64) -> (f64, f64) {
     )
 }
 
+/// The model: each axis's part by name with what it is, its `[model]` keys, and whether the
+/// kernel is a monomorphised one.
+fn model_lines(scene: &Scene) -> String {
+    let m = &scene.model;
+    let mut s = format!(
+        "model: {} (clip_tensile {}), run by the {} kernel",
+        scene.laws.setup.description,
+        m.clip_tensile,
+        if scene.laws.kernel().1 {
+            "monomorphised"
+        } else {
+            "generic"
+        }
+    );
+    for axis in Axis::ALL {
+        let info = m.parts.info(axis);
+        s += &format!("\n  {:<15} {:<14} {}", axis.key(), info.name, info.summary);
+    }
+    let keys = unique_keys(m.parts.declared(false));
+    if !keys.is_empty() {
+        s += &format!("\n  [model] keys: {}", key_values(&keys, &m.keys));
+    }
+    s
+}
+
+/// The keys of `declared`, each once, in order.
+fn unique_keys(declared: Vec<(&'static Key, String)>) -> Vec<&'static Key> {
+    let mut keys: Vec<&'static Key> = Vec::new();
+    for (k, _) in declared {
+        if !keys.iter().any(|x| x.name == k.name) {
+            keys.push(k);
+        }
+    }
+    keys
+}
+
+/// `name value unit, ...` of `keys` in `values` (those without a value left out).
+fn key_values(keys: &[&Key], values: &Values) -> String {
+    keys.iter()
+        .filter_map(|k| {
+            let v = match (k.kind, values.get_number(k.name)) {
+                (KeyKind::Choice(_), _) => format!("\"{}\"", values.choice(k.name)),
+                (_, Some(v)) => format!("{v}"),
+                (_, None) => return None,
+            };
+            let unit = if k.unit == "-" {
+                String::new()
+            } else {
+                format!(" {}", k.unit)
+            };
+            Some(format!("{} {v}{unit}", k.name))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// A human-readable report of everything derived from the case file.
 pub fn check_report(scene: &Scene) -> String {
     let mut s = String::new();
-    let m = &scene.model;
     let _ = writeln!(s, "case: {}", scene.source.display());
-    let _ = writeln!(
-        s,
-        "model: normal {:?}, tangential {:?}, history {:?}, damping {:?}, clip_tensile {}",
-        m.normal, m.tangential, m.history, m.damping, m.clip_tensile
-    );
+    let _ = writeln!(s, "{}", model_lines(scene));
     let _ = writeln!(
         s,
         "integrator: {:?}; dt = {:.4e} s; duration = {} s ({} steps); output every {} steps{}",
@@ -39,13 +91,7 @@ pub fn check_report(scene: &Scene) -> String {
             String::new()
         }
     );
-    let frictionless = scene.pair_summaries.iter().all(|p| {
-        scene
-            .pair_uses
-            .get(p.materials.0, p.materials.1)
-            .is_none_or(|u| u.props.friction == 0.0)
-    });
-    if frictionless {
+    if scene.laws.frictionless {
         let _ = writeln!(
             s,
             "friction is zero for every pair: tangential forces and rotation are not computed"
@@ -92,22 +138,22 @@ pub fn check_report(scene: &Scene) -> String {
             ""
         }
     );
-    for p in &scene.pair_summaries {
+    let pair_keys = unique_keys(scene.model.parts.declared(true));
+    for p in &scene.laws.summaries {
         let (a, b) = p.materials;
-        let u = scene.pair_uses.get(a, b);
-        let (mu, e) = u.map_or((f64::NAN, f64::NAN), |u| {
-            (u.props.friction, u.props.restitution)
-        });
+        let keys = scene
+            .pair_uses
+            .get(a, b)
+            .as_ref()
+            .map_or(String::new(), |u| key_values(&pair_keys, &u.keys));
         let at_dt = p.restitution_at_dt.map_or(String::new(), |e_dt| {
             format!(", {e_dt:.4} with {:?} at dt", scene.integrator)
         });
         let _ = writeln!(
             s,
-            "  {} - {}: friction {}, restitution {} (realised {:.4}{at_dt}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
+            "  {} - {}: {keys} (realised restitution {:.4}{at_dt}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
             scene.materials[a].name,
             scene.materials[b].name,
-            mu,
-            e,
             p.realised_restitution,
             p.stiffness,
             p.damping,

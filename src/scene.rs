@@ -1,7 +1,7 @@
 //! A validated scene: everything a run needs, every value checked, nothing left to parse.
 
 use crate::Vec3;
-use crate::contact::select::{ModelError, ModelSpec, PairSummary, PairUse, build_kernel};
+use crate::contact::select::{BuildError, BuiltLaws, ModelSpec, PairUse, build_laws};
 use crate::integrate::Integrator;
 use crate::material::{Material, PairTable};
 use crate::neighbor::NeighborSettings;
@@ -44,6 +44,9 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// The material pairs that can meet.
     pub pair_uses: PairTable<Option<PairUse>>,
+    /// The contact laws of `model` and `pair_uses`, built once (with what `tumble check`
+    /// prints of each pair).
+    pub laws: BuiltLaws,
     pub particles: Vec<ParticleInit>,
     pub walls: Vec<Wall>,
     pub neighbor: NeighborSettings,
@@ -54,7 +57,6 @@ pub struct Scene {
     /// The walls whose y forces sum to `force_shell_y`.
     pub shell_walls: Vec<usize>,
     pub time_step: TimeStepReport,
-    pub pair_summaries: Vec<PairSummary>,
     /// Things that are allowed but probably not what the user wants, each naming the cause
     /// and the fix; printed by `tumble check` and `tumble run`.
     pub warnings: Vec<String>,
@@ -79,14 +81,32 @@ impl Scene {
         self.materials[m as usize].density.unwrap_or(f64::NAN)
     }
 
+    /// The scene's contact laws: those built with it, or built again if `model` or
+    /// `pair_uses` changed since.
+    pub fn contact_laws(&self) -> Result<std::borrow::Cow<'_, BuiltLaws>, BuildError> {
+        if self.laws.spec == self.model && self.laws.uses == self.pair_uses {
+            return Ok(std::borrow::Cow::Borrowed(&self.laws));
+        }
+        build_laws(&self.model, &self.materials, &self.pair_uses, None).map(std::borrow::Cow::Owned)
+    }
+
     /// A simulation at `t = 0` with the scene's particles and walls.
-    pub fn simulation(&self) -> Result<Simulation, ModelError> {
-        let (kernel, _) = build_kernel(&self.model, &self.materials, &self.pair_uses, None)?;
+    pub fn simulation(&self) -> Result<Simulation, BuildError> {
+        let (kernel, _) = self.contact_laws()?.kernel();
+        Ok(self.simulation_with(kernel))
+    }
+
+    /// A simulation at `t = 0` with the scene's particles and walls and this force kernel
+    /// (for comparing kernels: the generic path against a monomorphised one).
+    pub fn simulation_with(
+        &self,
+        kernel: Box<dyn crate::contact::kernel::ForceKernel>,
+    ) -> Simulation {
         let mut particles = Particles::default();
         for p in &self.particles {
             particles.push(p, self.density(p.material));
         }
-        Ok(Simulation::new(SimulationParts {
+        Simulation::new(SimulationParts {
             particles,
             walls: self.walls.clone(),
             kernel,
@@ -104,6 +124,6 @@ impl Scene {
                         .then(|| self.density(m))
                 })
                 .collect(),
-        }))
+        })
     }
 }

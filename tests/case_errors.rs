@@ -40,8 +40,52 @@ fn unknown_keys_are_named_with_their_line() {
     );
     rejected(&edit("[model]", "[modle]"), &["unknown field `modle`"]);
     rejected(
-        &edit("tangential = \"ddt\"", "tangential = \"mindlin\""),
-        &["inline.toml:11", "unknown variant `mindlin`"],
+        &edit("tangential = \"ddt\"", "tangential = \"coulomb\""),
+        &[
+            "inline.toml:11",
+            "`model.tangential`",
+            "tangential = \"coulomb\" is not a registered tangential law",
+            "use one of \"none\", \"lsd\", \"ddt\"",
+        ],
+    );
+}
+
+#[test]
+fn contact_part_keys_are_checked_against_the_parts_that_read_them() {
+    // A [model] key no selected part reads, with its line.
+    rejected(
+        &edit("tangential = \"ddt\"", "tangential = \"ddt\"\nstiffnes = 3"),
+        &[
+            "inline.toml:12",
+            "`model.stiffnes`",
+            "unknown key `stiffnes`",
+        ],
+    );
+    // A key of another part names that part.
+    rejected(
+        &edit(
+            "tangential = \"ddt\"",
+            "tangential = \"ddt\"\nnormal_stiffness = 1e5",
+        ),
+        &[
+            "`model.normal_stiffness`",
+            "read by normal = \"linear\", which this case does not select",
+        ],
+    );
+    // A required pair key, with the part that needs it and an example.
+    let m = rejected(
+        &edit("friction = 0.3\n", ""),
+        &[
+            "`pair[0].friction`",
+            "missing key: friction (tangential = \"ddt\" needs it",
+            "add `friction = 0.3`",
+        ],
+    );
+    assert_eq!(m.matches("missing key").count(), 1, "{m}");
+    // A key of the wrong type.
+    rejected(
+        &edit("friction = 0.3", "friction = \"high\""),
+        &["`pair[0].friction`", "must be a number, got \"high\""],
     );
 }
 

@@ -4,10 +4,10 @@
 mod common;
 use common::*;
 use tumble::Vec3;
-use tumble::contact::history::{HistoryModel, VectorCorrection};
-use tumble::contact::normal::TsujiTanakaIshida;
-use tumble::contact::tangential::*;
-use tumble::contact::{ContactKinematics, PairModel, contact_force};
+use tumble::contact::axes::Tangential;
+use tumble::contact::coulomb::slip_displacement_factor;
+use tumble::contact::parts::*;
+use tumble::contact::{Contact, ContactLaw, Laws, NormalLaw, State};
 
 /// Every tangential law with the `[model]`/`[[pair]]` keys it needs for a Hertz normal law.
 const TANGENTIAL: [(&str, &str); 4] = [
@@ -180,38 +180,56 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
     // A contact held at a fixed overlap is sheared to and fro along one tangent, staying
     // below the Coulomb limit: the spring is elastic, so the work done on it over a closed
     // cycle vanishes (trapezoidal rule: exact for a linear spring, O(dt^2) otherwise).
-    let normal = TsujiTanakaIshida {
-        k_factor: 4.0 / 3.0 * 1e9,
-        beta: 0.0,
+    let normal = NormalLaw {
+        elastic: Hertz {
+            k_factor: 4.0 / 3.0 * 1e9,
+        },
+        damping: TsujiDashpot { beta: 0.0 },
+        clip_tensile: true,
     };
     let (dn, r_eff, m_eff, mu) = (1e-5, 0.005, 1e-3, 0.5);
-    fn cycle<T: TangentialModel>(
-        pair: &PairModel<TsujiTanakaIshida, T>,
+    fn cycle<T: Tangential>(
+        normal: NormalLaw<Hertz, TsujiDashpot>,
+        tangential: T,
         dn: f64,
         r_eff: f64,
         m_eff: f64,
     ) -> (f64, f64) {
+        let laws = Laws {
+            normal,
+            tangential,
+            history: VectorCorrection,
+            rolling: NoRolling,
+            adhesion: NoAdhesion,
+        };
         let steps = 20_000;
         let period = 1.0;
         let dt = period / steps as f64;
         let amplitude = 0.05 * dn; // micro-slip range d_t << mu dn
-        let mut state = <VectorCorrection as HistoryModel>::State::default();
+        let mut state = State::default();
         let (mut work, mut peak) = (0.0, 0.0);
         let mut prev_f = 0.0;
         for k in 0..steps {
             let t = (k as f64 + 0.5) * dt;
             let v = amplitude * std::f64::consts::TAU / period
                 * (std::f64::consts::TAU * t / period).cos();
-            let c = ContactKinematics {
+            let c = Contact {
                 normal: Vec3::Y,
                 overlap: dn,
-                relative_velocity: Vec3::new(v, 0.0, 0.0),
                 r_eff,
                 m_eff,
+                velocity: Vec3::new(v, 0.0, 0.0),
+                normal_speed: 0.0,
+                branch: (r_eff, r_eff),
+                radii: (2.0 * r_eff, 2.0 * r_eff),
+                distance: 4.0 * r_eff - dn,
+                spin: Vec3::ZERO,
+                wall: false,
+                dt,
             };
-            let f = contact_force::<_, _, VectorCorrection>(pair, &c, &mut state, dt, true);
+            let loads = laws.contact(&c, &mut state);
             // The spring displacement moved by v dt this step; force on the spring is -F_t.
-            let f_now = -f.tangential.x;
+            let f_now = -loads.force.x;
             work += 0.5 * (f_now + prev_f) * v * dt;
             prev_f = f_now;
             if k == steps / 4 {
@@ -220,17 +238,16 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
         }
         (work, peak)
     }
+    let micro_slip = slip_displacement_factor(0.25);
     let results = [
         (
             "lsd",
             cycle(
-                &PairModel {
-                    normal,
-                    tangential: LinearTangential {
-                        k_t: 2e5,
-                        eta_t: 0.0,
-                    },
-                    friction: mu,
+                normal,
+                LinearTangential {
+                    k_t: 2e5,
+                    eta_t: 0.0,
+                    mu,
                 },
                 dn,
                 r_eff,
@@ -240,13 +257,11 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
         (
             "ddt",
             cycle(
-                &PairModel {
-                    normal,
-                    tangential: DiRenzoDiMaio {
-                        g_factor: 16.0 / 3.0 * 4e8,
-                        eta_t: 0.0,
-                    },
-                    friction: mu,
+                normal,
+                DiRenzoDiMaio {
+                    g_factor: 16.0 / 3.0 * 4e8,
+                    eta_t: 0.0,
+                    mu,
                 },
                 dn,
                 r_eff,
@@ -256,13 +271,11 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
         (
             "ltht",
             cycle(
-                &PairModel {
-                    normal,
-                    tangential: LangstonTuzunHeyes {
-                        slip_factor: slip_displacement_factor(0.25),
-                        eta_t: 0.0,
-                    },
-                    friction: mu,
+                normal,
+                LangstonTuzunHeyes {
+                    slip_factor: micro_slip,
+                    eta_t: 0.0,
+                    mu,
                 },
                 dn,
                 r_eff,
@@ -272,13 +285,11 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
         (
             "zzyt",
             cycle(
-                &PairModel {
-                    normal,
-                    tangential: ZhengZhuYuTangential {
-                        slip_factor: slip_displacement_factor(0.25),
-                        relaxation_time: 0.0,
-                    },
-                    friction: mu,
+                normal,
+                ZhengZhuYuTangential {
+                    slip_factor: micro_slip,
+                    relaxation_time: 0.0,
+                    mu,
                 },
                 dn,
                 r_eff,

@@ -1,9 +1,11 @@
 //! The case-file schema (TOML). Every table rejects keys it does not know; `docs/case-file.md`
-//! documents each key.
+//! documents each key. The keys of the contact parts (in `[model]` and `[[pair]]`) are
+//! collected as they are and checked against the selected parts' declarations
+//! ([`crate::contact::part`]) during validation.
 
-use crate::contact::select::{DampingMethod, HistoryKind, NormalKind, TangentialKind};
 use crate::integrate::Integrator;
 use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// A whole case file.
 #[derive(Clone, Debug, Deserialize)]
@@ -82,28 +84,33 @@ pub struct DomainEntry {
     pub max: [f64; 3],
 }
 
-/// `[model]`.
+/// `[model]`: one part per axis by name, and the keys the selected parts read.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ModelSection {
-    pub normal: NormalKind,
-    pub tangential: TangentialKind,
+    /// An elastic normal law (`"hertz"`, with `normal_damping`), or the paper's name of a whole
+    /// normal law (`"ttin"`).
+    pub normal: String,
+    pub normal_damping: Option<String>,
+    pub tangential: String,
     #[serde(default = "default_history")]
-    pub history: HistoryKind,
+    pub history: String,
+    #[serde(default = "default_none")]
+    pub rolling: String,
+    #[serde(default = "default_none")]
+    pub adhesion: String,
     #[serde(default = "default_true")]
     pub clip_tensile: bool,
-    /// How the normal damping follows from restitution; default per model.
-    pub damping: Option<DampingMethod>,
-    /// LSD normal stiffness in N/m.
-    pub normal_stiffness: Option<f64>,
-    /// LSD tangential stiffness in N/m.
-    pub tangential_stiffness: Option<f64>,
-    /// LSD tangential stiffness as a fraction of `normal_stiffness` (default 2/7).
-    pub kt_over_kn: Option<f64>,
+    /// Every other key: the selected parts' own (`damping`, `normal_stiffness`, ...).
+    #[serde(flatten)]
+    pub keys: BTreeMap<String, toml::Value>,
 }
 
-fn default_history() -> HistoryKind {
-    HistoryKind::Vector
+fn default_history() -> String {
+    "vector".to_string()
+}
+
+fn default_none() -> String {
+    "none".to_string()
 }
 
 fn default_true() -> bool {
@@ -139,16 +146,13 @@ pub struct MaterialEntry {
     pub rigid: bool,
 }
 
-/// `[[pair]]`.
+/// `[[pair]]`: the two materials and the keys the selected parts read for them (`friction`,
+/// `restitution`, ...).
 #[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct PairEntry {
     pub materials: [String; 2],
-    pub friction: f64,
-    pub restitution: f64,
-    /// Tangential damping `eta_t` (Table 2; units depend on the model), default 0.
-    #[serde(default)]
-    pub tangential_damping: f64,
+    #[serde(flatten)]
+    pub keys: BTreeMap<String, toml::Value>,
 }
 
 /// `[[particles]]`: either a random fill (`count`) or an explicit list (`positions`).

@@ -3,14 +3,13 @@
 use super::schema::*;
 use super::{CaseError, CaseProblem, KeySeg, key_string, locate};
 use crate::Vec3;
-use crate::contact::select::{
-    DampingMethod, ModelError, ModelSpec, NormalKind, PairUse, TangentialKind, build_kernel,
-};
+use crate::contact::axes::Elastic;
+use crate::contact::part::{self, Axis, ErrorKey, Given, Values};
+use crate::contact::select::{self, BuiltLaws, ModelSpec, PairUse, PartNames, build_laws};
 use crate::insert::{self, Fill, RadiusSpec, Region, TagRule};
 use crate::kinematics::{Motion, Rotation};
 use crate::material::{
-    Material, PairProps, PairTable, effective_mass, effective_radius, effective_youngs_modulus,
-    hertz_contact_time, linear_contact_time, rayleigh_time, sphere_mass,
+    Material, PairTable, effective_mass, effective_radius, rayleigh_time, sphere_mass,
 };
 use crate::neighbor::{NeighborList, NeighborSettings};
 use crate::particles::ParticleInit;
@@ -244,35 +243,16 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         found
     };
 
+    // Force laws: the parts, their [model] keys, and each [[pair]]'s keys.
+    let parts = model_parts(&mut pr, &case.model);
+    let model_keys = parts.map(|p| model_values(&mut pr, &case.model, &p));
+
     // Pairs.
-    let mut pairs: PairTable<Option<PairProps>> = PairTable::new(n_mat, None);
+    let mut pairs: PairTable<Option<(usize, Values)>> = PairTable::new(n_mat, None);
     for (i, p) in case.pairs.iter().enumerate() {
         let a = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[0]);
         let b = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[1]);
-        if !(p.friction >= 0.0 && p.friction.is_finite()) {
-            pr.fix(
-                k!["pair", i, "friction"],
-                format!("friction must be >= 0, got {}", p.friction),
-                "a glass-glass pair is about 0.15",
-            );
-        }
-        if !(p.restitution > 0.0 && p.restitution <= 1.0) {
-            pr.fix(
-                k!["pair", i, "restitution"],
-                format!("restitution must lie in (0, 1], got {}", p.restitution),
-                "1 is elastic; glass beads are about 0.97",
-            );
-        }
-        if !(p.tangential_damping >= 0.0 && p.tangential_damping.is_finite()) {
-            pr.fix(
-                k!["pair", i, "tangential_damping"],
-                format!(
-                    "tangential_damping must be >= 0, got {}",
-                    p.tangential_damping
-                ),
-                "leave it out for no tangential damping",
-            );
-        }
+        let values = parts.map(|parts| pair_values(&mut pr, i, &p.keys, &parts));
         if let (Some(a), Some(b)) = (a, b) {
             if pairs.get(a as usize, b as usize).is_some() {
                 pr.fix(
@@ -284,11 +264,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             pairs.set(
                 a as usize,
                 b as usize,
-                Some(PairProps {
-                    friction: p.friction,
-                    restitution: p.restitution,
-                    tangential_damping: p.tangential_damping,
-                }),
+                Some((i, values.unwrap_or_default())),
             );
         }
     }
@@ -407,7 +383,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             if !meet {
                 continue;
             }
-            let Some(props) = *pairs.get(a, b) else {
+            let Some((entry, keys)) = pairs.get(a, b).clone() else {
                 missing(&mut pr, a, b, "particle-particle");
                 continue;
             };
@@ -416,9 +392,10 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 a,
                 b,
                 Some(PairUse {
-                    props,
+                    keys,
                     r_eff: effective_radius(ra, rb),
                     m_eff: effective_mass(ma, mb),
+                    entry,
                 }),
             );
             let ((ra, ma), (rb, mb)) = (smallest(a), smallest(b));
@@ -432,7 +409,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             if uses.get(a, w).is_some() {
                 continue;
             }
-            let Some(props) = *pairs.get(a, w) else {
+            let Some((entry, keys)) = pairs.get(a, w).clone() else {
                 missing(&mut pr, a, w, "particle-wall");
                 continue;
             };
@@ -441,9 +418,10 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 a,
                 w,
                 Some(PairUse {
-                    props,
+                    keys,
                     r_eff: ra,
                     m_eff: ma,
+                    entry,
                 }),
             );
             let (ra, ma) = smallest(a);
@@ -454,94 +432,41 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         return Err(fail(pr.list));
     }
 
-    // Force laws.
-    let md = &case.model;
-    if md.normal == NormalKind::Lsd {
-        match md.normal_stiffness {
-            Some(kn) => {
-                pr.positive(k!["model", "normal_stiffness"], kn, "normal_stiffness");
-            }
-            None => pr.fix(
-                k!["model", "normal"],
-                "normal = \"lsd\" needs a spring stiffness",
-                "add [model] normal_stiffness = <N/m>",
-            ),
-        }
-    }
-    if let Some(kt) = md.tangential_stiffness {
-        pr.positive(
-            k!["model", "tangential_stiffness"],
-            kt,
-            "tangential_stiffness",
-        );
-    }
-    if let Some(r) = md.kt_over_kn {
-        pr.positive(k!["model", "kt_over_kn"], r, "kt_over_kn");
-    }
-    if md.tangential == TangentialKind::Lsd
-        && md.tangential_stiffness.is_none()
-        && md.normal != NormalKind::Lsd
-    {
-        pr.fix(
-            k!["model", "tangential"],
-            "tangential = \"lsd\" with a Hertz normal law needs its own stiffness",
-            "add [model] tangential_stiffness = <N/m>",
-        );
-    }
     let (impact_velocity, estimated) = match sim.impact_velocity {
         Some(v) => (v, false),
         None => (estimate_impact_velocity(gravity, &particles, &walls), true),
     };
+    let (Some(parts), Some(keys)) = (parts, model_keys) else {
+        return Err(fail(pr.list));
+    };
     let spec = ModelSpec {
-        normal: md.normal,
-        tangential: md.tangential,
-        history: md.history,
-        clip_tensile: md.clip_tensile,
-        damping: md.damping.unwrap_or(DampingMethod::default_for(md.normal)),
-        normal_stiffness: md.normal_stiffness,
-        tangential_stiffness: md.tangential_stiffness,
-        kt_over_kn: md.kt_over_kn.unwrap_or(2.0 / 7.0),
+        parts,
+        clip_tensile: case.model.clip_tensile,
+        keys,
         impact_velocity,
     };
-    if !pr.list.is_empty() {
-        return Err(fail(pr.list));
-    }
-    let summaries = match build_kernel(&spec, &materials, &uses, Some((sim.integrator, sim.dt))) {
-        Ok((_, s)) => s,
+    let laws = match build_laws(&spec, &materials, &uses, Some((sim.integrator, sim.dt))) {
+        Ok(laws) => laws,
         Err(e) => {
-            let key = match &e {
-                ModelError::DampingUnavailable { .. } => k!["model", "damping"],
-                ModelError::MissingNormalStiffness => k!["model", "normal_stiffness"],
-                ModelError::MissingTangentialStiffness => k!["model", "tangential_stiffness"],
-                ModelError::Calibration { .. } => k!["pair"],
+            let key = match (&e.error.key, e.entry) {
+                (ErrorKey::Model(key), _) => k!["model", *key],
+                (ErrorKey::Pair(key), Some(i)) => k!["pair", i, *key],
+                (ErrorKey::Pair(_), None) => k!["pair"],
             };
-            pr.add(key, e.to_string(), None);
+            pr.add(key, e.to_string(), e.error.fix.clone());
             return Err(fail(pr.list));
         }
     };
 
     // Time step (SPEC section 6).
-    let hertz = spec.normal != NormalKind::Lsd;
-    let rayleigh = hertz.then(|| {
-        (0..n_mat)
-            .filter(|&a| count_of[a] > 0)
-            .map(|a| rayleigh_time(radius_min[a], &materials[a]))
-            .fold(f64::INFINITY, f64::min)
-    });
-    let contact_time = min_sizes
-        .iter()
-        .map(|&(a, b, r_eff, m_eff)| match spec.normal {
-            NormalKind::Lsd => {
-                linear_contact_time(m_eff, spec.normal_stiffness.unwrap_or(f64::NAN))
-            }
-            _ => hertz_contact_time(
-                m_eff,
-                r_eff,
-                effective_youngs_modulus(&materials[a], &materials[b]),
-                impact_velocity,
-            ),
-        })
-        .fold(f64::INFINITY, f64::min);
+    let (rayleigh, contact_time) = time_scales(
+        &laws,
+        &materials,
+        &min_sizes,
+        &count_of,
+        &radius_min,
+        impact_velocity,
+    );
     let limit = (contact_time / MIN_STEPS_PER_CONTACT)
         .min(rayleigh.map_or(f64::INFINITY, |t| MAX_DT_FRACTION_OF_RAYLEIGH * t));
     if sim.dt > limit && !sim.allow_large_dt {
@@ -585,7 +510,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     }
 
     // The integrator's own restitution error (e.g. forward Euler adding energy).
-    for summary in &summaries {
+    for summary in &laws.summaries {
         let Some(e_dt) = summary.restitution_at_dt else {
             continue;
         };
@@ -761,6 +686,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         model: spec,
         materials,
         pair_uses: uses,
+        laws,
         particles,
         walls,
         neighbor: NeighborSettings {
@@ -779,7 +705,6 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             impact_velocity,
             impact_velocity_estimated: estimated,
         },
-        pair_summaries: summaries,
         warnings,
     })
 }
@@ -1586,4 +1511,117 @@ fn initial_overlaps(
             None,
         );
     }
+}
+
+/// The case file's values of a part's keys, as validation reads them.
+fn given(
+    keys: &std::collections::BTreeMap<String, toml::Value>,
+) -> std::collections::BTreeMap<String, Given> {
+    keys.iter()
+        .map(|(k, v)| {
+            let g = match v {
+                toml::Value::Float(x) => Given::Number(*x),
+                toml::Value::Integer(i) => Given::Number(*i as f64),
+                toml::Value::String(t) => Given::Text(t.clone()),
+                toml::Value::Boolean(_) => Given::Other("true or false"),
+                toml::Value::Array(_) => Given::Other("a list"),
+                toml::Value::Table(_) => Given::Other("a table"),
+                toml::Value::Datetime(_) => Given::Other("a date"),
+            };
+            (k.clone(), g)
+        })
+        .collect()
+}
+
+/// The parts `[model]` selects.
+fn model_parts(pr: &mut Problems, m: &ModelSection) -> Option<PartNames> {
+    match select::select_parts(
+        &m.normal,
+        m.normal_damping.as_deref(),
+        &m.tangential,
+        &m.history,
+        &m.rolling,
+        &m.adhesion,
+    ) {
+        Ok(parts) => Some(parts),
+        Err((axis, message, fix)) => {
+            let key = match axis {
+                Axis::Damping if m.normal_damping.is_some() => "normal_damping",
+                Axis::Damping => "normal",
+                other => other.key(),
+            };
+            pr.fix(k!["model", key], message, fix);
+            None
+        }
+    }
+}
+
+/// The `[model]` keys of the selected parts.
+fn model_values(pr: &mut Problems, m: &ModelSection, parts: &PartNames) -> Values {
+    let declared = parts.declared(false);
+    let declared: Vec<(&part::Key, &str)> =
+        declared.iter().map(|(k, l)| (*k, l.as_str())).collect();
+    resolve_keys(pr, &declared, &m.keys, false, parts, |key| k!["model", key])
+}
+
+/// The `[[pair]]` keys of the selected parts for pair entry `i`.
+fn pair_values(
+    pr: &mut Problems,
+    i: usize,
+    keys: &std::collections::BTreeMap<String, toml::Value>,
+    parts: &PartNames,
+) -> Values {
+    let declared = parts.declared(true);
+    let declared: Vec<(&part::Key, &str)> =
+        declared.iter().map(|(k, l)| (*k, l.as_str())).collect();
+    resolve_keys(pr, &declared, keys, true, parts, |key| k!["pair", i, key])
+}
+
+fn resolve_keys(
+    pr: &mut Problems,
+    declared: &[(&part::Key, &str)],
+    keys: &std::collections::BTreeMap<String, toml::Value>,
+    pair: bool,
+    parts: &PartNames,
+    path: impl Fn(&str) -> Vec<KeySeg>,
+) -> Values {
+    let (values, problems) = part::resolve(declared, &given(keys), |key| {
+        select::reader_of(key, pair, parts)
+    });
+    for p in problems {
+        pr.fix(path(&p.key), p.message, p.fix);
+    }
+    values
+}
+
+/// The Rayleigh time (when a used pair's stiffness is the materials') and the shortest elastic
+/// contact time at the impact speed over the used pairs at their smallest sizes (SPEC section 6).
+fn time_scales(
+    laws: &BuiltLaws,
+    materials: &[Material],
+    min_sizes: &[(usize, usize, f64, f64)],
+    count_of: &[usize],
+    radius_min: &[f64],
+    impact_velocity: f64,
+) -> (Option<f64>, f64) {
+    let hertz = min_sizes
+        .iter()
+        .any(|&(a, b, _, _)| laws.laws.get(a, b).normal.elastic.material_stiffness());
+    let rayleigh = hertz.then(|| {
+        (0..materials.len())
+            .filter(|&a| count_of[a] > 0)
+            .map(|a| rayleigh_time(radius_min[a], &materials[a]))
+            .fold(f64::INFINITY, f64::min)
+    });
+    let contact_time = min_sizes
+        .iter()
+        .map(|&(a, b, r_eff, m_eff)| {
+            laws.laws
+                .get(a, b)
+                .normal
+                .elastic
+                .contact_time(m_eff, r_eff, impact_velocity)
+        })
+        .fold(f64::INFINITY, f64::min);
+    (rayleigh, contact_time)
 }

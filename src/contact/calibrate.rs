@@ -1,14 +1,50 @@
 //! Damping from restitution by calibration (SPEC section 3).
 //!
-//! The realised restitution of any [`NormalModel`] is measured by integrating the isolated
+//! The realised restitution of any normal law ([`ImpactLaw`]) is measured by integrating the isolated
 //! two-body head-on impact `m* x'' = -F(x, x')` (`x` the overlap, `x'` the approach speed) from
 //! `x = 0, x' = v` until the bodies separate (`x <= 0`), with or without tensile clipping. The
 //! damping parameter giving a target `e` is then found by bisection. The same routine checks the
 //! closed forms of LSD and TTIn (see the tests), and is the only route for KKn and ZZYn, whose
 //! restitution depends on the impact speed.
 
-use super::normal::NormalModel;
+use super::NormalLaw;
+use super::axes::{Damping, Elastic};
 use crate::integrate::Integrator;
+
+/// What calibration needs of a normal law: its force, its elastic contact time and its one
+/// damping parameter.
+pub trait ImpactLaw: Copy {
+    /// `f_el + f_diss` at overlap `x` and approach speed `u`, before clipping.
+    fn force(&self, x: f64, u: f64, r_eff: f64, m_eff: f64) -> f64;
+    fn contact_time(&self, m_eff: f64, r_eff: f64, v: f64) -> f64;
+    fn damping(&self) -> f64;
+    fn with_damping(self, parameter: f64) -> Self;
+    /// The damping parameter's natural scale for this impact.
+    fn damping_scale(&self, m_eff: f64, r_eff: f64, v: f64) -> f64;
+}
+
+impl<E: Elastic, D: Damping> ImpactLaw for NormalLaw<E, D> {
+    fn force(&self, x: f64, u: f64, r_eff: f64, m_eff: f64) -> f64 {
+        self.unclipped(x, u, r_eff, m_eff).0
+    }
+
+    fn contact_time(&self, m_eff: f64, r_eff: f64, v: f64) -> f64 {
+        self.elastic.contact_time(m_eff, r_eff, v)
+    }
+
+    fn damping(&self) -> f64 {
+        self.damping.parameter()
+    }
+
+    fn with_damping(self, parameter: f64) -> Self {
+        NormalLaw::with_damping(self, parameter)
+    }
+
+    fn damping_scale(&self, m_eff: f64, r_eff: f64, v: f64) -> f64 {
+        let k = self.elastic.force(1.0, r_eff).constant;
+        self.damping.scale(k, m_eff, r_eff, v)
+    }
+}
 
 /// Why a target restitution cannot be reached.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -16,14 +52,10 @@ pub enum CalibrationError {
     #[error("restitution {target} is outside (0, 1]")]
     OutOfRange { target: f64 },
     #[error(
-        "restitution {target} cannot be reached by the {model} model with tensile clipping: \
-         the lowest realised restitution found is {lowest:.4}; disable clip_tensile or raise e"
+        "restitution {target} cannot be reached with tensile clipping: the lowest realised \
+         restitution found is {lowest:.4}; disable clip_tensile or raise e"
     )]
-    Unattainable {
-        target: f64,
-        lowest: f64,
-        model: &'static str,
-    },
+    Unattainable { target: f64, lowest: f64 },
 }
 
 /// Integration steps per elastic contact time. The damping term is singular at `x = 0`
@@ -35,8 +67,8 @@ const STEPS_PER_CONTACT: f64 = 8000.0;
 ///
 /// Returns 0 when the bodies never separate within 100 elastic contact times (an overdamped,
 /// unclipped contact that creeps back to zero overlap).
-pub fn restitution<N: NormalModel>(model: &N, m_eff: f64, r_eff: f64, v: f64, clip: bool) -> f64 {
-    let t_c = model.elastic_contact_time(m_eff, r_eff, v);
+pub fn restitution<N: ImpactLaw>(model: &N, m_eff: f64, r_eff: f64, v: f64, clip: bool) -> f64 {
+    let t_c = model.contact_time(m_eff, r_eff, v);
     let impact = Impact {
         model,
         m_eff,
@@ -64,7 +96,7 @@ const MAX_DISCRETE_STEPS_PER_CONTACT: f64 = 1e5;
 /// with `integrator` at step `dt`, the contact starting exactly at a step. This exposes the
 /// integrator's own error, e.g. the energy that forward Euler adds to a stiff contact
 /// resolved by few steps.
-pub fn discrete_restitution<N: NormalModel>(
+pub fn discrete_restitution<N: ImpactLaw>(
     model: &N,
     m_eff: f64,
     r_eff: f64,
@@ -79,7 +111,7 @@ pub fn discrete_restitution<N: NormalModel>(
         r_eff,
         clip,
     };
-    let steps_per_contact = model.elastic_contact_time(m_eff, r_eff, v) / dt;
+    let steps_per_contact = model.contact_time(m_eff, r_eff, v) / dt;
     // Resolved by millions of steps (or by none: a NaN or infinite ratio from odd inputs), the
     // step cannot change the result: the continuous impact answers, in bounded time.
     if steps_per_contact.is_nan() || steps_per_contact > MAX_DISCRETE_STEPS_PER_CONTACT {
@@ -121,7 +153,7 @@ struct Impact<'a, N> {
     clip: bool,
 }
 
-impl<N: NormalModel> Impact<'_, N> {
+impl<N: ImpactLaw> Impact<'_, N> {
     /// `x''` at overlap `x` and approach speed `u`; the bodies touch while `x >= 0`.
     fn accel(&self, x: f64, u: f64) -> f64 {
         if x < 0.0 {
@@ -203,7 +235,7 @@ fn hermite_exit_speed(x0: f64, u0: f64, x1: f64, u1: f64, h: f64) -> f64 {
 
 /// The model with its damping set so that a head-on impact of reduced mass `m_eff`, radius
 /// `r_eff` at speed `v` rebounds with restitution `target`, to `|e - target| < 1e-7`.
-pub fn calibrate<N: NormalModel>(
+pub fn calibrate<N: ImpactLaw>(
     model: N,
     target: f64,
     m_eff: f64,
@@ -226,11 +258,7 @@ pub fn calibrate<N: NormalModel>(
     while e_hi > target {
         expansions += 1;
         if expansions > 12 {
-            return Err(CalibrationError::Unattainable {
-                target,
-                lowest,
-                model: N::NAME,
-            });
+            return Err(CalibrationError::Unattainable { target, lowest });
         }
         lo = hi;
         hi *= 2.0;
@@ -257,7 +285,9 @@ pub fn calibrate<N: NormalModel>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::normal::*;
+    use super::super::parts::{
+        Hertz, KuwabaraKonoDashpot, LinearSpring, TsujiDashpot, ViscousDashpot, tsuji, viscous,
+    };
     use super::*;
     use crate::integrate::Integrator;
 
@@ -266,12 +296,25 @@ mod tests {
     const R: f64 = 0.005;
     const K_FACTOR: f64 = 4.0 / 3.0 * 2.5e10;
 
+    fn ttin(beta: f64) -> NormalLaw<Hertz, TsujiDashpot> {
+        NormalLaw {
+            elastic: Hertz { k_factor: K_FACTOR },
+            damping: TsujiDashpot { beta },
+            clip_tensile: false,
+        }
+    }
+
+    fn lsd(k_n: f64, beta: f64) -> NormalLaw<LinearSpring, ViscousDashpot> {
+        NormalLaw {
+            elastic: LinearSpring { k_n },
+            damping: ViscousDashpot { beta },
+            clip_tensile: false,
+        }
+    }
+
     #[test]
     fn elastic_impact_returns_unit_restitution() {
-        let t = TsujiTanakaIshida {
-            k_factor: K_FACTOR,
-            beta: 0.0,
-        };
+        let t = ttin(0.0);
         assert!((restitution(&t, M, R, 20.0, true) - 1.0).abs() < 1e-7);
     }
 
@@ -279,38 +322,17 @@ mod tests {
     fn calibration_recovers_the_exact_closed_forms() {
         // SPEC section 3: the LSD and TTIn closed forms are exact without clipping.
         for e in [0.1, 0.3, 0.5, 0.7, 0.9, 0.972] {
-            let t = calibrate(
-                TsujiTanakaIshida {
-                    k_factor: K_FACTOR,
-                    beta: 0.0,
-                },
-                e,
-                M,
-                R,
-                2.0,
-                false,
-            )
-            .unwrap();
+            let t = calibrate(ttin(0.0), e, M, R, 2.0, false).unwrap();
             assert!(
-                (t.beta - tsuji_beta_exact(e)).abs() < 2e-6 * (1.0 + tsuji_beta_exact(e)),
+                (t.damping.beta - tsuji::beta_exact(e)).abs() < 2e-6 * (1.0 + tsuji::beta_exact(e)),
                 "ttin e={e}: {} vs {}",
-                t.beta,
-                tsuji_beta_exact(e)
+                t.damping.beta,
+                tsuji::beta_exact(e)
             );
-            let l = calibrate(
-                LinearSpringDashpot {
-                    k_n: 1e6,
-                    beta: 0.0,
-                },
-                e,
-                M,
-                R,
-                2.0,
-                false,
-            )
-            .unwrap();
+            let l = calibrate(lsd(1e6, 0.0), e, M, R, 2.0, false).unwrap();
             assert!(
-                (l.beta - lsd_beta(e)).abs() < 2e-6 * (1.0 + lsd_beta(e)),
+                (l.damping.beta - viscous::beta_exact(e)).abs()
+                    < 2e-6 * (1.0 + viscous::beta_exact(e)),
                 "lsd e={e}"
             );
         }
@@ -320,15 +342,9 @@ mod tests {
     fn clipped_closed_form_gives_the_published_higher_restitution() {
         // chung_ooi.toml, tsuji_hertz_dashpot_restitution: e_from_approx_clipped, and
         // linear_dashpot_restitution: e_clipped (Schwager & Poschel 2007), 4-5 digits given.
-        let t = TsujiTanakaIshida {
-            k_factor: K_FACTOR,
-            beta: tsuji_beta_paper(0.5),
-        };
+        let t = ttin(tsuji::beta_paper(0.5));
         assert!((restitution(&t, M, R, 2.0, true) - 0.5501).abs() < 1e-4);
-        let l = LinearSpringDashpot {
-            k_n: 1e6,
-            beta: lsd_beta(0.1),
-        };
+        let l = lsd(1e6, viscous::beta_exact(0.1));
         assert!((restitution(&l, M, R, 2.0, true) - 0.25273).abs() < 1e-5);
     }
 
@@ -336,12 +352,13 @@ mod tests {
     fn viscoelastic_damping_is_scale_free_in_its_dimensionless_group() {
         // KKn: e depends on A only through beta = 3/2 A k_H x0^{3/2}/(m v); doubling the speed
         // at fixed beta leaves e unchanged, at fixed A lowers it (e falls with speed).
-        let k = KuwabaraKono {
-            k_factor: K_FACTOR,
-            a: 0.0,
+        let k = NormalLaw {
+            elastic: Hertz { k_factor: K_FACTOR },
+            damping: KuwabaraKonoDashpot { a: 0.0 },
+            clip_tensile: true,
         };
         let cal = calibrate(k, 0.8, M, R, 1.0, true).unwrap();
-        let beta = cal.a / k.damping_scale(M, R, 1.0);
+        let beta = cal.damping.a / k.damping_scale(M, R, 1.0);
         let at_4 = k.with_damping(beta * k.damping_scale(M, R, 4.0));
         assert!((restitution(&at_4, M, R, 4.0, true) - 0.8).abs() < 1e-6);
         assert!(restitution(&cal, M, R, 4.0, true) < 0.8);
@@ -355,7 +372,7 @@ mod tests {
         // with N rounded up to whole steps: 1.192 .. 1.199 at w dt = pi/28. Velocity Verlet is
         // symplectic and keeps e = 1 to O((w dt)^2).
         let k_n = 1e6;
-        let l = LinearSpringDashpot { k_n, beta: 0.0 };
+        let l = lsd(k_n, 0.0);
         let w = (k_n / M).sqrt();
         let dt = std::f64::consts::PI / 28.0 / w;
         let fe = discrete_restitution(&l, M, R, 2.0, true, Integrator::ForwardEuler, dt);
@@ -375,14 +392,11 @@ mod tests {
     fn overdamped_clipped_targets_and_bad_targets() {
         // With clipping the linear dashpot reaches e = exp(-2) at critical damping
         // (Schwager & Poschel 2007); lower targets need an overdamped contact, still reachable.
-        let l = LinearSpringDashpot {
-            k_n: 1e6,
-            beta: 0.0,
-        };
+        let l = lsd(1e6, 0.0);
         let critical = l.with_damping(2.0);
         assert!((restitution(&critical, M, R, 2.0, true) - (-2.0f64).exp()).abs() < 1e-5);
         let low = calibrate(l, 0.05, M, R, 2.0, true).unwrap();
-        assert!(low.beta > 2.0);
+        assert!(low.damping.beta > 2.0);
         assert!((restitution(&low, M, R, 2.0, true) - 0.05).abs() < 1e-6);
         assert!(calibrate(l, 1.5, M, R, 2.0, true).is_err());
         assert!(calibrate(l, 0.0, M, R, 2.0, true).is_err());

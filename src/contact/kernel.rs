@@ -1,14 +1,13 @@
 //! The force kernel: every contact of one step, particle-particle and particle-wall, with the
-//! same [`contact_force`] law.
+//! same contact law ([`ContactLaw`]: the parts of [`super::Laws`]).
 //!
-//! [`Kernel`] is generic over the normal model, the tangential model and the history
-//! correction; the scene picks one combination once and talks to it through the object-safe
-//! [`ForceKernel`] trait, one virtual call per step.
+//! [`Kernel`] is generic over the law; the scene picks one once ([`super::hot`]) and talks to
+//! it through the object-safe [`ForceKernel`] trait, one virtual call per step. The kernel
+//! builds each contact's [`Contact`] data, calls the law, and applies the [`super::Loads`] it
+//! returns: it knows no part and composes no force.
 
-use super::history::HistoryModel;
-use super::normal::NormalModel;
-use super::tangential::TangentialModel;
-use super::{ContactKinematics, PairModel, contact_force};
+use super::hot::KernelSetup;
+use super::{Contact, ContactLaw};
 use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
 use crate::neighbor::{NEW_PARTICLE, NeighborList};
@@ -73,9 +72,9 @@ pub trait ForceKernel: Send + Sync {
     /// contacts' histories and triangle caches. The pair histories follow at the next
     /// [`ForceKernel::carry_over`].
     fn reorder(&mut self, new_to_old: &[u32]);
-    /// Whether contacts produce torques (false when friction is zero everywhere).
+    /// Whether contacts produce torques (false when no part of a pair that can meet does).
     fn rotation(&self) -> bool;
-    /// `normal + tangential + history`, for reports.
+    /// `normal + tangential + history`, for reports and checkpoints.
     fn describe(&self) -> String;
     /// The stored tangential displacement of every live contact.
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement>;
@@ -214,11 +213,11 @@ struct Slot {
 /// Particle-wall forces are computed per chunk of particles, each chunk keeping its own contact
 /// histories and its share of the wall loads, which are summed in chunk order.
 /// Nothing depends on how many threads run the chunks.
-pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
-    pairs: PairTable<PairModel<N, T>>,
-    clip_tensile: bool,
-    pair_history: Vec<H::State>,
-    pair_history_scratch: Vec<H::State>,
+pub struct Kernel<M: ContactLaw> {
+    pairs: PairTable<M>,
+    setup: KernelSetup,
+    pair_history: Vec<M::State>,
+    pair_history_scratch: Vec<M::State>,
     slots: Vec<Slot>,
     /// Per slot: 1 if its pair touches (its slot is valid) after a force evaluation; between
     /// evaluations, 0 promises that the pair's history is clear. A byte per pair, so that the
@@ -227,7 +226,7 @@ pub struct Kernel<N: NormalModel, T: TangentialModel, H: HistoryModel> {
     touching: Vec<u8>,
     /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
     gathered: Vec<u8>,
-    wall_chunks: Vec<WallChunk<H::State>>,
+    wall_chunks: Vec<WallChunk<M::State>>,
     /// The neighbour list build for which the chunks' `must_test` masks were made (the
     /// masks of chunks made since are empty).
     walls_pruned_for: Option<u64>,
@@ -247,14 +246,14 @@ struct Owner {
     material: usize,
 }
 
-/// Pass 1 for one pair slot: the contact force and the history update; for a pair that
-/// overlaps, its slot and the torque on the owner, `a_i n x F_t`.
+/// Pass 1 for one pair slot: the contact's loads and the history update; for a pair that
+/// overlaps, its slot and the torque on the owner.
 #[inline(always)]
-fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
-    ctx: &PassOne<'_, N, T>,
+fn pair_slot<M: ContactLaw>(
+    ctx: &PassOne<'_, M>,
     i: &Owner,
     j: usize,
-    history: &mut H::State,
+    history: &mut M::State,
     stats: &mut ContactStats,
 ) -> Option<(Slot, Vec3)> {
     let delta = ctx.position[j] - i.x;
@@ -271,39 +270,41 @@ fn pair_slot<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         return None;
     }
     let n = delta / dist;
+    let pair = ctx.pairs.get(i.material, ctx.material[j] as usize);
     // SPEC section 2: branch lengths and relative velocity at the contact point.
     let (a_i, a_j) = (i.r - 0.5 * overlap, rj - 0.5 * overlap);
+    let wj = ctx.angular_velocity[j];
     let mut v_r = i.v - ctx.velocity[j];
-    if T::ENABLED {
-        v_r += (a_i * i.w + a_j * ctx.angular_velocity[j]).cross(n);
+    if M::TORQUES && pair.spins() {
+        v_r += (a_i * i.w + a_j * wj).cross(n);
     }
-    let c = ContactKinematics {
+    let c = Contact {
         normal: n,
         overlap,
-        relative_velocity: v_r,
         r_eff: effective_radius(i.r, rj),
         m_eff: effective_mass(i.m, ctx.mass[j]),
+        velocity: v_r,
+        normal_speed: v_r.dot(n),
+        branch: (a_i, a_j),
+        radii: (i.r, rj),
+        distance: dist,
+        spin: i.w - wj,
+        wall: false,
+        dt: ctx.dt,
     };
-    let pair = ctx.pairs.get(i.material, ctx.material[j] as usize);
-    let (dt, clip) = ctx.step;
-    let f = contact_force::<N, T, H>(pair, &c, history, dt, clip);
+    let loads = pair.contact(&c, history);
     stats.particle_particle += 1;
     stats.max_overlap_ratio = stats.max_overlap_ratio.max(overlap / i.r.min(rj));
-    let lever = if T::ENABLED {
-        n.cross(f.tangential)
-    } else {
-        Vec3::ZERO
-    };
     let slot = Slot {
-        force: f.force,
-        partner_torque: a_j * lever,
+        force: loads.force,
+        partner_torque: loads.torque_j,
     };
-    Some((slot, a_i * lever))
+    Some((slot, loads.torque_i))
 }
 
 /// What pass 1 reads.
-struct PassOne<'a, N, T> {
-    pairs: &'a PairTable<PairModel<N, T>>,
+struct PassOne<'a, M> {
+    pairs: &'a PairTable<M>,
     position: &'a [Vec3],
     velocity: &'a [Vec3],
     angular_velocity: &'a [Vec3],
@@ -311,7 +312,7 @@ struct PassOne<'a, N, T> {
     mass: &'a [f64],
     material: &'a [u16],
     neighbors: &'a NeighborList,
-    step: (f64, bool),
+    dt: f64,
     /// Prefetch partners (the list reaches past the caches: [`PREFETCH_REACH`]).
     prefetch: bool,
 }
@@ -341,10 +342,10 @@ struct PassOneOut<'a, S> {
 /// task before) are left to [`gather_left_over`]. Either way each particle adds its own row
 /// and then its incoming slots in ascending order, so every result is the same at any thread
 /// count; on one thread the task is every row and nothing is left over.
-fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
-    ctx: &PassOne<'_, N, T>,
+fn pass_one<M: ContactLaw>(
+    ctx: &PassOne<'_, M>,
     rows: std::ops::Range<usize>,
-    mut out: PassOneOut<'_, H::State>,
+    mut out: PassOneOut<'_, M::State>,
     tasks: usize,
 ) -> ContactStats {
     let nb = ctx.neighbors;
@@ -363,7 +364,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
         let (g1, g2) = out.gathered.split_at_mut(half);
         let (a, b) = rayon::join(
             || {
-                pass_one::<N, T, H>(
+                pass_one::<M>(
                     ctx,
                     rows.start..mid,
                     PassOneOut {
@@ -378,7 +379,7 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
                 )
             },
             || {
-                pass_one::<N, T, H>(
+                pass_one::<M>(
                     ctx,
                     mid..rows.end,
                     PassOneOut {
@@ -402,16 +403,9 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
     for chunk_start in rows.clone().step_by(CHUNK) {
         let chunk = chunk_start..(chunk_start + CHUNK).min(rows.end);
         if ctx.prefetch {
-            pass_one_rows::<N, T, H, true>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
+            pass_one_rows::<M, true>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
         } else {
-            pass_one_rows::<N, T, H, false>(
-                ctx,
-                chunk.clone(),
-                first,
-                &mut k,
-                &mut out,
-                &mut stats,
-            );
+            pass_one_rows::<M, false>(ctx, chunk.clone(), first, &mut k, &mut out, &mut stats);
         }
         // Pass 2 for the chunk's particles whose incoming slots are all this task's.
         for j in chunk {
@@ -419,9 +413,9 @@ fn pass_one<N: NormalModel, T: TangentialModel, H: HistoryModel>(
             let ready = incoming.first().is_none_or(|&s| s as usize >= first_slot);
             out.gathered[j - first] = ready as u8;
             if ready {
-                let (f, t) = gather_partner::<T>(incoming, first_slot, out.slots, out.touching);
+                let (f, t) = gather_partner::<M>(incoming, first_slot, out.slots, out.touching);
                 out.force[j - first] += f;
-                if T::ENABLED {
+                if M::TORQUES {
                     out.torque[j - first] += t;
                 }
             }
@@ -458,12 +452,12 @@ fn prefetch<T>(data: &[T], index: usize) {
 /// Pass 1 for the rows `rows` of a task whose rows begin at `first`; `next` is the task's slot
 /// of the rows' first pair (and is left after their last).
 #[inline(always)]
-fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREFETCH: bool>(
-    ctx: &PassOne<'_, N, T>,
+fn pass_one_rows<M: ContactLaw, const PREFETCH: bool>(
+    ctx: &PassOne<'_, M>,
     rows: std::ops::Range<usize>,
     first: usize,
     next: &mut usize,
-    out: &mut PassOneOut<'_, H::State>,
+    out: &mut PassOneOut<'_, M::State>,
     stats: &mut ContactStats,
 ) {
     for i in rows {
@@ -491,10 +485,10 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
         let (_, row) = ctx.neighbors.row(i);
         for &j in row {
             let k = std::mem::replace(next, *next + 1);
-            let contact = pair_slot::<N, T, H>(ctx, &owner, j as usize, &mut out.history[k], stats);
+            let contact = pair_slot::<M>(ctx, &owner, j as usize, &mut out.history[k], stats);
             if let Some((slot, owner_torque)) = contact {
                 f += slot.force;
-                if T::ENABLED {
+                if M::TORQUES {
                     t += owner_torque;
                 }
                 out.slots[k] = slot;
@@ -502,8 +496,8 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
             } else if out.touching[k] != 0 {
                 // Apart after touching (or after a rebuild): the history is forgotten. A pair
                 // that stays apart reads only its flag.
-                if out.history[k] != H::State::default() {
-                    out.history[k] = H::State::default();
+                if out.history[k] != M::State::default() {
+                    out.history[k] = M::State::default();
                 }
                 out.touching[k] = 0;
             }
@@ -520,7 +514,7 @@ fn pass_one_rows<N: NormalModel, T: TangentialModel, H: HistoryModel, const PREF
 /// of the partner torques of those that touch, in order. Slot `s` is at `s - base` in `slots`
 /// and `touching`.
 #[inline(always)]
-fn gather_partner<T: TangentialModel>(
+fn gather_partner<M: ContactLaw>(
     incoming: &[u32],
     base: usize,
     slots: &[Slot],
@@ -532,7 +526,7 @@ fn gather_partner<T: TangentialModel>(
         if touching[s] != 0 {
             let s = &slots[s];
             f -= s.force;
-            if T::ENABLED {
+            if M::TORQUES {
                 t += s.partner_torque;
             }
         }
@@ -542,7 +536,7 @@ fn gather_partner<T: TangentialModel>(
 
 /// Pass 2 for the particles [`pass_one`]'s tasks left over (those with an incoming slot
 /// before their task's first row), in chunks of `CHUNK` particles.
-fn gather_left_over<T: TangentialModel>(
+fn gather_left_over<M: ContactLaw>(
     neighbors: &NeighborList,
     slots: &[Slot],
     touching: &[u8],
@@ -553,9 +547,9 @@ fn gather_left_over<T: TangentialModel>(
         let j = c * CHUNK + k;
         if gathered[j] == 0 {
             let incoming = neighbors.incoming(j);
-            let (f, t) = gather_partner::<T>(incoming, 0, slots, touching);
+            let (f, t) = gather_partner::<M>(incoming, 0, slots, touching);
             force[k] += f;
-            if T::ENABLED {
+            if M::TORQUES {
                 torque[k] += t;
             }
         }
@@ -571,12 +565,12 @@ fn combine(a: ContactStats, b: ContactStats) -> ContactStats {
     }
 }
 
-impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
-    /// A kernel with the force laws of every material pair.
-    pub fn new(pairs: PairTable<PairModel<N, T>>, clip_tensile: bool) -> Self {
+impl<M: ContactLaw> Kernel<M> {
+    /// A kernel with the contact laws of every material pair.
+    pub fn new(pairs: PairTable<M>, setup: KernelSetup) -> Self {
         Self {
             pairs,
-            clip_tensile,
+            setup,
             pair_history: Vec::new(),
             pair_history_scratch: Vec::new(),
             slots: Vec::new(),
@@ -592,20 +586,20 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
     fn live_pair_histories<'a>(
         &'a self,
         neighbors: &'a NeighborList,
-    ) -> impl Iterator<Item = (usize, u32, &'a H::State)> + 'a {
+    ) -> impl Iterator<Item = (usize, u32, &'a M::State)> + 'a {
         (0..neighbors.rows()).flat_map(move |i| {
             let (first, row) = neighbors.row(i);
             row.iter().enumerate().filter_map(move |(k, &j)| {
                 self.pair_history
                     .get(first + k)
-                    .filter(|s| **s != H::State::default())
+                    .filter(|s| **s != M::State::default())
                     .map(|s| (i, j, s))
             })
         })
     }
 
-    /// The force laws of material pair `(a, b)`.
-    pub fn pair(&self, a: usize, b: usize) -> &PairModel<N, T> {
+    /// The contact law of material pair `(a, b)`.
+    pub fn pair(&self, a: usize, b: usize) -> &M {
         self.pairs.get(a, b)
     }
 
@@ -616,7 +610,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             input.particles.clear_loads();
             return ContactStats::default();
         }
-        self.pair_history.resize(n_slots, H::State::default());
+        self.pair_history.resize(n_slots, M::State::default());
         self.slots.resize(n_slots, Slot::default());
         self.touching.resize(n_slots, 1);
         self.gathered.resize(neighbors.rows(), 0);
@@ -631,7 +625,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
             mass: &p.mass,
             material: &p.material,
             neighbors,
-            step: (input.dt, self.clip_tensile),
+            dt: input.dt,
             prefetch: neighbors.mean_reach() > self.prefetch_reach,
         };
         let out = PassOneOut {
@@ -644,18 +638,18 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         };
         let n = neighbors.rows();
         if !input.parallel {
-            return pass_one::<N, T, H>(&ctx, 0..n, out, 1);
+            return pass_one::<M>(&ctx, 0..n, out, 1);
         }
         // Two tasks per thread, of about equal numbers of pairs.
         let tasks = 2 * rayon::current_num_threads();
-        let stats = pass_one::<N, T, H>(&ctx, 0..n, out, tasks);
+        let stats = pass_one::<M>(&ctx, 0..n, out, tasks);
         let (slots, touching) = (&self.slots, &self.touching);
         let gathered = &self.gathered;
         p.force
             .par_chunks_mut(CHUNK)
             .zip(p.torque.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|task| gather_left_over::<T>(neighbors, slots, touching, gathered, task));
+            .for_each(|task| gather_left_over::<M>(neighbors, slots, touching, gathered, task));
         stats
     }
 
@@ -698,11 +692,11 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
         self.walls_pruned_for = prune.then_some(list.builds());
         let reach = list.settings().skin;
         let pairs = &self.pairs;
-        let (dt, clip) = (input.dt, self.clip_tensile);
+        let dt = input.dt;
         let (position, velocity, angular_velocity) =
             (&p.position, &p.velocity, &p.angular_velocity);
         let (radius, mass, material) = (&p.radius, &p.mass, &p.material);
-        let work = |(c, (chunk, (force, torque))): WallTask<'_, H::State>| {
+        let work = |(c, (chunk, (force, torque))): WallTask<'_, M::State>| {
             std::mem::swap(&mut chunk.contacts, &mut chunk.previous);
             if refresh {
                 chunk.must_test.resize(force.len(), u32::MAX);
@@ -744,7 +738,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
                     let pair = pairs.get(mat_i, wall.material as usize);
                     for h in 0..chunk.hits.len() {
                         let hit = chunk.hits[h];
-                        let mut history = H::State::default();
+                        let mut history = M::State::default();
                         let limit = WALL_MATCH_FRACTION * ri;
                         let mut best = limit * limit;
                         let mut best_index = None;
@@ -765,24 +759,34 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
                         // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
                         let a_i = ri - hit.overlap;
                         let mut v_r = vi - wall.velocity_at(hit.point);
-                        if T::ENABLED {
+                        if M::TORQUES && pair.spins() {
                             v_r += a_i * wi.cross(n);
                         }
-                        let cinematics = ContactKinematics {
+                        let c = Contact {
                             normal: n,
                             overlap: hit.overlap,
-                            relative_velocity: v_r,
                             r_eff: ri,
                             m_eff: mi,
+                            velocity: v_r,
+                            normal_speed: v_r.dot(n),
+                            branch: (a_i, 0.0),
+                            radii: (ri, f64::INFINITY),
+                            distance: ri - hit.overlap,
+                            spin: wi - wall.pose().angular_velocity,
+                            wall: true,
+                            dt,
                         };
-                        let f = contact_force::<N, T, H>(pair, &cinematics, &mut history, dt, clip);
-                        force[k] += f.force;
-                        if T::ENABLED {
-                            torque[k] += a_i * n.cross(f.tangential);
+                        let loads = pair.contact(&c, &mut history);
+                        force[k] += loads.force;
+                        if M::TORQUES {
+                            torque[k] += loads.torque_i;
                         }
                         let load = &mut chunk.loads[w];
-                        load.force -= f.force;
-                        load.moment += (hit.point - axis_point).cross(-f.force);
+                        load.force -= loads.force;
+                        load.moment += (hit.point - axis_point).cross(-loads.force);
+                        if M::COUPLES && pair.spins() {
+                            load.moment += loads.torque_j;
+                        }
                         chunk.contacts.push(WallContact {
                             particle: i as u32,
                             wall: w as u16,
@@ -826,7 +830,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> Kernel<N, T, H> {
     }
 }
 
-impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel<N, T, H> {
+impl<M: ContactLaw> ForceKernel for Kernel<M> {
     fn compute(&mut self, mut input: ForceInput<'_>) -> ContactStats {
         let start = input.times.is_some().then(std::time::Instant::now);
         let pp = self.particle_particle(&mut input);
@@ -843,7 +847,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
         neighbors.carry_over(
             &self.pair_history,
             &mut self.pair_history_scratch,
-            H::reversed,
+            M::reversed,
         );
         std::mem::swap(&mut self.pair_history, &mut self.pair_history_scratch);
         // Slots are rewritten by every force evaluation; their flags say that any pair of the
@@ -869,7 +873,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
         }
         // Contacts of the particles that remain, renumbered and regrouped by particle (each
         // particle's in their old order).
-        let mut contacts: Vec<WallContact<H::State>> = self
+        let mut contacts: Vec<WallContact<M::State>> = self
             .wall_chunks
             .iter_mut()
             .flat_map(|c| c.contacts.drain(..))
@@ -888,7 +892,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                     .collect()
             })
             .collect();
-        let mut chunks: Vec<WallChunk<H::State>> = (0..n.div_ceil(CHUNK))
+        let mut chunks: Vec<WallChunk<M::State>> = (0..n.div_ceil(CHUNK))
             .map(|c| WallChunk::with_layout(&mesh, CHUNK.min(n - c * CHUNK)))
             .collect();
         let mut rest = contacts.as_slice();
@@ -918,15 +922,11 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn rotation(&self) -> bool {
-        T::ENABLED
+        self.setup.rotation
     }
 
     fn describe(&self) -> String {
-        if T::ENABLED {
-            format!("{} + {} + {}", N::NAME, T::NAME, H::NAME)
-        } else {
-            format!("{} (frictionless)", N::NAME)
-        }
+        self.setup.description.clone()
     }
 
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8> {
@@ -947,9 +947,9 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
     }
 
     fn restore_contacts(&mut self, neighbors: &NeighborList, bytes: &[u8]) -> Result<(), String> {
-        let state: ContactState<H::State> =
+        let state: ContactState<M::State> =
             postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
-        self.pair_history = vec![H::State::default(); neighbors.len()];
+        self.pair_history = vec![M::State::default(); neighbors.len()];
         self.slots = vec![Slot::default(); neighbors.len()];
         self.touching = vec![1; neighbors.len()];
         for (i, j, s) in state.pairs {
@@ -983,7 +983,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                 particle: i,
                 partner: Some(j as usize),
                 wall: None,
-                displacement: H::displacement(state),
+                displacement: M::displacement(state),
             })
             .collect();
         out.extend(
@@ -994,7 +994,7 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
                     particle: c.particle as usize,
                     partner: None,
                     wall: Some(c.wall as usize),
-                    displacement: H::displacement(&c.history),
+                    displacement: M::displacement(&c.history),
                 }),
         );
         out
@@ -1004,9 +1004,10 @@ impl<N: NormalModel, T: TangentialModel, H: HistoryModel> ForceKernel for Kernel
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::history::VectorCorrection;
-    use crate::contact::normal::LinearSpringDashpot;
-    use crate::contact::tangential::LinearTangential;
+    use crate::contact::parts::{
+        LinearSpring, LinearTangential, NoAdhesion, NoRolling, VectorCorrection, ViscousDashpot,
+    };
+    use crate::contact::{Laws, NormalLaw};
     use crate::neighbor::NeighborSettings;
     use crate::particles::ParticleInit;
 
@@ -1035,26 +1036,43 @@ mod tests {
         particles
     }
 
-    fn spring_dashpot_kernel() -> Kernel<LinearSpringDashpot, LinearTangential, VectorCorrection> {
-        let pair = PairModel {
-            normal: LinearSpringDashpot {
-                k_n: 1e4,
-                beta: 0.3,
+    type SpringDashpot = Laws<
+        LinearSpring,
+        ViscousDashpot,
+        LinearTangential,
+        VectorCorrection,
+        NoRolling,
+        NoAdhesion,
+    >;
+
+    fn spring_dashpot_kernel() -> Kernel<SpringDashpot> {
+        let pair = Laws {
+            normal: NormalLaw {
+                elastic: LinearSpring { k_n: 1e4 },
+                damping: ViscousDashpot { beta: 0.3 },
+                clip_tensile: false,
             },
             tangential: LinearTangential {
                 k_t: 5e3,
                 eta_t: 0.01,
+                mu: 0.4,
             },
-            friction: 0.4,
+            history: VectorCorrection,
+            rolling: NoRolling,
+            adhesion: NoAdhesion,
         };
-        Kernel::new(PairTable::new(1, pair), false)
+        let setup = KernelSetup {
+            rotation: true,
+            description: String::new(),
+        };
+        Kernel::new(PairTable::new(1, pair), setup)
     }
 
     /// Three evaluations of the kernel on `particles` (so that the second and third start
     /// from stored histories), each on loads set to `stale` before it: the loads and counts
     /// of the last.
     fn evaluate(
-        kernel: &mut Kernel<LinearSpringDashpot, LinearTangential, VectorCorrection>,
+        kernel: &mut Kernel<SpringDashpot>,
         particles: &Particles,
         neighbors: &NeighborList,
         parallel: bool,

@@ -1,201 +1,280 @@
-//! Contact mechanics: one generic force law (Eqs. 3-8) composed at compile time from a normal
-//! model, a tangential model and a history correction.
+//! Contact mechanics: a contact is composed of parts, one per axis (SPEC sections 3-5):
 //!
-//! The composition is the LIGGGHTS `model ... tangential ... ` idea done with Rust generics:
-//! [`contact_force`] is monomorphised for each `(N, T, H)` combination a scene can choose, so the
-//! hot loop never branches on the model.
+//! | axis | what it writes | parts |
+//! |---|---|---|
+//! | elastic normal law | `f_el(dn)` | [`parts::hertz`], [`parts::linear`] |
+//! | normal damping | `f_diss(dn, v_rn)` | [`parts::tsuji`], [`parts::viscous`], [`parts::kuwabara_kono`], [`parts::zheng_zhu_yu`] |
+//! | tangential law | `F_t`, its damping, its Coulomb limit, the torques | [`parts::lsd_tangential`], [`parts::di_renzo_di_maio`], ... |
+//! | history correction | the stored `d_t` (Eqs. 9-13) | [`parts::vector`], [`parts::scalar`], ... |
+//! | rolling resistance | a couple on both bodies | [`parts::no_rolling`] |
+//! | adhesion | an attractive normal force | [`parts::no_adhesion`] |
+//!
+//! Each part is one file in `parts/` that declares its case-file name, its `[model]` and
+//! `[[pair]]` keys ([`part::PartInfo`]) and writes its own force and torque into [`Loads`];
+//! [`parts`] registers them (one line each) and generates the dispatch. [`Laws`] composes one
+//! part of each axis in a fixed order; the kernel ([`kernel`]) applies the loads and knows no
+//! part. The combinations the shipped cases use are monomorphised ([`hot`]); every other runs
+//! through one generic path over the registered parts, with the same arithmetic, so the same
+//! bits. `docs/extending.md` shows how to add a part.
 
+pub mod axes;
 pub mod calibrate;
-pub mod history;
+pub mod coulomb;
+pub mod hot;
 pub mod kernel;
-pub mod normal;
+pub mod part;
+pub mod parts;
+mod registry;
 pub mod select;
-pub mod tangential;
 
 use crate::Vec3;
-use history::HistoryModel;
-use normal::NormalModel;
-use tangential::{TangentialInput, TangentialModel};
+use axes::{Adhesion, Damping, Elastic, ElasticForce, History, Rolling, Tangential};
 
-/// The force laws of one material pair.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairModel<N, T> {
-    pub normal: N,
-    pub tangential: T,
-    /// Sliding friction coefficient `mu` (Eq. 6).
-    pub friction: f64,
+/// Per-contact memory: stored from a contact's first step until it separates.
+pub trait ContactState:
+    Copy
+    + Default
+    + PartialEq
+    + Send
+    + Sync
+    + std::fmt::Debug
+    + serde::Serialize
+    + serde::de::DeserializeOwned
+{
 }
 
-/// Kinematics of one contact, as seen from body `i` (SPEC section 2).
+impl<T> ContactState for T where
+    T: Copy
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + std::fmt::Debug
+        + serde::Serialize
+        + serde::de::DeserializeOwned
+{
+}
+
+/// Everything a part may read about one contact in one step, as seen from body `i` (SPEC
+/// section 2). For a wall contact `j` is the wall.
 #[derive(Clone, Copy, Debug)]
-pub struct ContactKinematics {
-    /// Unit normal from `i` towards `j` (or towards the wall).
+pub struct Contact {
+    /// Unit normal from `i` towards `j`.
     pub normal: Vec3,
     /// Overlap `dn > 0`.
     pub overlap: f64,
-    /// Velocity of `i` relative to `j` at the contact point.
-    pub relative_velocity: Vec3,
+    /// `R*` and `m*` (wall: `R_i`, `m_i`).
     pub r_eff: f64,
     pub m_eff: f64,
+    /// Velocity of `i` relative to `j` at the contact point, `v_r` (with the spins when the
+    /// laws use them: [`ContactLaw::spins`]).
+    pub velocity: Vec3,
+    /// `v_rn = v_r . n`, positive while approaching.
+    pub normal_speed: f64,
+    /// Branch lengths `(a_i, a_j)` from each centre to the contact point; a wall's is 0 (its
+    /// torque is taken about the contact point).
+    pub branch: (f64, f64),
+    /// Radii `(R_i, R_j)` (wall: `R_j` infinite).
+    pub radii: (f64, f64),
+    /// Distance from `i`'s centre to `j`'s (wall: to the contact point).
+    pub distance: f64,
+    /// Relative angular velocity `w_i - w_j` (wall: `w_i` minus the wall's).
+    pub spin: Vec3,
+    pub wall: bool,
+    pub dt: f64,
 }
 
-/// Forces acting on body `i` of a contact.
+impl Contact {
+    /// The tangential relative velocity `v_t = v_r - v_rn n`.
+    #[inline(always)]
+    pub fn tangential_velocity(&self) -> Vec3 {
+        self.velocity - self.normal_speed * self.normal
+    }
+}
+
+/// The normal force of a contact, after the normal law, for the parts that follow it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactForce {
-    /// Total force on `i`, `F_n + F_t`; body `j` receives the opposite.
+pub struct NormalForce {
+    /// `f_el + f_diss`, clipped at zero when the scene clips: repulsive positive.
+    pub total: f64,
+    /// The elastic law at this overlap.
+    pub elastic: ElasticForce,
+}
+
+impl NormalForce {
+    /// `|F_n|`, the modulus of the normal force (clipped when the scene clips): what bounds
+    /// friction (Eq. 6).
+    #[inline(always)]
+    pub fn pressing(&self) -> f64 {
+        self.total.abs()
+    }
+}
+
+/// What a contact's parts write: the force on `i` (`j` receives `-force`) and the torques on
+/// both bodies about their centres (a wall's about the contact point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Loads {
     pub force: Vec3,
-    /// Tangential part `F_t` alone; the torques are `a_i n x F_t` on `i` and `a_j n x F_t` on
-    /// `j` (SPEC section 4).
-    pub tangential: Vec3,
-    /// Normal force modulus `|F_n|` after clipping.
-    pub normal_magnitude: f64,
+    pub torque_i: Vec3,
+    pub torque_j: Vec3,
 }
 
-/// The contact force on `i` for one step, updating the contact's tangential history.
-///
-/// - Eqs. 3-4: `F_n = -(f_el + f_diss) n`, clipped at zero when `clip_tensile`.
-/// - Eq. 5: trial force `F_t0 = -k_t d_t - eta_t v_t` with `d_t` from the history model
-///   (Eqs. 11-13).
-/// - Eqs. 6-7: `F_t = F_t0` if `|F_t0| <= mu |F_n|`, else `mu |F_n| F_t0/|F_t0|`.
-/// - Eq. 8 (Maw/Tsuji): when sliding, the spring is reset to carry the Coulomb force,
-///   `d_t = -(F_t + eta_t v_t)/k_t`.
-#[inline(always)]
-pub fn contact_force<N: NormalModel, T: TangentialModel, H: HistoryModel>(
-    pair: &PairModel<N, T>,
-    c: &ContactKinematics,
-    history: &mut H::State,
-    dt: f64,
-    clip_tensile: bool,
-) -> ContactForce {
-    let n = c.normal;
-    let v_rn = c.relative_velocity.dot(n);
-    let mut f_n = pair.normal.force(c.overlap, v_rn, c.r_eff, c.m_eff);
-    if clip_tensile && f_n < 0.0 {
-        f_n = 0.0;
-    }
-    let normal_force = -f_n * n;
-    let f_n_abs = f_n.abs();
-    if !T::ENABLED {
-        return ContactForce {
-            force: normal_force,
-            tangential: Vec3::ZERO,
-            normal_magnitude: f_n_abs,
-        };
-    }
-    let v_t = c.relative_velocity - v_rn * n;
-    let d_t = H::advance(history, n, v_t, dt);
-    let (k_t, eta_t) = pair.tangential.coefficients(&TangentialInput {
-        dn: c.overlap,
-        f_n: f_n_abs,
-        mu: pair.friction,
-        r_eff: c.r_eff,
-        m_eff: c.m_eff,
-        displacement: d_t.length(),
-    });
-    let trial = -k_t * d_t - eta_t * v_t;
-    let coulomb = pair.friction * f_n_abs;
-    let trial_sq = trial.length_squared();
-    let tangential = if trial_sq > coulomb * coulomb {
-        let limited = trial * (coulomb / trial_sq.sqrt());
-        let carried = if k_t > 0.0 {
-            -(limited + eta_t * v_t) / k_t
-        } else {
-            Vec3::ZERO
-        };
-        H::store(history, carried);
-        limited
-    } else {
-        H::store(history, d_t);
-        trial
-    };
-    ContactForce {
-        force: normal_force + tangential,
-        tangential,
-        normal_magnitude: f_n_abs,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::history::{NoHistory, VectorCorrection};
-    use super::normal::LinearSpringDashpot;
-    use super::tangential::{Frictionless, LinearTangential};
-    use super::*;
-
-    fn kin(overlap: f64, v: Vec3) -> ContactKinematics {
-        ContactKinematics {
-            normal: Vec3::X,
-            overlap,
-            relative_velocity: v,
-            r_eff: 0.005,
-            m_eff: 0.01,
+impl Loads {
+    /// The loads of a contact whose normal law wrote `force`, before the other parts add theirs.
+    /// The torques start at `-0.0`, the identity of floating-point addition (`-0 + x` is `x`
+    /// for every `x`, where `+0 + (-0)` is `+0`), so that the first part to add a torque costs
+    /// no addition and changes no bit.
+    #[inline(always)]
+    pub fn new(force: Vec3) -> Self {
+        Self {
+            force,
+            torque_i: Vec3::splat(-0.0),
+            torque_j: Vec3::splat(-0.0),
         }
     }
 
-    #[test]
-    fn normal_force_pushes_i_away_from_j_and_clips() {
-        let pair = PairModel {
-            normal: LinearSpringDashpot {
-                k_n: 1e5,
-                beta: 0.5,
-            },
-            tangential: Frictionless,
-            friction: 0.0,
-        };
-        let f =
-            contact_force::<_, _, NoHistory>(&pair, &kin(1e-4, Vec3::ZERO), &mut (), 1e-6, true);
-        assert_eq!(f.force, Vec3::new(-10.0, 0.0, 0.0));
-        // Fast separation: the dashpot exceeds the spring, so the clipped force is zero.
-        let f = contact_force::<_, _, NoHistory>(
-            &pair,
-            &kin(1e-4, Vec3::new(-100.0, 0.0, 0.0)),
-            &mut (),
-            1e-6,
-            true,
-        );
-        assert_eq!(f.force, Vec3::ZERO);
-        let f = contact_force::<_, _, NoHistory>(
-            &pair,
-            &kin(1e-4, Vec3::new(-100.0, 0.0, 0.0)),
-            &mut (),
-            1e-6,
-            false,
-        );
-        assert!(f.force.x > 0.0, "unclipped force is attractive");
+    /// Adds a force `f` on `i` acting at the contact point (`-f` on `j`), with its moments
+    /// `a_i n x f` on `i` and `a_j n x f` on `j` (SPEC section 4: both resist the slip).
+    #[inline(always)]
+    pub fn add_at_contact(&mut self, c: &Contact, f: Vec3) {
+        self.force += f;
+        let lever = c.normal.cross(f);
+        self.torque_i += c.branch.0 * lever;
+        self.torque_j += c.branch.1 * lever;
     }
 
-    #[test]
-    fn sliding_spring_carries_exactly_the_coulomb_force() {
-        // Eq. 8: after a sliding step, -k_t d_t - eta_t v_t equals the limited force.
-        let pair = PairModel {
-            normal: LinearSpringDashpot {
-                k_n: 1e5,
-                beta: 0.0,
-            },
-            tangential: LinearTangential {
-                k_t: 2e4,
-                eta_t: 0.3,
-            },
-            friction: 0.3,
-        };
-        let mut d = Vec3::ZERO;
-        let v = Vec3::new(0.0, 2.0, 1.0);
-        for _ in 0..200 {
-            let f =
-                contact_force::<_, _, VectorCorrection>(&pair, &kin(1e-4, v), &mut d, 1e-5, true);
-            assert!(f.tangential.length() <= 0.3 * 10.0 * (1.0 + 1e-12));
+    /// Adds a couple `t` on `i` and `-t` on `j`.
+    #[inline(always)]
+    pub fn add_couple(&mut self, t: Vec3) {
+        self.torque_i += t;
+        self.torque_j -= t;
+    }
+}
+
+/// The normal law: an elastic law and a damping law, clipped at zero when `clip_tensile`
+/// (Eqs. 3-4: `F_n = -(f_el + f_diss) n`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalLaw<E, D> {
+    pub elastic: E,
+    pub damping: D,
+    pub clip_tensile: bool,
+}
+
+impl<E: Elastic, D: Damping> NormalLaw<E, D> {
+    /// `f_el + f_diss` before clipping (the isolated impact of [`calibrate`] integrates it).
+    #[inline(always)]
+    pub fn unclipped(&self, dn: f64, v_rn: f64, r_eff: f64, m_eff: f64) -> (f64, ElasticForce) {
+        let el = self.elastic.force(dn, r_eff);
+        (
+            el.force + self.damping.force(dn, v_rn, r_eff, m_eff, &el),
+            el,
+        )
+    }
+
+    #[inline(always)]
+    pub fn force(&self, c: &Contact) -> NormalForce {
+        let (mut total, elastic) = self.unclipped(c.overlap, c.normal_speed, c.r_eff, c.m_eff);
+        if self.clip_tensile && total < 0.0 {
+            total = 0.0;
         }
-        let f = contact_force::<_, _, VectorCorrection>(
-            &pair,
-            &kin(1e-4, Vec3::ZERO),
-            &mut d,
-            0.0,
-            true,
-        );
-        let spring = -2e4 * d;
-        assert!((spring - f.tangential).length() < 1e-9);
-        // The spring alone carries mu |F_n| - eta_t |v| (the dashpot took the rest while sliding).
-        let expected = 3.0 - 0.3 * v.length();
-        assert!((f.tangential.length() - expected).abs() < 1e-9);
+        NormalForce { total, elastic }
+    }
+
+    /// The same law with another damping parameter.
+    pub fn with_damping(self, parameter: f64) -> Self {
+        Self {
+            damping: self.damping.with_parameter(parameter),
+            ..self
+        }
+    }
+}
+
+/// The per-contact memory of a composed contact: the tangential history and the rolling
+/// spring.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct State<H, R> {
+    pub tangential: H,
+    pub rolling: R,
+}
+
+/// A contact composed of one part per axis, for one material pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Laws<E, D, T, H, R, A> {
+    pub normal: NormalLaw<E, D>,
+    pub tangential: T,
+    pub history: H,
+    pub rolling: R,
+    pub adhesion: A,
+}
+
+/// What the kernel needs of a contact law (implemented by [`Laws`]).
+pub trait ContactLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
+    type State: ContactState;
+    /// Whether any part may produce a torque (at compile time: `false` removes every torque
+    /// computation from the kernel).
+    const TORQUES: bool;
+    /// Whether any part may put a couple on the partner beyond the moment of the contact force
+    /// (rolling resistance): then the wall loads take `torque_j` too.
+    const COUPLES: bool;
+    /// The loads of one contact this step, updating its memory.
+    fn contact(&self, c: &Contact, state: &mut Self::State) -> Loads;
+    /// Whether the loads depend on the spins (the relative velocity then includes them) and
+    /// produce torques, for this pair.
+    fn spins(&self) -> bool;
+    /// The stored tangential displacement (diagnostics).
+    fn displacement(state: &Self::State) -> Vec3;
+    /// The memory of the same contact seen from the other body.
+    fn reversed(state: Self::State) -> Self::State;
+}
+
+impl<E, D, T, H, R, A> ContactLaw for Laws<E, D, T, H, R, A>
+where
+    E: Elastic,
+    D: Damping,
+    T: Tangential,
+    H: History,
+    R: Rolling,
+    A: Adhesion,
+{
+    type State = State<H::State, R::State>;
+    const TORQUES: bool = T::ACTIVE || R::ACTIVE;
+    const COUPLES: bool = R::ACTIVE;
+
+    /// The parts in LIGGGHTS' order: the normal law writes `F_n` first, adhesion adds to it,
+    /// the tangential law adds `F_t` and its torques, rolling resistance its couple.
+    #[inline(always)]
+    fn contact(&self, c: &Contact, state: &mut Self::State) -> Loads {
+        let normal = self.normal.force(c);
+        let mut loads = Loads::new(-normal.total * c.normal);
+        if A::ACTIVE && self.adhesion.active() {
+            self.adhesion.apply(c, &normal, &mut loads);
+        }
+        let mut k_t = 0.0;
+        if T::ACTIVE && self.tangential.active() {
+            k_t =
+                self.tangential
+                    .apply(c, &normal, &self.history, &mut state.tangential, &mut loads);
+        }
+        if R::ACTIVE && self.rolling.active() {
+            self.rolling
+                .apply(c, &normal, k_t, &mut state.rolling, &mut loads);
+        }
+        loads
+    }
+
+    #[inline(always)]
+    fn spins(&self) -> bool {
+        (T::ACTIVE && self.tangential.active()) || (R::ACTIVE && self.rolling.active())
+    }
+
+    fn displacement(state: &Self::State) -> Vec3 {
+        H::displacement(&state.tangential)
+    }
+
+    fn reversed(state: Self::State) -> Self::State {
+        State {
+            tangential: H::reversed(state.tangential),
+            rolling: R::reversed(state.rolling),
+        }
     }
 }

@@ -1,403 +1,537 @@
-//! Choosing the force laws of a scene: from the case file's `[model]` names to one
-//! monomorphised [`Kernel`], with every material pair's constants derived once.
+//! From a scene's choice of parts to its contact laws: every material pair's parts built once
+//! from its keys, the damping calibrated, and the kernel chosen ([`super::hot`]).
 
-use super::PairModel;
-use super::calibrate::{self, CalibrationError};
-use super::history::{NoHistory, ScalarCorrection, Uncorrected, VectorCorrection};
-use super::kernel::{ForceKernel, Kernel};
-use super::normal::*;
-use super::tangential::*;
+use super::axes::{Damping, Elastic, Tangential};
+use super::calibrate;
+use super::hot::{self, KernelSetup};
+use super::kernel::ForceKernel;
+use super::part::{Axis, Inputs, Key, ModelError, PartInfo, RESTITUTION, Values};
+use super::parts::{self, AnyHistory, AnyLaws, AnyTangential, Frictionless, NoHistory};
+use super::{ContactLaw, Laws, NormalLaw};
 use crate::integrate::Integrator;
-use crate::material::{
-    Material, PairProps, PairTable, effective_shear_modulus, effective_youngs_modulus,
-};
+use crate::material::{Material, PairTable};
 
-/// Table 1 normal models.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NormalKind {
-    Lsd,
-    Kkn,
-    Ttin,
-    Zzyn,
+/// The parts a scene selects, by case-file name (each a registered part's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PartNames {
+    pub elastic: &'static str,
+    pub damping: &'static str,
+    pub tangential: &'static str,
+    pub history: &'static str,
+    pub rolling: &'static str,
+    pub adhesion: &'static str,
 }
 
-/// Table 2 tangential models.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TangentialKind {
-    Lsd,
-    Ddt,
-    Ltht,
-    Zzyt,
-}
-
-/// Tangential history corrections (SPEC section 5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum HistoryKind {
-    Vector,
-    Scalar,
-    Uncorrected,
-    None,
-}
-
-/// How the normal damping follows from the restitution coefficient (SPEC section 3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DampingMethod {
-    /// The exact closed form without clipping (LSD, TTIn).
-    Exact,
-    /// The paper's TTIn fit `-2.2664 ln e / sqrt(ln^2 e + 10.1354)` (TTIn only).
-    PaperFit,
-    /// Numerical calibration of the isolated impact at the reference speed, honouring
-    /// `clip_tensile` (all models; the only one for KKn and ZZYn).
-    Calibrated,
-}
-
-impl DampingMethod {
-    /// The default for a normal model: the paper's fit for TTIn, exact for LSD, calibration
-    /// for the speed-dependent models.
-    pub fn default_for(normal: NormalKind) -> Self {
-        match normal {
-            NormalKind::Lsd => DampingMethod::Exact,
-            NormalKind::Ttin => DampingMethod::PaperFit,
-            NormalKind::Kkn | NormalKind::Zzyn => DampingMethod::Calibrated,
+impl PartNames {
+    pub fn get(&self, axis: Axis) -> &'static str {
+        match axis {
+            Axis::Elastic => self.elastic,
+            Axis::Damping => self.damping,
+            Axis::Tangential => self.tangential,
+            Axis::History => self.history,
+            Axis::Rolling => self.rolling,
+            Axis::Adhesion => self.adhesion,
         }
+    }
+
+    fn slot(&mut self, axis: Axis) -> &mut &'static str {
+        match axis {
+            Axis::Elastic => &mut self.elastic,
+            Axis::Damping => &mut self.damping,
+            Axis::Tangential => &mut self.tangential,
+            Axis::History => &mut self.history,
+            Axis::Rolling => &mut self.rolling,
+            Axis::Adhesion => &mut self.adhesion,
+        }
+    }
+
+    /// The declaration of the selected part of `axis`.
+    pub fn info(&self, axis: Axis) -> PartInfo {
+        let name = self.get(axis);
+        parts::infos(axis)
+            .iter()
+            .copied()
+            .find(|p| p.name == name)
+            .unwrap_or(PartInfo::new(axis, "?", "not a registered part"))
+    }
+
+    /// The normal law's name: the paper's shorthand when the damping law makes one with the
+    /// elastic law (`ttin`), else `elastic+damping`.
+    pub fn normal_name(&self) -> String {
+        match self.info(Axis::Damping).shorthand {
+            Some(s) if s.elastic == self.elastic => s.name.to_string(),
+            _ => format!("{}+{}", self.elastic, self.damping),
+        }
+    }
+
+    /// How the case file selects the part of `axis`, for messages: `tangential = "ddt"`.
+    pub fn label(&self, axis: Axis) -> String {
+        match axis {
+            Axis::Elastic | Axis::Damping => match self.info(Axis::Damping).shorthand {
+                Some(s) if s.elastic == self.elastic => format!("normal = \"{}\"", s.name),
+                _ => format!("{} = \"{}\"", axis.key(), self.get(axis)),
+            },
+            _ => format!("{} = \"{}\"", axis.key(), self.get(axis)),
+        }
+    }
+
+    /// The keys the selected parts read from `[model]` (`pair = false`) or from each
+    /// `[[pair]]`, each with how its part is selected.
+    pub fn declared(&self, pair: bool) -> Vec<(&'static Key, String)> {
+        Axis::ALL
+            .iter()
+            .flat_map(|&axis| {
+                let info = self.info(axis);
+                let keys = if pair {
+                    info.pair_keys
+                } else {
+                    info.model_keys
+                };
+                let label = self.label(axis);
+                keys.iter().map(move |k| (k, label.clone()))
+            })
+            .collect()
     }
 }
 
-/// The scene's choice of force laws and their global parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Selects parts by name. `normal` is an elastic law's name (then `damping` must name a damping
+/// law) or a damping law's shorthand (`ttin`; then `damping` must be `None`).
+pub fn select_parts(
+    normal: &str,
+    damping: Option<&str>,
+    tangential: &str,
+    history: &str,
+    rolling: &str,
+    adhesion: &str,
+) -> Result<PartNames, (Axis, String, String)> {
+    let find = |axis: Axis, name: &str| -> Result<&'static str, (Axis, String, String)> {
+        parts::infos(axis)
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.name)
+            .ok_or_else(|| {
+                (
+                    axis,
+                    format!(
+                        "{} = \"{name}\" is not a registered {} law",
+                        axis.key(),
+                        axis_words(axis)
+                    ),
+                    format!("use one of {}", known(axis)),
+                )
+            })
+    };
+    let shorthand = parts::infos(Axis::Damping).iter().find_map(|p| {
+        p.shorthand
+            .filter(|s| s.name == normal)
+            .map(|s| (s, p.name))
+    });
+    let (elastic, damping) = match (shorthand, damping) {
+        (Some((s, d)), None) => (find(Axis::Elastic, s.elastic)?, d),
+        (Some((s, _)), Some(_)) => {
+            return Err((
+                Axis::Damping,
+                format!(
+                    "normal = \"{}\" already names its damping law; normal_damping is for an elastic law such as normal = \"{}\"",
+                    s.name, s.elastic
+                ),
+                "remove normal_damping, or name the elastic law in normal".to_string(),
+            ));
+        }
+        (None, Some(d)) => (find(Axis::Elastic, normal)?, find(Axis::Damping, d)?),
+        (None, None) => {
+            let elastic = find(Axis::Elastic, normal).map_err(|(a, m, _)| {
+                (
+                    a,
+                    m,
+                    format!(
+                        "use one of {}, or one of {}",
+                        shorthands(),
+                        known(Axis::Elastic)
+                    ),
+                )
+            })?;
+            return Err((
+                Axis::Damping,
+                format!("normal = \"{elastic}\" is an elastic law and needs a damping law"),
+                format!("add normal_damping = one of {}", known(Axis::Damping)),
+            ));
+        }
+    };
+    Ok(PartNames {
+        elastic,
+        damping,
+        tangential: find(Axis::Tangential, tangential)?,
+        history: find(Axis::History, history)?,
+        rolling: find(Axis::Rolling, rolling)?,
+        adhesion: find(Axis::Adhesion, adhesion)?,
+    })
+}
+
+fn axis_words(axis: Axis) -> &'static str {
+    match axis {
+        Axis::Elastic => "elastic normal",
+        Axis::Damping => "normal damping",
+        Axis::Tangential => "tangential",
+        Axis::History => "history correction",
+        Axis::Rolling => "rolling resistance",
+        Axis::Adhesion => "adhesion",
+    }
+}
+
+fn known(axis: Axis) -> String {
+    parts::infos(axis)
+        .iter()
+        .map(|p| format!("\"{}\"", p.name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn shorthands() -> String {
+    parts::infos(Axis::Damping)
+        .iter()
+        .filter_map(|p| p.shorthand)
+        .map(|s| format!("\"{}\"", s.name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The part of another axis or name than the selected one that reads `key` (for the message
+/// about a key the selection does not read).
+pub fn reader_of(key: &str, pair: bool, selected: &PartNames) -> Option<String> {
+    Axis::ALL.iter().find_map(|&axis| {
+        parts::infos(axis).iter().find_map(|p| {
+            let keys = if pair { p.pair_keys } else { p.model_keys };
+            (p.name != selected.get(axis) && keys.iter().any(|k| k.name == key))
+                .then(|| format!("{} = \"{}\"", axis.key(), p.name))
+        })
+    })
+}
+
+/// The scene's choice of force laws.
+#[derive(Clone, Debug, PartialEq)]
 pub struct ModelSpec {
-    pub normal: NormalKind,
-    pub tangential: TangentialKind,
-    pub history: HistoryKind,
+    pub parts: PartNames,
     pub clip_tensile: bool,
-    pub damping: DampingMethod,
-    /// LSD normal stiffness `k_n` in N/m.
-    pub normal_stiffness: Option<f64>,
-    /// LSD tangential stiffness `k_t` in N/m; defaults to `kt_over_kn k_n` with LSD normal.
-    pub tangential_stiffness: Option<f64>,
-    pub kt_over_kn: f64,
+    /// The `[model]` keys of the selected parts (validated, defaults filled in).
+    pub keys: Values,
     /// Impact speed at which speed-dependent damping is calibrated, in m/s.
     pub impact_velocity: f64,
 }
 
-/// A material pair the scene uses, with the sizes at which its damping is calibrated.
-#[derive(Clone, Copy, Debug, PartialEq)]
+impl ModelSpec {
+    /// Selects a normal law by shorthand (`"lsd"`), as `normal = ...` would.
+    pub fn select_normal(&mut self, shorthand: &str) -> Result<(), String> {
+        let p = self.parts;
+        self.parts = select_parts(
+            shorthand,
+            None,
+            p.tangential,
+            p.history,
+            p.rolling,
+            p.adhesion,
+        )
+        .map_err(|(_, m, _)| m)?;
+        self.fill_defaults();
+        Ok(())
+    }
+
+    /// Selects the part named `name` on `axis`.
+    pub fn select(&mut self, axis: Axis, name: &str) -> Result<(), String> {
+        let info = parts::infos(axis)
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| format!("no {} law is named \"{name}\"", axis_words(axis)))?;
+        *self.parts.slot(axis) = info.name;
+        self.fill_defaults();
+        Ok(())
+    }
+
+    /// Gives every `[model]` key of the selected parts that has no value its default (after a
+    /// change of parts; a value already there is kept when the new part reads the same key).
+    fn fill_defaults(&mut self) {
+        use super::part::{Fallback, KeyKind, Value};
+        let declared = self.parts.declared(false);
+        let stale: Vec<String> = self
+            .keys
+            .iter()
+            .filter(|(name, value)| {
+                !declared.iter().any(|(k, _)| {
+                    k.name == *name
+                        && match (k.kind, value) {
+                            (KeyKind::Choice(options), Value::Choice(c)) => {
+                                options.contains(&c.as_str())
+                            }
+                            (KeyKind::Number { .. }, Value::Number(_)) => true,
+                            _ => false,
+                        }
+                })
+            })
+            .map(|(name, _)| name.to_string())
+            .collect();
+        for name in stale {
+            self.keys.remove(&name);
+        }
+        for (key, _) in declared {
+            if self.keys.iter().any(|(k, _)| k == key.name) {
+                continue;
+            }
+            match key.kind {
+                KeyKind::Number {
+                    default: Fallback::Value(v),
+                    ..
+                } => self.keys.set_number(key.name, v),
+                KeyKind::Choice(options) => self.keys.set_choice(key.name, options[0]),
+                KeyKind::Number { .. } => {}
+            }
+        }
+    }
+
+    /// `normal + tangential + history` (and rolling, adhesion when there are any), as reports
+    /// and checkpoints name the model; `(frictionless)` when no pair has friction.
+    pub fn describe(&self, frictionless: bool) -> String {
+        let p = &self.parts;
+        if frictionless {
+            return format!("{} (frictionless)", p.normal_name());
+        }
+        let mut s = format!("{} + {} + {}", p.normal_name(), p.tangential, p.history);
+        for extra in [p.rolling, p.adhesion] {
+            if extra != "none" {
+                s += &format!(" + {extra}");
+            }
+        }
+        s
+    }
+}
+
+/// A material pair the scene uses: its keys and the sizes at which its damping is calibrated.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PairUse {
-    pub props: PairProps,
+    /// The `[[pair]]` keys of the selected parts (validated, defaults filled in).
+    pub keys: Values,
     /// Nominal `R*` and `m*` of the pair (mean particle sizes; a wall is `R* = R`, `m* = m`).
     pub r_eff: f64,
     pub m_eff: f64,
+    /// Index of the `[[pair]]` in the case file (for messages).
+    pub entry: usize,
 }
 
 /// Derived constants of one used pair, for `tumble check`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PairSummary {
     pub materials: (usize, usize),
-    /// Stiffness at the nominal size: `k_n` (N/m) for LSD, `k_H` (N/m^1.5) for Hertz laws.
+    /// Stiffness at the nominal size: `k_n` (N/m) for a linear spring, `k_H` (N/m^1.5) for
+    /// Hertz.
     pub stiffness: f64,
-    /// The normal model's damping parameter and its meaning.
+    /// The damping law's parameter and its meaning.
     pub damping: f64,
     pub damping_meaning: &'static str,
     /// Realised restitution of the nominal head-on impact at the reference speed, with the
     /// scene's clipping setting.
     pub realised_restitution: f64,
-    /// The same impact integrated with the scene's integrator and time step (`None` when the
-    /// kernel was built without them).
+    /// The same impact integrated with the scene's integrator and time step (`None` when
+    /// built without them).
     pub restitution_at_dt: Option<f64>,
     /// Elastic contact time of the nominal impact at the reference speed, in s.
     pub contact_time: f64,
 }
 
-/// Why a scene's force laws cannot be built.
+/// Why a scene's force laws cannot be built: the part's error, and the material pair it was
+/// built for.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum ModelError {
-    #[error("[model] damping = \"{method}\" is not available for normal = \"{normal}\"; {fix}")]
-    DampingUnavailable {
-        method: &'static str,
-        normal: &'static str,
-        fix: &'static str,
-    },
-    #[error("normal = \"lsd\" needs [model] normal_stiffness (N/m)")]
-    MissingNormalStiffness,
-    #[error(
-        "tangential = \"lsd\" needs [model] tangential_stiffness (N/m) unless normal = \"lsd\" \
-         (then kt_over_kn applies)"
-    )]
-    MissingTangentialStiffness,
-    #[error("pair {a} - {b}: {source}")]
-    Calibration {
-        a: String,
-        b: String,
-        source: CalibrationError,
-    },
+#[error("{}{error}", pair_prefix(.materials))]
+pub struct BuildError {
+    pub error: Box<ModelError>,
+    /// The pair's material names, or `None` for a problem of the model itself.
+    pub materials: Option<Box<(String, String)>>,
+    /// The index of the pair's `[[pair]]` entry.
+    pub entry: Option<usize>,
 }
 
-/// `(N, summary-meaning)` builder of one pair's normal law.
-fn normal_for<N: NormalModel>(
-    base: N,
+fn pair_prefix(materials: &Option<Box<(String, String)>>) -> String {
+    materials
+        .as_ref()
+        .map_or(String::new(), |m| format!("pair {} - {}: ", m.0, m.1))
+}
+
+/// A scene's contact laws, built once: every material pair's (those that cannot meet hold a
+/// copy of one that can, never evaluated), and what the kernel is told.
+#[derive(Clone, Debug)]
+pub struct BuiltLaws {
+    pub laws: PairTable<AnyLaws>,
+    pub setup: KernelSetup,
+    pub summaries: Vec<PairSummary>,
+    /// Whether the pairs that can meet run frictionless (every tangential law inert).
+    pub frictionless: bool,
+    /// Per pair, whether it can meet.
+    pub used: PairTable<bool>,
+    /// What they were built from (a scene edited since builds them again).
+    pub spec: ModelSpec,
+    pub uses: PairTable<Option<PairUse>>,
+}
+
+impl BuiltLaws {
+    /// A new force kernel over these laws, and whether it is a monomorphised one.
+    pub fn kernel(&self) -> (Box<dyn ForceKernel>, bool) {
+        hot::kernel(&self.laws, self.setup.clone())
+    }
+}
+
+/// Builds the laws of every used pair of `uses` (the others are `None`). With `stepping` (the
+/// scene's integrator and `dt`) the summaries include the restitution the discrete integration
+/// realises.
+pub fn build_laws(
     spec: &ModelSpec,
+    materials: &[Material],
+    uses: &PairTable<Option<PairUse>>,
+    stepping: Option<(Integrator, f64)>,
+) -> Result<BuiltLaws, BuildError> {
+    let mut summaries = Vec::new();
+    let built = uses.try_map(|a, b, u| {
+        let Some(u) = u else { return Ok(None) };
+        let fail = |error: ModelError| BuildError {
+            error: Box::new(error),
+            materials: Some(Box::new((
+                materials[a].name.clone(),
+                materials[b].name.clone(),
+            ))),
+            entry: Some(u.entry),
+        };
+        let laws = pair_laws(spec, (&materials[a], &materials[b]), u).map_err(fail)?;
+        if a <= b {
+            summaries.push(summary(spec, (a, b), u, &laws.normal, stepping));
+        }
+        Ok(Some(laws))
+    })?;
+    let used = built.map(|_, _, l| l.is_some());
+    let live: Vec<AnyLaws> = (0..built.size())
+        .flat_map(|a| (0..built.size()).map(move |b| (a, b)))
+        .filter_map(|(a, b)| *built.get(a, b))
+        .collect();
+    let frictionless = live.iter().all(|l| l.tangential.inert());
+    let placeholder = live.first().copied().unwrap_or_else(inert_laws);
+    let laws = built.map(|_, _, l| {
+        let mut l = l.unwrap_or(placeholder);
+        if frictionless {
+            l.tangential = AnyTangential::from(Frictionless);
+            l.history = AnyHistory::from(NoHistory);
+        }
+        l
+    });
+    let rotation = (0..laws.size())
+        .flat_map(|a| (0..laws.size()).map(move |b| (a, b)))
+        .any(|(a, b)| *used.get(a, b) && laws.get(a, b).spins());
+    Ok(BuiltLaws {
+        laws,
+        setup: KernelSetup {
+            rotation,
+            description: spec.describe(frictionless),
+        },
+        summaries,
+        frictionless,
+        used,
+        spec: spec.clone(),
+        uses: uses.clone(),
+    })
+}
+
+/// Laws that produce nothing, for a scene in which no two bodies can meet.
+fn inert_laws() -> AnyLaws {
+    Laws {
+        normal: NormalLaw {
+            elastic: parts::LinearSpring { k_n: 0.0 }.into(),
+            damping: parts::ViscousDashpot { beta: 0.0 }.into(),
+            clip_tensile: true,
+        },
+        tangential: Frictionless.into(),
+        history: NoHistory.into(),
+        rolling: parts::NoRolling.into(),
+        adhesion: parts::NoAdhesion.into(),
+    }
+}
+
+/// One pair's parts, built from its keys, with the damping that gives its restitution.
+fn pair_laws(
+    spec: &ModelSpec,
+    materials: (&Material, &Material),
     u: &PairUse,
-    names: (&str, &str),
-    closed_form: Option<f64>,
-) -> Result<N, ModelError> {
-    match closed_form {
-        Some(beta) => Ok(base.with_damping(beta)),
+) -> Result<AnyLaws, ModelError> {
+    let inputs = Inputs {
+        materials,
+        model: &spec.keys,
+        pair: &u.keys,
+        r_eff: u.r_eff,
+        m_eff: u.m_eff,
+        impact_velocity: spec.impact_velocity,
+        clip_tensile: spec.clip_tensile,
+    };
+    let mut laws = parts::build(&spec.parts, &inputs).ok_or_else(|| {
+        ModelError::model(
+            "normal",
+            "the model names a part that is not registered",
+            "use the names `tumble models` lists",
+        )
+    })??;
+    laws.normal = damped(spec, &laws.normal, u)?;
+    Ok(laws)
+}
+
+/// The normal law with the damping parameter of the pair's restitution: the damping law's
+/// closed form for the scene's `damping` method, or a calibration of the isolated impact.
+fn damped<E: Elastic, D: Damping>(
+    spec: &ModelSpec,
+    normal: &NormalLaw<E, D>,
+    u: &PairUse,
+) -> Result<NormalLaw<E, D>, ModelError> {
+    let reads_restitution = spec
+        .parts
+        .info(Axis::Damping)
+        .pair_keys
+        .iter()
+        .any(|k| k.name == RESTITUTION.name);
+    if !reads_restitution {
+        return Ok(*normal);
+    }
+    let e = u.keys.number(RESTITUTION.name);
+    let method = spec.keys.choice("damping");
+    match normal.damping.closed_form(method, e) {
+        Some(p) => Ok(normal.with_damping(p)),
         None => calibrate::calibrate(
-            base,
-            u.props.restitution,
+            *normal,
+            e,
             u.m_eff,
             u.r_eff,
             spec.impact_velocity,
             spec.clip_tensile,
         )
-        .map_err(|source| ModelError::Calibration {
-            a: names.0.to_string(),
-            b: names.1.to_string(),
-            source,
+        .map_err(|e| {
+            ModelError::pair(
+                RESTITUTION.name,
+                e.to_string(),
+                Some("raise the restitution, or set clip_tensile = false".to_string()),
+            )
         }),
     }
 }
 
-/// The closed-form dimensionless damping of LSD and TTIn, or `None` when calibrating.
-fn closed_form(spec: &ModelSpec, e: f64) -> Result<Option<f64>, ModelError> {
-    let normal = spec.normal;
-    match (spec.damping, normal) {
-        (DampingMethod::Calibrated, _) => Ok(None),
-        (DampingMethod::Exact, NormalKind::Lsd) => Ok(Some(lsd_beta(e))),
-        (DampingMethod::Exact, NormalKind::Ttin) => Ok(Some(tsuji_beta_exact(e))),
-        (DampingMethod::PaperFit, NormalKind::Ttin) => Ok(Some(tsuji_beta_paper(e))),
-        (DampingMethod::PaperFit, NormalKind::Lsd) => Err(ModelError::DampingUnavailable {
-            method: "paper_fit",
-            normal: "lsd",
-            fix: "the paper's fit is a TTIn formula; use \"exact\" (LSD's closed form) or \"calibrated\"",
-        }),
-        (m, NormalKind::Kkn | NormalKind::Zzyn) => Err(ModelError::DampingUnavailable {
-            method: if m == DampingMethod::Exact {
-                "exact"
-            } else {
-                "paper_fit"
-            },
-            normal: if normal == NormalKind::Kkn {
-                "kkn"
-            } else {
-                "zzyn"
-            },
-            fix: "its restitution depends on impact speed and has no closed form; use \"calibrated\"",
-        }),
-    }
-}
-
-/// The Poisson ratio and shear modulus a pair's micro-slip laws use: the mean of the two
-/// bodies, ignoring a rigid one (whose elastic constants do not enter its deformation).
-fn slip_constants(a: &Material, b: &Material) -> (f64, f64) {
-    match (a.youngs_modulus, b.youngs_modulus) {
-        (Some(_), None) => (a.poisson, a.shear_modulus()),
-        (None, Some(_)) => (b.poisson, b.shear_modulus()),
-        _ => (
-            0.5 * (a.poisson + b.poisson),
-            0.5 * (a.shear_modulus() + b.shear_modulus()),
-        ),
-    }
-}
-
-/// Builds the scene's kernel and a summary of every used pair.
-///
-/// `uses` has an entry for each material pair that can meet (particle-particle and
-/// particle-wall); other entries are `None` and get inert placeholder laws. With `stepping`
-/// (the scene's integrator and `dt`) the summaries include the restitution the discrete
-/// integration realises.
-pub fn build_kernel(
+fn summary<E: Elastic, D: Damping>(
     spec: &ModelSpec,
-    materials: &[Material],
-    uses: &PairTable<Option<PairUse>>,
+    materials: (usize, usize),
+    u: &PairUse,
+    normal: &NormalLaw<E, D>,
     stepping: Option<(Integrator, f64)>,
-) -> Result<(Box<dyn ForceKernel>, Vec<PairSummary>), ModelError> {
-    let mut summaries = Vec::new();
-    let frictionless = (0..uses.size())
-        .flat_map(|a| (0..uses.size()).map(move |b| (a, b)))
-        .filter_map(|(a, b)| *uses.get(a, b))
-        .all(|u| u.props.friction == 0.0);
-    let kernel = match spec.normal {
-        NormalKind::Lsd => {
-            let k_n = spec
-                .normal_stiffness
-                .ok_or(ModelError::MissingNormalStiffness)?;
-            let base = LinearSpringDashpot { k_n, beta: 0.0 };
-            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |_, _| base)?;
-            with_normal(spec, materials, uses, t, frictionless)?
-        }
-        NormalKind::Ttin => {
-            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
-                TsujiTanakaIshida {
-                    k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
-                    beta: 0.0,
-                }
-            })?;
-            with_normal(spec, materials, uses, t, frictionless)?
-        }
-        NormalKind::Kkn => {
-            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
-                KuwabaraKono {
-                    k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
-                    a: 0.0,
-                }
-            })?;
-            with_normal(spec, materials, uses, t, frictionless)?
-        }
-        NormalKind::Zzyn => {
-            let t = normal_table(spec, materials, uses, stepping, &mut summaries, |a, b| {
-                ZhengZhuYu {
-                    k_factor: 4.0 / 3.0 * effective_youngs_modulus(a, b),
-                    c_eta: 0.0,
-                }
-            })?;
-            with_normal(spec, materials, uses, t, frictionless)?
-        }
-    };
-    Ok((kernel, summaries))
-}
-
-fn damping_meaning(normal: NormalKind) -> &'static str {
-    match normal {
-        NormalKind::Lsd | NormalKind::Ttin => "beta = eta_n / sqrt(m* k) (dimensionless)",
-        NormalKind::Kkn => "A in eta_n = 3/2 A k_H (s)",
-        NormalKind::Zzyn => "C_n eta_n (Pa s)",
-    }
-}
-
-fn normal_table<N: NormalModel>(
-    spec: &ModelSpec,
-    materials: &[Material],
-    uses: &PairTable<Option<PairUse>>,
-    stepping: Option<(Integrator, f64)>,
-    summaries: &mut Vec<PairSummary>,
-    base: impl Fn(&Material, &Material) -> N,
-) -> Result<PairTable<N>, ModelError> {
-    uses.try_map(|a, b, u| {
-        let (ma, mb) = (&materials[a], &materials[b]);
-        let model = base(ma, mb);
-        let Some(u) = u else {
-            return Ok(model);
-        };
-        let cf = closed_form(spec, u.props.restitution)?;
-        let model = normal_for(model, spec, u, (&ma.name, &mb.name), cf)?;
-        if a <= b {
-            let v = spec.impact_velocity;
-            summaries.push(PairSummary {
-                materials: (a, b),
-                stiffness: model.elastic(1.0, u.r_eff),
-                damping: model.damping(),
-                damping_meaning: damping_meaning(spec.normal),
-                realised_restitution: calibrate::restitution(
-                    &model,
-                    u.m_eff,
-                    u.r_eff,
-                    v,
-                    spec.clip_tensile,
-                ),
-                restitution_at_dt: stepping.map(|(integrator, dt)| {
-                    calibrate::discrete_restitution(
-                        &model,
-                        u.m_eff,
-                        u.r_eff,
-                        v,
-                        spec.clip_tensile,
-                        integrator,
-                        dt,
-                    )
-                }),
-                contact_time: model.elastic_contact_time(u.m_eff, u.r_eff, v),
-            });
-        }
-        Ok(model)
-    })
-}
-
-fn with_normal<N: NormalModel>(
-    spec: &ModelSpec,
-    materials: &[Material],
-    uses: &PairTable<Option<PairUse>>,
-    normal: PairTable<N>,
-    frictionless: bool,
-) -> Result<Box<dyn ForceKernel>, ModelError> {
-    if frictionless {
-        let pairs = normal.map(|_, _, n| PairModel {
-            normal: *n,
-            tangential: Frictionless,
-            friction: 0.0,
-        });
-        return Ok(Box::new(Kernel::<N, Frictionless, NoHistory>::new(
-            pairs,
-            spec.clip_tensile,
-        )));
-    }
-    let damping = |a: usize, b: usize| uses.get(a, b).map_or(0.0, |u| u.props.tangential_damping);
-    match spec.tangential {
-        TangentialKind::Lsd => {
-            let k_t = match (
-                spec.tangential_stiffness,
-                spec.normal_stiffness,
-                spec.normal,
-            ) {
-                (Some(k), _, _) => k,
-                (None, Some(k_n), NormalKind::Lsd) => spec.kt_over_kn * k_n,
-                _ => return Err(ModelError::MissingTangentialStiffness),
-            };
-            let t = normal.map(|a, b, _| LinearTangential {
-                k_t,
-                eta_t: damping(a, b),
-            });
-            Ok(with_tangential(spec, uses, normal, t))
-        }
-        TangentialKind::Ddt => {
-            let t = normal.map(|a, b, _| DiRenzoDiMaio {
-                g_factor: 16.0 / 3.0 * effective_shear_modulus(&materials[a], &materials[b]),
-                eta_t: damping(a, b),
-            });
-            Ok(with_tangential(spec, uses, normal, t))
-        }
-        TangentialKind::Ltht => {
-            let t = normal.map(|a, b, _| LangstonTuzunHeyes {
-                slip_factor: slip_displacement_factor(
-                    slip_constants(&materials[a], &materials[b]).0,
-                ),
-                eta_t: damping(a, b),
-            });
-            Ok(with_tangential(spec, uses, normal, t))
-        }
-        TangentialKind::Zzyt => {
-            let t = normal.map(|a, b, _| {
-                let (nu, g) = slip_constants(&materials[a], &materials[b]);
-                ZhengZhuYuTangential {
-                    slip_factor: slip_displacement_factor(nu),
-                    relaxation_time: damping(a, b) / (2.0 * g),
-                }
-            });
-            Ok(with_tangential(spec, uses, normal, t))
-        }
-    }
-}
-
-fn with_tangential<N: NormalModel, T: TangentialModel>(
-    spec: &ModelSpec,
-    uses: &PairTable<Option<PairUse>>,
-    normal: PairTable<N>,
-    tangential: PairTable<T>,
-) -> Box<dyn ForceKernel> {
-    let pairs = normal.map(|a, b, n| PairModel {
-        normal: *n,
-        tangential: *tangential.get(a, b),
-        friction: uses.get(a, b).map_or(0.0, |u| u.props.friction),
-    });
+) -> PairSummary {
+    let v = spec.impact_velocity;
     let clip = spec.clip_tensile;
-    match spec.history {
-        HistoryKind::Vector => Box::new(Kernel::<N, T, VectorCorrection>::new(pairs, clip)),
-        HistoryKind::Scalar => Box::new(Kernel::<N, T, ScalarCorrection>::new(pairs, clip)),
-        HistoryKind::Uncorrected => Box::new(Kernel::<N, T, Uncorrected>::new(pairs, clip)),
-        HistoryKind::None => Box::new(Kernel::<N, T, NoHistory>::new(pairs, clip)),
+    PairSummary {
+        materials,
+        stiffness: normal.elastic.force(1.0, u.r_eff).force,
+        damping: normal.damping.parameter(),
+        damping_meaning: normal.damping.meaning(),
+        realised_restitution: calibrate::restitution(normal, u.m_eff, u.r_eff, v, clip),
+        restitution_at_dt: stepping.map(|(integrator, dt)| {
+            calibrate::discrete_restitution(normal, u.m_eff, u.r_eff, v, clip, integrator, dt)
+        }),
+        contact_time: normal.elastic.contact_time(u.m_eff, u.r_eff, v),
     }
 }

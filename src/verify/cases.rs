@@ -8,7 +8,7 @@ use super::{
     reference_case,
 };
 use crate::Vec3;
-use crate::contact::select::{DampingMethod, HistoryKind, NormalKind, TangentialKind};
+use crate::contact::part::Axis;
 use crate::integrate::Integrator;
 use crate::scene::Scene;
 
@@ -38,6 +38,21 @@ macro_rules! case_file {
     };
 }
 
+/// Selects a registered part (the names here are the suite's own constants, which its tests
+/// run through: a name no part has is a bug of the suite).
+fn select(scene: &mut Scene, axis: Axis, name: &str) {
+    if let Err(e) = scene.model.select(axis, name) {
+        panic!("the verification suite selects an unregistered part: {e}");
+    }
+}
+
+/// Selects a normal law by the paper's name (as [`select`]).
+fn select_normal(scene: &mut Scene, name: &str) {
+    if let Err(e) = scene.model.select_normal(name) {
+        panic!("the verification suite selects an unregistered normal law: {e}");
+    }
+}
+
 /// Runs one impact of the scene; `None` when no contact ended.
 fn run_impact(scene: &Scene, max_steps: usize) -> Option<Impact> {
     let mut sim = scene.simulation().ok()?;
@@ -49,8 +64,8 @@ fn set_restitution(scene: &mut Scene, e: f64) {
     let n = scene.pair_uses.size();
     for a in 0..n {
         for b in a..n {
-            if let Some(mut u) = *scene.pair_uses.get(a, b) {
-                u.props.restitution = e;
+            if let Some(mut u) = scene.pair_uses.get(a, b).clone() {
+                u.keys.set_number("restitution", e);
                 scene.pair_uses.set(a, b, Some(u));
             }
         }
@@ -288,16 +303,12 @@ pub fn t3(effort: Effort) -> CaseResult {
             .position(|x| (x - e).abs() < 1e-9)
             .map(|k| outs[k])
     };
-    let models: [(&str, NormalKind, DampingMethod); 5] = [
-        ("LSD exact", NormalKind::Lsd, DampingMethod::Exact),
-        ("TTIn exact", NormalKind::Ttin, DampingMethod::Exact),
-        ("TTIn paper fit", NormalKind::Ttin, DampingMethod::PaperFit),
-        ("KKn calibrated", NormalKind::Kkn, DampingMethod::Calibrated),
-        (
-            "ZZYn calibrated",
-            NormalKind::Zzyn,
-            DampingMethod::Calibrated,
-        ),
+    let models: [(&str, &str, &str); 5] = [
+        ("LSD exact", "lsd", "exact"),
+        ("TTIn exact", "ttin", "exact"),
+        ("TTIn paper fit", "ttin", "paper_fit"),
+        ("KKn calibrated", "kkn", "calibrated"),
+        ("ZZYn calibrated", "zzyn", "calibrated"),
     ];
     let base = case_file!("t3-al-oxide.toml");
     let expected = t3
@@ -328,11 +339,12 @@ pub fn t3(effort: Effort) -> CaseResult {
             let mut points = Vec::new();
             for &e in &e_in {
                 let mut scene = base.clone();
-                scene.model.normal = normal;
-                scene.model.damping = damping;
+                select_normal(&mut scene, normal);
+                scene.model.keys.set_choice("damping", damping);
                 scene.model.clip_tensile = clip;
-                if normal == NormalKind::Lsd {
-                    scene.model.normal_stiffness = Some(lsd_k(&scene));
+                if normal == "lsd" {
+                    let k = lsd_k(&scene);
+                    scene.model.keys.set_number("normal_stiffness", k);
                 }
                 set_restitution(&mut scene, e);
                 let Some(i) = run_impact(&scene, 2_000_000) else {
@@ -344,15 +356,13 @@ pub fn t3(effort: Effort) -> CaseResult {
                     Some((1.0, "elastic"))
                 } else {
                     match (damping, clip) {
-                        (DampingMethod::Calibrated, _) => {
+                        ("calibrated", _) => {
                             Some((e, "e_out = e_in (calibrated with the scene's clipping)"))
                         }
-                        (DampingMethod::Exact, false) => {
-                            Some((e, "e_out = e_in (exact closed form)"))
-                        }
-                        (DampingMethod::Exact, true) => clipped_table(e)
+                        ("exact", false) => Some((e, "e_out = e_in (exact closed form)")),
+                        ("exact", true) => clipped_table(e)
                             .map(|x| (x, "chung_ooi.toml chung_ooi_t3 diagnostic_force_clipped")),
-                        (DampingMethod::PaperFit, clip) => paper_table(e, clip).map(|x| {
+                        (_, clip) => paper_table(e, clip).map(|x| {
                             (
                                 x,
                                 "chung_ooi.toml tsuji_hertz_dashpot_restitution (4 digits)",
@@ -390,15 +400,10 @@ pub fn t3(effort: Effort) -> CaseResult {
 }
 
 /// An oblique impact on the plane y = 0: velocity `(v sin a, -v cos a)`, spin `w` about z.
-fn oblique(
-    base: &Scene,
-    tangential: TangentialKind,
-    speed: (f64, f64),
-    spin: f64,
-) -> Option<Impact> {
+fn oblique(base: &Scene, tangential: &str, speed: (f64, f64), spin: f64) -> Option<Impact> {
     let mut scene = base.clone();
-    scene.model.tangential = tangential;
-    if tangential == TangentialKind::Lsd {
+    select(&mut scene, Axis::Tangential, tangential);
+    if tangential == "lsd" {
         // The linear spring of the same stiffness scale as the Mindlin one at a typical
         // overlap: k_t = 2/7 of the Hertz secant stiffness is the usual choice; here the
         // Thornton ratio kt/kn = 0.8235 of the secant normal stiffness at 1e-3 R overlap.
@@ -406,18 +411,21 @@ fn oblique(
         let e_star =
             crate::material::effective_youngs_modulus(&scene.materials[0], &scene.materials[1]);
         let k_secant = 4.0 / 3.0 * e_star * r.sqrt() * (1e-3 * r).sqrt();
-        scene.model.tangential_stiffness = Some(0.8235 * k_secant);
+        scene
+            .model
+            .keys
+            .set_number("tangential_stiffness", 0.8235 * k_secant);
     }
     scene.particles[0].velocity = Vec3::new(speed.0, -speed.1, 0.0);
     scene.particles[0].angular_velocity = Vec3::new(0.0, 0.0, spin);
     run_impact(&scene, 5_000_000)
 }
 
-const TANGENTIAL: [(&str, TangentialKind); 4] = [
-    ("DDt", TangentialKind::Ddt),
-    ("LTHt", TangentialKind::Ltht),
-    ("ZZYt", TangentialKind::Zzyt),
-    ("LSD", TangentialKind::Lsd),
+const TANGENTIAL: [(&str, &str); 4] = [
+    ("DDt", "ddt"),
+    ("LTHt", "ltht"),
+    ("ZZYt", "zzyt"),
+    ("LSD", "lsd"),
 ];
 
 /// Chung & Ooi test 4: oblique impacts at constant speed.
@@ -704,14 +712,16 @@ fn spin_case(
             let (mut p_beta, mut p_tan) = (Vec::new(), Vec::new());
             for &w0 in &spins {
                 let mut scene = base.clone();
-                scene.model.tangential = tangential;
-                if tangential == TangentialKind::Lsd {
+                select(&mut scene, Axis::Tangential, tangential);
+                if tangential == "lsd" {
                     let e_star = crate::material::effective_youngs_modulus(
                         &scene.materials[0],
                         &scene.materials[1],
                     );
-                    scene.model.tangential_stiffness =
-                        Some(0.8235 * 4.0 / 3.0 * e_star * radius.sqrt() * (1e-3 * radius).sqrt());
+                    scene.model.keys.set_number(
+                        "tangential_stiffness",
+                        0.8235 * 4.0 / 3.0 * e_star * radius.sqrt() * (1e-3 * radius).sqrt(),
+                    );
                 }
                 scene.particles[0].angular_velocity = Vec3::new(0.0, 0.0, w0);
                 let Some(i) = run_impact(&scene, 5_000_000) else {
@@ -829,9 +839,9 @@ pub fn t7(effort: Effort) -> CaseResult {
         for (model, tangential) in TANGENTIAL {
             for &w0 in &spins {
                 let mut scene = base.clone();
-                scene.model.tangential = tangential;
-                if tangential == TangentialKind::Lsd {
-                    scene.model.tangential_stiffness = Some(1e6);
+                select(&mut scene, Axis::Tangential, tangential);
+                if tangential == "lsd" {
+                    scene.model.keys.set_number("tangential_stiffness", 1e6);
                 }
                 scene.particles[0].angular_velocity = Vec3::new(0.0, 0.0, w0);
                 scene.particles[1].angular_velocity = Vec3::new(0.0, 0.0, -w0);
@@ -963,10 +973,10 @@ pub fn history(effort: Effort) -> CaseResult {
          much (or little) the correction changes a multi-contact system.",
     );
     let histories = [
-        ("vector", HistoryKind::Vector),
-        ("scalar", HistoryKind::Scalar),
-        ("uncorrected", HistoryKind::Uncorrected),
-        ("none", HistoryKind::None),
+        ("vector", "vector"),
+        ("scalar", "scalar"),
+        ("uncorrected", "uncorrected"),
+        ("none", "none"),
     ];
     let base = case_file!("history-cylinder.toml");
     let steps = match effort {
@@ -988,7 +998,7 @@ pub fn history(effort: Effort) -> CaseResult {
     );
     for (name, kind) in histories {
         let mut scene = base.clone();
-        scene.model.history = kind;
+        select(&mut scene, Axis::History, kind);
         let Ok(mut sim) = scene.simulation() else {
             continue;
         };
@@ -1013,7 +1023,7 @@ pub fn history(effort: Effort) -> CaseResult {
                 spin.push((sim.time(), sim.particles().angular_velocity[0].z));
             }
         }
-        if kind == HistoryKind::Vector {
+        if kind == "vector" {
             r.check(Check::new(
                 "vector correction: max |d_t . n|/|d_t|",
                 1e-12,
@@ -1022,7 +1032,7 @@ pub fn history(effort: Effort) -> CaseResult {
                 "Eq. 12 projects d_t onto the tangent plane every step: only round-off remains",
             ));
         }
-        if kind == HistoryKind::Uncorrected {
+        if kind == "uncorrected" {
             r.check(Check::new(
                 "uncorrected: the spring leaves the tangent plane",
                 1e-6,
@@ -1031,7 +1041,7 @@ pub fn history(effort: Effort) -> CaseResult {
                 "without Eq. 12 the normal turns away from the stored displacement",
             ));
         }
-        if kind != HistoryKind::None {
+        if kind != "none" {
             f_tilt.series.push(Series::new(name, tilt, Style::Line));
         }
         f_spin.series.push(Series::new(name, spin, Style::Line));
@@ -1048,7 +1058,7 @@ pub fn history(effort: Effort) -> CaseResult {
     let mut heights = Vec::new();
     for (name, kind) in histories {
         let mut scene = pile.clone();
-        scene.model.history = kind;
+        select(&mut scene, Axis::History, kind);
         let Ok(mut sim) = scene.simulation() else {
             continue;
         };

@@ -1,0 +1,25 @@
+//! No adhesion (the default).
+
+use crate::contact::axes::{Adhesion, Build};
+use crate::contact::part::{Axis, Inputs, ModelError, Part, PartInfo};
+use crate::contact::{Contact, Loads, NormalForce};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NoAdhesion;
+
+impl Part for NoAdhesion {
+    const INFO: PartInfo = PartInfo::new(Axis::Adhesion, "none", "no adhesion");
+}
+
+impl Build for NoAdhesion {
+    fn build(_inputs: &Inputs) -> Result<Self, ModelError> {
+        Ok(Self)
+    }
+}
+
+impl Adhesion for NoAdhesion {
+    const ACTIVE: bool = false;
+
+    #[inline(always)]
+    fn apply(&self, _: &Contact, _: &NormalForce, _: &mut Loads) {}
+}

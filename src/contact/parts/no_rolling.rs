@@ -1,0 +1,28 @@
+//! No rolling resistance (the default).
+
+use crate::contact::axes::{Build, Rolling};
+use crate::contact::part::{Axis, Inputs, ModelError, Part, PartInfo};
+use crate::contact::{Contact, Loads, NormalForce};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NoRolling;
+
+impl Part for NoRolling {
+    const INFO: PartInfo = PartInfo::new(Axis::Rolling, "none", "no rolling resistance");
+}
+
+impl Build for NoRolling {
+    fn build(_inputs: &Inputs) -> Result<Self, ModelError> {
+        Ok(Self)
+    }
+}
+
+impl Rolling for NoRolling {
+    const ACTIVE: bool = false;
+    type State = ();
+
+    #[inline(always)]
+    fn apply(&self, _: &Contact, _: &NormalForce, _: f64, _: &mut (), _: &mut Loads) {}
+
+    fn reversed(_state: ()) {}
+}
