@@ -45,6 +45,9 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+    /// List the contact parts a case file can select ([model] normal, normal_damping,
+    /// tangential, history, rolling, adhesion) and the keys each reads, as Markdown.
+    Models,
     /// Run the verification suite (Chung & Ooi benchmarks, convergence, hard cases) and write
     /// its report with plots. Exits 1 if any check fails.
     Verify {
@@ -598,6 +601,10 @@ fn main() -> ExitCode {
             } else {
                 ExitCode::from(1)
             }
+        }
+        Command::Models => {
+            print!("{}", tumble::contact::catalog::markdown());
+            ExitCode::SUCCESS
         }
         Command::Check { case } => match tumble::config::load(&case) {
             Ok(scene) => {

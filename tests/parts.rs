@@ -146,3 +146,19 @@ fn the_paper_names_of_normal_laws_are_compositions() {
     ));
     assert!(m.mentions("already names its damping law"), "{m}");
 }
+
+#[test]
+fn docs_case_file_lists_every_part_and_key_from_their_declarations() {
+    let docs =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/case-file.md")).unwrap();
+    let begin = "<!-- tumble models: begin -->\n";
+    let end = "<!-- tumble models: end -->";
+    let (Some(a), Some(b)) = (docs.find(begin), docs.find(end)) else {
+        panic!("docs/case-file.md lacks the `tumble models` section markers");
+    };
+    let section = &docs[a + begin.len()..b];
+    assert!(
+        section == tumble::contact::catalog::markdown(),
+        "docs/case-file.md is out of date: paste the output of `tumble models` between its markers"
+    );
+}

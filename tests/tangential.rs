@@ -222,6 +222,7 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
                 normal_speed: 0.0,
                 branch: (r_eff, r_eff),
                 radii: (2.0 * r_eff, 2.0 * r_eff),
+                masses: (2.0 * m_eff, 2.0 * m_eff),
                 distance: 4.0 * r_eff - dn,
                 spin: Vec3::ZERO,
                 wall: false,

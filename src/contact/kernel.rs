@@ -273,7 +273,7 @@ fn pair_slot<M: ContactLaw>(
     let pair = ctx.pairs.get(i.material, ctx.material[j] as usize);
     // SPEC section 2: branch lengths and relative velocity at the contact point.
     let (a_i, a_j) = (i.r - 0.5 * overlap, rj - 0.5 * overlap);
-    let wj = ctx.angular_velocity[j];
+    let (wj, mj) = (ctx.angular_velocity[j], ctx.mass[j]);
     let mut v_r = i.v - ctx.velocity[j];
     if M::TORQUES && pair.spins() {
         v_r += (a_i * i.w + a_j * wj).cross(n);
@@ -282,11 +282,12 @@ fn pair_slot<M: ContactLaw>(
         normal: n,
         overlap,
         r_eff: effective_radius(i.r, rj),
-        m_eff: effective_mass(i.m, ctx.mass[j]),
+        m_eff: effective_mass(i.m, mj),
         velocity: v_r,
         normal_speed: v_r.dot(n),
         branch: (a_i, a_j),
         radii: (i.r, rj),
+        masses: (i.m, mj),
         distance: dist,
         spin: i.w - wj,
         wall: false,
@@ -771,6 +772,7 @@ impl<M: ContactLaw> Kernel<M> {
                             normal_speed: v_r.dot(n),
                             branch: (a_i, 0.0),
                             radii: (ri, f64::INFINITY),
+                            masses: (mi, f64::INFINITY),
                             distance: ri - hit.overlap,
                             spin: wi - wall.pose().angular_velocity,
                             wall: true,

@@ -19,6 +19,7 @@
 
 pub mod axes;
 pub mod calibrate;
+pub mod catalog;
 pub mod coulomb;
 pub mod hot;
 pub mod kernel;
@@ -76,6 +77,8 @@ pub struct Contact {
     pub branch: (f64, f64),
     /// Radii `(R_i, R_j)` (wall: `R_j` infinite).
     pub radii: (f64, f64),
+    /// Masses `(m_i, m_j)` (wall: `m_j` infinite).
+    pub masses: (f64, f64),
     /// Distance from `i`'s centre to `j`'s (wall: to the contact point).
     pub distance: f64,
     /// Relative angular velocity `w_i - w_j` (wall: `w_i` minus the wall's).

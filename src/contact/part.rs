@@ -193,7 +193,7 @@ impl Key {
         match self.kind {
             KeyKind::Number { default, .. } => match default {
                 Fallback::Required => "required".to_string(),
-                Fallback::Value(d) => format!("{d}"),
+                Fallback::Value(d) => short(d),
                 Fallback::Derived(how) => how.to_string(),
             },
             KeyKind::Choice(options) => options
@@ -215,6 +215,24 @@ impl Key {
                     .join(", ")
             ),
         }
+    }
+}
+
+/// `x` with at most 6 significant digits (`2/7` as `0.285714`).
+fn short(x: f64) -> String {
+    let s = format!("{x:.6e}");
+    match s.split_once('e') {
+        Some((m, e)) => {
+            let m = m.trim_end_matches('0').trim_end_matches('.');
+            let e: i32 = e.parse().unwrap_or(0);
+            if (-4..6).contains(&e) {
+                let v: f64 = format!("{m}e{e}").parse().unwrap_or(x);
+                format!("{v}")
+            } else {
+                format!("{m}e{e}")
+            }
+        }
+        None => s,
     }
 }
 
