@@ -120,6 +120,18 @@ fn realised_restitution_of_every_normal_model() {
             "",
         ));
         assert!((got - e).abs() < tol, "ttin exact, e = {e}: {got}");
+        // The Hertz-Mindlin dashpot is the exact Tsuji one (docs/physics.md): e without
+        // clipping, to the same discretisation error.
+        let got = restitution(&impact(
+            "hertz",
+            "velocity_verlet",
+            "exact",
+            false,
+            e,
+            dt,
+            "normal_damping = \"mindlin\"",
+        ));
+        assert!((got - e).abs() < tol, "hertz + mindlin, e = {e}: {got}");
         // Calibrated KKn and ZZYn hit their target at the reference speed within 1e-3
         // (the bound), with and without clipping.
         for normal in ["kkn", "zzyn"] {

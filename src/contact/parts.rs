@@ -15,6 +15,7 @@ crate::contact::registry::register_parts! {
         viscous::ViscousDashpot,
         kuwabara_kono::KuwabaraKonoDashpot,
         zheng_zhu_yu::ZhengZhuYuDashpot,
+        mindlin_damping::MindlinDashpot,
     ],
     tangential: [
         frictionless::Frictionless,
