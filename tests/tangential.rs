@@ -10,11 +10,12 @@ use tumble::contact::parts::*;
 use tumble::contact::{Contact, ContactLaw, Laws, NormalLaw, State};
 
 /// Every tangential law with the `[model]`/`[[pair]]` keys it needs for a Hertz normal law.
-const TANGENTIAL: [(&str, &str); 4] = [
+const TANGENTIAL: [(&str, &str); 5] = [
     ("lsd", "tangential_stiffness = 2.0e5"),
     ("ddt", ""),
     ("ltht", ""),
     ("zzyt", ""),
+    ("mindlin", ""),
 ];
 
 const HISTORIES: [&str; 4] = ["vector", "scalar", "uncorrected", "none"];
@@ -297,6 +298,21 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
                 m_eff,
             ),
         ),
+        (
+            "mindlin",
+            cycle(
+                normal,
+                MindlinTangential {
+                    g_factor: 8.0 * 4e8,
+                    beta: 0.0,
+                    mu,
+                    limit_total: true,
+                },
+                dn,
+                r_eff,
+                m_eff,
+            ),
+        ),
     ];
     for (name, (work, peak)) in results {
         assert!(peak > 0.0, "{name}: the spring stores energy while loading");
@@ -414,4 +430,88 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
         *o = det(m) / d;
     }
     out
+}
+
+/// A contact loaded and unloaded (`dn = A sin(pi t / T)`) while it slides fast along x: the
+/// gross-sliding regime of Chung & Ooi test 6, where the normal force and (for the Mindlin
+/// laws) the tangential stiffness change every step. `laws` gives the tangential law's force
+/// at each step; every step with a force must have `|F_t| = mu |F_n|` (to round-off) and
+/// `F_t` against the slip.
+fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64) {
+    let laws = Laws {
+        normal: NormalLaw {
+            elastic: Hertz {
+                k_factor: 4.0 / 3.0 * 1e9,
+            },
+            damping: TsujiDashpot { beta: 0.5 },
+            clip_tensile: true,
+        },
+        tangential,
+        history: VectorCorrection,
+        rolling: NoRolling,
+        adhesion: NoAdhesion,
+    };
+    let (amplitude, period, steps) = (1e-5, 1e-3, 2000);
+    let dt = period / steps as f64;
+    let (r_eff, m_eff, slip) = (0.005, 1e-3, 1.0);
+    let mut state = State::default();
+    let mut sliding = 0;
+    for k in 0..steps {
+        let t = (k as f64 + 0.5) * dt;
+        let w = std::f64::consts::PI / period;
+        let dn = amplitude * (w * t).sin();
+        let v_n = amplitude * w * (w * t).cos();
+        let c = Contact {
+            normal: Vec3::Y,
+            overlap: dn,
+            r_eff,
+            m_eff,
+            velocity: Vec3::new(slip, v_n, 0.0),
+            normal_speed: v_n,
+            branch: (r_eff, r_eff),
+            radii: (2.0 * r_eff, 2.0 * r_eff),
+            masses: (2.0 * m_eff, 2.0 * m_eff),
+            distance: 4.0 * r_eff - dn,
+            spin: Vec3::ZERO,
+            wall: false,
+            dt,
+        };
+        let f = laws.contact(&c, &mut state).force;
+        let (f_n, f_t) = (-f.y, Vec3::new(f.x, 0.0, f.z));
+        if f_n <= 0.0 {
+            continue;
+        }
+        sliding += 1;
+        assert!(
+            (f_t.length() / (mu * f_n) - 1.0).abs() < 1e-12,
+            "{name}, step {k}: |F_t| = {}, mu F_n = {}",
+            f_t.length(),
+            mu * f_n
+        );
+        assert!(
+            f_t.x < 0.0 && f_t.z == 0.0,
+            "{name}, step {k}: F_t = {f_t:?} is not against the slip"
+        );
+    }
+    assert!(
+        sliding > steps / 2,
+        "{name}: {sliding} steps with a normal force"
+    );
+}
+
+#[test]
+fn gross_sliding_friction_is_mu_fn_against_the_slip_for_every_damped_law() {
+    // (With coulomb_limit = "spring", as LIGGGHTS, the Mindlin dashpot alone is 2.46 N against
+    // mu F_n = 0.018 N at the first step of this contact: LIGGGHTS limits only the spring.)
+    let mu = 0.4;
+    gross_sliding(
+        "mindlin",
+        MindlinTangential {
+            g_factor: 8.0 * 4e8,
+            beta: 0.3,
+            mu,
+            limit_total: true,
+        },
+        mu,
+    );
 }

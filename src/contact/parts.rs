@@ -23,6 +23,7 @@ crate::contact::registry::register_parts! {
         di_renzo_di_maio::DiRenzoDiMaio,
         langston_tuzun_heyes::LangstonTuzunHeyes,
         zheng_zhu_yu_tangential::ZhengZhuYuTangential,
+        mindlin::MindlinTangential,
     ],
     history: [
         vector::VectorCorrection,
