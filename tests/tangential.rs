@@ -504,6 +504,45 @@ fn gross_sliding_friction_is_mu_fn_against_the_slip_for_every_damped_law() {
     // (With coulomb_limit = "spring", as LIGGGHTS, the Mindlin dashpot alone is 2.46 N against
     // mu F_n = 0.018 N at the first step of this contact: LIGGGHTS limits only the spring.)
     let mu = 0.4;
+    let micro_slip = slip_displacement_factor(0.25);
+    for eta_t in [2e3, 2e4] {
+        gross_sliding(
+            "lsd",
+            LinearTangential {
+                k_t: 2e5,
+                eta_t,
+                mu,
+            },
+            mu,
+        );
+        gross_sliding(
+            "ddt",
+            DiRenzoDiMaio {
+                g_factor: 16.0 / 3.0 * 4e8,
+                eta_t,
+                mu,
+            },
+            mu,
+        );
+    }
+    gross_sliding(
+        "ltht",
+        LangstonTuzunHeyes {
+            slip_factor: micro_slip,
+            eta_t: 0.5,
+            mu,
+        },
+        mu,
+    );
+    gross_sliding(
+        "zzyt",
+        ZhengZhuYuTangential {
+            slip_factor: micro_slip,
+            relaxation_time: 1e-3,
+            mu,
+        },
+        mu,
+    );
     gross_sliding(
         "mindlin",
         MindlinTangential {
@@ -514,4 +553,50 @@ fn gross_sliding_friction_is_mu_fn_against_the_slip_for_every_damped_law() {
         },
         mu,
     );
+}
+
+#[test]
+fn chung_ooi_test_6_gross_sliding_with_tangential_damping_keeps_the_coulomb_ratio() {
+    // Chung & Ooi test 6 (cases/verify/t6-al-alloy.toml) at 21 rad/s: x = 3.5 mu (1 + e) v_n /
+    // (R w0) = 0.2, so the contact slides throughout and the rigid-body impulse ratio is
+    // exactly mu. With DDt and a tangential dashpot the sliding friction must still be
+    // mu |F_n| against the slip (+x at the contact point) at every step, so the ratio of the
+    // tangential to the normal impulse is mu to round-off. (Before the Eq. 8 fix: 0.369 at
+    // 2000 kg/s and 0.269 at 2e4 kg/s, with friction along the slip in 125 of 1105 steps.)
+    let base = include_str!("../cases/verify/t6-al-alloy.toml")
+        .replace("[0.0, 0.0, 10.0]", "[0.0, 0.0, 21.0]");
+    for eta_t in [2000.0, 2e4] {
+        let text = base.replace(
+            "restitution = 0.5",
+            &format!("restitution = 0.5\ntangential_damping = {eta_t}"),
+        );
+        let mut sim = tumble::config::load_str(&text, std::path::Path::new("cases/verify/t6.toml"))
+            .unwrap()
+            .simulation()
+            .unwrap();
+        let (mut impulse_t, mut impulse_n, mut steps) = (0.0, 0.0, 0);
+        for _ in 0..5000 {
+            sim.step();
+            let f = sim.particles().force[0];
+            if f.y == 0.0 {
+                if steps > 0 {
+                    break;
+                }
+                continue;
+            }
+            steps += 1;
+            assert!(
+                f.x < 0.0 && (-f.x / (0.4 * f.y) - 1.0).abs() < 1e-12,
+                "eta_t = {eta_t}, step {steps}: F = {f:?}"
+            );
+            impulse_t += -f.x;
+            impulse_n += f.y;
+        }
+        assert!(steps > 800, "{steps} steps in contact");
+        let ratio = impulse_t / impulse_n;
+        assert!(
+            (ratio / 0.4 - 1.0).abs() < 1e-12,
+            "eta_t = {eta_t}: ratio {ratio}"
+        );
+    }
 }

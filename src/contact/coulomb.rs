@@ -14,7 +14,11 @@ use crate::material::Material;
 /// - Eqs. 6-7: `F_t = F_t0` if `|F_t0| <= mu |F_n|`, else `mu |F_n| F_t0/|F_t0|`, with
 ///   `|F_n|` from [`NormalForce::pressing`].
 /// - Eq. 8 (Maw/Tsuji): when sliding, the spring is reset to carry the Coulomb force,
-///   `d_t = -(F_t + eta_t v_t)/k_t`.
+///   `d_t = -F_t/k_t` (the paper's `delta_t = f_C t / k_t`). Not `-(F_t + eta_t v_t)/k_t`
+///   (LAMMPS, Luding), which leaves the spring the Coulomb force less the dashpot's share:
+///   at the onset of a sliding contact, where the dashpot exceeds the small Coulomb force, that
+///   spring points along the slip, and as `k_t` grows with the overlap the next step's friction
+///   can push the slip on (see `docs/physics.md`).
 #[inline(always)]
 pub fn table_two<H: History>(
     c: &Contact,
@@ -35,7 +39,7 @@ pub fn table_two<H: History>(
     let force = if trial_sq > coulomb * coulomb {
         let limited = trial * (coulomb / trial_sq.sqrt());
         let carried = if k_t > 0.0 {
-            -(limited + eta_t * v_t) / k_t
+            -limited / k_t
         } else {
             Vec3::ZERO
         };
@@ -107,7 +111,63 @@ pub fn micro_slip(dn: f64, f_n: f64, mu: f64, s: f64, factor: f64) -> Option<Mic
 
 #[cfg(test)]
 mod tests {
+    use super::super::axes::ElasticForce;
+    use super::super::parts::VectorCorrection;
     use super::*;
+
+    #[test]
+    fn after_a_sliding_step_the_spring_alone_carries_the_coulomb_force() {
+        // Eq. 8: a contact dragged at constant v_t slides; afterwards -k_t d_t equals the
+        // limited force (the paper's delta_t = f_C t / k_t), whatever the dashpot.
+        let normal = NormalForce {
+            total: 10.0,
+            elastic: ElasticForce {
+                force: 10.0,
+                constant: 0.0,
+                tangent: 0.0,
+                secant: 0.0,
+            },
+        };
+        let v = Vec3::new(0.0, 2.0, 1.0);
+        let c = Contact {
+            normal: Vec3::X,
+            overlap: 1e-4,
+            r_eff: 0.005,
+            m_eff: 0.01,
+            velocity: v,
+            normal_speed: 0.0,
+            branch: (0.005, 0.005),
+            radii: (0.01, 0.01),
+            masses: (0.02, 0.02),
+            distance: 0.02,
+            spin: Vec3::ZERO,
+            wall: false,
+            dt: 1e-5,
+        };
+        let (k_t, eta_t, mu) = (2e4, 0.3, 0.3);
+        let mut d = Vec3::ZERO;
+        let mut last = Loads::new(Vec3::ZERO);
+        for _ in 0..200 {
+            last = Loads::new(Vec3::ZERO);
+            table_two(
+                &c,
+                &normal,
+                mu,
+                &VectorCorrection,
+                &mut d,
+                &mut last,
+                |_| (k_t, eta_t),
+            );
+        }
+        let f_t = last.force;
+        assert!((f_t.length() - mu * 10.0).abs() < 1e-12, "{f_t:?}");
+        assert!(
+            (-k_t * d - f_t).length() < 1e-12,
+            "spring {:?}, force {f_t:?}",
+            -k_t * d
+        );
+        assert!(f_t.dot(v) < 0.0);
+    }
 
     #[test]
     fn micro_slip_force_reaches_coulomb_at_d_tmax() {

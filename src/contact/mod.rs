@@ -281,3 +281,104 @@ where
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::parts::*;
+    use super::*;
+
+    fn head_on(overlap: f64, v_rn: f64) -> Contact {
+        Contact {
+            normal: Vec3::X,
+            overlap,
+            r_eff: 0.005,
+            m_eff: 0.01,
+            velocity: v_rn * Vec3::X,
+            normal_speed: v_rn,
+            branch: (0.01, 0.01),
+            radii: (0.01, 0.01),
+            masses: (0.02, 0.02),
+            distance: 0.02 - overlap,
+            spin: Vec3::ZERO,
+            wall: false,
+            dt: 1e-6,
+        }
+    }
+
+    #[test]
+    fn the_normal_law_pushes_i_away_from_j_and_clips() {
+        let law = |clip_tensile| NormalLaw {
+            elastic: LinearSpring { k_n: 1e5 },
+            damping: ViscousDashpot { beta: 0.5 },
+            clip_tensile,
+        };
+        assert_eq!(law(true).force(&head_on(1e-4, 0.0)).total, 10.0);
+        // Fast separation: the dashpot exceeds the spring, so the clipped force is zero.
+        assert_eq!(law(true).force(&head_on(1e-4, -100.0)).total, 0.0);
+        assert!(law(false).force(&head_on(1e-4, -100.0)).total < 0.0);
+        // The loads of the composed contact: -F_n n on i, no torque.
+        let laws = Laws {
+            normal: law(true),
+            tangential: Frictionless,
+            history: NoHistory,
+            rolling: NoRolling,
+            adhesion: NoAdhesion,
+        };
+        let loads = laws.contact(&head_on(1e-4, 0.0), &mut State::default());
+        assert_eq!(loads.force, Vec3::new(-10.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn every_hertz_normal_law_has_the_hertz_spring() {
+        // Table 1: without motion every damping law adds nothing to k_H dn^1.5.
+        let hertz = Hertz {
+            k_factor: 4.0 / 3.0 * 2.5e10,
+        };
+        let (dn, r) = (1e-4_f64, 0.005_f64);
+        let expected = hertz.k_factor * r.sqrt() * dn.powf(1.5);
+        let at_rest = |n: &dyn Fn(f64, f64) -> f64| n(dn, 0.0);
+        let laws: [&dyn Fn(f64, f64) -> f64; 4] = [
+            &|dn, v| {
+                NormalLaw {
+                    elastic: hertz,
+                    damping: TsujiDashpot { beta: 0.3 },
+                    clip_tensile: false,
+                }
+                .unclipped(dn, v, r, 1.0)
+                .0
+            },
+            &|dn, v| {
+                NormalLaw {
+                    elastic: hertz,
+                    damping: KuwabaraKonoDashpot { a: 1e-6 },
+                    clip_tensile: false,
+                }
+                .unclipped(dn, v, r, 1.0)
+                .0
+            },
+            &|dn, v| {
+                NormalLaw {
+                    elastic: hertz,
+                    damping: ZhengZhuYuDashpot { c_eta: 1e3 },
+                    clip_tensile: false,
+                }
+                .unclipped(dn, v, r, 1.0)
+                .0
+            },
+            &|dn, v| {
+                NormalLaw {
+                    elastic: hertz,
+                    damping: MindlinDashpot { beta: 0.3 },
+                    clip_tensile: false,
+                }
+                .unclipped(dn, v, r, 1.0)
+                .0
+            },
+        ];
+        for f in laws {
+            assert!((at_rest(f) / expected - 1.0).abs() < 1e-14);
+            // And every dashpot resists the approach.
+            assert!(f(dn, 1.0) > at_rest(f));
+        }
+    }
+}
