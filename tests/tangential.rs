@@ -306,7 +306,7 @@ fn a_tangential_spring_in_stick_returns_the_energy_it_stored() {
                     g_factor: 8.0 * 4e8,
                     beta: 0.0,
                     mu,
-                    limit_total: true,
+                    liggghts: false,
                 },
                 dn,
                 r_eff,
@@ -434,17 +434,20 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
 
 /// A contact loaded and unloaded (`dn = A sin(pi t / T)`) while it slides fast along x: the
 /// gross-sliding regime of Chung & Ooi test 6, where the normal force and (for the Mindlin
-/// laws) the tangential stiffness change every step. `laws` gives the tangential law's force
-/// at each step; every step with a force must have `|F_t| = mu |F_n|` (to round-off) and
-/// `F_t` against the slip.
-fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64) {
+/// laws) the tangential stiffness change every step. Every step with a compressive normal
+/// force must have `|F_t| = mu |F_n|` (to round-off) against the slip; without clipping, the
+/// Tsuji dashpot makes the total tensile as the contact parts (`beta` = 2), and every such step
+/// must have no friction (a tensile force presses nothing). Returns the number of tensile steps.
+fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64, clip_tensile: bool) -> usize {
     let laws = Laws {
         normal: NormalLaw {
             elastic: Hertz {
                 k_factor: 4.0 / 3.0 * 1e9,
             },
-            damping: TsujiDashpot { beta: 0.5 },
-            clip_tensile: true,
+            damping: TsujiDashpot {
+                beta: if clip_tensile { 0.5 } else { 2.0 },
+            },
+            clip_tensile,
         },
         tangential,
         history: VectorCorrection,
@@ -455,7 +458,7 @@ fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64) {
     let dt = period / steps as f64;
     let (r_eff, m_eff, slip) = (0.005, 1e-3, 1.0);
     let mut state = State::default();
-    let mut sliding = 0;
+    let (mut sliding, mut tensile) = (0, 0);
     for k in 0..steps {
         let t = (k as f64 + 0.5) * dt;
         let w = std::f64::consts::PI / period;
@@ -478,7 +481,16 @@ fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64) {
         };
         let f = laws.contact(&c, &mut state).force;
         let (f_n, f_t) = (-f.y, Vec3::new(f.x, 0.0, f.z));
-        if f_n <= 0.0 {
+        if f_n < 0.0 {
+            tensile += 1;
+            assert_eq!(
+                f_t.length(),
+                0.0,
+                "{name}, step {k}: friction {f_t:?} under tension {f_n}"
+            );
+            continue;
+        }
+        if f_n == 0.0 {
             continue;
         }
         sliding += 1;
@@ -494,65 +506,58 @@ fn gross_sliding<T: Tangential>(name: &str, tangential: T, mu: f64) {
         );
     }
     assert!(
-        sliding > steps / 2,
+        sliding > steps / 3,
         "{name}: {sliding} steps with a normal force"
     );
+    tensile
 }
 
 #[test]
 fn gross_sliding_friction_is_mu_fn_against_the_slip_for_every_damped_law() {
-    // (With coulomb_limit = "spring", as LIGGGHTS, the Mindlin dashpot alone is 2.46 N against
+    // Clipped, and unclipped with a tensile end of the contact (no friction there).
+    // (With coulomb_limit = "liggghts" the Mindlin dashpot alone is 2.46 N against
     // mu F_n = 0.018 N at the first step of this contact: LIGGGHTS limits only the spring.)
     let mu = 0.4;
     let micro_slip = slip_displacement_factor(0.25);
-    for eta_t in [2e3, 2e4] {
-        gross_sliding(
-            "lsd",
-            LinearTangential {
+    for clip in [true, false] {
+        let mut tensile = Vec::new();
+        for eta_t in [2e3, 2e4] {
+            let lsd = LinearTangential {
                 k_t: 2e5,
                 eta_t,
                 mu,
-            },
-            mu,
-        );
-        gross_sliding(
-            "ddt",
-            DiRenzoDiMaio {
+            };
+            tensile.push(gross_sliding("lsd", lsd, mu, clip));
+            let ddt = DiRenzoDiMaio {
                 g_factor: 16.0 / 3.0 * 4e8,
                 eta_t,
                 mu,
-            },
-            mu,
-        );
-    }
-    gross_sliding(
-        "ltht",
-        LangstonTuzunHeyes {
+            };
+            tensile.push(gross_sliding("ddt", ddt, mu, clip));
+        }
+        let ltht = LangstonTuzunHeyes {
             slip_factor: micro_slip,
             eta_t: 0.5,
             mu,
-        },
-        mu,
-    );
-    gross_sliding(
-        "zzyt",
-        ZhengZhuYuTangential {
+        };
+        tensile.push(gross_sliding("ltht", ltht, mu, clip));
+        let zzyt = ZhengZhuYuTangential {
             slip_factor: micro_slip,
             relaxation_time: 1e-3,
             mu,
-        },
-        mu,
-    );
-    gross_sliding(
-        "mindlin",
-        MindlinTangential {
+        };
+        tensile.push(gross_sliding("zzyt", zzyt, mu, clip));
+        let mindlin = MindlinTangential {
             g_factor: 8.0 * 4e8,
             beta: 0.3,
             mu,
-            limit_total: true,
-        },
-        mu,
-    );
+            liggghts: false,
+        };
+        tensile.push(gross_sliding("mindlin", mindlin, mu, clip));
+        for t in tensile {
+            assert_eq!(t > 0, !clip, "tensile steps: {t}");
+        }
+    }
 }
 
 #[test]

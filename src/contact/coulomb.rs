@@ -12,7 +12,7 @@ use crate::material::Material;
 ///
 /// - Eq. 5: trial force `F_t0 = -k_t d_t - eta_t v_t`, `d_t` from the history (Eqs. 11-13).
 /// - Eqs. 6-7: `F_t = F_t0` if `|F_t0| <= mu |F_n|`, else `mu |F_n| F_t0/|F_t0|`, with
-///   `|F_n|` from [`NormalForce::pressing`].
+///   `|F_n|` the compressive normal force, [`NormalForce::compressive`].
 /// - Eq. 8 (Maw/Tsuji): when sliding, the spring is reset to carry the Coulomb force,
 ///   `d_t = -F_t/k_t` (the paper's `delta_t = f_C t / k_t`). Not `-(F_t + eta_t v_t)/k_t`
 ///   (LAMMPS, Luding), which leaves the spring the Coulomb force less the dashpot's share:
@@ -34,7 +34,7 @@ pub fn table_two<H: History>(
     let d_t = history.advance(state, n, v_t, c.dt);
     let (k_t, eta_t) = coefficients(d_t.length());
     let trial = -k_t * d_t - eta_t * v_t;
-    let coulomb = mu * normal.pressing();
+    let coulomb = mu * normal.compressive();
     let trial_sq = trial.length_squared();
     let force = if trial_sq > coulomb * coulomb {
         let limited = trial * (coulomb / trial_sq.sqrt());

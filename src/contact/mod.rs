@@ -105,11 +105,14 @@ pub struct NormalForce {
 }
 
 impl NormalForce {
-    /// `|F_n|`, the modulus of the normal force (clipped when the scene clips): what bounds
-    /// friction (Eq. 6).
+    /// The compressive part of the normal force, `max(f_el + f_diss, 0)`: what presses the
+    /// surfaces together, and so what bounds friction (Eq. 6: `f_C = mu |F_n|` for the
+    /// repulsive force). A tensile total (an unclipped dashpot pulling as the bodies part)
+    /// presses nothing and allows no friction; adhesion does not enter it (the parts of the
+    /// adhesion axis add their force after the normal law).
     #[inline(always)]
-    pub fn pressing(&self) -> f64 {
-        self.total.abs()
+    pub fn compressive(&self) -> f64 {
+        if self.total > 0.0 { self.total } else { 0.0 }
     }
 }
 

@@ -59,7 +59,7 @@ impl Tangential for LangstonTuzunHeyes {
         state: &mut H::State,
         loads: &mut Loads,
     ) -> f64 {
-        let f_n = normal.pressing();
+        let f_n = normal.compressive();
         table_two(c, normal, self.mu, history, state, loads, |s| {
             match micro_slip(c.overlap, f_n, self.mu, s, self.slip_factor) {
                 Some(m) => {

@@ -14,10 +14,12 @@
 //! While the spring sticks, LIGGGHTS lets the dashpot take the total past `mu |F_n|`. With
 //! `[model] coulomb_limit = "total"` (the default) tumble scales such a total back to
 //! `mu |F_n|` (the stored spring unchanged), so that `|F_t| <= mu |F_n|` always holds, as
-//! Coulomb's law says of the whole tangential force; `"spring"` reproduces LIGGGHTS. In gross
-//! sliding both give `|F_t| = mu |F_n|` exactly, along the spring. With no stored displacement
-//! (`history = "none"`) the spring is zero and the dashpot alone is Coulomb limited under
-//! either setting, as LIGGGHTS' `tangential no_history`.
+//! Coulomb's law says of the whole tangential force, and `|F_n|` is the compressive normal
+//! force ([`NormalForce::compressive`]). `"liggghts"` reproduces LIGGGHTS 3.8: the limit on
+//! the spring alone, with `|F_n|` the modulus of the normal force even when it is tensile. In
+//! gross sliding under compression both give `|F_t| = mu |F_n|` exactly, along the spring.
+//! With no stored displacement (`history = "none"`) the spring is zero and the dashpot alone
+//! is Coulomb limited under either setting, as LIGGGHTS' `tangential no_history`.
 
 use super::mindlin_damping::beta;
 use crate::contact::axes::{Build, History, Tangential};
@@ -38,17 +40,19 @@ pub struct MindlinTangential {
     pub beta: f64,
     /// Friction coefficient `mu`.
     pub mu: f64,
-    /// Whether the Coulomb limit bounds the total force (`coulomb_limit = "total"`) or only
-    /// the spring (`"spring"`, LIGGGHTS).
-    pub limit_total: bool,
+    /// `coulomb_limit = "liggghts"`: the limit bounds only the spring, with the modulus of
+    /// the normal force (LIGGGHTS 3.8); else the total, with its compressive part.
+    pub liggghts: bool,
 }
 
 /// `[model] coulomb_limit`.
 pub const COULOMB_LIMIT: Key = Key::choice(
     "coulomb_limit",
-    &["total", "spring"],
-    "what the Coulomb limit bounds while the spring sticks: the total force, spring and \
-     dashpot (|F_t| <= mu |F_n| always), or the spring alone as LIGGGHTS",
+    &["total", "liggghts"],
+    "what the Coulomb limit bounds: the total force, spring and dashpot, by mu times the \
+     compressive normal force (|F_t| <= mu max(F_n, 0) always), or, as LIGGGHTS 3.8, the \
+     spring alone by mu |F_n| (the dashpot may take the total past it while the spring \
+     sticks, and a tensile F_n still allows friction)",
 );
 
 impl Part for MindlinTangential {
@@ -70,7 +74,7 @@ impl Build for MindlinTangential {
             g_factor: 8.0 * effective_shear_modulus(a, b),
             beta: beta(inputs.pair.number(RESTITUTION.name)),
             mu: inputs.pair.number(FRICTION.name),
-            limit_total: inputs.model.choice(COULOMB_LIMIT.name) != "spring",
+            liggghts: inputs.model.choice(COULOMB_LIMIT.name) == "liggghts",
         })
     }
 }
@@ -94,7 +98,12 @@ impl Tangential for MindlinTangential {
         let k_t = self.g_factor * (c.r_eff * c.overlap).sqrt();
         let spring = -(k_t * d_t);
         let f_spring = k_t * d_t.length();
-        let f_coulomb = self.mu * normal.pressing();
+        let f_coulomb = self.mu
+            * if self.liggghts {
+                normal.total.abs()
+            } else {
+                normal.compressive()
+            };
         let force = if f_spring > f_coulomb {
             // Sliding: the spring carries the Coulomb force, the dashpot is off.
             let limited = spring * (f_coulomb / f_spring);
@@ -105,7 +114,7 @@ impl Tangential for MindlinTangential {
             let gamma_t = TWO_SQRT_FIVE_SIXTHS * self.beta * (k_t * c.m_eff).sqrt();
             let total = spring - gamma_t * v_t;
             let magnitude = total.length();
-            if (self.limit_total || f_spring == 0.0) && magnitude > f_coulomb {
+            if (!self.liggghts || f_spring == 0.0) && magnitude > f_coulomb {
                 total * (f_coulomb / magnitude)
             } else {
                 total
