@@ -94,7 +94,12 @@ pub fn check_report(scene: &Scene) -> String {
     if scene.laws.frictionless {
         let _ = writeln!(
             s,
-            "friction is zero for every pair: tangential forces and rotation are not computed"
+            "friction is zero for every pair: tangential forces are not computed{}",
+            if scene.laws.setup.rotation {
+                " (rotation is: rolling resistance turns the spheres)"
+            } else {
+                ", nor rotation"
+            }
         );
     }
 

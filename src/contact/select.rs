@@ -291,10 +291,11 @@ impl ModelSpec {
     /// and checkpoints name the model; `(frictionless)` when no pair has friction.
     pub fn describe(&self, frictionless: bool) -> String {
         let p = &self.parts;
-        if frictionless {
-            return format!("{} (frictionless)", p.normal_name());
-        }
-        let mut s = format!("{} + {} + {}", p.normal_name(), p.tangential, p.history);
+        let mut s = if frictionless {
+            format!("{} (frictionless)", p.normal_name())
+        } else {
+            format!("{} + {} + {}", p.normal_name(), p.tangential, p.history)
+        };
         for extra in [p.rolling, p.adhesion] {
             if extra != "none" {
                 s += &format!(" + {extra}");
