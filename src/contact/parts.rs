@@ -33,6 +33,7 @@ crate::contact::registry::register_parts! {
     ],
     rolling: [
         no_rolling::NoRolling,
+        cdt::ConstantTorque,
     ],
     adhesion: [
         no_adhesion::NoAdhesion,
