@@ -31,7 +31,7 @@ fn bead(rolling: &str, extra: &str, friction: f64, v: [f64; 3], w: [f64; 3]) -> 
     format!(
         "[simulation]\ndt = 2e-6\nduration = 1\ngravity = [0, -{G}, 0]\nallow_initial_overlap = true\n\n\
          [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\nrolling = \"{rolling}\"\n\n{}{}\
-         [[pair]]\nmaterials = [\"b\", \"rigid\"]\nfriction = {friction}\nrestitution = 0.5\nrolling_friction = {MU_R}\n{extra}\n\n\
+         [[pair]]\nmaterials = [\"b\", \"rigid\"]\nfriction = {friction}\nrestitution = 0.5\ntangential_damping = 1.0\nrolling_friction = {MU_R}\n{extra}\n\n\
          [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"rigid\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
          [[particles]]\nmaterial = \"b\"\nradius = {R}\npositions = [[0, {}, 0]]\nvelocities = [{v:?}]\nangular_velocities = [{w:?}]\n",
         material("b", e_mod, nu, rho),
@@ -58,19 +58,17 @@ fn slope(points: &[(f64, f64)]) -> f64 {
 /// point at `a = R - dn` below the centre (SPEC section 2, wall branch length; `dn` the static
 /// overlap, 3.7e-4 R), rolling means `v = -a w`, and `m dv/dt = F`, `I dw/dt = a F + M` give
 /// `dv/dt = -M / (a m + I/a)`: `5/7 mu_r g` (0.350 m/s^2) to within `dn/R`. The slope of v
-/// over 0.1-0.6 s (the sphere stops at 1.43 s); tolerance 1e-5: the contact's springs
-/// oscillate about equilibrium by a fraction of order 1e-6 of the motion.
+/// over 0.1-0.6 s (the sphere stops at 1.43 s). The tangential spring is damped
+/// (`tangential_damping` = 1 kg/s, a decay time of 20 ms) so that the jolt of the rolling law's
+/// first steps (EPSD's dashpot is 90 times the limit torque until the spring mobilises) has
+/// died out before 0.1 s: the measured slope is then the theory's to 3e-12 (round-off of the
+/// fit); tolerance 1e-10.
 fn rolling_deceleration(rolling: &str, extra: &str) {
     let v0 = 0.5;
-    let mut sim = scene(&bead(
-        rolling,
-        extra,
-        0.5,
-        [v0, 0.0, 0.0],
-        [0.0, 0.0, -v0 / R],
-    ))
-    .simulation()
-    .unwrap();
+    // Rolling exactly from the start: the contact point, a = R - dn below the centre, at rest.
+    let w0 = -v0 / (R - static_overlap());
+    let text = bead(rolling, extra, 0.5, [v0, 0.0, 0.0], [0.0, 0.0, w0]);
+    let mut sim = scene(&text).simulation().unwrap();
     let mut samples = Vec::new();
     for step in 1..=300_000 {
         sim.step();
@@ -83,7 +81,7 @@ fn rolling_deceleration(rolling: &str, extra: &str) {
     let inertia = 0.4 * m * R * R;
     let expected = MU_R * R * m * G / (arm * m + inertia / arm);
     assert!(
-        (a / expected - 1.0).abs() < 1e-5,
+        (a / expected - 1.0).abs() < 1e-10,
         "{rolling}: deceleration {a}, theory {expected} ({:.2e} off)",
         a / expected - 1.0
     );
@@ -129,4 +127,18 @@ fn cdt_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
 #[test]
 fn cdt_spins_a_sphere_down_on_a_frictionless_floor() {
     spin_down("cdt", "");
+}
+
+#[test]
+fn epsd_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
+    // Fully mobilised after about 0.1 ms (k_r = 2.25 k_n mu_r^2 R^2 = 0.015 N m, so mu_r R m g
+    // is reached at a rolling angle of 3.4e-3 rad): the CDT torque from then on.
+    rolling_deceleration("epsd", "");
+    rolling_deceleration("epsd", "rolling_damping = 0.3");
+}
+
+#[test]
+fn epsd_spins_a_sphere_down_on_a_frictionless_floor() {
+    spin_down("epsd", "");
+    spin_down("epsd", "rolling_damping = 0.3");
 }

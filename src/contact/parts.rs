@@ -34,6 +34,7 @@ crate::contact::registry::register_parts! {
     rolling: [
         no_rolling::NoRolling,
         cdt::ConstantTorque,
+        epsd::Epsd,
     ],
     adhesion: [
         no_adhesion::NoAdhesion,
