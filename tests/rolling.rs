@@ -142,3 +142,9 @@ fn epsd_spins_a_sphere_down_on_a_frictionless_floor() {
     spin_down("epsd", "");
     spin_down("epsd", "rolling_damping = 0.3");
 }
+
+#[test]
+fn epsd2_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g() {
+    // k_r = k_t R^2 with the DDt stiffness: mobilised within microseconds.
+    rolling_deceleration("epsd2", "");
+}

@@ -35,6 +35,7 @@ crate::contact::registry::register_parts! {
         no_rolling::NoRolling,
         cdt::ConstantTorque,
         epsd::Epsd,
+        epsd2::Epsd2,
     ],
     adhesion: [
         no_adhesion::NoAdhesion,
