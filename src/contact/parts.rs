@@ -39,5 +39,6 @@ crate::contact::registry::register_parts! {
     ],
     adhesion: [
         no_adhesion::NoAdhesion,
+        sjkr::SimplifiedJkr,
     ],
 }
