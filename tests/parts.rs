@@ -72,6 +72,25 @@ fn the_generic_path_gives_the_monomorphised_bits() {
         &drum(|t| t.replace("seed = 9", "seed = 9\nintegrator = \"forward_euler\"")),
         20_000,
     );
+    // Hertz-Mindlin, and with each monomorphised rolling law.
+    let hm = |rolling: &'static str, keys: &'static str| {
+        move |t: String| {
+            t.replace(
+                "normal = \"ttin\"\ntangential = \"ddt\"",
+                &format!(
+                    "normal = \"hertz\"\nnormal_damping = \"mindlin\"\ntangential = \"mindlin\"\nrolling = \"{rolling}\""
+                ),
+            )
+            .replace("restitution = 0.8", &format!("restitution = 0.8\n{keys}"))
+            .replace("restitution = 0.7", &format!("restitution = 0.7\n{keys}"))
+        }
+    };
+    generic_matches_monomorphised(&drum(hm("none", "")), 20_000);
+    generic_matches_monomorphised(&drum(hm("cdt", "rolling_friction = 0.1")), 20_000);
+    generic_matches_monomorphised(
+        &drum(hm("epsd", "rolling_friction = 0.1\nrolling_damping = 0.3")),
+        20_000,
+    );
 }
 
 #[test]

@@ -74,4 +74,9 @@ macro_rules! hot {
 hot! {
     // The paper's cases and every shipped case: TTIn + DDt + vector.
     (Hertz, TsujiDashpot, DiRenzoDiMaio, VectorCorrection, NoRolling, NoAdhesion),
+    // Hertz-Mindlin (LIGGGHTS model hertz tangential history, EDEM), the users' usual law,
+    // without and with rolling resistance.
+    (Hertz, MindlinDashpot, MindlinTangential, VectorCorrection, NoRolling, NoAdhesion),
+    (Hertz, MindlinDashpot, MindlinTangential, VectorCorrection, ConstantTorque, NoAdhesion),
+    (Hertz, MindlinDashpot, MindlinTangential, VectorCorrection, Epsd, NoAdhesion),
 }
