@@ -129,5 +129,11 @@ pub fn write(
             let _ = writeln!(md, "\n![{}]({plots_prefix}{}.png)", f.title, f.name);
         }
     }
+    // The comparison with LIGGGHTS is made by a script (it needs LIGGGHTS), and its result
+    // committed beside it; the report carries it so that regenerating the report keeps it.
+    let _ = writeln!(md, "\n{LIGGGHTS_COMPARISON}");
     std::fs::write(markdown, md).map_err(|e| format!("cannot write {}: {e}", markdown.display()))
 }
+
+/// `bench/liggghts/hm-impacts.md`: Hertz-Mindlin trajectories against LIGGGHTS.
+const LIGGGHTS_COMPARISON: &str = include_str!("../../bench/liggghts/hm-impacts.md");
