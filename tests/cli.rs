@@ -282,3 +282,21 @@ fn bench_refuses_a_scaling_count_that_is_not_whole_slices_before_preparing_anyth
     // Refused up front: no slice was poured into the cache.
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 0);
 }
+
+#[test]
+fn verify_runs_from_any_directory() {
+    // The hard cases read thin-wall.stl by a path relative to their case file: tumble verify
+    // carries the file, so it runs (and passes) outside the repository too.
+    let dir = scratch("verify-elsewhere");
+    let out = tumble()
+        .current_dir(&dir)
+        .args(["verify", "--quick", "--only", "hard", "--out", "report"])
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("0 failed"), "{text}");
+    assert!(text.contains("thin wall at the accepted dt"), "{text}");
+    assert!(dir.join("report/report.md").is_file());
+}

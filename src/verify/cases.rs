@@ -4,7 +4,7 @@
 use super::measure::{Impact, impact};
 use super::plot::{Figure, Series, Style};
 use super::{
-    CaseResult, Check, Effort, Tolerance, load_case, number, numbers, pairs, reference,
+    CaseResult, Check, Effort, NO_CONTACT, Tolerance, load_case, number, numbers, pairs, reference,
     reference_case,
 };
 use crate::Vec3;
@@ -316,8 +316,9 @@ pub fn t3(effort: Effort) -> CaseResult {
         .and_then(|e| e.get("elastic_al_oxide"))
         .cloned()
         .unwrap_or(toml::Value::Integer(0));
-    if let Some(i) = run_impact(&base, 1_000_000) {
-        elastic_checks(&mut r, "Al oxide elastic", &i, &expected);
+    match run_impact(&base, 1_000_000) {
+        Some(i) => elastic_checks(&mut r, "Al oxide elastic", &i, &expected),
+        None => r.missing("Al oxide elastic", NO_CONTACT),
     }
     let cast = case_file!("t3-cast-iron.toml");
     let expected = t3
@@ -325,8 +326,9 @@ pub fn t3(effort: Effort) -> CaseResult {
         .and_then(|e| e.get("elastic_cast_iron"))
         .cloned()
         .unwrap_or(toml::Value::Integer(0));
-    if let Some(i) = run_impact(&cast, 1_000_000) {
-        elastic_checks(&mut r, "cast iron elastic", &i, &expected);
+    match run_impact(&cast, 1_000_000) {
+        Some(i) => elastic_checks(&mut r, "cast iron elastic", &i, &expected),
+        None => r.missing("cast iron elastic", NO_CONTACT),
     }
     let mut fig = Figure::new(
         "t3-restitution",
@@ -348,6 +350,8 @@ pub fn t3(effort: Effort) -> CaseResult {
                 }
                 set_restitution(&mut scene, e);
                 let Some(i) = run_impact(&scene, 2_000_000) else {
+                    let clipped = if clip { ", clipped" } else { "" };
+                    r.missing(format!("{label}{clipped}: e_out at e_in = {e}"), NO_CONTACT);
                     continue;
                 };
                 let e_out = i.velocity[0].y / 3.9;
@@ -370,17 +374,19 @@ pub fn t3(effort: Effort) -> CaseResult {
                         }),
                     }
                 };
-                if let Some((x, basis)) = expected {
-                    r.check(Check::new(
-                        format!(
-                            "{label}{}: e_out at e_in = {e}",
-                            if clip { ", clipped" } else { "" }
-                        ),
+                let quantity = format!(
+                    "{label}{}: e_out at e_in = {e}",
+                    if clip { ", clipped" } else { "" }
+                );
+                match expected {
+                    Some((x, basis)) => r.check(Check::new(
+                        quantity,
                         x,
                         e_out,
                         Tolerance::Absolute(2e-3),
                         basis,
-                    ));
+                    )),
+                    None => r.missing(quantity, "chung_ooi.toml has no value at this e_in"),
                 }
             }
             fig.series.push(Series::new(
@@ -485,6 +491,7 @@ pub fn t4(effort: Effort) -> CaseResult {
             for &a in &angles {
                 let (s, c) = a.to_radians().sin_cos();
                 let Some(i) = oblique(&base, tangential, (3.9 * s, 3.9 * c), 0.0) else {
+                    r.missing(format!("{material}, {model}, {a} deg"), NO_CONTACT);
                     continue;
                 };
                 let (v, w) = (i.velocity[0], i.angular_velocity[0].z);
@@ -495,33 +502,30 @@ pub fn t4(effort: Effort) -> CaseResult {
                 p_a.push((a, rebound));
                 if a >= 45.0 {
                     let label = format!("{material}, {model}, {a} deg");
-                    if let Some(x) = lookup(&limit_et, a) {
-                        r.check(Check::new(
-                            format!("{label}: e_t"),
-                            x,
-                            e_t,
-                            Tolerance::Relative(1e-2),
-                            "rigid-body sliding limit (chung_ooi.toml)",
-                        ));
-                    }
-                    if let Some(x) = lookup(&limit_w, a) {
-                        r.check(Check::new(
-                            format!("{label}: spin (rad/s)"),
-                            x,
-                            w,
-                            Tolerance::Relative(2e-2),
-                            "rigid-body sliding limit (chung_ooi.toml)",
-                        ));
-                    }
-                    if let Some(x) = lookup(&limit_angle, a) {
-                        r.check(Check::new(
-                            format!("{label}: rebound angle (deg)"),
-                            x,
-                            rebound,
-                            Tolerance::Absolute(0.5),
-                            "rigid-body sliding limit (chung_ooi.toml), 2 digits",
-                        ));
-                    }
+                    // A reference value missing for a swept angle is a failed check
+                    // (expected NaN), not a skipped one.
+                    let at = |table: &[(f64, f64)]| lookup(table, a).unwrap_or(f64::NAN);
+                    r.check(Check::new(
+                        format!("{label}: e_t"),
+                        at(&limit_et),
+                        e_t,
+                        Tolerance::Relative(1e-2),
+                        "rigid-body sliding limit (chung_ooi.toml)",
+                    ));
+                    r.check(Check::new(
+                        format!("{label}: spin (rad/s)"),
+                        at(&limit_w),
+                        w,
+                        Tolerance::Relative(2e-2),
+                        "rigid-body sliding limit (chung_ooi.toml)",
+                    ));
+                    r.check(Check::new(
+                        format!("{label}: rebound angle (deg)"),
+                        at(&limit_angle),
+                        rebound,
+                        Tolerance::Absolute(0.5),
+                        "rigid-body sliding limit (chung_ooi.toml), 2 digits",
+                    ));
                 }
             }
             if material == "Al oxide" {
@@ -630,6 +634,7 @@ pub fn t5(effort: Effort) -> CaseResult {
             let (mut p_psi, mut p_w) = (Vec::new(), Vec::new());
             for &v in &vt {
                 let Some(i) = oblique(&base, tangential, (v, vn), 0.0) else {
+                    r.missing(format!("{material}, {model}, v_t = {v}"), NO_CONTACT);
                     continue;
                 };
                 let (vel, w) = (i.velocity[0], i.angular_velocity[0].z);
@@ -725,6 +730,7 @@ fn spin_case(
                 }
                 scene.particles[0].angular_velocity = Vec3::new(0.0, 0.0, w0);
                 let Some(i) = run_impact(&scene, 5_000_000) else {
+                    r.missing(format!("{material}, {model}, w0 = {w0}"), NO_CONTACT);
                     continue;
                 };
                 let (v, w) = (i.velocity[0], i.angular_velocity[0].z);
@@ -845,10 +851,11 @@ pub fn t7(effort: Effort) -> CaseResult {
                 }
                 scene.particles[0].angular_velocity = Vec3::new(0.0, 0.0, w0);
                 scene.particles[1].angular_velocity = Vec3::new(0.0, 0.0, -w0);
+                let label = format!("{material}, {model}, w0 = {w0}");
                 let Some(i) = run_impact(&scene, 1_000_000) else {
+                    r.missing(label, NO_CONTACT);
                     continue;
                 };
-                let label = format!("{material}, {model}, w0 = {w0}");
                 r.check(Check::new(
                     format!("{label}: spin after"),
                     w0,
@@ -913,6 +920,7 @@ pub fn thornton(effort: Effort) -> CaseResult {
             for &a in &angles {
                 let (s, c) = a.to_radians().sin_cos();
                 let Some(i) = oblique(&base, tangential, (5.0 * s, 5.0 * c), 0.0) else {
+                    r.missing(format!("{model}, {a} deg"), NO_CONTACT);
                     continue;
                 };
                 let (v, w) = (i.velocity[0], i.angular_velocity[0].z);
@@ -999,8 +1007,12 @@ pub fn history(effort: Effort) -> CaseResult {
     for (name, kind) in histories {
         let mut scene = base.clone();
         select(&mut scene, Axis::History, kind);
-        let Ok(mut sim) = scene.simulation() else {
-            continue;
+        let mut sim = match scene.simulation() {
+            Ok(sim) => sim,
+            Err(e) => {
+                r.missing(name, e.to_string());
+                continue;
+            }
         };
         let (mut worst, mut tilt, mut spin) = (0.0f64, Vec::new(), Vec::new());
         for step in 0..steps {
@@ -1059,8 +1071,12 @@ pub fn history(effort: Effort) -> CaseResult {
     for (name, kind) in histories {
         let mut scene = pile.clone();
         select(&mut scene, Axis::History, kind);
-        let Ok(mut sim) = scene.simulation() else {
-            continue;
+        let mut sim = match scene.simulation() {
+            Ok(sim) => sim,
+            Err(e) => {
+                r.missing(name, e.to_string());
+                continue;
+            }
         };
         let mut ke = Vec::new();
         let steps = match effort {
@@ -1147,6 +1163,7 @@ pub fn convergence(_effort: Effort) -> CaseResult {
             scene.particles[0].position.x = -0.01;
             scene.particles[1].position.x = 0.01;
             let Some(i) = run_impact(&scene, 1_000_000) else {
+                r.missing(format!("{name} at dt = {dt:e}"), NO_CONTACT);
                 continue;
             };
             pe.push((dt, (i.velocity[1].x - i.velocity[0].x).abs() / 20.0 - 1.0));
@@ -1241,8 +1258,12 @@ pub fn energy(effort: Effort) -> CaseResult {
     ] {
         let mut scene = base.clone();
         scene.integrator = integrator;
-        let Ok(mut sim) = scene.simulation() else {
-            continue;
+        let mut sim = match scene.simulation() {
+            Ok(sim) => sim,
+            Err(e) => {
+                r.missing(name, e.to_string());
+                continue;
+            }
         };
         let g = 9.81;
         let m = sim.particles().mass[0];
@@ -1364,6 +1385,8 @@ pub fn hard(effort: Effort) -> CaseResult {
         ));
         let e_out = (i.velocity[1].x - i.velocity[0].x) / v;
         r.check(Check::new("stiff glass: restitution", 0.9722, e_out, Tolerance::Absolute(2e-3), "paper fit with clipping (tumble check's realised value is from theory: 0.972 -> 0.9722)"));
+    } else {
+        r.missing("stiff glass", NO_CONTACT);
     }
     // 3. Polydisperse.
     let poly = case_file!("hard-polydisperse.toml");
@@ -1405,13 +1428,14 @@ pub fn hard(effort: Effort) -> CaseResult {
             Tolerance::AtLeast,
             "no tunnelling",
         ));
+    } else {
+        r.missing("thin wall at the accepted dt", NO_CONTACT);
     }
     let text =
         include_str!("../../cases/verify/hard-tunnel.toml").replace("dt = 2e-7", "dt = 2e-4");
-    let refused =
-        crate::config::load_str(&text, std::path::Path::new("cases/verify/hard-tunnel.toml"))
-            .err()
-            .is_some_and(|e| e.mentions("pass through a thin wall"));
+    let refused = crate::config::load_str(&text, &super::case_path("hard-tunnel.toml"))
+        .err()
+        .is_some_and(|e| e.mentions("pass through a thin wall"));
     r.check(Check::new(
         "thin wall at a dt that would tunnel: refused (1 = yes)",
         1.0,
@@ -1460,6 +1484,8 @@ pub fn hard(effort: Effort) -> CaseResult {
             Tolerance::Relative(5e-2),
             "carried round with the drum (5%: the beads still jostle)",
         ));
+    } else {
+        r.missing("centrifuging", "the scene's force laws did not build");
     }
     // 6. dt above the limit.
     let text = include_str!("../../cases/verify/hard-large-dt.toml");

@@ -105,7 +105,22 @@ impl CaseResult {
     pub fn check(&mut self, c: Check) {
         self.checks.push(c);
     }
+
+    /// Records that the run meant to give `quantity` gave nothing (no contact ended, or the
+    /// scene did not build): a failed check, so that no check is dropped silently.
+    pub fn missing(&mut self, quantity: impl Into<String>, why: impl Into<String>) {
+        self.checks.push(Check::new(
+            quantity,
+            f64::NAN,
+            f64::NAN,
+            Tolerance::Absolute(0.0),
+            format!("FAILED TO RUN: {}", why.into()),
+        ));
+    }
 }
+
+/// Why a verification run gave nothing, for [`CaseResult::missing`].
+pub const NO_CONTACT: &str = "the run ended without a complete contact";
 
 /// How much of each case to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,12 +131,48 @@ pub enum Effort {
     Full,
 }
 
+/// The files the verification cases read besides their own text, embedded so that
+/// `tumble verify` runs from any directory.
+const CASE_FILES: [(&str, &[u8]); 1] = [(
+    "thin-wall.stl",
+    include_bytes!("../../cases/verify/thin-wall.stl"),
+)];
+
+/// A folder holding [`CASE_FILES`], where the embedded case files are taken to live (their
+/// relative paths resolve against it): `cases/verify` when the run starts in the repository,
+/// else a folder in the system's temporary directory, written once per process.
+fn case_dir() -> &'static Path {
+    static DIR: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let local = Path::new("cases/verify");
+        if CASE_FILES
+            .iter()
+            .all(|(name, bytes)| std::fs::read(local.join(name)).is_ok_and(|b| b == *bytes))
+        {
+            return local.to_path_buf();
+        }
+        let dir = std::env::temp_dir().join(format!("tumble-verify-{}", std::process::id()));
+        // If the folder cannot be written, the case that reads the file reports it (a
+        // validation error naming the path), and its check fails.
+        let _ = std::fs::create_dir_all(&dir);
+        for (name, bytes) in CASE_FILES {
+            let _ = std::fs::write(dir.join(name), bytes);
+        }
+        dir
+    })
+}
+
 /// Loads an embedded verification case file.
 pub fn load_case(name: &str, text: &str) -> Scene {
-    match crate::config::load_str(text, &Path::new("cases/verify").join(name)) {
+    match crate::config::load_str(text, &case_dir().join(name)) {
         Ok(s) => s,
         Err(e) => panic!("the verification case {name} is invalid:\n{e}"),
     }
+}
+
+/// The path an embedded verification case file is loaded as (see [`load_case`]).
+pub fn case_path(name: &str) -> std::path::PathBuf {
+    case_dir().join(name)
 }
 
 /// The reference data (`cases/verify/chung_ooi.toml`).
@@ -200,9 +251,15 @@ pub fn pairs(case: &toml::Value, path: &str) -> Vec<(f64, f64)> {
 
 /// Runs the cases selected by `only` (all when empty).
 pub fn suite(effort: Effort, only: &[String]) -> Vec<CaseResult> {
-    cases::ALL
+    let results = cases::ALL
         .iter()
         .filter(|(name, _)| only.is_empty() || only.iter().any(|o| o == name))
         .map(|(_, run)| run(effort))
-        .collect()
+        .collect();
+    // The folder of embedded files, when one was written for this run.
+    let dir = case_dir();
+    if dir != Path::new("cases/verify") {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    results
 }
