@@ -54,7 +54,8 @@ enum Command {
         /// Fewer sweep points (under two minutes); the full suite otherwise.
         #[arg(long)]
         quick: bool,
-        /// Run only these cases (t1 ... t8, thornton, history, convergence, energy, hard).
+        /// Run only these cases (t1 ... t8, thornton, microslip, history, convergence, energy,
+        /// hard).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Folder for the plots (and report.md unless --report says otherwise).

@@ -91,3 +91,8 @@ fn energy_drift_over_many_bounces() {
 fn hard_cases_end_with_a_verdict() {
     run("hard");
 }
+
+#[test]
+fn stick_and_micro_slip_against_the_second_implementation() {
+    run("microslip");
+}

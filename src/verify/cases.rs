@@ -16,7 +16,7 @@ use crate::scene::Scene;
 pub type Case = (&'static str, fn(Effort) -> CaseResult);
 
 /// Every case, in report order.
-pub const ALL: [Case; 13] = [
+pub const ALL: [Case; 14] = [
     ("t1", t1),
     ("t2", t2),
     ("t3", t3),
@@ -26,6 +26,7 @@ pub const ALL: [Case; 13] = [
     ("t7", t7),
     ("t8", t8),
     ("thornton", thornton),
+    ("microslip", super::microslip::microslip),
     ("history", history),
     ("convergence", convergence),
     ("energy", energy),
@@ -405,6 +406,35 @@ pub fn t3(effort: Effort) -> CaseResult {
     r
 }
 
+/// The Chung & Ooi test 4 scene of `material` ("Al oxide" or "Al alloy").
+pub(super) fn t4_scene(material: &str) -> Scene {
+    if material == "Al alloy" {
+        case_file!("t4-al-alloy.toml")
+    } else {
+        case_file!("t4-al-oxide.toml")
+    }
+}
+
+/// [`oblique`], for the other verification modules.
+pub(super) fn oblique_impact(
+    base: &Scene,
+    tangential: &str,
+    speed: (f64, f64),
+    spin: f64,
+) -> Option<Impact> {
+    oblique(base, tangential, speed, spin)
+}
+
+/// [`select`], for the other verification modules.
+pub(super) fn select_part(scene: &mut Scene, axis: Axis, name: &str) {
+    select(scene, axis, name)
+}
+
+/// One impact of the scene (at most 5 million steps); `None` when no contact ended.
+pub(super) fn impact_of(scene: &Scene) -> Option<Impact> {
+    run_impact(scene, 5_000_000)
+}
+
 /// An oblique impact on the plane y = 0: velocity `(v sin a, -v cos a)`, spin `w` about z.
 fn oblique(base: &Scene, tangential: &str, speed: (f64, f64), spin: f64) -> Option<Impact> {
     let mut scene = base.clone();
@@ -509,22 +539,22 @@ pub fn t4(effort: Effort) -> CaseResult {
                         format!("{label}: e_t"),
                         at(&limit_et),
                         e_t,
-                        Tolerance::Relative(1e-2),
-                        "rigid-body sliding limit (chung_ooi.toml)",
+                        Tolerance::Relative(1e-4),
+                        "rigid-body sliding limit (chung_ooi.toml, 4 digits: up to 6e-5 of rounding)",
                     ));
                     r.check(Check::new(
                         format!("{label}: spin (rad/s)"),
                         at(&limit_w),
                         w,
-                        Tolerance::Relative(2e-2),
-                        "rigid-body sliding limit (chung_ooi.toml)",
+                        Tolerance::Relative(5e-3),
+                        "rigid-body sliding limit (chung_ooi.toml); tolerance: the finite tangential stiffness sticks briefly at the start, most near the transition (3.1e-3 at 45 deg, 5e-5 at 85)",
                     ));
                     r.check(Check::new(
                         format!("{label}: rebound angle (deg)"),
                         at(&limit_angle),
                         rebound,
-                        Tolerance::Absolute(0.5),
-                        "rigid-body sliding limit (chung_ooi.toml), 2 digits",
+                        Tolerance::Absolute(0.1),
+                        "rigid-body sliding limit (chung_ooi.toml, 0.01 deg); tolerance: the brief stick at the start (0.07 deg at 45, 0.02 at 65)",
                     ));
                 }
             }
@@ -650,15 +680,15 @@ pub fn t5(effort: Effort) -> CaseResult {
                         format!("{label}: psi2"),
                         psi1 - 7.0 + 5.0 * f,
                         psi2,
-                        Tolerance::Absolute(0.05),
-                        "sliding asymptote psi1 - 7 (chung_ooi.toml), branch length R - dn",
+                        Tolerance::Absolute(1e-4),
+                        "sliding asymptote psi1 - 7 (chung_ooi.toml), branch length R - dn; tolerance: the stick at the very start of the contact, measured 1.4e-5 at psi1 >= 8",
                     ));
                     r.check(Check::new(
                         format!("{label}: spin"),
                         -5.0 * (1.0 - f),
                         spin,
-                        Tolerance::Relative(1e-2),
-                        "sliding asymptote -5 (chung_ooi.toml), branch length R - dn",
+                        Tolerance::Relative(2e-5),
+                        "sliding asymptote -5 (chung_ooi.toml), branch length R - dn; tolerance: the stick at the start, measured 2.9e-6",
                     ));
                 }
             }
@@ -1111,8 +1141,9 @@ pub fn convergence(_effort: Effort) -> CaseResult {
         "Chung & Ooi test 1 (glass), e = 1, started touching so that every run enters and leaves the \
          contact at the same phase of a step, at dt = t_c/25 .. t_c/400. The errors of the rebound speed \
          and of the contact time against theory (e = 1, t_c of chung_ooi.toml) give fitted orders: forward \
-         Euler must be first order, velocity Verlet second (contact time) and at least second (rebound \
-         speed; the time-symmetric scheme converges faster when entry and exit share a phase). \
+         Euler must be first order, velocity Verlet second (contact time) and of order 3.5 in the rebound \
+         speed (the time-symmetric scheme's error comes only from leaving the contact, where the Hertz \
+         potential ~ dn^(5/2) is not smooth: 1 + 5/2). \
          Symplectic Euler's positions are those of leapfrog, so it shows second order too. Orders are \
          asymptotic, so they are checked within 0.25.",
     );
@@ -1206,10 +1237,10 @@ pub fn convergence(_effort: Effort) -> CaseResult {
                 ));
                 r.check(Check::new(
                     "velocity Verlet: order (rebound speed)",
-                    1.75,
+                    3.5,
                     oe,
-                    Tolerance::AtLeast,
-                    "at least second order (0.25 below)",
+                    Tolerance::Absolute(0.25),
+                    "order 1 + 5/2: the time-symmetric scheme keeps a modified energy equal to the energy outside the contact, so the rebound speed errs only through the step that leaves it, where the Hertz potential ~ dn^(5/2) is not smooth (a linear spring, potential ~ dn^2, gives 3.00 in the same set-up); fit over the three finest steps",
                 ));
             }
             Integrator::SymplecticEuler => {
@@ -1225,6 +1256,51 @@ pub fn convergence(_effort: Effort) -> CaseResult {
         f_e.series.push(Series::new(name, pe, Style::Line));
         f_t.series.push(Series::new(name, pt, Style::Line));
     }
+    // The same with a linear spring of the same contact time: the potential ~ dn^2, so the
+    // rebound speed's order is 1 + 2 (the theory behind velocity Verlet's 3.5 above).
+    let mut pl = Vec::new();
+    for &dt in &dts {
+        let mut scene = base.clone();
+        select_normal(&mut scene, "lsd");
+        scene.model.keys.set_choice("damping", "exact");
+        scene.model.keys.set_number(
+            "normal_stiffness",
+            m_eff * (std::f64::consts::PI / t_c).powi(2),
+        );
+        scene.integrator = Integrator::VelocityVerlet;
+        scene.dt = dt;
+        scene.particles[0].position.x = -0.01;
+        scene.particles[1].position.x = 0.01;
+        let Some(i) = run_impact(&scene, 1_000_000) else {
+            r.missing(
+                format!("velocity Verlet, linear spring, at dt = {dt:e}"),
+                NO_CONTACT,
+            );
+            continue;
+        };
+        pl.push((
+            dt,
+            ((i.velocity[1].x - i.velocity[0].x).abs() / 20.0 - 1.0).abs(),
+        ));
+    }
+    let n = pl.len();
+    let order = if n < 3 {
+        f64::NAN
+    } else {
+        0.5 * ((pl[n - 3].1 / pl[n - 2].1).log2() + (pl[n - 2].1 / pl[n - 1].1).log2())
+    };
+    r.check(Check::new(
+        "velocity Verlet, linear spring: order (rebound speed)",
+        3.0,
+        order,
+        Tolerance::Absolute(0.05),
+        "order 1 + 2 (potential ~ dn^2, as the Hertz case's 1 + 5/2); the fit's orders are 2.99-3.00 over these steps",
+    ));
+    f_e.series.push(Series::new(
+        "velocity Verlet, linear spring",
+        pl,
+        Style::Line,
+    ));
     r.figures.extend([f_e, f_t]);
     r
 }

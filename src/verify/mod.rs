@@ -8,6 +8,8 @@
 
 pub mod cases;
 pub mod measure;
+pub mod microslip;
+pub mod oblique;
 pub mod plot;
 pub mod report;
 

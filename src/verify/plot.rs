@@ -43,6 +43,8 @@ pub struct Figure {
     pub log_x: bool,
     pub log_y: bool,
     pub series: Vec<Series>,
+    /// The legend in the lower right corner instead of the upper left (where the data are).
+    pub legend_lower_right: bool,
 }
 
 impl Figure {
@@ -110,6 +112,34 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
+/// A tick label of at most 4 significant digits: plain between 1e-3 and 1e4, else `1.5e-7`
+/// (plotters' own would print 1e-5 as `9.999999999e-6`). On a log axis only the ticks at 1, 2
+/// and 5 times a power of ten are labelled, so that the labels do not run into each other.
+fn tick(v: f64, log: bool) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if log {
+        let mantissa = a / 10f64.powf(a.log10().floor());
+        if ![1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6) {
+            return String::new();
+        }
+    }
+    if (1e-3..1e4).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.1e}");
+        s.replace(".0e", "e")
+    }
+}
+
 /// Writes the figure as `dir/<name>.png`.
 pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
     register_font();
@@ -133,6 +163,8 @@ pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
                 .configure_mesh()
                 .x_desc(figure.x_label.as_str())
                 .y_desc(figure.y_label.as_str())
+                .x_label_formatter(&|v| tick(*v, figure.log_x))
+                .y_label_formatter(&|v| tick(*v, figure.log_y))
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|x| e(&x))?;
@@ -193,7 +225,11 @@ pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
                 .label_font(("sans-serif", 14))
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperLeft)
+                .position(if figure.legend_lower_right {
+                    SeriesLabelPosition::LowerRight
+                } else {
+                    SeriesLabelPosition::UpperLeft
+                })
                 .draw()
                 .map_err(|x| e(&x))?;
         }};
