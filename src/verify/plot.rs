@@ -114,9 +114,10 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 
 /// A tick label of at most 4 significant digits: plain between 1e-3 and 1e4, else `1.5e-7`
 /// (plotters' own would print 1e-5 as `9.999999999e-6`). On a log axis only the ticks at 1, 2
-/// and 5 times a power of ten are labelled, so that the labels do not run into each other.
-fn tick(v: f64, log: bool) -> String {
-    if v == 0.0 {
+/// and 5 times a power of ten are labelled, so that the labels do not run into each other; on
+/// a linear axis of extent `span` a tick within round-off of zero is `0`.
+fn tick(v: f64, log: bool, span: f64) -> String {
+    if v == 0.0 || (!log && v.abs() < 1e-9 * span) {
         return "0".into();
     }
     let a = v.abs();
@@ -163,8 +164,8 @@ pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
                 .configure_mesh()
                 .x_desc(figure.x_label.as_str())
                 .y_desc(figure.y_label.as_str())
-                .x_label_formatter(&|v| tick(*v, figure.log_x))
-                .y_label_formatter(&|v| tick(*v, figure.log_y))
+                .x_label_formatter(&|v| tick(*v, figure.log_x, x1 - x0))
+                .y_label_formatter(&|v| tick(*v, figure.log_y, y1 - y0))
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|x| e(&x))?;
