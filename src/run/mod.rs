@@ -1,10 +1,15 @@
-//! Running a scene to completion with its outputs: the job behind `tumble run`.
+//! Running a scene to completion with its outputs: the job behind `tumble run`. The loop
+//! steps the simulation and calls its [`Observer`]s ([`observer`]); the outputs of every run
+//! are observers too ([`outputs`]).
+
+pub mod observer;
+pub mod outputs;
+
+pub use observer::{Observer, StepInfo};
 
 use crate::error::RunError;
 use crate::observe::{self, Sample};
 use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
-use crate::output::csv::{TimeseriesWriter, write_particles};
-use crate::output::vtk::SnapshotSeries;
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -94,7 +99,7 @@ pub fn run(
 /// [`EnergyWatch::TOLERANCE`] of what the particles could release (their kinetic energy plus
 /// the potential energy of their centroid above their lowest point, at the start, and at least
 /// one radius of fall) is an integrator or time-step blow-up.
-struct EnergyWatch {
+pub(crate) struct EnergyWatch {
     start: f64,
     scale: f64,
 }
@@ -164,19 +169,48 @@ pub fn run_with(
     scene: &Scene,
     out: &Path,
     options: &RunOptions<'_>,
-    mut on_progress: impl FnMut(&Progress<'_>) + Send,
+    on_progress: impl FnMut(&Progress<'_>) + Send,
+) -> Result<RunSummary, RunError> {
+    run_observed(
+        scene,
+        out,
+        options,
+        default_observers(scene, out, on_progress),
+    )
+}
+
+/// The observers of every run, in the order the loop calls them: the overlap guard, the
+/// timeseries, the health and energy watch (after the row, so that it shows), the progress
+/// report, the VTK snapshots (when `vtk_every > 0`) and `final.csv`.
+pub fn default_observers<'a>(
+    scene: &Scene,
+    out: &Path,
+    on_progress: impl FnMut(&Progress<'_>) + Send + 'a,
+) -> Vec<Box<dyn Observer + Send + 'a>> {
+    let mut list: Vec<Box<dyn Observer + Send + 'a>> = vec![
+        Box::new(outputs::OverlapGuard::new(scene.max_overlap_ratio)),
+        Box::new(outputs::Timeseries::new(out)),
+        Box::new(outputs::Watch::default()),
+        Box::new(outputs::ProgressReport::new(scene.duration, on_progress)),
+    ];
+    if scene.vtk_every > 0 {
+        list.push(Box::new(outputs::Snapshots::new(out, scene.vtk_every)));
+    }
+    list.push(Box::new(outputs::FinalState::new(out)));
+    list
+}
+
+/// [`run_with`] with these observers (for instance [`default_observers`] and the caller's
+/// own): each gets every step, its part of each checkpoint, and the end of the run however it
+/// ends.
+pub fn run_observed(
+    scene: &Scene,
+    out: &Path,
+    options: &RunOptions<'_>,
+    mut observers: Vec<Box<dyn Observer + Send + '_>>,
 ) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
-    if let Ok(text) = std::fs::read(&scene.source) {
-        crate::output::write_atomic(&out.join("case.toml"), &text)
-            .map_err(|e| RunError::io(out.join("case.toml"), e))?;
-        // Where the case file was, so that `tumble analyze` can resolve the paths it names.
-        if let Ok(path) = std::fs::canonicalize(&scene.source) {
-            let line = format!("{}\n", path.display());
-            crate::output::write_atomic(&out.join("case_path.txt"), line.as_bytes())
-                .map_err(|e| RunError::io(out.join("case_path.txt"), e))?;
-        }
-    }
+    copy_case(scene, out)?;
     let mut sim = scene.simulation()?;
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
@@ -189,81 +223,40 @@ pub fn run_with(
     } else {
         None
     };
-    let mut series = match &resumed {
-        Some((_, o, _)) => TimeseriesWriter::resume(out, o.timeseries_bytes),
-        None => TimeseriesWriter::create(out, sim.walls()),
+    for o in observers.iter_mut() {
+        o.begin(&sim, resumed.as_ref().map(|r| &r.1))?;
     }
-    .map_err(|e| RunError::io(out.join("timeseries.csv"), e))?;
-    let mut snapshots = if scene.vtk_every > 0 {
-        let series = match &resumed {
-            Some((_, o, _)) => SnapshotSeries::resume(out, o.snapshots.clone(), o.snapshot_count),
-            None => SnapshotSeries::create(out).and_then(|mut s| {
-                s.write(sim.particles(), sim.walls(), 0.0)?;
-                Ok(s)
-            }),
-        };
-        Some(series.map_err(|e| RunError::io(out.join("vtk"), e))?)
-    } else {
-        None
-    };
-    let energy = match &resumed {
-        Some((_, o, _)) => o
-            .energy_reference
-            .map(|(start, scale)| EnergyWatch { start, scale }),
-        None => EnergyWatch::new(&sim),
-    };
     let steps = scene.steps();
     let first_step = sim.steps();
     let roles = scene.roles();
     let start = Instant::now();
-    let final_path = out.join("final.csv");
     let mut stopped = None;
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
             sim.step();
-            if sim.contact_stats().max_overlap_ratio > scene.max_overlap_ratio {
-                sim.check_health()?;
-            }
-            if step % scene.output_every == 0 || step == steps {
-                let sample = observe::sample(sim, &roles);
-                series
-                    .write(&sample)
-                    .map_err(|e| RunError::io(series.path(), e))?;
-                sim.check_health()?;
-                if let Some(w) = &energy {
-                    w.check(sim)?;
-                }
-                on_progress(&Progress {
-                    step,
-                    steps,
-                    first_step,
-                    time: sim.time(),
-                    duration: scene.duration,
-                    elapsed: start.elapsed().as_secs_f64(),
-                    sample: &sample,
-                });
-            }
-            if let Some(s) = snapshots.as_mut()
-                && step % scene.vtk_every == 0
-            {
-                s.write(sim.particles(), sim.walls(), sim.time())
-                    .map_err(|e| RunError::io(out.join("vtk"), e))?;
+            let sample = (step % scene.output_every == 0 || step == steps)
+                .then(|| observe::sample(sim, &roles));
+            let info = StepInfo {
+                step,
+                steps,
+                first_step,
+                elapsed: start.elapsed().as_secs_f64(),
+                sample: sample.as_ref(),
+            };
+            for o in observers.iter_mut() {
+                o.after_step(sim, &info)?;
             }
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
             let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;
             if due || (stop && step < steps) {
                 sim.check_health()?;
-                let (entries, count) = snapshots.as_ref().map(|s| s.state()).unwrap_or_default();
+                let mut outputs = OutputState::default();
+                for o in observers.iter_mut() {
+                    o.save(&mut outputs)?;
+                }
                 let checkpoint = Checkpoint {
                     simulation: sim.save_state(),
-                    outputs: OutputState {
-                        timeseries_bytes: series
-                            .bytes()
-                            .map_err(|e| RunError::io(series.path(), e))?,
-                        snapshots: entries,
-                        snapshot_count: count,
-                        energy_reference: energy.as_ref().map(|w| (w.start, w.scale)),
-                    },
+                    outputs,
                 };
                 let path = checkpoints.save(step, &checkpoint)?;
                 if stop {
@@ -275,7 +268,9 @@ pub fn run_with(
         Ok(())
     });
     let wall_seconds = start.elapsed().as_secs_f64();
-    write_particles(&final_path, sim.particles()).map_err(|e| RunError::io(&final_path, e))?;
+    for o in observers.iter_mut() {
+        o.end(&sim)?;
+    }
     result?;
     Ok(RunSummary {
         steps: sim.steps() - first_step,
@@ -289,4 +284,19 @@ pub fn run_with(
         resumed_from: resumed.map(|r| r.0),
         stopped,
     })
+}
+
+/// `case.toml`, a copy of the input, and `case_path.txt`, where it was (so that `tumble
+/// analyze` can resolve the paths it names).
+fn copy_case(scene: &Scene, out: &Path) -> Result<(), RunError> {
+    if let Ok(text) = std::fs::read(&scene.source) {
+        crate::output::write_atomic(&out.join("case.toml"), &text)
+            .map_err(|e| RunError::io(out.join("case.toml"), e))?;
+        if let Ok(path) = std::fs::canonicalize(&scene.source) {
+            let line = format!("{}\n", path.display());
+            crate::output::write_atomic(&out.join("case_path.txt"), line.as_bytes())
+                .map_err(|e| RunError::io(out.join("case_path.txt"), e))?;
+        }
+    }
+    Ok(())
 }

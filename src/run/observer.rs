@@ -1,0 +1,51 @@
+//! What the run loop calls as the simulation advances: observers. An output, a watch or an
+//! analysis is one [`Observer`]; the loop steps the simulation, hands every observer each step
+//! and owns nothing else, so a new output (liner loads, impact spectra) is a new observer and
+//! no change to the loop.
+
+use crate::error::RunError;
+use crate::observe::Sample;
+use crate::output::checkpoint::OutputState;
+use crate::sim::Simulation;
+
+/// One step as the observers see it.
+#[derive(Clone, Copy, Debug)]
+pub struct StepInfo<'a> {
+    pub step: u64,
+    /// The run's last step.
+    pub steps: u64,
+    /// The step this invocation started from (0, or a resumed checkpoint's).
+    pub first_step: u64,
+    /// Wall-clock seconds since this invocation started.
+    pub elapsed: f64,
+    /// The observables of SPEC section 9, at the output steps (`[simulation] output_every`
+    /// and the last step) only; sampled once and shared.
+    pub sample: Option<&'a Sample>,
+}
+
+impl StepInfo<'_> {
+    pub fn last(&self) -> bool {
+        self.step == self.steps
+    }
+}
+
+/// Something the run loop calls as the simulation advances.
+pub trait Observer {
+    /// Before the first step of this invocation. `resumed` is where the outputs stood at the
+    /// checkpoint the run continues from (`None` for a fresh run).
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError>;
+
+    /// After every step.
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError>;
+
+    /// Its part of a checkpoint, written into `state`.
+    fn save(&mut self, _state: &mut OutputState) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    /// After the last step, or when the run stops, for whatever reason (a blow-up too: what it
+    /// holds must reach its files).
+    fn end(&mut self, _sim: &Simulation) -> Result<(), RunError> {
+        Ok(())
+    }
+}

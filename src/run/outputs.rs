@@ -1,0 +1,220 @@
+//! The observers of every run: `timeseries.csv`, the VTK snapshots, `final.csv`, the health
+//! and energy watch, and the progress report.
+
+use super::observer::{Observer, StepInfo};
+use crate::error::RunError;
+use crate::output::checkpoint::OutputState;
+use crate::output::csv::{TimeseriesWriter, write_particles};
+use crate::output::vtk::SnapshotSeries;
+use crate::sim::Simulation;
+use std::path::{Path, PathBuf};
+
+/// `timeseries.csv` (with `timeseries_columns.csv`): a row at every output step.
+pub struct Timeseries {
+    out: PathBuf,
+    writer: Option<TimeseriesWriter>,
+}
+
+impl Timeseries {
+    pub fn new(out: &Path) -> Self {
+        Self {
+            out: out.to_path_buf(),
+            writer: None,
+        }
+    }
+}
+
+impl Observer for Timeseries {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+        let writer = match resumed {
+            Some(o) => TimeseriesWriter::resume(&self.out, o.timeseries_bytes),
+            None => TimeseriesWriter::create(&self.out, sim.walls()),
+        }
+        .map_err(|e| RunError::io(self.out.join("timeseries.csv"), e))?;
+        self.writer = Some(writer);
+        Ok(())
+    }
+
+    fn after_step(&mut self, _sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if let (Some(w), Some(sample)) = (self.writer.as_mut(), info.sample) {
+            w.write(sample).map_err(|e| RunError::io(w.path(), e))?;
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+        if let Some(w) = self.writer.as_mut() {
+            state.timeseries_bytes = w.bytes().map_err(|e| RunError::io(w.path(), e))?;
+        }
+        Ok(())
+    }
+}
+
+/// `vtk/particles_*.vtp` with `particles.pvd`: a snapshot every `every` steps (and at the
+/// start of a fresh run).
+pub struct Snapshots {
+    out: PathBuf,
+    every: u64,
+    series: Option<SnapshotSeries>,
+}
+
+impl Snapshots {
+    pub fn new(out: &Path, every: u64) -> Self {
+        Self {
+            out: out.to_path_buf(),
+            every,
+            series: None,
+        }
+    }
+}
+
+impl Observer for Snapshots {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+        let series = match resumed {
+            Some(o) => SnapshotSeries::resume(&self.out, o.snapshots.clone(), o.snapshot_count),
+            None => SnapshotSeries::create(&self.out).and_then(|mut s| {
+                s.write(sim.particles(), sim.walls(), 0.0)?;
+                Ok(s)
+            }),
+        };
+        self.series = Some(series.map_err(|e| RunError::io(self.out.join("vtk"), e))?);
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if let Some(s) = self.series.as_mut()
+            && info.step.is_multiple_of(self.every)
+        {
+            s.write(sim.particles(), sim.walls(), sim.time())
+                .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+        if let Some(s) = &self.series {
+            (state.snapshots, state.snapshot_count) = s.state();
+        }
+        Ok(())
+    }
+}
+
+/// `final.csv`: every particle's state when the run ends, however it ends (a blow-up's last
+/// state too, for diagnosis).
+pub struct FinalState {
+    path: PathBuf,
+}
+
+impl FinalState {
+    pub fn new(out: &Path) -> Self {
+        Self {
+            path: out.join("final.csv"),
+        }
+    }
+}
+
+impl Observer for FinalState {
+    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn after_step(&mut self, _: &Simulation, _: &StepInfo<'_>) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn end(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        write_particles(&self.path, sim.particles()).map_err(|e| RunError::io(&self.path, e))
+    }
+}
+
+/// Stops a blow-up at once: the health check as soon as an overlap passes the scene's limit
+/// (before the step's outputs).
+pub struct OverlapGuard {
+    max_overlap_ratio: f64,
+}
+
+impl OverlapGuard {
+    pub fn new(max_overlap_ratio: f64) -> Self {
+        Self { max_overlap_ratio }
+    }
+}
+
+impl Observer for OverlapGuard {
+    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, _: &StepInfo<'_>) -> Result<(), RunError> {
+        if sim.contact_stats().max_overlap_ratio > self.max_overlap_ratio {
+            sim.check_health()?;
+        }
+        Ok(())
+    }
+}
+
+/// Stops a blow-up at the output steps (after their row is written, so that it shows): the
+/// health check, and the energy watch of a system without work input.
+#[derive(Default)]
+pub struct Watch {
+    energy: Option<super::EnergyWatch>,
+}
+
+impl Observer for Watch {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+        self.energy = match resumed {
+            Some(o) => o
+                .energy_reference
+                .map(|(start, scale)| super::EnergyWatch { start, scale }),
+            None => super::EnergyWatch::new(sim),
+        };
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if info.sample.is_some() {
+            sim.check_health()?;
+            if let Some(w) = &self.energy {
+                w.check(sim)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+        state.energy_reference = self.energy.as_ref().map(|w| (w.start, w.scale));
+        Ok(())
+    }
+}
+
+/// Hands a [`super::Progress`] to a callback at every output step.
+pub struct ProgressReport<F> {
+    duration: f64,
+    callback: F,
+}
+
+impl<F> ProgressReport<F> {
+    pub fn new(duration: f64, callback: F) -> Self {
+        Self { duration, callback }
+    }
+}
+
+impl<F: FnMut(&super::Progress<'_>)> Observer for ProgressReport<F> {
+    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if let Some(sample) = info.sample {
+            (self.callback)(&super::Progress {
+                step: info.step,
+                steps: info.steps,
+                first_step: info.first_step,
+                time: sim.time(),
+                duration: self.duration,
+                elapsed: info.elapsed,
+                sample,
+            });
+        }
+        Ok(())
+    }
+}
