@@ -2,7 +2,9 @@
 //! `rolling_friction cdt`, `rolling_model_cdt.h`): a couple of constant size against the
 //! relative rotation of the two bodies,
 //!
-//!     M = mu_r R* f_el w_r / |w_r|,   then the part along n removed (no torsion),
+//! ```text
+//! M = mu_r R* f_el w_r / |w_r|,   then the part along n removed (no torsion),
+//! ```
 //!
 //! on `i` `-M`, on `j` `+M`, with `w_r = w_i - w_j` (a wall's: its angular velocity), `mu_r`
 //! the rolling friction coefficient and `f_el` the elastic normal force (LIGGGHTS' `kn dn`).

@@ -2,11 +2,13 @@
 //! model C; LIGGGHTS `rolling_friction epsd`, `rolling_model_epsd.h`). A spring of the relative
 //! rolling rotation, limited at full mobilisation, with a dashpot while it is not:
 //!
-//!     w_t = w_r - (w_r . n) n                      (the rolling part of the relative spin)
-//!     k_r = 2.25 k_n mu_r^2 R*^2                    (k_n the normal law's secant stiffness)
-//!     M   = M_prev + k_r w_t dt
-//!     if |M| > mu_r R* f_n:  M scaled to mu_r R* f_n, stored, and no dashpot
-//!     else:                  M stored, and the torque is M + eta_r 2 sqrt(I_r k_r) w_t
+//! ```text
+//! w_t = w_r - (w_r . n) n                      (the rolling part of the relative spin)
+//! k_r = 2.25 k_n mu_r^2 R*^2                    (k_n the normal law's secant stiffness)
+//! M   = M_prev + k_r w_t dt
+//! if |M| > mu_r R* f_n:  M scaled to mu_r R* f_n, stored, and no dashpot
+//! else:                  M stored, and the torque is M + eta_r 2 sqrt(I_r k_r) w_t
+//! ```
 //!
 //! on `i` `-M`, on `j` `+M`; `w_r = w_i - w_j` (a wall's: its angular velocity), `f_n` the
 //! compressive normal force (as the Coulomb limit; LIGGGHTS takes `|F_n|`),

@@ -2,7 +2,9 @@
 //! the spring of [`super::epsd`] with the stiffness of Iwashita & Oda (1998),
 //! `k_r = k_t R*^2`, `k_t` the tangential law's stiffness this step, and no dashpot:
 //!
-//!     M = M_prev + k_t R*^2 w_t dt,   limited at |M| <= mu_r R* f_n,
+//! ```text
+//! M = M_prev + k_t R*^2 w_t dt,   limited at |M| <= mu_r R* f_n,
+//! ```
 //!
 //! on `i` `-M`, on `j` `+M`, `w_t` the rolling part of the relative spin and `f_n` the
 //! compressive normal force. Without a tangential stiffness (no tangential law, or zero friction

@@ -1,7 +1,9 @@
 //! Simplified JKR cohesion (LIGGGHTS `cohesion sjkr`, `cohesion_model_sjkr.h`): an attractive
 //! normal force proportional to the contact area,
 //!
-//!     F_coh = k_c A,   on i along +n (towards j), on j the opposite,
+//! ```text
+//! F_coh = k_c A,   on i along +n (towards j), on j the opposite,
+//! ```
 //!
 //! with `k_c` the cohesion energy density (J/m^3) and `A = pi a^2` the area of the circle in
 //! which the two undeformed spheres intersect, `a^2 = -(d-R_i-R_j)(d+R_i-R_j)(d-R_i+R_j)(d+R_i+R_j)
