@@ -56,9 +56,9 @@ pub enum RunError {
         time: f64,
     },
     #[error(transparent)]
-    Checkpoint(#[from] crate::output::checkpoint::CheckpointError),
+    Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
-    Resume(#[from] crate::sim::StateMismatch),
+    Resume(#[from] StateMismatch),
     #[error("cannot build the force laws: {0}")]
     Model(#[from] crate::contact::select::BuildError),
     #[error("cannot write {path}: {source}")]
@@ -100,4 +100,48 @@ impl RunError {
             source,
         }
     }
+}
+
+/// A checkpoint that does not belong to the simulation it is restored into.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error(
+    "the checkpoint was written with {what} = {saved}, the case now has {now}. Fix: resume with \
+     the case file the run started with (only [simulation] duration and the output settings may \
+     change)"
+)]
+pub struct StateMismatch {
+    pub what: &'static str,
+    pub saved: String,
+    pub now: String,
+}
+
+/// Why a checkpoint could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("cannot {action} checkpoint {path}: {source}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path} is not a tumble checkpoint (it does not start with TUMBLECK)")]
+    NotACheckpoint { path: PathBuf },
+    #[error(
+        "{path} is a checkpoint of format version {found}; this tumble reads version \
+         {reads}. Fix: resume it with the tumble version that wrote it"
+    )]
+    Version {
+        path: PathBuf,
+        found: u32,
+        /// The version this tumble reads.
+        reads: u32,
+    },
+    #[error(
+        "{path} is damaged ({reason}). Fix: resume from the previous checkpoint (delete this \
+         one; tumble keeps the last two)"
+    )]
+    Corrupt { path: PathBuf, reason: String },
+    #[error("no checkpoint in {dir}. Fix: run with [output] checkpoint_every = N to write them")]
+    None { dir: PathBuf },
 }

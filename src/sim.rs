@@ -1,7 +1,10 @@
 //! The step loop: neighbour list upkeep, force evaluation, integration, wall motion.
 
 use crate::Vec3;
-use crate::contact::kernel::{ContactStats, ForceInput, ForceKernel, StoredDisplacement};
+use crate::contact::kernel::{
+    ContactStats, ForceInput, ForceKernel, ForceTimes, StoredDisplacement,
+};
+pub use crate::error::StateMismatch;
 use crate::error::{EditError, RunError};
 use crate::integrate::{self, Integrator};
 use crate::kinematics::Motion;
@@ -75,19 +78,6 @@ pub struct SimulationState {
     wall_loads: Vec<WallLoad>,
     /// The kernel's contact histories and triangle caches ([`ForceKernel::save_contacts`]).
     contacts: Vec<u8>,
-}
-
-/// A checkpoint that does not belong to the simulation it is restored into.
-#[derive(Debug, thiserror::Error, PartialEq)]
-#[error(
-    "the checkpoint was written with {what} = {saved}, the case now has {now}. Fix: resume with \
-     the case file the run started with (only [simulation] duration and the output settings may \
-     change)"
-)]
-pub struct StateMismatch {
-    pub what: &'static str,
-    pub saved: String,
-    pub now: String,
 }
 
 /// A running DEM system.
@@ -286,6 +276,7 @@ impl Simulation {
         }
         self.wall_loads.fill(WallLoad::default());
         let parallel = self.parallel();
+        let mut force_times = ForceTimes::default();
         self.stats = self.kernel.compute(ForceInput {
             particles: &mut self.particles,
             neighbors: &self.neighbors,
@@ -293,8 +284,12 @@ impl Simulation {
             wall_loads: &mut self.wall_loads,
             dt: self.dt,
             parallel,
-            times: self.times.as_mut(),
+            times: self.times.is_some().then_some(&mut force_times),
         });
+        if let Some(t) = self.times.as_mut() {
+            t.pair += force_times.pair;
+            t.wall += force_times.wall;
+        }
     }
 
     /// Advances one time step.

@@ -32,6 +32,15 @@ impl ContactStats {
     }
 }
 
+/// Wall-clock time of the two halves of a force evaluation, when timing is on.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceTimes {
+    /// Particle-particle forces (both passes).
+    pub pair: std::time::Duration,
+    /// Particle-wall forces.
+    pub wall: std::time::Duration,
+}
+
 /// Everything a force evaluation reads and writes.
 pub struct ForceInput<'a> {
     /// Spheres; `force` and `torque` are accumulated into (the caller zeroes them).
@@ -45,7 +54,7 @@ pub struct ForceInput<'a> {
     /// Run the chunks on rayon's threads (the results are the same either way).
     pub parallel: bool,
     /// When timing, where the particle-particle and particle-wall times are added.
-    pub times: Option<&'a mut crate::sim::PhaseTimes>,
+    pub times: Option<&'a mut ForceTimes>,
 }
 
 /// The tangential displacement stored for one contact (diagnostics and tests).

@@ -7,6 +7,7 @@
 //! flushed to disk and renamed, so a crash leaves either the old checkpoint or the new one,
 //! never half of one. [`CheckpointDir`] keeps the last two.
 
+pub use crate::error::CheckpointError;
 use crate::sim::SimulationState;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -34,32 +35,6 @@ pub struct OutputState {
     pub snapshot_count: usize,
     /// The energy watch's reference (start energy, releasable energy), when it runs.
     pub energy_reference: Option<(f64, f64)>,
-}
-
-/// Why a checkpoint could not be read or written.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckpointError {
-    #[error("cannot {action} checkpoint {path}: {source}")]
-    Io {
-        action: &'static str,
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{path} is not a tumble checkpoint (it does not start with TUMBLECK)")]
-    NotACheckpoint { path: PathBuf },
-    #[error(
-        "{path} is a checkpoint of format version {found}; this tumble reads version \
-         {FORMAT_VERSION}. Fix: resume it with the tumble version that wrote it"
-    )]
-    Version { path: PathBuf, found: u32 },
-    #[error(
-        "{path} is damaged ({reason}). Fix: resume from the previous checkpoint (delete this \
-         one; tumble keeps the last two)"
-    )]
-    Corrupt { path: PathBuf, reason: String },
-    #[error("no checkpoint in {dir}. Fix: run with [output] checkpoint_every = N to write them")]
-    None { dir: PathBuf },
 }
 
 /// FNV-1a, 64 bits: detects torn or flipped bytes (not an adversary).
@@ -109,6 +84,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> 
         return Err(CheckpointError::Version {
             path: path.to_path_buf(),
             found: version,
+            reads: FORMAT_VERSION,
         });
     }
     let length = u64::from_le_bytes(word(12, 20));
