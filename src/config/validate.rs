@@ -124,7 +124,8 @@ impl Problems<'_> {
 const MAX_STEPS: f64 = 1e12;
 
 /// Builds and validates the scene of a parsed case file. `text` is the file's text (for line
-/// numbers), `file` its path (for messages and relative paths).
+/// numbers), `file` its path (for messages and relative paths). The stages run in order; a
+/// stage that later ones build on stops the validation with every problem found so far.
 pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
     let mut pr = Problems {
         text,
@@ -134,8 +135,86 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         file: file.to_path_buf(),
         problems: list,
     };
-
     let sim = &case.simulation;
+    let (gravity, max_overlap_ratio) = simulation_values(&mut pr, sim);
+    let materials = Materials::check(&mut pr, case);
+    let parts = model_parts(&mut pr, &case.model);
+    let model_keys = parts.map(|p| model_values(&mut pr, &case.model, &p));
+    let pairs = pair_entries(&mut pr, case, &materials, parts.as_ref());
+    let (walls, wall_index, mut warnings) = build_walls(&mut pr, case, file, &materials);
+    let (particles, group_of) =
+        build_particles(&mut pr, case, file, &materials, &walls, &wall_index);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    let meeting = pair_uses(&mut pr, &materials.list, &pairs, &particles, &walls);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    let (impact_velocity, estimated) = match sim.impact_velocity {
+        Some(v) => (v, false),
+        None => (estimate_impact_velocity(gravity, &particles, &walls), true),
+    };
+    let (Some(parts), Some(keys)) = (parts, model_keys) else {
+        return Err(fail(pr.list));
+    };
+    let spec = ModelSpec {
+        parts,
+        clip_tensile: case.model.clip_tensile,
+        keys,
+        impact_velocity,
+    };
+    let Some(laws) = force_laws(&mut pr, sim, &spec, &materials.list, &meeting.uses) else {
+        return Err(fail(pr.list));
+    };
+    let time_step = time_step(
+        &mut pr,
+        sim,
+        &laws,
+        &materials.list,
+        &meeting,
+        (impact_velocity, estimated),
+    );
+    integrator_warnings(sim, &laws, &materials.list, impact_velocity, &mut warnings);
+    if !sim.allow_initial_overlap {
+        initial_overlaps(&mut pr, &particles, &group_of, &walls);
+    }
+    let domain = domain(&mut pr, sim, &walls, &particles, &group_of);
+    mesh_placement(&mut pr, case, &walls, &particles);
+    let (shell_walls, end_wall) = output_roles(&mut pr, case, &walls, &wall_index);
+    let neighbor = neighbor_settings(&mut pr, case, &meeting.radius_min, impact_velocity);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    Ok(Scene {
+        source: file.to_path_buf(),
+        dt: sim.dt,
+        duration: sim.duration,
+        integrator: sim.integrator,
+        gravity,
+        output_every: sim.output_every,
+        vtk_every: sim.vtk_every,
+        checkpoint_every: case.output.checkpoint_every,
+        seed: sim.seed,
+        model: spec,
+        materials: materials.list,
+        pair_uses: meeting.uses,
+        laws,
+        particles,
+        walls,
+        neighbor,
+        domain,
+        max_overlap_ratio,
+        end_wall,
+        shell_walls,
+        time_step,
+        warnings,
+    })
+}
+
+/// `[simulation]`: the step, the duration, the output interval, gravity, the impact speed and
+/// the overlap limit. Returns gravity and the overlap limit.
+fn simulation_values(pr: &mut Problems, sim: &SimulationSection) -> (Vec3, f64) {
     pr.positive(k!["simulation", "dt"], sim.dt, "dt");
     pr.positive(k!["simulation", "duration"], sim.duration, "duration");
     let steps = sim.duration / sim.dt;
@@ -175,84 +254,109 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         );
     }
 
-    // Materials.
-    let mut materials = Vec::new();
-    let mut material_index: HashMap<&str, u16> = HashMap::new();
-    if case.materials.is_empty() {
-        pr.fix(
-            k!["material"],
-            "no [[material]] is defined",
-            "add [[material]] with name, youngs_modulus, poisson and density",
-        );
-    }
-    for (i, m) in case.materials.iter().enumerate() {
-        if material_index.insert(m.name.as_str(), i as u16).is_some() {
+    (gravity, max_overlap_ratio)
+}
+
+/// The materials, by name.
+struct Materials<'a> {
+    list: Vec<Material>,
+    index: HashMap<&'a str, u16>,
+    names: Vec<&'a str>,
+}
+
+impl<'a> Materials<'a> {
+    /// `[[material]]`: each checked, names unique.
+    fn check(pr: &mut Problems, case: &'a CaseFile) -> Self {
+        let mut materials = Vec::new();
+        let mut material_index: HashMap<&str, u16> = HashMap::new();
+        if case.materials.is_empty() {
             pr.fix(
-                k!["material", i, "name"],
-                format!("material name \"{}\" is used twice", m.name),
-                "give each [[material]] its own name",
+                k!["material"],
+                "no [[material]] is defined",
+                "add [[material]] with name, youngs_modulus, poisson and density",
             );
         }
-        if !(m.poisson > -1.0 && m.poisson < 0.5) {
-            pr.fix(
-                k!["material", i, "poisson"],
-                format!("poisson must lie in (-1, 0.5), got {}", m.poisson),
-                "glass is about 0.25, steel 0.3",
-            );
-        }
-        match (m.youngs_modulus, m.rigid) {
-            (Some(_), true) => pr.fix(
-                k!["material", i, "rigid"],
-                format!(
-                    "material \"{}\" is rigid and also has a youngs_modulus",
-                    m.name
-                ),
-                "remove one of the two",
-            ),
-            (None, false) => pr.fix(
-                k!["material", i, "name"],
-                format!("material \"{}\" has no youngs_modulus", m.name),
-                "add youngs_modulus (Pa), or rigid = true for a wall material",
-            ),
-            (Some(e), false) => {
-                pr.positive(k!["material", i, "youngs_modulus"], e, "youngs_modulus");
+        for (i, m) in case.materials.iter().enumerate() {
+            if material_index.insert(m.name.as_str(), i as u16).is_some() {
+                pr.fix(
+                    k!["material", i, "name"],
+                    format!("material name \"{}\" is used twice", m.name),
+                    "give each [[material]] its own name",
+                );
             }
-            (None, true) => {}
+            if !(m.poisson > -1.0 && m.poisson < 0.5) {
+                pr.fix(
+                    k!["material", i, "poisson"],
+                    format!("poisson must lie in (-1, 0.5), got {}", m.poisson),
+                    "glass is about 0.25, steel 0.3",
+                );
+            }
+            match (m.youngs_modulus, m.rigid) {
+                (Some(_), true) => pr.fix(
+                    k!["material", i, "rigid"],
+                    format!(
+                        "material \"{}\" is rigid and also has a youngs_modulus",
+                        m.name
+                    ),
+                    "remove one of the two",
+                ),
+                (None, false) => pr.fix(
+                    k!["material", i, "name"],
+                    format!("material \"{}\" has no youngs_modulus", m.name),
+                    "add youngs_modulus (Pa), or rigid = true for a wall material",
+                ),
+                (Some(e), false) => {
+                    pr.positive(k!["material", i, "youngs_modulus"], e, "youngs_modulus");
+                }
+                (None, true) => {}
+            }
+            if let Some(d) = m.density {
+                pr.positive(k!["material", i, "density"], d, "density");
+            }
+            materials.push(Material {
+                name: m.name.clone(),
+                youngs_modulus: m.youngs_modulus,
+                poisson: m.poisson,
+                density: m.density,
+            });
         }
-        if let Some(d) = m.density {
-            pr.positive(k!["material", i, "density"], d, "density");
+        Self {
+            list: materials,
+            index: material_index,
+            names: case.materials.iter().map(|m| m.name.as_str()).collect(),
         }
-        materials.push(Material {
-            name: m.name.clone(),
-            youngs_modulus: m.youngs_modulus,
-            poisson: m.poisson,
-            density: m.density,
-        });
     }
-    let n_mat = materials.len();
-    let lookup = |pr: &mut Problems, path: Vec<KeySeg>, name: &str| -> Option<u16> {
-        let found = material_index.get(name).copied();
+
+    /// The id of material `name`, or a problem at `path`.
+    fn lookup(&self, pr: &mut Problems, path: Vec<KeySeg>, name: &str) -> Option<u16> {
+        let found = self.index.get(name).copied();
         if found.is_none() {
-            let known: Vec<&str> = case.materials.iter().map(|m| m.name.as_str()).collect();
             pr.fix(
                 path,
                 format!("unknown material \"{name}\""),
-                format!("use one of {known:?}, or add a [[material]] named \"{name}\""),
+                format!(
+                    "use one of {:?}, or add a [[material]] named \"{name}\"",
+                    self.names
+                ),
             );
         }
         found
-    };
+    }
+}
 
-    // Force laws: the parts, their [model] keys, and each [[pair]]'s keys.
-    let parts = model_parts(&mut pr, &case.model);
-    let model_keys = parts.map(|p| model_values(&mut pr, &case.model, &p));
-
-    // Pairs.
+/// `[[pair]]`: each pair's entry index and the selected parts' keys, by material pair.
+fn pair_entries(
+    pr: &mut Problems,
+    case: &CaseFile,
+    materials: &Materials,
+    parts: Option<&PartNames>,
+) -> PairTable<Option<(usize, Values)>> {
+    let n_mat = materials.list.len();
     let mut pairs: PairTable<Option<(usize, Values)>> = PairTable::new(n_mat, None);
     for (i, p) in case.pairs.iter().enumerate() {
-        let a = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[0]);
-        let b = lookup(&mut pr, k!["pair", i, "materials"], &p.materials[1]);
-        let values = parts.map(|parts| pair_values(&mut pr, i, &p.keys, &parts));
+        let a = materials.lookup(pr, k!["pair", i, "materials"], &p.materials[0]);
+        let b = materials.lookup(pr, k!["pair", i, "materials"], &p.materials[1]);
+        let values = parts.map(|parts| pair_values(pr, i, &p.keys, parts));
         if let (Some(a), Some(b)) = (a, b) {
             if pairs.get(a as usize, b as usize).is_some() {
                 pr.fix(
@@ -269,7 +373,17 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         }
     }
 
-    // Walls.
+    pairs
+}
+
+/// `[[wall]]`: shapes, materials and motions, with the wall index by name and the warnings
+/// the shapes raise.
+fn build_walls<'a>(
+    pr: &mut Problems,
+    case: &'a CaseFile,
+    file: &Path,
+    materials: &Materials,
+) -> (Vec<Wall>, HashMap<&'a str, usize>, Vec<String>) {
     let mut warnings = Vec::new();
     let mut walls = Vec::new();
     let mut wall_index: HashMap<&str, usize> = HashMap::new();
@@ -281,11 +395,10 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 "give each [[wall]] its own name",
             );
         }
-        let material = lookup(&mut pr, k!["wall", i, "material"], &w.material);
-        if let (Some(shape), Some(material)) =
-            (wall_shape(&mut pr, i, w, file, &mut warnings), material)
+        let material = materials.lookup(pr, k!["wall", i, "material"], &w.material);
+        if let (Some(shape), Some(material)) = (wall_shape(pr, i, w, file, &mut warnings), material)
         {
-            let motion = wall_motion(&mut pr, i, w, &shape);
+            let motion = wall_motion(pr, i, w, &shape);
             walls.push(Wall::new(w.name.clone(), shape, material, motion));
         }
     }
@@ -293,15 +406,27 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         w.set_time(0.0);
     }
 
-    // Particles.
+    (walls, wall_index, warnings)
+}
+
+/// `[[particles]]`: every group's spheres, with the group each came from.
+fn build_particles(
+    pr: &mut Problems,
+    case: &CaseFile,
+    file: &Path,
+    materials: &Materials,
+    walls: &[Wall],
+    wall_index: &HashMap<&str, usize>,
+) -> (Vec<ParticleInit>, Vec<usize>) {
+    let sim = &case.simulation;
     let mut particles: Vec<ParticleInit> = Vec::new();
     let mut group_of: Vec<usize> = Vec::new();
     for (g, group) in case.particles.iter().enumerate() {
-        let Some(material) = lookup(&mut pr, k!["particles", g, "material"], &group.material)
+        let Some(material) = materials.lookup(pr, k!["particles", g, "material"], &group.material)
         else {
             continue;
         };
-        let m = &materials[material as usize];
+        let m = &materials.list[material as usize];
         if m.youngs_modulus.is_none() {
             pr.fix(
                 k!["particles", g, "material"],
@@ -320,29 +445,37 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             );
         }
         let added = particle_group(
-            &mut pr,
-            g,
-            group,
-            material,
-            sim.seed,
-            &particles,
-            &walls,
-            &wall_index,
-            case,
-            file,
+            pr, g, group, material, sim.seed, &particles, walls, wall_index, case, file,
         );
         group_of.extend(std::iter::repeat_n(g, added.len()));
         particles.extend(added);
     }
-    if !pr.list.is_empty() {
-        return Err(fail(pr.list));
-    }
+    (particles, group_of)
+}
 
-    // Which pairs meet, and are they all defined?
+/// The material pairs that can meet (particle-particle and particle-wall), each with its
+/// nominal and smallest sizes and the counts and smallest radii of the particle materials.
+struct Meeting {
+    uses: PairTable<Option<PairUse>>,
+    /// `(a, b, R*, m*)` at the smallest radii.
+    min_sizes: Vec<(usize, usize, f64, f64)>,
+    count_of: Vec<usize>,
+    radius_min: Vec<f64>,
+}
+
+/// Which pairs meet, and are they all defined?
+fn pair_uses(
+    pr: &mut Problems,
+    materials: &[Material],
+    pairs: &PairTable<Option<(usize, Values)>>,
+    particles: &[ParticleInit],
+    walls: &[Wall],
+) -> Meeting {
+    let n_mat = materials.len();
     let mut count_of = vec![0usize; n_mat];
     let mut radius_sum = vec![0.0; n_mat];
     let mut radius_min = vec![f64::INFINITY; n_mat];
-    for p in &particles {
+    for p in particles {
         count_of[p.material as usize] += 1;
         radius_sum[p.material as usize] += p.radius;
         radius_min[p.material as usize] = radius_min[p.material as usize].min(p.radius);
@@ -351,7 +484,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     wall_materials.sort_unstable();
     wall_materials.dedup();
     let mut uses: PairTable<Option<PairUse>> = PairTable::new(n_mat, None);
-    let mut min_sizes: Vec<(usize, usize, f64, f64)> = Vec::new(); // (a, b, R*, m*) at the smallest radii
+    let mut min_sizes: Vec<(usize, usize, f64, f64)> = Vec::new();
     let nominal = |a: usize| -> (f64, f64) {
         let r = radius_sum[a] / count_of[a] as f64;
         (r, sphere_mass(materials[a].density.unwrap_or(f64::NAN), r))
@@ -384,7 +517,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 continue;
             }
             let Some((entry, keys)) = pairs.get(a, b).clone() else {
-                missing(&mut pr, a, b, "particle-particle");
+                missing(pr, a, b, "particle-particle");
                 continue;
             };
             let ((ra, ma), (rb, mb)) = (nominal(a), nominal(b));
@@ -410,7 +543,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 continue;
             }
             let Some((entry, keys)) = pairs.get(a, w).clone() else {
-                missing(&mut pr, a, w, "particle-wall");
+                missing(pr, a, w, "particle-wall");
                 continue;
             };
             let (ra, ma) = nominal(a);
@@ -428,25 +561,24 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             min_sizes.push((a, w, ra, ma));
         }
     }
-    if !pr.list.is_empty() {
-        return Err(fail(pr.list));
+    Meeting {
+        uses,
+        min_sizes,
+        count_of,
+        radius_min,
     }
+}
 
-    let (impact_velocity, estimated) = match sim.impact_velocity {
-        Some(v) => (v, false),
-        None => (estimate_impact_velocity(gravity, &particles, &walls), true),
-    };
-    let (Some(parts), Some(keys)) = (parts, model_keys) else {
-        return Err(fail(pr.list));
-    };
-    let spec = ModelSpec {
-        parts,
-        clip_tensile: case.model.clip_tensile,
-        keys,
-        impact_velocity,
-    };
-    let laws = match build_laws(&spec, &materials, &uses, Some((sim.integrator, sim.dt))) {
-        Ok(laws) => laws,
+/// The contact laws of every pair that can meet, built once; a part's error names its key.
+fn force_laws(
+    pr: &mut Problems,
+    sim: &SimulationSection,
+    spec: &ModelSpec,
+    materials: &[Material],
+    uses: &PairTable<Option<PairUse>>,
+) -> Option<BuiltLaws> {
+    match build_laws(spec, materials, uses, Some((sim.integrator, sim.dt))) {
+        Ok(laws) => Some(laws),
         Err(e) => {
             let key = match (&e.error.key, e.entry) {
                 (ErrorKey::Model(key), _) => k!["model", *key],
@@ -454,17 +586,33 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
                 (ErrorKey::Pair(_), None) => k!["pair"],
             };
             pr.add(key, e.to_string(), e.error.fix.clone());
-            return Err(fail(pr.list));
+            None
         }
-    };
+    }
+}
 
-    // Time step (SPEC section 6).
+/// The time-step limits of SPEC section 6 (Rayleigh time, contact time) and the tunnelling
+/// limit, checked against `dt` unless `allow_large_dt`.
+fn time_step(
+    pr: &mut Problems,
+    sim: &SimulationSection,
+    laws: &BuiltLaws,
+    materials: &[Material],
+    meeting: &Meeting,
+    (impact_velocity, estimated): (f64, bool),
+) -> TimeStepReport {
+    let Meeting {
+        min_sizes,
+        count_of,
+        radius_min,
+        ..
+    } = meeting;
     let (rayleigh, contact_time) = time_scales(
-        &laws,
-        &materials,
-        &min_sizes,
-        &count_of,
-        &radius_min,
+        laws,
+        materials,
+        min_sizes,
+        count_of,
+        radius_min,
         impact_velocity,
     );
     let limit = (contact_time / MIN_STEPS_PER_CONTACT)
@@ -509,7 +657,23 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         );
     }
 
-    // The integrator's own restitution error (e.g. forward Euler adding energy).
+    TimeStepReport {
+        rayleigh,
+        contact_time,
+        limit,
+        impact_velocity,
+        impact_velocity_estimated: estimated,
+    }
+}
+
+/// The integrator's own restitution error (e.g. forward Euler adding energy), as warnings.
+fn integrator_warnings(
+    sim: &SimulationSection,
+    laws: &BuiltLaws,
+    materials: &[Material],
+    impact_velocity: f64,
+    warnings: &mut Vec<String>,
+) {
     for summary in &laws.summaries {
         let Some(e_dt) = summary.restitution_at_dt else {
             continue;
@@ -529,13 +693,16 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             ));
         }
     }
+}
 
-    // Initial overlaps.
-    if !sim.allow_initial_overlap {
-        initial_overlaps(&mut pr, &particles, &group_of, &walls);
-    }
-
-    // Domain.
+/// The domain: given, or derived from the walls; every particle must start inside it.
+fn domain(
+    pr: &mut Problems,
+    sim: &SimulationSection,
+    walls: &[Wall],
+    particles: &[ParticleInit],
+    group_of: &[usize],
+) -> Option<Domain> {
     let domain = match &sim.domain {
         Some(d) => {
             let (min, max) = (Vec3::from_array(d.min), Vec3::from_array(d.max));
@@ -549,7 +716,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             Some(Domain { min, max })
         }
         None => derived_domain(
-            &walls,
+            walls,
             particles.iter().map(|p| p.radius).fold(0.0, f64::max),
         ),
     };
@@ -571,11 +738,15 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         );
     }
 
-    // Meshes against the particles: a unit mix-up or a misplaced mesh.
+    domain
+}
+
+/// Meshes against the particles: a unit mix-up or a misplaced mesh.
+fn mesh_placement(pr: &mut Problems, case: &CaseFile, walls: &[Wall], particles: &[ParticleInit]) {
     if !particles.is_empty() {
         let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
         let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
-        for p in &particles {
+        for p in particles {
             lo = lo.min(p.position - Vec3::splat(p.radius));
             hi = hi.max(p.position + Vec3::splat(p.radius));
         }
@@ -609,8 +780,15 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
             }
         }
     }
+}
 
-    // Output.
+/// The walls the drum-level observables refer to: `(shell walls, end wall)`.
+fn output_roles(
+    pr: &mut Problems,
+    case: &CaseFile,
+    walls: &[Wall],
+    wall_index: &HashMap<&str, usize>,
+) -> (Vec<usize>, Option<usize>) {
     let shell_walls: Vec<usize> = match &case.output.shell_walls {
         Some(names) => names
             .iter()
@@ -651,6 +829,17 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         None => walls.iter().position(|w| matches!(w.shape, Shape::Disc(_))),
     };
 
+    (shell_walls, end_wall)
+}
+
+/// `[neighbor]`: the skin (default from the impact speed) and the cell size.
+fn neighbor_settings(
+    pr: &mut Problems,
+    case: &CaseFile,
+    radius_min: &[f64],
+    impact_velocity: f64,
+) -> NeighborSettings {
+    let sim = &case.simulation;
     let skin = case.neighbor.skin.unwrap_or_else(|| {
         let r = radius_min
             .iter()
@@ -669,44 +858,11 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     if let Some(c) = case.neighbor.cell_size {
         pr.positive(k!["neighbor", "cell_size"], c, "cell_size");
     }
-    if !pr.list.is_empty() {
-        return Err(fail(pr.list));
+    NeighborSettings {
+        skin,
+        cell_size: case.neighbor.cell_size,
+        sort_interval: case.neighbor.sort_interval,
     }
-
-    Ok(Scene {
-        source: file.to_path_buf(),
-        dt: sim.dt,
-        duration: sim.duration,
-        integrator: sim.integrator,
-        gravity,
-        output_every: sim.output_every,
-        vtk_every: sim.vtk_every,
-        checkpoint_every: case.output.checkpoint_every,
-        seed: sim.seed,
-        model: spec,
-        materials,
-        pair_uses: uses,
-        laws,
-        particles,
-        walls,
-        neighbor: NeighborSettings {
-            skin,
-            cell_size: case.neighbor.cell_size,
-            sort_interval: case.neighbor.sort_interval,
-        },
-        domain,
-        max_overlap_ratio,
-        end_wall,
-        shell_walls,
-        time_step: TimeStepReport {
-            rayleigh,
-            contact_time,
-            limit,
-            impact_velocity,
-            impact_velocity_estimated: estimated,
-        },
-        warnings,
-    })
 }
 
 /// Keys each wall kind takes, for the message about a key that does not belong.
