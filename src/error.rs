@@ -6,6 +6,8 @@ use std::path::PathBuf;
 /// A run that had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    #[error("{what} could not insert or remove spheres: {detail}")]
+    Flow { what: String, detail: String },
     #[error(
         "particle {id} has a non-finite position or velocity at step {step} (t = {time:.6} s). \
          Likely cause: the time step is too large for the stiffness, so contacts gain energy \

@@ -49,6 +49,15 @@ impl Rng {
         lo + (hi - lo) * self.uniform()
     }
 
+    /// Standard normal (Box-Muller from two uniforms; the second value is not kept, so the
+    /// state stays four words).
+    pub fn normal(&mut self) -> f64 {
+        // 1 - u lies in (0, 1], so its logarithm is finite.
+        let u = 1.0 - self.uniform();
+        let v = self.uniform();
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+
     /// The four state words (for checkpoints).
     pub fn state(&self) -> [u64; 4] {
         self.s

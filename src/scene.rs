@@ -90,6 +90,11 @@ pub struct Scene {
     /// Things that are allowed but probably not what the user wants, each naming the cause
     /// and the fix; printed by `tumble check` and `tumble run`.
     pub warnings: Vec<String>,
+    /// What the user should know that is not a problem (a layered fill's solid fraction);
+    /// printed by `tumble check` and `tumble run`.
+    pub notes: Vec<String>,
+    /// Factories and outlets ([`crate::flow`]); empty for a closed system.
+    pub flow: crate::flow::Flow,
 }
 
 impl Scene {
@@ -148,9 +153,8 @@ impl Scene {
             max_overlap_ratio: self.max_overlap_ratio,
             particle_densities: (0..self.materials.len() as u16)
                 .map(|m| {
-                    self.particles
-                        .iter()
-                        .any(|p| p.material == m)
+                    let made = self.flow.factories.iter().any(|f| f.material == m);
+                    (made || self.particles.iter().any(|p| p.material == m))
                         .then(|| self.density(m))
                 })
                 .collect(),

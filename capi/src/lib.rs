@@ -433,6 +433,7 @@ pub unsafe extern "C" fn tumble_write_checkpoint(
         let checkpoint = Checkpoint {
             simulation: sim.sim.save_state(),
             outputs: OutputState::default(),
+            flow: Default::default(),
         };
         checkpoint::write(Path::new(path), &checkpoint).map_err(checkpoint_error)
     })

@@ -874,6 +874,9 @@ fn run_command(args: RunArgs) -> ExitCode {
         }
     };
     let steps = scene.steps();
+    for n in &scene.notes {
+        eprintln!("note: {n}");
+    }
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -943,6 +946,9 @@ fn run_outcome(
                 (&summary.skipped_checkpoint, &summary.resumed_from)
             {
                 eprintln!("warning: {skipped}; resumed from {}", from.display());
+            }
+            for line in &summary.flow {
+                eprintln!("warning: {line}");
             }
             if let Some(c) = &summary.stopped {
                 eprintln!(

@@ -280,6 +280,9 @@ pub fn check_report(scene: &Scene) -> String {
             d.max.to_array()
         );
     }
+    for n in &scene.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
     for w in &scene.warnings {
         let _ = writeln!(s, "\nwarning: {w}");
     }

@@ -7,6 +7,7 @@ pub mod layer;
 pub mod mixing;
 pub mod plots;
 pub mod repose;
+pub mod rtd;
 pub mod series;
 pub mod snapshot;
 pub mod stats;

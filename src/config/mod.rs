@@ -5,7 +5,14 @@
 //! before it gives up, and reports each with the file, the line, the key, what is wrong and how
 //! to fix it.
 
+/// `k!["wall", 2, "radius"]` is the key path `wall[2].radius`.
+macro_rules! k {
+    ($($seg:expr),* $(,)?) => { vec![$(KeySeg::from($seg)),*] };
+}
+
+mod flow;
 mod schema;
+mod sizes;
 mod validate;
 
 pub use schema::*;

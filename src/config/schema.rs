@@ -23,6 +23,10 @@ pub struct CaseFile {
     pub particles: Vec<ParticleGroup>,
     #[serde(rename = "wall", default)]
     pub walls: Vec<WallEntry>,
+    #[serde(rename = "factory", default)]
+    pub factories: Vec<FactoryEntry>,
+    #[serde(rename = "outlet", default)]
+    pub outlets: Vec<OutletEntry>,
     #[serde(default)]
     pub output: OutputSection,
 }
@@ -164,6 +168,10 @@ pub struct ParticleGroup {
     pub radius: Option<f64>,
     /// Fill: radii uniform in `[min, max]`.
     pub radius_range: Option<[f64; 2]>,
+    /// Fill: radii from a normal, log-normal or sieve distribution.
+    pub radius_distribution: Option<DistributionEntry>,
+    /// Fill: `"random"` (default) or `"layers"` (a dense bed from the bottom up).
+    pub method: Option<FillMethodEntry>,
     /// Fill: number of spheres.
     pub count: Option<usize>,
     /// Fill: where to put them.
@@ -191,6 +199,90 @@ pub struct ParticleGroup {
     pub file: Option<String>,
 }
 
+/// `[[factory]]`: spheres inserted over a time window.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FactoryEntry {
+    pub name: String,
+    pub material: String,
+    pub radius: Option<f64>,
+    pub radius_range: Option<[f64; 2]>,
+    pub radius_distribution: Option<DistributionEntry>,
+    /// Spheres per second.
+    pub rate: Option<f64>,
+    /// Kilograms per second.
+    pub mass_rate: Option<f64>,
+    /// Start of the window, s (default 0).
+    pub start: Option<f64>,
+    /// End of the window, s (default: the run's end).
+    pub end: Option<f64>,
+    pub region: RegionEntry,
+    pub velocity: Option<[f64; 3]>,
+    /// Half-width of a uniform spread added to each velocity component, m/s.
+    pub velocity_spread: Option<f64>,
+    /// Seconds between insertions (default 0.01).
+    pub interval: Option<f64>,
+    pub seed: Option<u64>,
+    pub tag: Option<u32>,
+}
+
+/// `[[outlet]]`: spheres whose centre enters the region are removed.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutletEntry {
+    pub name: String,
+    pub region: RegionEntry,
+    /// Seconds between checks (default 0.001): the resolution of the residence times.
+    pub interval: Option<f64>,
+}
+
+/// `method = "random" | "layers"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FillMethodEntry {
+    Random,
+    Layers,
+}
+
+/// `radius_distribution = { kind = "normal" | "log_normal" | "sieve", ... }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistributionEntry {
+    pub kind: DistributionKind,
+    /// Normal and log-normal: whether the density is of number or of mass.
+    pub by: Option<BasisEntry>,
+    /// Normal: mean radius, m.
+    pub mean_radius: Option<f64>,
+    /// Normal: standard deviation of the radius, m.
+    pub std_radius: Option<f64>,
+    /// Log-normal: median radius, m.
+    pub median_radius: Option<f64>,
+    /// Log-normal: geometric standard deviation (> 1).
+    pub geometric_std: Option<f64>,
+    /// Normal and log-normal: truncation bounds, m.
+    pub min_radius: Option<f64>,
+    pub max_radius: Option<f64>,
+    /// Sieve: class edges as diameters (apertures), m, ascending.
+    pub sieve_diameters: Option<Vec<f64>>,
+    /// Sieve: each class's mass fraction (one fewer than the edges), summing to 1.
+    pub mass_fractions: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistributionKind {
+    Normal,
+    LogNormal,
+    Sieve,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BasisEntry {
+    Number,
+    Mass,
+}
+
 /// `region = { kind = "box" | "cylinder" | "inside_wall", ... }`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -202,6 +294,8 @@ pub struct RegionEntry {
     pub axis: Option<[f64; 3]>,
     pub radius: Option<f64>,
     pub length: Option<f64>,
+    /// `disc`: the normal of its plane.
+    pub normal: Option<[f64; 3]>,
     /// `inside_wall`: the name of a cylinder wall whose interior is filled.
     pub wall: Option<String>,
 }
@@ -212,6 +306,10 @@ pub enum RegionKind {
     Box,
     Cylinder,
     InsideWall,
+    /// An inlet disc (factories): `centre`, `normal`, `radius`; centres lie in its plane.
+    Disc,
+    /// An inlet rectangle (factories): a box whose `min` and `max` agree on one axis.
+    Rectangle,
 }
 
 /// `split = { point = [...], normal = [...], tags = [behind, in_front] }`, or with

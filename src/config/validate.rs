@@ -6,7 +6,7 @@ use crate::Vec3;
 use crate::contact::axes::Elastic;
 use crate::contact::part::{self, Axis, ErrorKey, Given, Values};
 use crate::contact::select::{self, BuiltLaws, ModelSpec, PairUse, PartNames, build_laws};
-use crate::insert::{self, Fill, RadiusSpec, Region, TagRule};
+use crate::insert::{self, Fill, FillMethod, Region, TagRule};
 use crate::kinematics::{Motion, Rotation};
 use crate::material::{
     Material, PairTable, effective_mass, effective_radius, rayleigh_time, sphere_inertia,
@@ -47,19 +47,21 @@ impl From<usize> for KeySeg {
     }
 }
 
-/// `k!["wall", 2, "radius"]` is the key path `wall[2].radius`.
-macro_rules! k {
-    ($($seg:expr),* $(,)?) => { vec![$(KeySeg::from($seg)),*] };
-}
-
-/// Collects problems with their lines.
-struct Problems<'a> {
+/// Collects problems with their lines, and notes for the user.
+pub(super) struct Problems<'a> {
     text: &'a str,
     list: Vec<CaseProblem>,
+    /// What the user should know but is not wrong (a layered fill's solid fraction).
+    pub(super) notes: Vec<String>,
 }
 
 impl Problems<'_> {
-    fn add(&mut self, path: Vec<KeySeg>, message: impl Into<String>, fix: Option<String>) {
+    pub(super) fn add(
+        &mut self,
+        path: Vec<KeySeg>,
+        message: impl Into<String>,
+        fix: Option<String>,
+    ) {
         self.list.push(CaseProblem {
             key: key_string(&path),
             line: locate(self.text, &path),
@@ -68,12 +70,17 @@ impl Problems<'_> {
         });
     }
 
-    fn fix(&mut self, path: Vec<KeySeg>, message: impl Into<String>, fix: impl Into<String>) {
+    pub(super) fn fix(
+        &mut self,
+        path: Vec<KeySeg>,
+        message: impl Into<String>,
+        fix: impl Into<String>,
+    ) {
         self.add(path, message, Some(fix.into()));
     }
 
     /// Requires `v > 0` and finite.
-    fn positive(&mut self, path: Vec<KeySeg>, v: f64, what: &str) -> bool {
+    pub(super) fn positive(&mut self, path: Vec<KeySeg>, v: f64, what: &str) -> bool {
         if v.is_finite() && v > 0.0 {
             true
         } else {
@@ -87,7 +94,7 @@ impl Problems<'_> {
     }
 
     /// Requires a finite vector of non-zero length; returns it normalised.
-    fn direction(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
+    pub(super) fn direction(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
         let d = Vec3::from_array(v);
         if d.is_finite() && d.length() > 0.0 {
             Some(d.normalize())
@@ -101,7 +108,7 @@ impl Problems<'_> {
         }
     }
 
-    fn finite_point(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
+    pub(super) fn finite_point(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
         let p = Vec3::from_array(v);
         if p.is_finite() {
             Some(p)
@@ -115,7 +122,12 @@ impl Problems<'_> {
         }
     }
 
-    fn required<T: Copy>(&mut self, path: Vec<KeySeg>, v: Option<T>, what: &str) -> Option<T> {
+    pub(super) fn required<T: Copy>(
+        &mut self,
+        path: Vec<KeySeg>,
+        v: Option<T>,
+        what: &str,
+    ) -> Option<T> {
         if v.is_none() {
             self.fix(
                 path,
@@ -137,6 +149,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     let mut pr = Problems {
         text,
         list: Vec::new(),
+        notes: Vec::new(),
     };
     let fail = |list: Vec<CaseProblem>| CaseError {
         file: file.to_path_buf(),
@@ -151,16 +164,31 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     let (walls, wall_index, mut warnings) = build_walls(&mut pr, case, file, &materials);
     let (particles, group_of) =
         build_particles(&mut pr, case, file, &materials, &walls, &wall_index);
+    let flow = super::flow::build_flow(
+        &mut pr,
+        &super::flow::FlowContext {
+            case,
+            materials: &materials,
+            walls: &walls,
+            wall_index: &wall_index,
+        },
+    );
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
-    let meeting = pair_uses(&mut pr, &materials.list, &pairs, &particles, &walls);
+    // The spheres the factories will make count for the pairs, the step and the neighbours.
+    let everyone: Vec<ParticleInit> = particles
+        .iter()
+        .copied()
+        .chain(super::flow::stand_ins(&flow))
+        .collect();
+    let meeting = pair_uses(&mut pr, &materials.list, &pairs, &everyone, &walls);
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
     let (impact_velocity, estimated) = match sim.impact_velocity {
         Some(v) => (v, false),
-        None => (estimate_impact_velocity(gravity, &particles, &walls), true),
+        None => (estimate_impact_velocity(gravity, &everyone, &walls), true),
     };
     let (Some(parts), Some(keys)) = (parts, model_keys) else {
         return Err(fail(pr.list));
@@ -187,6 +215,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         initial_overlaps(&mut pr, &particles, &group_of, &walls);
     }
     let domain = domain(&mut pr, sim, &walls, &particles, &group_of);
+    inlets_in_domain(&mut pr, &flow, domain.as_ref());
     mesh_placement(&mut pr, case, &walls, &particles);
     let (shell_walls, end_wall) = output_roles(&mut pr, case, &walls, &wall_index);
     let neighbor = neighbor_settings(&mut pr, case, &meeting.radius_min, impact_velocity);
@@ -217,7 +246,40 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         shell_walls,
         time_step,
         warnings,
+        notes: pr.notes,
+        flow,
     })
+}
+
+/// Every factory's region lies inside the domain (a sphere inserted outside would stop the
+/// run).
+fn inlets_in_domain(pr: &mut Problems, flow: &crate::flow::Flow, domain: Option<&Domain>) {
+    let Some(d) = domain else { return };
+    for (i, f) in flow.factories.iter().enumerate() {
+        let lo = Vec3::new(
+            f.region.extent(Vec3::X).0,
+            f.region.extent(Vec3::Y).0,
+            f.region.extent(Vec3::Z).0,
+        );
+        let hi = Vec3::new(
+            f.region.extent(Vec3::X).1,
+            f.region.extent(Vec3::Y).1,
+            f.region.extent(Vec3::Z).1,
+        );
+        if !(d.contains(lo) && d.contains(hi)) {
+            pr.fix(
+                k!["factory", i, "region"],
+                format!(
+                    "the region reaches {:?} .. {:?}, outside the domain {:?} .. {:?}",
+                    lo.to_array(),
+                    hi.to_array(),
+                    d.min.to_array(),
+                    d.max.to_array()
+                ),
+                "move the inlet inside the walls, or widen [simulation] domain",
+            );
+        }
+    }
 }
 
 /// `[simulation]`: the step, the duration, the output interval, gravity, the impact speed and
@@ -266,8 +328,8 @@ fn simulation_values(pr: &mut Problems, sim: &SimulationSection) -> (Vec3, f64) 
 }
 
 /// The materials, by name.
-struct Materials<'a> {
-    list: Vec<Material>,
+pub(super) struct Materials<'a> {
+    pub(super) list: Vec<Material>,
     index: HashMap<&'a str, u16>,
     names: Vec<&'a str>,
 }
@@ -336,7 +398,7 @@ impl<'a> Materials<'a> {
     }
 
     /// The id of material `name`, or a problem at `path`.
-    fn lookup(&self, pr: &mut Problems, path: Vec<KeySeg>, name: &str) -> Option<u16> {
+    pub(super) fn lookup(&self, pr: &mut Problems, path: Vec<KeySeg>, name: &str) -> Option<u16> {
         let found = self.index.get(name).copied();
         if found.is_none() {
             pr.fix(
@@ -1233,8 +1295,14 @@ fn particle_group(
     } else if is_list {
         listed_particles(pr, g, group, material)
     } else {
+        let gravity = Vec3::from_array(case.simulation.gravity);
         let place = Placement {
             scene_seed,
+            up: if gravity.length() > 0.0 && gravity.is_finite() {
+                -gravity.normalize()
+            } else {
+                Vec3::Y
+            },
             existing,
             walls,
             wall_index,
@@ -1253,8 +1321,10 @@ fn keys_of_other_kinds(
     is_fill: bool,
     is_list: bool,
 ) {
-    let fill_only: [(&str, bool); 5] = [
+    let fill_only: [(&str, bool); 7] = [
         ("radius_range", group.radius_range.is_some()),
+        ("radius_distribution", group.radius_distribution.is_some()),
+        ("method", group.method.is_some()),
         ("seed", group.seed.is_some()),
         ("split", group.split.is_some()),
         ("velocity", group.velocity.is_some()),
@@ -1397,6 +1467,8 @@ fn list_radii(pr: &mut Problems, g: usize, group: &ParticleGroup, n: usize) -> O
 /// walls (by name) and the case (for regions that name them).
 struct Placement<'a> {
     scene_seed: u64,
+    /// Against gravity (`+y` without gravity): where a layered fill builds up to.
+    up: Vec3,
     existing: &'a [ParticleInit],
     walls: &'a [Wall],
     wall_index: &'a HashMap<&'a str, usize>,
@@ -1426,7 +1498,13 @@ fn filled_particles(
         );
         return Vec::new();
     }
-    let radius = fill_radius(pr, g, group);
+    let radius = super::sizes::size_distribution(
+        pr,
+        k!["particles", g],
+        group.radius,
+        group.radius_range,
+        group.radius_distribution.as_ref(),
+    );
     let Some(region_entry) = pr.required(
         k!["particles", g],
         group.region.as_ref(),
@@ -1436,11 +1514,10 @@ fn filled_particles(
     };
     let region = fill_region(
         pr,
-        g,
+        k!["particles", g, "region"],
         region_entry,
-        place.walls,
-        place.wall_index,
-        place.case,
+        (place.walls, place.wall_index, place.case),
+        None,
     );
     let tag = group.tag.unwrap_or(0);
     let tags = match &group.split {
@@ -1451,9 +1528,14 @@ fn filled_particles(
     let (Some(radius), Some(region)) = (radius, region) else {
         return Vec::new();
     };
+    let method = match group.method {
+        Some(FillMethodEntry::Layers) => FillMethod::Layers { up: place.up },
+        _ => FillMethod::Random,
+    };
     let request = Fill {
         count,
         radius,
+        method,
         region,
         material,
         tags,
@@ -1463,39 +1545,20 @@ fn filled_particles(
             .unwrap_or(place.scene_seed.wrapping_add(g as u64)),
     };
     match insert::fill(&request, place.existing, place.walls) {
-        Ok(p) => p,
+        Ok(p) => {
+            if let FillMethod::Layers { up } = method
+                && let Some(phi) = insert::solid_fraction_below_top(&region, &p, up)
+            {
+                pr.notes.push(format!(
+                    "particles[{g}]: {} spheres filled in layers, solid fraction {phi:.3} below the top of the highest (before settling)",
+                    p.len()
+                ));
+            }
+            p
+        }
         Err(e) => {
             pr.add(k!["particles", g, "count"], e.to_string(), None);
             Vec::new()
-        }
-    }
-}
-
-/// A fill's `radius` or `radius_range`.
-fn fill_radius(pr: &mut Problems, g: usize, group: &ParticleGroup) -> Option<RadiusSpec> {
-    match (group.radius, group.radius_range) {
-        (Some(r), None) => pr
-            .positive(k!["particles", g, "radius"], r, "radius")
-            .then_some(RadiusSpec::Fixed(r)),
-        (None, Some([a, b])) => {
-            if a > 0.0 && b >= a && b.is_finite() {
-                Some(RadiusSpec::Uniform(a, b))
-            } else {
-                pr.fix(
-                    k!["particles", g, "radius_range"],
-                    format!("radius_range must be [min, max] with 0 < min <= max, got [{a}, {b}]"),
-                    "radius_range = [0.004, 0.006]",
-                );
-                None
-            }
-        }
-        _ => {
-            pr.fix(
-                k!["particles", g],
-                "a fill needs either `radius` or `radius_range`",
-                "add radius = <m>",
-            );
-            None
         }
     }
 }
@@ -1534,16 +1597,68 @@ fn tag_rule(pr: &mut Problems, g: usize, split: &SplitEntry, tag: u32) -> TagRul
     }
 }
 
-fn fill_region(
+/// A region at the key path `base` (`particles[0].region`). `inlet` is the largest radius of
+/// a factory, which may also use the thin inlet kinds (a disc, a rectangle): they are
+/// thickened to one sphere so that centres lie in their plane. `None` for a fill.
+pub(super) fn fill_region(
     pr: &mut Problems,
-    g: usize,
+    base: Vec<KeySeg>,
     r: &RegionEntry,
-    walls: &[Wall],
-    wall_index: &HashMap<&str, usize>,
-    case: &CaseFile,
+    (walls, wall_index, case): (&[Wall], &HashMap<&str, usize>, &CaseFile),
+    inlet: Option<f64>,
 ) -> Option<Region> {
-    let key = |name: &str| k!["particles", g, "region", name];
+    let key = |name: &str| {
+        let mut k = base.to_vec();
+        k.push(KeySeg::from(name));
+        k
+    };
+    let thin = matches!(r.kind, RegionKind::Disc | RegionKind::Rectangle);
+    let Some(r_max) = inlet.or((!thin).then_some(0.0)) else {
+        pr.fix(
+            key("kind"),
+            "a disc or rectangle is an inlet for a [[factory]]; fills and outlets need a volume",
+            "fill a \"box\", a \"cylinder\" or \"inside_wall\"",
+        );
+        return None;
+    };
     match r.kind {
+        RegionKind::Disc => {
+            let centre = pr.required(key("centre"), r.centre, "centre")?;
+            let normal = pr.required(key("normal"), r.normal, "normal")?;
+            let normal = pr.direction(key("normal"), normal)?;
+            let radius = pr.required(key("radius"), r.radius, "radius")?;
+            if !pr.positive(key("radius"), radius, "radius") {
+                return None;
+            }
+            Some(Region::Cylinder {
+                centre: Vec3::from_array(centre),
+                axis: normal,
+                radius,
+                half_length: r_max,
+            })
+        }
+        RegionKind::Rectangle => {
+            let min = Vec3::from_array(pr.required(key("min"), r.min, "min (corner)")?);
+            let max = Vec3::from_array(pr.required(key("max"), r.max, "max (corner)")?);
+            let flat = (0..3).filter(|&a| min[a] == max[a]).count();
+            let ordered = (0..3).all(|a| min[a] <= max[a]);
+            if flat != 1 || !ordered || !(min.is_finite() && max.is_finite()) {
+                pr.fix(
+                    key("max"),
+                    "a rectangle's min and max must agree on exactly one axis (its normal) and \
+                     exceed each other on the two others",
+                    "region = { kind = \"rectangle\", min = [0, -0.05, -0.05], max = [0, 0.05, 0.05] }",
+                );
+                return None;
+            }
+            let thick = Vec3::from_array(std::array::from_fn(|a| {
+                if min[a] == max[a] { r_max } else { 0.0 }
+            }));
+            Some(Region::Box {
+                min: min - thick,
+                max: max + thick,
+            })
+        }
         RegionKind::Box => {
             let min = pr.required(key("min"), r.min, "min (box corner)")?;
             let max = pr.required(key("max"), r.max, "max (box corner)")?;

@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Bumped whenever the payload's layout changes; older files are refused with a clear error.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"TUMBLECK";
 const HEADER: usize = 8 + 4 + 8 + 8;
 
@@ -23,6 +23,8 @@ pub struct Checkpoint {
     pub simulation: SimulationState,
     /// The outputs' state at the checkpoint.
     pub outputs: OutputState,
+    /// The factories' and outlets' state ([`crate::flow`]; version 2 on).
+    pub flow: crate::flow::FlowState,
 }
 
 /// Where the outputs stood: a resumed run cuts them back to this and appends.

@@ -58,6 +58,8 @@ pub struct RunSummary {
     pub skipped_checkpoint: Option<String>,
     /// The checkpoint written when the run was stopped early (see [`RunOptions::stop`]).
     pub stopped: Option<PathBuf>,
+    /// What the factories could not do ([`crate::flow::Flow::report`]).
+    pub flow: Vec<String>,
 }
 
 impl RunSummary {
@@ -191,7 +193,7 @@ pub fn default_observers<'a>(
     let mut list: Vec<Box<dyn Observer + Send + 'a>> = vec![
         Box::new(outputs::OverlapGuard::new(scene.max_overlap_ratio)),
         Box::new(outputs::Timeseries::new(out)),
-        Box::new(outputs::Watch::default()),
+        Box::new(outputs::Watch::new(scene.flow.is_empty())),
         Box::new(outputs::ProgressReport::new(scene.duration, on_progress)),
     ];
     if scene.vtk_every > 0 {
@@ -217,9 +219,11 @@ pub fn run_observed(
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let checkpoints = CheckpointDir::new(out);
     // Resuming: the newest readable checkpoint's state, and where its outputs stood.
+    let mut flow = scene.flow.clone();
     let resumed = if options.resume {
         let (path, checkpoint, skipped) = checkpoints.latest()?;
         sim.restore_state(checkpoint.simulation)?;
+        flow.state = checkpoint.flow;
         Some((path, checkpoint.outputs, skipped))
     } else {
         None
@@ -235,8 +239,11 @@ pub fn run_observed(
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
             sim.step();
-            let sample = (step % scene.output_every == 0 || step == steps)
-                .then(|| observe::sample(sim, &roles));
+            let output = step % scene.output_every == 0 || step == steps;
+            if !flow.is_empty() {
+                flow.apply(sim, step, output)?;
+            }
+            let sample = output.then(|| observe::sample(sim, &roles));
             let info = StepInfo {
                 step,
                 steps,
@@ -258,6 +265,7 @@ pub fn run_observed(
                 let checkpoint = Checkpoint {
                     simulation: sim.save_state(),
                     outputs,
+                    flow: flow.state.clone(),
                 };
                 let path = checkpoints.save(step, &checkpoint)?;
                 if stop {
@@ -269,6 +277,10 @@ pub fn run_observed(
         Ok(())
     });
     let wall_seconds = start.elapsed().as_secs_f64();
+    if !flow.is_empty() {
+        flow.write(out)
+            .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
+    }
     for o in observers.iter_mut() {
         o.end(&sim)?;
     }
@@ -284,6 +296,7 @@ pub fn run_observed(
             .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
         resumed_from: resumed.map(|r| r.0),
         stopped,
+        flow: flow.report(),
     })
 }
 

@@ -154,9 +154,20 @@ impl Observer for OverlapGuard {
 
 /// Stops a blow-up at the output steps (after their row is written, so that it shows): the
 /// health check, and the energy watch of a system without work input.
-#[derive(Default)]
 pub struct Watch {
     energy: Option<super::EnergyWatch>,
+    /// No factory or outlet: the energy balance applies.
+    closed: bool,
+}
+
+impl Watch {
+    /// `closed`: no particles enter or leave, so the energy watch applies.
+    pub fn new(closed: bool) -> Self {
+        Self {
+            energy: None,
+            closed,
+        }
+    }
 }
 
 impl Observer for Watch {
@@ -165,7 +176,8 @@ impl Observer for Watch {
             Some(o) => o
                 .energy_reference
                 .map(|(start, scale)| super::EnergyWatch { start, scale }),
-            None => super::EnergyWatch::new(sim),
+            None if self.closed => super::EnergyWatch::new(sim),
+            None => None,
         };
         Ok(())
     }

@@ -182,3 +182,11 @@ pub fn fresh_path(name: &str) -> std::path::PathBuf {
     let _ = std::fs::remove_file(&path);
     path
 }
+
+/// A validated scene from a case file.
+pub fn scene_from(path: &str) -> Scene {
+    match tumble::config::load(Path::new(path)) {
+        Ok(s) => s,
+        Err(e) => panic!("test case file rejected:\n{e}"),
+    }
+}

@@ -1,0 +1,188 @@
+//! Factories and outlets (issue 23, item 1): the insertion rate, insertion clear of every
+//! sphere and wall, plug-flow residence times, stable ids, determinism and resumption.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+/// A chute without walls or gravity: spheres enter through a disc at x = 0 with velocity
+/// 1 m/s along x, at `rate` per second for 0.5 s, and leave through an outlet box from
+/// x = 0.3 m. Every sphere moves at the same velocity, so none ever touches another: plug flow.
+fn chute(rate: f64, extra: &str) -> String {
+    format!(
+        "[simulation]\ndt = 1e-4\nduration = 0.9\ngravity = [0, 0, 0]\noutput_every = 100\nimpact_velocity = 1.0\n\n\
+         [model]\nnormal = \"hertz\"\nnormal_damping = \"tsuji\"\ntangential = \"mindlin\"\n\n{}{}\
+         [[factory]]\nname = \"feed\"\nmaterial = \"ball\"\nradius = 0.005\nrate = {rate}\nend = 0.5\n\
+         velocity = [1.0, 0, 0]\ninterval = 0.01\n\
+         region = {{ kind = \"disc\", centre = [0, 0, 0], normal = [1, 0, 0], radius = 0.05 }}\n\n\
+         [[outlet]]\nname = \"out\"\ninterval = 0.001\n\
+         region = {{ kind = \"box\", min = [0.3, -1, -1], max = [0.4, 1, 1] }}\n{extra}",
+        material("ball", 1e6, 0.3, 2500.0),
+        pair("ball", "ball", 0.5, 0.5)
+    )
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The rows of a CSV file after its header, split at commas.
+fn rows(path: &Path) -> Vec<Vec<String>> {
+    read(path)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+fn run_case(text: &str, out: &Path) -> tumble::run::RunSummary {
+    let _ = std::fs::remove_dir_all(out);
+    let scene = scene(text);
+    tumble::run::run(&scene, out, 1, |_| {}).unwrap()
+}
+
+#[test]
+fn a_factory_keeps_its_rate_and_never_overlaps() {
+    // 400 spheres/s: 4 per insertion every 10 ms, in a disc that holds about 50.
+    let text = chute(400.0, "");
+    let scene = scene(&text);
+    let mut sim = scene.simulation().unwrap();
+    let mut flow = scene.flow.clone();
+    for step in 1..=scene.steps() {
+        sim.step();
+        let before = sim.particles().len();
+        flow.apply(&mut sim, step, false).unwrap();
+        let p = sim.particles();
+        if p.len() > before {
+            // Just inserted: nothing overlaps (the only contacts a sphere could have).
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let d = (p.position[i] - p.position[j]).length();
+                    assert!(d >= p.radius[i] + p.radius[j], "overlap at step {step}");
+                }
+            }
+        }
+        // The count inserted by t is floor(rate t) to within one insertion's worth (the
+        // factory acts every 10 ms): rate (t - t_last) < 4.
+        let t = sim.time();
+        if t <= 0.5 {
+            let inserted = flow.state.factories[0].inserted as f64;
+            assert!(
+                inserted <= (400.0 * t).ceil() + 1e-9 && inserted >= 400.0 * t - 4.0 - 1e-9,
+                "{inserted} at t = {t}"
+            );
+        }
+    }
+    assert_eq!(flow.state.factories[0].inserted, 200);
+    assert!(flow.report().is_empty(), "{:?}", flow.report());
+}
+
+#[test]
+fn plug_flow_has_the_transit_time_as_its_residence_time() {
+    let out = Path::new("target/test-flow/plug");
+    run_case(&chute(400.0, ""), out);
+    let exits = rows(&out.join("residence.csv"));
+    // Every sphere inserted by 0.5 s has left by 0.9 s.
+    assert_eq!(exits.len(), 200);
+    // Each travels 0.3 m at 1 m/s (centres start in the disc's plane); the outlet looks every
+    // 1 ms, so a residence time lies in [0.3, 0.301] s (plus rounding of t = step dt).
+    let times: Vec<f64> = exits.iter().map(|r| r[7].parse().unwrap()).collect();
+    for &t in &times {
+        assert!((0.3 - 1e-9..=0.301 + 1e-9).contains(&t), "residence {t}");
+    }
+    // Ids: the factory's spheres are 0..200 in insertion order, each leaving once.
+    let mut ids: Vec<u64> = exits.iter().map(|r| r[0].parse().unwrap()).collect();
+    ids.sort_unstable();
+    assert_eq!(ids, (0..200).collect::<Vec<u64>>());
+    // The RTD analysis: mean and variance of the plug.
+    let rtd = tumble::analysis::rtd::analyse(&out.join("residence.csv"))
+        .unwrap()
+        .unwrap();
+    assert!(
+        (0.3 - 1e-9..=0.301 + 1e-9).contains(&rtd.mean),
+        "{}",
+        rtd.mean
+    );
+    assert!(rtd.variance <= 0.001f64.powi(2), "{}", rtd.variance);
+    // flow.csv: the system holds what came in and did not leave.
+    let flow = rows(&out.join("flow.csv"));
+    let last = flow.last().unwrap();
+    assert_eq!(last[1], "200");
+    assert_eq!(last[4], "200");
+    assert_eq!(last[5], "0");
+}
+
+#[test]
+fn a_crowded_inlet_reports_its_shortfall() {
+    // 40 000 spheres/s is 400 per insertion into a disc that holds about 50.
+    let summary = run_case(&chute(40_000.0, ""), Path::new("target/test-flow/crowded"));
+    assert_eq!(summary.flow.len(), 1, "{:?}", summary.flow);
+    let line = &summary.flow[0];
+    for part in ["factory \"feed\"", "behind", "Fix:"] {
+        assert!(line.contains(part), "{part} not in {line}");
+    }
+}
+
+#[test]
+fn flow_runs_are_deterministic_and_resume_bit_for_bit() {
+    // Spheres fall into a box under gravity and pile up, so inserting means finding room
+    // among moving neighbours; a floor outlet removes the lowest.
+    let text = "[simulation]\ndt = 5e-5\nduration = 0.6\ngravity = [0, -9.81, 0]\noutput_every = 100\n\
+                impact_velocity = 2.0\n\n\
+                [model]\nnormal = \"hertz\"\nnormal_damping = \"tsuji\"\ntangential = \"mindlin\"\n\n"
+        .to_string()
+        + &material("ball", 1e6, 0.3, 2500.0)
+        + &material("steel", 2e11, 0.3, 7800.0)
+        + &pair("ball", "ball", 0.5, 0.5)
+        + &pair("ball", "steel", 0.5, 0.5)
+        + "[[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"steel\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
+           [[factory]]\nname = \"feed\"\nmaterial = \"ball\"\nradius_range = [0.004, 0.006]\nmass_rate = 0.2\n\
+           velocity = [0, -0.5, 0]\nvelocity_spread = 0.1\n\
+           region = { kind = \"box\", min = [-0.05, 0.1, -0.05], max = [0.05, 0.15, 0.05] }\n\n\
+           [[outlet]]\nname = \"drain\"\nregion = { kind = \"box\", min = [-0.02, -1, -0.02], max = [0.02, 0.012, 0.02] }\n\n\
+           [output]\ncheckpoint_every = 2500\n";
+    let a = Path::new("target/test-flow/det-a");
+    let b = Path::new("target/test-flow/det-b");
+    let _ = std::fs::remove_dir_all(a);
+    let _ = std::fs::remove_dir_all(b);
+    let scene = scene(&text);
+    tumble::run::run(&scene, a, 1, |_| {}).unwrap();
+    // Two threads, stopped after the first checkpoint and resumed.
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let options = tumble::run::RunOptions {
+        threads: 2,
+        resume: false,
+        stop: Some(&stop),
+    };
+    let observers = tumble::run::default_observers(&scene, b, |p| {
+        if p.step >= 3000 {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    });
+    let first = tumble::run::run_observed(&scene, b, &options, observers).unwrap();
+    assert!(first.stopped.is_some(), "stopped at a checkpoint");
+    let resume = tumble::run::RunOptions {
+        threads: 2,
+        resume: true,
+        stop: None,
+    };
+    tumble::run::run_with(&scene, b, &resume, |_| {}).unwrap();
+    for file in ["final.csv", "residence.csv", "flow.csv", "timeseries.csv"] {
+        assert_eq!(read(&a.join(file)), read(&b.join(file)), "{file} differs");
+    }
+    // Mass in: 0.2 kg/s for 0.6 s, within one sphere's mass (the factory inserts while it is
+    // behind).
+    let scene_mass = |r: f64| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let flow = rows(&a.join("flow.csv"));
+    assert!(
+        !rows(&a.join("residence.csv")).is_empty(),
+        "the drain removed spheres"
+    );
+    let last = flow.last().unwrap();
+    let (mass, due): (f64, f64) = (last[2].parse().unwrap(), last[3].parse().unwrap());
+    assert!((due - 0.12).abs() < 1e-12, "due {due}");
+    assert!(
+        mass >= due && mass < due + scene_mass(0.006),
+        "inserted {mass} kg"
+    );
+}
