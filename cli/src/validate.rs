@@ -222,8 +222,9 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity, law: Law) -> String {
         let reference = TABLE_6.iter().find(|r| (r.rpm - s.rpm).abs() < 0.5);
         let ours = s.repose.as_ref();
         let show = |r: Option<&tumble::analysis::summary::Repose>| {
-            r.map_or("-".to_string(), |r| {
-                format!("{:.2} +- {:.2}", r.mean_degrees, r.std_error_degrees)
+            r.map_or("-".to_string(), |r| match r.std_error_degrees {
+                Some(se) => format!("{:.2} +- {se:.2}", r.mean_degrees),
+                None => format!("{:.2} (one revolution: no error)", r.mean_degrees),
             })
         };
         let cell = show(ours);
@@ -235,7 +236,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity, law: Law) -> String {
                 let d = ours.map(|o| o.mean_degrees - r.experiment);
                 if let (Some(d), Some(o)) = (d, ours) {
                     diffs.push(d);
-                    variance += o.std_error_degrees.powi(2);
+                    variance += o.std_error_degrees.map_or(f64::NAN, |e| e.powi(2));
                     if let Some(f) = frame {
                         frames.push((o.mean_degrees, f, r));
                     }
@@ -268,10 +269,10 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity, law: Law) -> String {
         let _ = writeln!(
             m,
             "\nMean absolute difference to the experiment over {} speeds: {mad:.2} deg \
-             (statistical error of our estimate +- {:.2} deg); over 20/40/60 RPM EDEM's is \
+             (statistical error of our estimate +- {} deg); over 20/40/60 RPM EDEM's is \
              {:.2} deg and CFLOWSS's {:.2} deg.\n",
             diffs.len(),
-            variance.sqrt() / n,
+            tumble::analysis::sig(variance.sqrt() / n),
             table_6_error(|r| r.edem),
             table_6_error(|r| r.cflowss)
         );

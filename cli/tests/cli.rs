@@ -367,6 +367,16 @@ fn short_runs_analyse_and_compare_takes_a_window() {
     let md = std::fs::read_to_string(a.join("summary.md")).unwrap();
     assert!(md.contains("steady window 0.025 s to 0.050 s"), "{md}");
     assert!(md.contains("Note: the run ends at t = 0.05 s"), "{md}");
+    // No NaN or float noise: too few samples say so ("-"), numbers carry four significant
+    // digits (no run of eight or more decimals).
+    let noisy = |text: &str| {
+        text.contains("NaN")
+            || text.contains("inf")
+            || text
+                .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .any(|w| w.split('.').nth(1).is_some_and(|d| d.len() >= 8))
+    };
+    assert!(!noisy(&md), "{md}");
 
     let compare = |extra: &[&str]| {
         tumble()
@@ -391,6 +401,8 @@ fn short_runs_analyse_and_compare_takes_a_window() {
                 .unwrap();
         assert_eq!(json["window"], serde_json::json!([0.01, 0.04]));
     }
+    let cmp = std::fs::read_to_string(dir.join("cmp").join("compare.md")).unwrap();
+    assert!(!noisy(&cmp), "{cmp}");
     let again = compare(&[]);
     assert!(again.status.success());
     let err = String::from_utf8_lossy(&again.stderr);

@@ -25,9 +25,9 @@ pub const COMPARED: [(&str, &str); 6] = [
 pub struct Row {
     pub observable: String,
     /// Each run's median (NaN where a run lacks the observable).
-    pub medians: Vec<f64>,
+    pub medians: Vec<Option<f64>>,
     /// `|m_k - m_0| / |m_0|` of each run against the first.
-    pub discrepancies: Vec<f64>,
+    pub discrepancies: Vec<Option<f64>>,
 }
 
 /// A comparison of runs, the first being the reference.
@@ -36,8 +36,8 @@ pub struct Comparison {
     pub runs: Vec<String>,
     pub rpm: Vec<f64>,
     pub rows: Vec<Row>,
-    /// Each run's angle of repose (degrees) and its standard error.
-    pub repose: Vec<Option<(f64, f64)>>,
+    /// Each run's angle of repose (degrees) and its standard error (`None`: one revolution).
+    pub repose: Vec<Option<(f64, Option<f64>)>>,
 }
 
 /// Compares `summaries` (the first is the reference).
@@ -45,13 +45,17 @@ pub fn compare(summaries: &[Summary]) -> Comparison {
     let rows = COMPARED
         .iter()
         .map(|(name, _)| {
-            let medians: Vec<f64> = summaries
+            let medians: Vec<Option<f64>> = summaries
                 .iter()
-                .map(|s| s.observable(name).map_or(f64::NAN, |b| b.median))
+                .map(|s| s.observable(name).map(|b| b.median))
                 .collect();
+            // None where a median is missing or the reference's is zero.
             let discrepancies = medians
                 .iter()
-                .map(|&m| relative_discrepancy(m, medians[0]))
+                .map(|&m| {
+                    let (m, m0) = (m?, medians[0]?);
+                    (m0 != 0.0).then(|| relative_discrepancy(m, m0))
+                })
                 .collect();
             Row {
                 observable: name.to_string(),
@@ -92,10 +96,17 @@ pub fn markdown(c: &Comparison) -> String {
     for r in &c.rows {
         let _ = write!(m, "| {} |", r.observable);
         for (k, med) in r.medians.iter().enumerate() {
-            if k == 0 {
-                let _ = write!(m, " {med:.4} |");
-            } else {
-                let _ = write!(m, " {med:.4} ({:.1}%) |", 100.0 * r.discrepancies[k]);
+            let med = med.map_or("-".to_string(), super::sig);
+            match (k, r.discrepancies[k]) {
+                (0, _) => {
+                    let _ = write!(m, " {med} |");
+                }
+                (_, Some(d)) => {
+                    let _ = write!(m, " {med} ({:.1}%) |", 100.0 * d);
+                }
+                (_, None) => {
+                    let _ = write!(m, " {med} (-) |");
+                }
             }
         }
         m.push('\n');
@@ -103,8 +114,11 @@ pub fn markdown(c: &Comparison) -> String {
     m.push_str("| angle of repose (deg) |");
     for a in &c.repose {
         match a {
-            Some((mean, se)) => {
+            Some((mean, Some(se))) => {
                 let _ = write!(m, " {mean:.2} +- {se:.2} |");
+            }
+            Some((mean, None)) => {
+                let _ = write!(m, " {mean:.2} (one revolution: no error) |");
             }
             None => m.push_str(" - |"),
         }
@@ -133,7 +147,12 @@ pub fn write(out: &Path, summaries: &[Summary], c: &Comparison) -> Result<(), An
     speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
     if speeds.len() > 1 {
         for (r, (name, unit)) in c.rows.iter().zip(COMPARED) {
-            let points: Vec<(f64, f64)> = c.rpm.iter().copied().zip(r.medians.clone()).collect();
+            let points: Vec<(f64, f64)> = c
+                .rpm
+                .iter()
+                .zip(&r.medians)
+                .filter_map(|(&rpm, m)| Some((rpm, (*m)?)))
+                .collect();
             let figure = Figure::new(
                 &format!("speed_{name}"),
                 &format!("median {name} against drum speed"),

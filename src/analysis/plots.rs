@@ -245,3 +245,29 @@ pub fn layer(dir: &Path, p: &super::layer::LayerProfile) -> Result<(), AnalysisE
     ));
     render(&chord, dir).map_err(|e| plot_error(&dir.join("surface-velocity.png"), e))
 }
+
+/// `dir/rtd.png`: the residence-time density `E(t)` as a histogram outline.
+pub fn residence(dir: &Path, r: &super::rtd::Rtd) -> Result<(), AnalysisError> {
+    let mut points = Vec::with_capacity(2 * r.curve.len() + 2);
+    for &(a, b, e, _) in &r.curve {
+        if points.is_empty() {
+            points.push((a, 0.0));
+        }
+        points.push((a, e));
+        points.push((b, e));
+    }
+    if let Some(&(_, b, _, _)) = r.curve.last() {
+        points.push((b, 0.0));
+    }
+    let figure = Figure::new(
+        "rtd",
+        &format!(
+            "Residence-time distribution ({} spheres, mean {:.4} s)",
+            r.count, r.mean
+        ),
+        "residence time t (s)",
+        "E(t) (1/s)",
+    )
+    .with(Line::new("E(t)", points, Style::Line));
+    render(&figure, dir).map_err(|e| plot_error(&dir.join("rtd"), e))
+}

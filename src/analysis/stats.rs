@@ -17,7 +17,8 @@ pub const BATCHES: usize = 20;
 pub struct BoxStats {
     pub samples: usize,
     pub mean: f64,
-    pub std_dev: f64,
+    /// `None` for a single sample.
+    pub std_dev: Option<f64>,
     pub median: f64,
     pub q1: f64,
     pub q3: f64,
@@ -93,6 +94,7 @@ impl BoxStats {
         let (lo, hi) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
         let inside = || s.iter().copied().filter(|v| (lo..=hi).contains(v));
         let (mean, std_dev) = mean_std(&x);
+        let std_dev = (x.len() > 1).then_some(std_dev);
         Some(Self {
             samples: s.len(),
             mean,

@@ -7,7 +7,7 @@ use super::mixing::lacey_index;
 use super::repose::{SurfaceFit, SurfaceOptions, fit_surface};
 use super::series::Series;
 use super::stats::{BoxStats, MOVING_AVERAGE_WINDOW, mean_std, moving_average};
-use super::{AnalysisError, snapshot};
+use super::{AnalysisError, sig, snapshot};
 use crate::Vec3;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -42,9 +42,10 @@ pub struct Observable {
 pub struct Repose {
     /// Mean over revolutions of each revolution's mean angle, degrees (magnitude).
     pub mean_degrees: f64,
-    /// Spread of the revolution means, and the standard error of their mean, degrees.
-    pub revolution_std_dev_degrees: f64,
-    pub std_error_degrees: f64,
+    /// Spread of the revolution means, and the standard error of their mean, degrees; `None`
+    /// with fewer than two revolutions.
+    pub revolution_std_dev_degrees: Option<f64>,
+    pub std_error_degrees: Option<f64>,
     /// Spread of the single snapshots' angles about their mean, degrees: how far one
     /// photograph of the bed (one frame, as the paper's Table 6 reads it) scatters. `None` in
     /// summaries written before it was measured, or with fewer than two snapshots.
@@ -111,6 +112,10 @@ pub struct Summary {
     /// through the centre, bins of one mean diameter.
     #[serde(default)]
     pub layer: Option<LayerProfile>,
+    /// The residence-time distribution, for a run with outlets that at least two spheres
+    /// left through ([`super::rtd`]).
+    #[serde(default)]
+    pub residence: Option<super::rtd::Rtd>,
 }
 
 impl Summary {
@@ -186,9 +191,12 @@ fn steady_window(
     }
     let half = start + 0.5 * (end - start);
     let note = format!(
-        "the run ends at t = {end} s, before one revolution after the drive starts (t = \
-         {default} s): the window is the second half of the turning time, from t = {half} s; \
-         the bed may not be steady yet"
+        "the run ends at t = {} s, before one revolution after the drive starts (t = \
+         {} s): the window is the second half of the turning time, from t = {} s; \
+         the bed may not be steady yet",
+        sig(end),
+        sig(default),
+        sig(half)
     );
     (half, Some(note))
 }
@@ -317,6 +325,15 @@ fn analyze_scene(
         airborne_fraction: airborne,
         curvature_degrees: curvature,
     };
+    let residence_path = dir.join("residence.csv");
+    let residence = if residence_path.exists() {
+        super::rtd::analyse(&residence_path)?
+    } else {
+        None
+    };
+    if let Some(r) = &residence {
+        super::rtd::write_csv(dir, r)?;
+    }
     Ok(Summary {
         run: dir.display().to_string(),
         rpm: drum.rpm(),
@@ -331,6 +348,7 @@ fn analyze_scene(
         mixing,
         regime,
         layer,
+        residence,
     })
 }
 
@@ -367,8 +385,8 @@ fn repose_summary(
     let (mean, sd) = mean_std(&means);
     Some(Repose {
         mean_degrees: mean,
-        revolution_std_dev_degrees: sd,
-        std_error_degrees: sd / (means.len() as f64).sqrt(),
+        revolution_std_dev_degrees: (means.len() > 1).then_some(sd),
+        std_error_degrees: (means.len() > 1).then(|| sd / (means.len() as f64).sqrt()),
         snapshot_std_dev_degrees: (angles.len() > 1).then(|| mean_std(&angles).1),
         snapshots: revolutions.iter().map(|r| r.2).sum(),
         revolutions,
@@ -476,6 +494,9 @@ pub fn write_plots(
         "F (N)",
         &boxes(&["force_shell_y", "force_end_z"]),
     )?;
+    if let Some(r) = &summary.residence {
+        plots::residence(&out, r)?;
+    }
     let list = snapshot::list(dir)?;
     let chosen = match options.section_at {
         Some(t) => list
@@ -511,7 +532,12 @@ pub fn write(dir: &Path, summary: &Summary) -> Result<(), AnalysisError> {
 }
 
 fn opt(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.4}"))
+    x.map_or("-".into(), sig)
+}
+
+/// A standard error, or why there is none.
+fn error_or_why(x: Option<f64>, why: &str) -> String {
+    x.map_or(format!("- ({why})"), |v| format!("{v:.2}"))
 }
 
 /// The summary as a Markdown report.
@@ -535,36 +561,38 @@ pub fn markdown(s: &Summary) -> String {
         let b = &o.stats;
         let _ = writeln!(
             m,
-            "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} to {:.4} | {} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} to {} | {} | {} | {} | {} |",
             o.name,
             o.unit,
-            b.median,
-            b.q1,
-            b.q3,
-            b.whisker_low,
-            b.whisker_high,
+            sig(b.median),
+            sig(b.q1),
+            sig(b.q3),
+            sig(b.whisker_low),
+            sig(b.whisker_high),
             b.outliers,
-            b.mean,
+            sig(b.mean),
             opt(b.mean_std_error),
             opt(b.median_std_error)
         );
     }
     let _ = writeln!(
         m,
-        "\nStandard errors by batch means over {} consecutive batches.\n",
-        super::stats::BATCHES
+        "\nStandard errors by batch means over {} consecutive batches (\"-\": fewer than {} \
+         samples in the window).\n",
+        super::stats::BATCHES,
+        2 * super::stats::BATCHES
     );
     match &s.repose {
         Some(r) => {
             let _ = writeln!(
                 m,
-                "Upper dynamic angle of repose: **{:.2} deg** +- {:.2} (standard error; spread \
+                "Upper dynamic angle of repose: **{:.2} deg** +- {} (standard error; spread \
                  between revolutions {:.2}, between single snapshots {}), {} snapshots over {} \
                  revolutions; beads within {:.4} m of the end walls left out, line fitted over \
                  the central {:.0}% of the chord (every snapshot's surface: `surface.csv`).\n",
                 r.mean_degrees,
-                r.std_error_degrees,
-                r.revolution_std_dev_degrees,
+                error_or_why(r.std_error_degrees, "one revolution"),
+                error_or_why(r.revolution_std_dev_degrees, "one revolution"),
                 r.snapshot_std_dev_degrees
                     .map_or("-".into(), |s| format!("{s:.2}")),
                 r.snapshots,
@@ -579,8 +607,10 @@ pub fn markdown(s: &Summary) -> String {
         let _ = writeln!(
             m,
             "The same from the beads within {:.4} m of the end walls only (as seen through a \
-             transparent end wall): {:.2} deg +- {:.2}.\n",
-            -r.end_margin, r.mean_degrees, r.std_error_degrees
+             transparent end wall): {:.2} deg +- {}.\n",
+            -r.end_margin,
+            r.mean_degrees,
+            error_or_why(r.std_error_degrees, "one revolution")
         );
     }
     if let Some(c) = &s.torque_check {
@@ -617,6 +647,19 @@ pub fn markdown(s: &Summary) -> String {
             l.thickness
                 .map_or("- (no sign change)".to_string(), |t| format!("{:.4} m", t)),
             top.map_or("-".to_string(), |k| format!("{:.4} m/s", l.velocity[k])),
+        );
+    }
+    if let Some(r) = &s.residence {
+        let _ = writeln!(
+            m,
+            "Residence times (`residence.csv`; distribution `rtd.csv`, `plots/rtd.png`): {} spheres \
+             left; mean {} s, variance {} s^2 (standard deviation {} s), from {} s to {} s.\n",
+            r.count,
+            sig(r.mean),
+            sig(r.variance),
+            sig(r.variance.sqrt()),
+            sig(r.min),
+            sig(r.max)
         );
     }
     if let (Some(first), Some(last)) = (s.mixing.first(), s.mixing.last()) {
