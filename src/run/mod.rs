@@ -268,6 +268,11 @@ pub fn run_observed(
                     flow: flow.state.clone(),
                 };
                 let path = checkpoints.save(step, &checkpoint)?;
+                if !flow.is_empty() {
+                    // So far, for a look at a long run (rewritten from the state on resume).
+                    flow.write(out)
+                        .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
+                }
                 if stop {
                     stopped = Some(path);
                     break;
