@@ -365,18 +365,8 @@ impl Factory {
 fn nearby(sim: &Simulation, region: &Region, r_new: f64) -> Vec<ParticleInit> {
     let p = sim.particles();
     let margin = r_new + p.max_radius();
-    let (lo, hi) = (
-        Vec3::new(
-            region.extent(Vec3::X).0,
-            region.extent(Vec3::Y).0,
-            region.extent(Vec3::Z).0,
-        ) - Vec3::splat(margin),
-        Vec3::new(
-            region.extent(Vec3::X).1,
-            region.extent(Vec3::Y).1,
-            region.extent(Vec3::Z).1,
-        ) + Vec3::splat(margin),
-    );
+    let (lo, hi) = region.bounds();
+    let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
     (0..p.len())
         .filter(|&i| p.position[i].cmpge(lo).all() && p.position[i].cmple(hi).all())
         .map(|i| ParticleInit {

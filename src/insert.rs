@@ -82,6 +82,12 @@ impl Region {
         }
     }
 
+    /// The region's axis-aligned bounding box `(min, max)`.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let [x, y, z] = [Vec3::X, Vec3::Y, Vec3::Z].map(|u| self.extent(u));
+        (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
+    }
+
     /// Whether a sphere of radius `r` at `x` lies wholly inside the region.
     pub fn holds(&self, x: Vec3, r: f64) -> bool {
         match *self {

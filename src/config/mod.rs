@@ -10,6 +10,13 @@ macro_rules! k {
     ($($seg:expr),* $(,)?) => { vec![$(KeySeg::from($seg)),*] };
 }
 
+/// The key path `base` with `name` appended (`particles[0]` + `radius`).
+fn child(base: &[KeySeg], name: &str) -> Vec<KeySeg> {
+    let mut k = base.to_vec();
+    k.push(KeySeg::Key(name.to_string()));
+    k
+}
+
 mod flow;
 mod schema;
 mod sizes;

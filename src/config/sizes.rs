@@ -14,11 +14,7 @@ pub(super) fn size_distribution(
     range: Option<[f64; 2]>,
     dist: Option<&DistributionEntry>,
 ) -> Option<SizeDistribution> {
-    let key = |name: &str| {
-        let mut k = base.to_vec();
-        k.push(KeySeg::from(name));
-        k
-    };
+    let key = |name: &str| super::child(&base, name);
     match (radius, range, dist) {
         (Some(r), None, None) => pr
             .positive(key("radius"), r, "radius")
@@ -54,11 +50,7 @@ fn distribution(
     base: &[KeySeg],
     d: &DistributionEntry,
 ) -> Option<SizeDistribution> {
-    let key = |name: &str| {
-        let mut k = base.to_vec();
-        k.push(KeySeg::from(name));
-        k
-    };
+    let key = |name: &str| super::child(base, name);
     let own: &[&str] = match d.kind {
         DistributionKind::Normal => &[
             "by",
@@ -111,11 +103,7 @@ fn parametric(
     base: &[KeySeg],
     d: &DistributionEntry,
 ) -> Option<SizeDistribution> {
-    let key = |name: &str| {
-        let mut k = base.to_vec();
-        k.push(KeySeg::from(name));
-        k
-    };
+    let key = |name: &str| super::child(base, name);
     let need = |pr: &mut Problems, name: &str, v: Option<f64>| -> Option<f64> {
         let v = pr.required(key(name), v, name)?;
         pr.positive(key(name), v, name).then_some(v)
@@ -195,11 +183,7 @@ fn basis(b: BasisEntry) -> Basis {
 
 /// A sieve table: ascending aperture diameters and one mass fraction per class.
 fn sieve(pr: &mut Problems, base: &[KeySeg], d: &DistributionEntry) -> Option<SizeDistribution> {
-    let key = |name: &str| {
-        let mut k = base.to_vec();
-        k.push(KeySeg::from(name));
-        k
-    };
+    let key = |name: &str| super::child(base, name);
     let diameters = pr.required(
         key("sieve_diameters"),
         d.sieve_diameters.as_ref(),

@@ -256,16 +256,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
 fn inlets_in_domain(pr: &mut Problems, flow: &crate::flow::Flow, domain: Option<&Domain>) {
     let Some(d) = domain else { return };
     for (i, f) in flow.factories.iter().enumerate() {
-        let lo = Vec3::new(
-            f.region.extent(Vec3::X).0,
-            f.region.extent(Vec3::Y).0,
-            f.region.extent(Vec3::Z).0,
-        );
-        let hi = Vec3::new(
-            f.region.extent(Vec3::X).1,
-            f.region.extent(Vec3::Y).1,
-            f.region.extent(Vec3::Z).1,
-        );
+        let (lo, hi) = f.region.bounds();
         if !(d.contains(lo) && d.contains(hi)) {
             pr.fix(
                 k!["factory", i, "region"],
@@ -1607,11 +1598,7 @@ pub(super) fn fill_region(
     (walls, wall_index, case): (&[Wall], &HashMap<&str, usize>, &CaseFile),
     inlet: Option<f64>,
 ) -> Option<Region> {
-    let key = |name: &str| {
-        let mut k = base.to_vec();
-        k.push(KeySeg::from(name));
-        k
-    };
+    let key = |name: &str| super::child(&base, name);
     let thin = matches!(r.kind, RegionKind::Disc | RegionKind::Rectangle);
     let Some(r_max) = inlet.or((!thin).then_some(0.0)) else {
         pr.fix(
