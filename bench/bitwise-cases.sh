@@ -31,6 +31,11 @@ cases=(
   "tests/cases/small-drum.toml 0.5"
 )
 
+# final.csv without its material column, so that runs from before it was added compare.
+particles() {
+  if head -1 "$1" | grep -q '^id,tag,material,'; then cut -d, -f3 --complement "$1"; else cat "$1"; fi
+}
+
 run_case() { # file duration name [sed-expr]
   local file=$1 duration=$2 name=$3 edit=${4:-}
   local copy
@@ -39,7 +44,8 @@ run_case() { # file duration name [sed-expr]
   if [ -n "$edit" ]; then sed -i -E "$edit" "$copy"; fi
   rm -rf "$work/$name"
   if "$tumble" run "$copy" --out "$work/$name" --quiet --threads 2 > "$work/$name.log" 2>&1; then
-    (cd "$work/$name" && sha256sum final.csv timeseries.csv | sed "s|  |  $name/|")
+    (cd "$work/$name" && echo "$(particles final.csv | sha256sum | cut -d' ' -f1)  $name/final.csv" \
+      && sha256sum timeseries.csv | sed "s|  |  $name/|")
   else
     echo "FAILED  $name (see $work/$name.log)"
   fi

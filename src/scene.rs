@@ -69,6 +69,8 @@ pub struct Scene {
     pub vtk_every: u64,
     /// Steps between checkpoints (0: none).
     pub checkpoint_every: u64,
+    /// Particle snapshots between contact networks (0: none).
+    pub contact_network_every: u64,
     pub seed: u64,
     pub model: ModelSpec,
     pub materials: Vec<Material>,

@@ -2,7 +2,7 @@
 
 use crate::Vec3;
 use crate::contact::kernel::{
-    ContactStats, ForceInput, ForceKernel, ForceTimes, StoredDisplacement,
+    ContactRecord, ContactStats, ForceInput, ForceKernel, ForceTimes, StoredDisplacement,
 };
 pub use crate::error::StateMismatch;
 use crate::error::{EditError, RunError};
@@ -249,6 +249,14 @@ impl Simulation {
     /// Whether angular velocities are integrated.
     pub fn rotation_enabled(&self) -> bool {
         self.rotation
+    }
+
+    /// Every contact of the last force evaluation with its force on the first body; `None`
+    /// before the first evaluation and after an edit (insertion, removal, restore) until the
+    /// next. With velocity Verlet the forces belong to the current positions; with the Euler
+    /// integrators to the positions at the start of the last step.
+    pub fn contacts(&self) -> Option<Vec<ContactRecord>> {
+        self.kernel.contacts(&self.neighbors, &self.walls)
     }
 
     /// The tangential displacement of every live contact.

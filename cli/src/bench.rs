@@ -233,7 +233,7 @@ impl ScalingDrum {
             let text = |path: &Path| {
                 std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
             };
-            let beads = tumble::output::csv::read_particles(&text(&beads_file)?, 0)
+            let beads = tumble::output::csv::read_particles(&text(&beads_file)?, |_| Ok(0))
                 .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
             let angle = text(&angle_file)?
                 .trim()
@@ -278,7 +278,7 @@ impl ScalingDrum {
         });
         sim.check_health().map_err(|e| e.to_string())?;
         let angle = sim.drive().map_or(0.0, |d| d.angle(sim.time()));
-        tumble::output::csv::write_particles(&beads_file, sim.particles())
+        tumble::output::csv::write_particles(&beads_file, sim.particles(), &[])
             .map_err(|e| format!("{}: {e}", beads_file.display()))?;
         std::fs::write(&angle_file, format!("{angle}\n"))
             .map_err(|e| format!("{}: {e}", angle_file.display()))?;

@@ -58,7 +58,12 @@ fn run_writes_every_output() {
     // final.csv: one row per particle.
     let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
     assert_eq!(fin.lines().count(), 41);
-    assert!(fin.starts_with("id,tag,radius,x,y,z,vx,vy,vz,wx,wy,wz\n"));
+    assert!(fin.starts_with("id,tag,material,radius,x,y,z,vx,vy,vz,wx,wy,wz\n"));
+    assert!(
+        fin.lines()
+            .skip(1)
+            .all(|l| l.split(',').nth(2) == Some("beads"))
+    );
 
     // VTK: snapshots at steps 0, 2000, 4000 and a .pvd listing them, readable by vtkio.
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
@@ -74,7 +79,17 @@ fn run_writes_every_output() {
     let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
     assert_eq!(
         names,
-        ["radius", "velocity", "angular_velocity", "tag", "id"]
+        [
+            "radius",
+            "velocity",
+            "angular_velocity",
+            "tag",
+            "id",
+            "material",
+            "contact_force",
+            "coordination",
+            "wall_contacts"
+        ]
     );
     assert!(out.join("case.toml").exists());
 }

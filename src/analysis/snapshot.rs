@@ -117,7 +117,8 @@ mod tests {
             p.push(&init, 2500.0);
         }
         let file = dir.join("vtk/particles_000000.vtp");
-        crate::output::vtk::write_vtp(&file, &p).unwrap();
+        let contacts = crate::output::contacts::ParticleContacts::new(&p, None);
+        crate::output::vtk::write_vtp(&file, &p, &contacts).unwrap();
         let s = read(&file, 0.5).unwrap();
         assert_eq!(s.position, p.position);
         assert_eq!(s.velocity, p.velocity);

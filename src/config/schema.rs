@@ -163,7 +163,8 @@ pub struct PairEntry {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleGroup {
-    pub material: String,
+    /// The spheres' material; a file's rows may name their own instead.
+    pub material: Option<String>,
     /// Radius of every sphere in m.
     pub radius: Option<f64>,
     /// Fill: radii uniform in `[min, max]`.
@@ -410,4 +411,8 @@ pub struct OutputSection {
     /// kept, and `tumble run CASE --out OUT --resume` continues from the newest.
     #[serde(default)]
     pub checkpoint_every: u64,
+    /// Write the contact network (`vtk/contacts_*.vtp`, `contacts.pvd`) at every this many
+    /// particle snapshots (0 or absent: never).
+    #[serde(default)]
+    pub contact_network_every: u64,
 }

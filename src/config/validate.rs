@@ -218,6 +218,13 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     inlets_in_domain(&mut pr, &flow, domain.as_ref());
     mesh_placement(&mut pr, case, &walls, &particles);
     let (shell_walls, end_wall) = output_roles(&mut pr, case, &walls, &wall_index);
+    if case.output.contact_network_every > 0 && sim.vtk_every == 0 {
+        pr.fix(
+            k!["output", "contact_network_every"],
+            "the contact network is written with the particle snapshots, and there are none",
+            "set [simulation] vtk_every (steps between snapshots) too",
+        );
+    }
     let neighbor = neighbor_settings(&mut pr, case, &meeting.radius_min, impact_velocity);
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
@@ -232,6 +239,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         output_every: sim.output_every,
         vtk_every: sim.vtk_every,
         checkpoint_every: case.output.checkpoint_every,
+        contact_network_every: case.output.contact_network_every,
         seed: sim.seed,
         model: spec,
         materials: materials.list,
@@ -483,35 +491,57 @@ fn build_particles(
     let mut particles: Vec<ParticleInit> = Vec::new();
     let mut group_of: Vec<usize> = Vec::new();
     for (g, group) in case.particles.iter().enumerate() {
-        let Some(material) = materials.lookup(pr, k!["particles", g, "material"], &group.material)
-        else {
-            continue;
+        let key = || k!["particles", g, "material"];
+        let material = match &group.material {
+            Some(name) => {
+                let Some(material) = materials.lookup(pr, key(), name) else {
+                    continue;
+                };
+                if let Some((problem, fix)) =
+                    unfit_for_particles(&materials.list[material as usize])
+                {
+                    pr.fix(key(), problem, fix);
+                }
+                Some(material)
+            }
+            // Each row of the file names its material.
+            None if group.file.is_some() => None,
+            None => {
+                pr.fix(
+                    key(),
+                    "missing `material`",
+                    "name the [[material]] the spheres are made of",
+                );
+                continue;
+            }
         };
-        let m = &materials.list[material as usize];
-        if m.youngs_modulus.is_none() {
-            pr.fix(
-                k!["particles", g, "material"],
-                format!(
-                    "particles cannot be made of the rigid material \"{}\"",
-                    m.name
-                ),
-                "give the material a youngs_modulus",
-            );
-        }
-        if m.density.is_none() {
-            pr.fix(
-                k!["particles", g, "material"],
-                format!("material \"{}\" has no density", m.name),
-                "add density (kg/m^3) to its [[material]]",
-            );
-        }
         let added = particle_group(
-            pr, g, group, material, sim.seed, &particles, walls, wall_index, case, file,
+            pr, g, group, material, materials, sim.seed, &particles, walls, wall_index, case, file,
         );
         group_of.extend(std::iter::repeat_n(g, added.len()));
         particles.extend(added);
     }
     (particles, group_of)
+}
+
+/// Why spheres cannot be made of `m` (the problem and its fix), if they cannot.
+fn unfit_for_particles(m: &Material) -> Option<(String, &'static str)> {
+    if m.youngs_modulus.is_none() {
+        Some((
+            format!(
+                "particles cannot be made of the rigid material \"{}\"",
+                m.name
+            ),
+            "give the material a youngs_modulus",
+        ))
+    } else if m.density.is_none() {
+        Some((
+            format!("material \"{}\" has no density", m.name),
+            "add density (kg/m^3) to its [[material]]",
+        ))
+    } else {
+        None
+    }
 }
 
 /// The material pairs that can meet (particle-particle and particle-wall), each with its
@@ -1261,7 +1291,8 @@ fn particle_group(
     pr: &mut Problems,
     g: usize,
     group: &ParticleGroup,
-    material: u16,
+    material: Option<u16>,
+    materials: &Materials,
     scene_seed: u64,
     existing: &[ParticleInit],
     walls: &[Wall],
@@ -1282,8 +1313,13 @@ fn particle_group(
     }
     keys_of_other_kinds(pr, g, group, is_fill, is_list);
     if is_file {
-        particles_from_file(pr, g, group, material, file)
-    } else if is_list {
+        return particles_from_file(pr, g, group, material, materials, file);
+    }
+    // Only a file's spheres may take their materials from the file.
+    let Some(material) = material else {
+        return Vec::new();
+    };
+    if is_list {
         listed_particles(pr, g, group, material)
     } else {
         let gravity = Vec3::from_array(case.simulation.gravity);
@@ -1724,12 +1760,14 @@ fn read_fix(e: &std::io::Error) -> &'static str {
     }
 }
 
-/// Reads spheres from a `final.csv` written by `tumble run`.
+/// Reads spheres from a `final.csv` written by `tumble run`, all of `material` if given, else
+/// each of the material its row names.
 fn particles_from_file(
     pr: &mut Problems,
     g: usize,
     group: &ParticleGroup,
-    material: u16,
+    material: Option<u16>,
+    materials: &Materials,
     case_file: &Path,
 ) -> Vec<ParticleInit> {
     let name = group.file.as_deref().unwrap_or("");
@@ -1745,7 +1783,30 @@ fn particles_from_file(
             return Vec::new();
         }
     };
-    match crate::output::csv::read_particles(&text, material) {
+    let resolve = |name: Option<&str>| -> Result<u16, String> {
+        if let Some(m) = material {
+            return Ok(m);
+        }
+        let Some(name) = name else {
+            return Err(
+                "the file has no material column (an older final.csv): give the group a \
+                        `material`"
+                    .into(),
+            );
+        };
+        let m = materials.index.get(name).copied().ok_or_else(|| {
+            format!(
+                "unknown material \"{name}\": use one of {:?}, add it as a [[material]], or \
+                 give the group a `material`",
+                materials.names
+            )
+        })?;
+        match unfit_for_particles(&materials.list[m as usize]) {
+            Some((problem, fix)) => Err(format!("{problem}: {fix}")),
+            None => Ok(m),
+        }
+    };
+    match crate::output::csv::read_particles(&text, resolve) {
         Ok(p) => p,
         Err((line, msg)) => {
             pr.fix(

@@ -68,6 +68,26 @@ pub struct StoredDisplacement {
     pub displacement: Vec3,
 }
 
+/// Which body a contact of a [`ContactRecord`] joins its particle to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Partner {
+    /// Another particle (storage index).
+    Particle(usize),
+    /// A wall (index), touched at `point` (world frame).
+    Wall { wall: usize, point: Vec3 },
+}
+
+/// One contact of the last force evaluation, for outputs (contact networks, coordination).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// Storage index of the particle.
+    pub particle: usize,
+    pub partner: Partner,
+    /// Contact force on `particle`, normal plus tangential (SPEC section 4, eq. 1 with the
+    /// chosen parts); the partner gets the opposite.
+    pub force: Vec3,
+}
+
 /// A force kernel chosen once per scene.
 pub trait ForceKernel: Send + Sync {
     /// Sets every particle's force and torque to the sum of its contact loads in the current
@@ -87,6 +107,11 @@ pub trait ForceKernel: Send + Sync {
     fn describe(&self) -> String;
     /// The stored tangential displacement of every live contact.
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement>;
+    /// Every contact of the last force evaluation with its force, particle-particle pairs in
+    /// neighbour-list order and then wall contacts in particle order; `None` when the particles
+    /// or the list changed since (an insertion, a removal, a reordering, a restore) or before
+    /// the first evaluation.
+    fn contacts(&self, neighbors: &NeighborList, walls: &[Wall]) -> Option<Vec<ContactRecord>>;
     /// The contact state for a checkpoint: pair histories by particle pair (storage slots),
     /// wall contacts with their histories, mesh triangle caches.
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8>;
@@ -114,6 +139,10 @@ struct WallContact<S> {
     wall: u16,
     body_point: Vec3,
     history: S,
+    /// The force on the particle at the evaluation that made this contact (for outputs; not
+    /// in checkpoints, which restore no evaluation).
+    #[serde(skip)]
+    force: Vec3,
 }
 
 /// Marks a previous wall contact whose history has been taken over.
@@ -242,6 +271,9 @@ pub struct Kernel<M: ContactLaw> {
     /// Pass 1 prefetches partners when the list's mean reach exceeds this
     /// ([`PREFETCH_REACH`]; the tests move it to run both paths on one scene).
     prefetch_reach: f64,
+    /// The slots and wall contacts hold the loads of the current particles and list: set by
+    /// an evaluation, cleared by a rebuild, a reordering or a restore.
+    evaluated: bool,
 }
 
 /// The owner's state, loaded once per row.
@@ -589,6 +621,7 @@ impl<M: ContactLaw> Kernel<M> {
             wall_chunks: Vec::new(),
             walls_pruned_for: None,
             prefetch_reach: PREFETCH_REACH,
+            evaluated: false,
         }
     }
 
@@ -803,6 +836,7 @@ impl<M: ContactLaw> Kernel<M> {
                             wall: w as u16,
                             body_point: hit.body_point,
                             history,
+                            force: loads.force,
                         });
                         chunk.stats.particle_wall += 1;
                         chunk.stats.max_overlap_ratio =
@@ -851,6 +885,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
             t.pair += pair;
             t.wall += wall_start.elapsed();
         }
+        self.evaluated = true;
         combine(pp, pw)
     }
 
@@ -861,6 +896,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
             M::reversed,
         );
         std::mem::swap(&mut self.pair_history, &mut self.pair_history_scratch);
+        self.evaluated = false;
         // Slots are rewritten by every force evaluation; their flags say that any pair of the
         // new list may have a history.
         self.slots.resize(neighbors.len(), Slot::default());
@@ -869,6 +905,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
     }
 
     fn reorder(&mut self, new_to_old: &[u32]) {
+        self.evaluated = false;
         let Some(first) = self.wall_chunks.first() else {
             return; // No force evaluated yet: nothing stored to follow.
         };
@@ -960,6 +997,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
     fn restore_contacts(&mut self, neighbors: &NeighborList, bytes: &[u8]) -> Result<(), String> {
         let state: ContactState<M::State> =
             postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
+        self.evaluated = false;
         self.pair_history = vec![M::State::default(); neighbors.len()];
         self.slots = vec![Slot::default(); neighbors.len()];
         self.touching = vec![1; neighbors.len()];
@@ -985,6 +1023,39 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
             })
             .collect();
         Ok(())
+    }
+
+    fn contacts(&self, neighbors: &NeighborList, walls: &[Wall]) -> Option<Vec<ContactRecord>> {
+        if !self.evaluated {
+            return None;
+        }
+        let mut out = Vec::new();
+        if self.touching.len() == neighbors.len() {
+            for i in 0..neighbors.rows() {
+                let (first, row) = neighbors.row(i);
+                for (k, &j) in row.iter().enumerate() {
+                    if self.touching[first + k] != 0 {
+                        out.push(ContactRecord {
+                            particle: i,
+                            partner: Partner::Particle(j as usize),
+                            force: self.slots[first + k].force,
+                        });
+                    }
+                }
+            }
+        }
+        for c in self.wall_chunks.iter().flat_map(|c| c.contacts.iter()) {
+            let wall = c.wall as usize;
+            out.push(ContactRecord {
+                particle: c.particle as usize,
+                partner: Partner::Wall {
+                    wall,
+                    point: walls[wall].pose().to_world(c.body_point),
+                },
+                force: c.force,
+            });
+        }
+        Some(out)
     }
 
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement> {

@@ -109,52 +109,69 @@ impl TimeseriesWriter {
 }
 
 /// Header of `final.csv`.
-pub const PARTICLE_HEADER: &str = "id,tag,radius,x,y,z,vx,vy,vz,wx,wy,wz";
+pub const PARTICLE_HEADER: &str = "id,tag,material,radius,x,y,z,vx,vy,vz,wx,wy,wz";
+
+/// Header of `final.csv` before it carried materials (still read).
+pub const PARTICLE_HEADER_V1: &str = "id,tag,radius,x,y,z,vx,vy,vz,wx,wy,wz";
 
 /// Writes one row per particle (SI units) to `path`, atomically, in id order (so that reading
-/// the file back gives every particle its id again).
-pub fn write_particles(path: &Path, p: &Particles) -> std::io::Result<()> {
+/// the file back gives every particle its id again). `materials` names the material indices.
+pub fn write_particles(path: &Path, p: &Particles, materials: &[String]) -> std::io::Result<()> {
     let mut s = String::with_capacity(64 + 200 * p.len());
     s.push_str(PARTICLE_HEADER);
     s.push('\n');
     for i in p.by_id() {
         let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
+        let m = p.material[i] as usize;
+        let material = materials
+            .get(m)
+            .map_or_else(|| m.to_string(), String::clone);
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{material},{},{},{},{},{},{},{},{},{},{}\n",
             p.id[i], p.tag[i], p.radius[i], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z
         ));
     }
     super::write_atomic(path, s.as_bytes())
 }
 
-/// Reads spheres from text in the format of `final.csv`, all of material `material`.
-/// Errors carry the 1-based line.
-pub fn read_particles(text: &str, material: u16) -> Result<Vec<ParticleInit>, (usize, String)> {
+/// Reads spheres from text in the format of `final.csv` (either header). `material` gives
+/// each sphere's material index from the row's material name (`None` in a file without the
+/// column), or says why it cannot. Errors carry the 1-based line.
+pub fn read_particles(
+    text: &str,
+    material: impl Fn(Option<&str>) -> Result<u16, String>,
+) -> Result<Vec<ParticleInit>, (usize, String)> {
     let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h.trim() == PARTICLE_HEADER => {}
+    let named = match lines.next() {
+        Some((_, h)) if h.trim() == PARTICLE_HEADER => true,
+        Some((_, h)) if h.trim() == PARTICLE_HEADER_V1 => false,
         _ => {
             return Err((
                 1,
                 format!("the first line must be the header `{PARTICLE_HEADER}`"),
             ));
         }
-    }
+    };
+    let columns = if named { 13 } else { 12 };
     let mut out = Vec::new();
     for (n, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != 12 {
-            return Err((n + 1, format!("expected 12 fields, found {}", fields.len())));
+        let mut fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != columns {
+            return Err((
+                n + 1,
+                format!("expected {columns} fields, found {}", fields.len()),
+            ));
         }
+        let name = named.then(|| fields.remove(2).trim());
         let mut v = [0.0f64; 12];
         for (k, f) in fields.iter().enumerate() {
             v[k] = f
                 .trim()
                 .parse::<f64>()
-                .map_err(|_| (n + 1, format!("field {} (`{f}`) is not a number", k + 1)))?;
+                .map_err(|_| (n + 1, format!("`{f}` is not a number")))?;
         }
         if !v.iter().all(|x| x.is_finite()) || v[2] <= 0.0 || v[1] < 0.0 {
             return Err((
@@ -167,7 +184,7 @@ pub fn read_particles(text: &str, material: u16) -> Result<Vec<ParticleInit>, (u
             velocity: Vec3::new(v[6], v[7], v[8]),
             angular_velocity: Vec3::new(v[9], v[10], v[11]),
             radius: v[2],
-            material,
+            material: material(name).map_err(|e| (n + 1, e))?,
             tag: v[1] as u32,
         });
     }

@@ -1,7 +1,8 @@
 //! Writers of run outputs: the observable time series and particle tables (CSV), particle
-//! snapshots (VTK XML PolyData with a ParaView `.pvd` series).
+//! snapshots and contact networks (VTK XML PolyData with ParaView `.pvd` series).
 
 pub mod checkpoint;
+pub mod contacts;
 pub mod csv;
 pub mod vtk;
 

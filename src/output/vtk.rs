@@ -1,6 +1,7 @@
 //! VTK XML PolyData particle snapshots (`.vtp`, written with `vtkio`) and the ParaView series
 //! file (`.pvd`) that lists them with their times.
 
+use super::contacts::{ContactLine, ParticleContacts};
 use crate::kinematics::Pose;
 use crate::particles::Particles;
 use crate::wall::{Shape, Wall};
@@ -52,13 +53,20 @@ impl SnapshotSeries {
         (self.entries.clone(), self.snapshots)
     }
 
-    /// Writes the particles and the mesh walls (posed for time `t`) and rewrites the index.
-    pub fn write(&mut self, p: &Particles, walls: &[Wall], t: f64) -> std::io::Result<PathBuf> {
+    /// Writes the particles (with what their contacts add up to) and the mesh walls (posed for
+    /// time `t`) and rewrites the index.
+    pub fn write(
+        &mut self,
+        p: &Particles,
+        contacts: &ParticleContacts,
+        walls: &[Wall],
+        t: f64,
+    ) -> std::io::Result<PathBuf> {
         let k = self.snapshots;
         self.snapshots += 1;
         let name = format!("particles_{k:06}.vtp");
         let path = self.dir.join(&name);
-        write_vtp(&path, p)?;
+        write_vtp(&path, p, contacts)?;
         self.entries.push((t, 0, format!("vtk/{name}")));
         let mut part = 0;
         for w in walls {
@@ -81,17 +89,98 @@ impl SnapshotSeries {
 
     /// Rewrites the `.pvd` index from the entries.
     fn write_index(&self) -> std::io::Result<()> {
-        let mut xml = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
-        );
-        for (t, part, file) in &self.entries {
-            xml.push_str(&format!(
-                "    <DataSet timestep=\"{t}\" group=\"\" part=\"{part}\" file=\"{file}\"/>\n"
-            ));
-        }
-        xml.push_str("  </Collection>\n</VTKFile>\n");
-        super::write_atomic(&self.pvd, xml.as_bytes())
+        write_pvd(&self.pvd, &self.entries)
     }
+}
+
+/// Writes a ParaView collection of `(time, part, file)` entries.
+fn write_pvd(path: &Path, entries: &[(f64, usize, String)]) -> std::io::Result<()> {
+    let mut xml = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, part, file) in entries {
+        xml.push_str(&format!(
+            "    <DataSet timestep=\"{t}\" group=\"\" part=\"{part}\" file=\"{file}\"/>\n"
+        ));
+    }
+    xml.push_str("  </Collection>\n</VTKFile>\n");
+    super::write_atomic(path, xml.as_bytes())
+}
+
+/// Contact networks, numbered, in `dir/vtk/contacts_NNNNNN.vtp`, indexed by `dir/contacts.pvd`.
+pub struct NetworkSeries {
+    dir: PathBuf,
+    pvd: PathBuf,
+    /// `(time, 0, file)`.
+    entries: Vec<(f64, usize, String)>,
+}
+
+impl NetworkSeries {
+    /// Continues from the index entries of a checkpoint (none for a fresh run).
+    pub fn new(dir: &Path, entries: Vec<(f64, usize, String)>) -> std::io::Result<Self> {
+        let vtk = dir.join("vtk");
+        std::fs::create_dir_all(&vtk)?;
+        let s = Self {
+            dir: vtk,
+            pvd: dir.join("contacts.pvd"),
+            entries,
+        };
+        write_pvd(&s.pvd, &s.entries)?;
+        Ok(s)
+    }
+
+    pub fn entries(&self) -> &[(f64, usize, String)] {
+        &self.entries
+    }
+
+    /// Writes the network of time `t` and rewrites the index.
+    pub fn write(&mut self, lines: &[ContactLine], t: f64) -> std::io::Result<PathBuf> {
+        let name = format!("contacts_{:06}.vtp", self.entries.len());
+        let path = self.dir.join(&name);
+        write_network_vtp(&path, lines)?;
+        self.entries.push((t, 0, format!("vtk/{name}")));
+        write_pvd(&self.pvd, &self.entries)?;
+        Ok(path)
+    }
+}
+
+/// A contact network as XML PolyData: a line per contact from the particle's centre to the
+/// partner's centre (or the contact point on a wall), with cell data `force` (on the
+/// particle), `normal_force` (positive in compression), `tangential_force`, `overlap`, `id`,
+/// `partner_id` (-1 for a wall) and `wall` (-1 for a particle pair).
+pub fn write_network_vtp(path: &Path, lines: &[ContactLine]) -> std::io::Result<()> {
+    let n = lines.len() as u64;
+    let points: Vec<f64> = lines
+        .iter()
+        .flat_map(|c| c.from.to_array().into_iter().chain(c.to.to_array()))
+        .collect();
+    let forces: Vec<crate::Vec3> = lines.iter().map(|c| c.force).collect();
+    let column = |f: fn(&ContactLine) -> f64| IOBuffer::F64(lines.iter().map(f).collect());
+    let index = |f: fn(&ContactLine) -> i64| IOBuffer::I64(lines.iter().map(f).collect());
+    let piece = PolyDataPiece {
+        points: IOBuffer::F64(points),
+        lines: Some(VertexNumbers::XML {
+            connectivity: (0..2 * n).collect(),
+            offsets: (1..=n).map(|k| 2 * k).collect(),
+        }),
+        data: Attributes {
+            point: Vec::new(),
+            cell: vec![
+                vectors("force", &forces),
+                scalars("normal_force", column(|c| c.normal_force)),
+                scalars("tangential_force", column(|c| c.tangential_force)),
+                scalars("overlap", column(|c| c.overlap)),
+                scalars("id", index(|c| c.id as i64)),
+                scalars(
+                    "partner_id",
+                    index(|c| c.partner_id.map_or(-1, |j| j as i64)),
+                ),
+                scalars("wall", index(|c| c.wall.map_or(-1, |w| w as i64))),
+            ],
+        },
+        ..Default::default()
+    };
+    encode(path, piece)
 }
 
 fn scalars(name: &str, data: IOBuffer) -> Attribute {
@@ -141,10 +230,11 @@ fn encode(path: &Path, piece: PolyDataPiece) -> std::io::Result<()> {
 }
 
 /// One particle snapshot as XML PolyData: a vertex per sphere with `radius`, `velocity`,
-/// `angular_velocity`, `tag` and `id` point data (use ParaView's Glyph filter with
-/// `radius` as scale, factor 2 for a sphere of unit diameter). Points are in id order, so a
-/// particle keeps its point index from one snapshot to the next.
-pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
+/// `angular_velocity`, `tag`, `id`, `material` (the index of its `[[material]]` in the case
+/// file, from 0), `contact_force` (N), `coordination` and `wall_contacts` point data (use
+/// ParaView's Glyph filter with `radius` as scale, factor 2 for a sphere of unit diameter).
+/// Points are in id order, so a particle keeps its point index from one snapshot to the next.
+pub fn write_vtp(path: &Path, p: &Particles, contacts: &ParticleContacts) -> std::io::Result<()> {
     let n = p.len();
     let order = p.by_id();
     let pick = |v: &[crate::Vec3]| -> Vec<crate::Vec3> { order.iter().map(|&i| v[i]).collect() };
@@ -173,6 +263,22 @@ pub fn write_vtp(path: &Path, p: &Particles) -> std::io::Result<()> {
                 scalars(
                     "id",
                     IOBuffer::U64(order.iter().map(|&i| p.id[i]).collect()),
+                ),
+                scalars(
+                    "material",
+                    IOBuffer::U16(order.iter().map(|&i| p.material[i]).collect()),
+                ),
+                scalars(
+                    "contact_force",
+                    IOBuffer::F64(order.iter().map(|&i| contacts.contact_force[i]).collect()),
+                ),
+                scalars(
+                    "coordination",
+                    IOBuffer::U32(order.iter().map(|&i| contacts.coordination[i]).collect()),
+                ),
+                scalars(
+                    "wall_contacts",
+                    IOBuffer::U32(order.iter().map(|&i| contacts.wall_contacts[i]).collect()),
                 ),
             ],
             cell: Vec::new(),

@@ -184,7 +184,8 @@ pub fn run_with(
 
 /// The observers of every run, in the order the loop calls them: the overlap guard, the
 /// timeseries, the health and energy watch (after the row, so that it shows), the progress
-/// report, the VTK snapshots (when `vtk_every > 0`) and `final.csv`.
+/// report, the VTK snapshots (when `vtk_every > 0`), the contact network (when
+/// `contact_network_every > 0`) and `final.csv`.
 pub fn default_observers<'a>(
     scene: &Scene,
     out: &Path,
@@ -199,7 +200,12 @@ pub fn default_observers<'a>(
     if scene.vtk_every > 0 {
         list.push(Box::new(outputs::Snapshots::new(out, scene.vtk_every)));
     }
-    list.push(Box::new(outputs::FinalState::new(out)));
+    if scene.contact_network_every > 0 {
+        let every = scene.vtk_every * scene.contact_network_every;
+        list.push(Box::new(outputs::ContactNetwork::new(out, every)));
+    }
+    let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
+    list.push(Box::new(outputs::FinalState::new(out, materials)));
     list
 }
 
@@ -240,9 +246,6 @@ pub fn run_observed(
         for step in first_step + 1..=steps {
             sim.step();
             let output = step % scene.output_every == 0 || step == steps;
-            if !flow.is_empty() {
-                flow.apply(sim, step, output)?;
-            }
             let sample = output.then(|| observe::sample(sim, &roles));
             let info = StepInfo {
                 step,
@@ -253,6 +256,10 @@ pub fn run_observed(
             };
             for o in observers.iter_mut() {
                 o.after_step(sim, &info)?;
+            }
+            // After the observers, which see the state the step made (with its contacts).
+            if !flow.is_empty() {
+                flow.apply(sim, step, output)?;
             }
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
             let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;

@@ -1,11 +1,12 @@
-//! The observers of every run: `timeseries.csv`, the VTK snapshots, `final.csv`, the health
-//! and energy watch, and the progress report.
+//! The observers of every run: `timeseries.csv`, the VTK snapshots and contact networks,
+//! `final.csv`, the health and energy watch, and the progress report.
 
 use super::observer::{Observer, StepInfo};
 use crate::error::RunError;
 use crate::output::checkpoint::OutputState;
+use crate::output::contacts::{ContactLine, ParticleContacts};
 use crate::output::csv::{TimeseriesWriter, write_particles};
-use crate::output::vtk::SnapshotSeries;
+use crate::output::vtk::{NetworkSeries, SnapshotSeries};
 use crate::sim::Simulation;
 use std::path::{Path, PathBuf};
 
@@ -73,7 +74,7 @@ impl Observer for Snapshots {
         let series = match resumed {
             Some(o) => SnapshotSeries::resume(&self.out, o.snapshots.clone(), o.snapshot_count),
             None => SnapshotSeries::create(&self.out).and_then(|mut s| {
-                s.write(sim.particles(), sim.walls(), 0.0)?;
+                s.write(sim.particles(), &contacts_of(sim), sim.walls(), 0.0)?;
                 Ok(s)
             }),
         };
@@ -85,7 +86,7 @@ impl Observer for Snapshots {
         if let Some(s) = self.series.as_mut()
             && info.step.is_multiple_of(self.every)
         {
-            s.write(sim.particles(), sim.walls(), sim.time())
+            s.write(sim.particles(), &contacts_of(sim), sim.walls(), sim.time())
                 .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
         }
         Ok(())
@@ -99,16 +100,77 @@ impl Observer for Snapshots {
     }
 }
 
+/// What each particle's contacts of the last force evaluation add up to (zero before the first).
+fn contacts_of(sim: &Simulation) -> ParticleContacts {
+    ParticleContacts::new(sim.particles(), sim.contacts().as_deref())
+}
+
+/// `vtk/contacts_*.vtp` with `contacts.pvd`: the contact network every `every` steps.
+pub struct ContactNetwork {
+    out: PathBuf,
+    every: u64,
+    series: Option<NetworkSeries>,
+}
+
+impl ContactNetwork {
+    pub fn new(out: &Path, every: u64) -> Self {
+        Self {
+            out: out.to_path_buf(),
+            every,
+            series: None,
+        }
+    }
+}
+
+impl Observer for ContactNetwork {
+    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+        let entries = resumed
+            .map(|o| o.contact_network.clone())
+            .unwrap_or_default();
+        let series = NetworkSeries::new(&self.out, entries)
+            .map_err(|e| RunError::io(self.out.join("contacts.pvd"), e))?;
+        self.series = Some(series);
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if let Some(s) = self.series.as_mut()
+            && info.step.is_multiple_of(self.every)
+        {
+            let p = sim.particles();
+            let lines: Vec<ContactLine> = sim
+                .contacts()
+                .unwrap_or_default()
+                .iter()
+                .map(|c| ContactLine::new(p, c))
+                .collect();
+            s.write(&lines, sim.time())
+                .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+        if let Some(s) = &self.series {
+            state.contact_network = s.entries().to_vec();
+        }
+        Ok(())
+    }
+}
+
 /// `final.csv`: every particle's state when the run ends, however it ends (a blow-up's last
 /// state too, for diagnosis).
 pub struct FinalState {
     path: PathBuf,
+    materials: Vec<String>,
 }
 
 impl FinalState {
-    pub fn new(out: &Path) -> Self {
+    /// `materials` names the material indices.
+    pub fn new(out: &Path, materials: Vec<String>) -> Self {
         Self {
             path: out.join("final.csv"),
+            materials,
         }
     }
 }
@@ -123,7 +185,8 @@ impl Observer for FinalState {
     }
 
     fn end(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        write_particles(&self.path, sim.particles()).map_err(|e| RunError::io(&self.path, e))
+        write_particles(&self.path, sim.particles(), &self.materials)
+            .map_err(|e| RunError::io(&self.path, e))
     }
 }
 
