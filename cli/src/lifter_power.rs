@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use tumble::analysis::AnalysisError;
 use tumble::analysis::series::Series;
 use tumble::analysis::stats::{batch_error, mean_std};
-use tumble::plot::{Figure, Legend, Series as Line, Style};
+use tumble::plot::{Figure, Series as Line, Style};
 
 /// The lifter drum of `cases/lifter-drum.toml`: its radius inside the shell, length, and the
 /// eight 12 x 12 mm lifter bars along it.
@@ -248,7 +248,6 @@ fn plot(out: &Path, points: &[PowerPoint]) -> Result<(), String> {
         "drum speed (% of critical)",
         "net power (W)",
     );
-    figure.legend = Legend::UpperLeft;
     let mut fills: Vec<u32> = points.iter().map(|p| p.beads).collect();
     fills.dedup();
     for &beads in &fills {

@@ -392,6 +392,24 @@ fn short_runs_analyse_and_compare_takes_a_window() {
                 .any(|w| w.split('.').nth(1).is_some_and(|d| d.len() >= 8))
     };
     assert!(!noisy(&md), "{md}");
+    // Every figure of the analysis, as a PNG (item 6 of issue 23: torque, kinetic energy and
+    // mixing among them).
+    for name in [
+        "contacts",
+        "power",
+        "torque",
+        "forces",
+        "kinetic-energy",
+        "box_contacts",
+        "box_power",
+        "box_torque",
+        "box_forces",
+        "mixing",
+        "section",
+    ] {
+        let png = std::fs::read(a.join("plots").join(format!("{name}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{name}.png is not a PNG");
+    }
 
     let compare = |extra: &[&str]| {
         tumble()

@@ -3,6 +3,7 @@
 
 use super::AnalysisError;
 use super::plots;
+use super::series::Series;
 use super::stats::relative_discrepancy;
 use super::summary::Summary;
 use crate::plot::{Figure, Series as Line, Style, render};
@@ -131,15 +132,35 @@ pub fn markdown(c: &Comparison) -> String {
 pub fn write(out: &Path, summaries: &[Summary], c: &Comparison) -> Result<(), AnalysisError> {
     std::fs::create_dir_all(out).map_err(|e| AnalysisError::io(out, e))?;
     super::write_json_and_markdown(out, "compare", c, &markdown(c))?;
+    // Each run's samples, for the outliers (a run folder since moved has none).
+    let series: Vec<Option<Series>> = summaries
+        .iter()
+        .map(|s| Series::read(Path::new(&s.run)).ok())
+        .collect();
     for (name, unit) in COMPARED {
-        let boxes: Vec<(String, _)> = summaries
+        let boxes: Vec<plots::BoxPlot> = summaries
             .iter()
+            .zip(&series)
             .enumerate()
-            .filter_map(|(k, s)| Some((format!("run {k}, {:.0} RPM", s.rpm), *s.observable(name)?)))
+            .filter_map(|(k, (s, x))| {
+                let samples = x.as_ref().and_then(|x| x.window(name, s.window));
+                let label = format!("run {k}, {} RPM", super::sig(s.rpm));
+                Some(plots::BoxPlot::new(
+                    label,
+                    *s.observable(name)?,
+                    samples.as_deref(),
+                ))
+            })
             .collect();
         if !boxes.is_empty() {
             let path = out.join(format!("box_{name}.png"));
-            plots::boxplots(&path, name, unit, &boxes)?;
+            let what = plots::describe(name);
+            let title = format!("{what} over each run's steady window");
+            let y_label = match unit {
+                "1" => what,
+                _ => format!("{what} ({unit})"),
+            };
+            plots::boxplots(&path, &title, &y_label, &boxes)?;
         }
     }
     // Medians against speed (the paper's Fig. 8), when the runs differ in speed.
@@ -153,11 +174,15 @@ pub fn write(out: &Path, summaries: &[Summary], c: &Comparison) -> Result<(), An
                 .zip(&r.medians)
                 .filter_map(|(&rpm, m)| Some((rpm, (*m)?)))
                 .collect();
+            let what = plots::describe(name);
             let figure = Figure::new(
                 &format!("speed_{name}"),
-                &format!("median {name} against drum speed"),
+                &format!("Median {what} against drum speed"),
                 "drum speed (RPM)",
-                &format!("{name} ({unit})"),
+                &match unit {
+                    "1" => format!("median {what}"),
+                    _ => format!("median {what} ({unit})"),
+                },
             )
             .with(Line::new("median", points, Style::Points));
             render(&figure, out).map_err(|e| AnalysisError::io(out, std::io::Error::other(e)))?;

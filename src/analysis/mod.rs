@@ -5,6 +5,7 @@ pub mod compare;
 pub mod drum;
 pub mod layer;
 pub mod mixing;
+pub mod outline;
 pub mod plots;
 pub mod repose;
 pub mod rtd;

@@ -1,6 +1,7 @@
-//! The analysis plots (PNG): time series with their moving averages (the paper's Figs. 6-7
-//! a-f), boxplots side by side (Figs. 6-7 g-h), and a cross-section of the bed coloured by tag
-//! with its fitted surface (Fig. 4).
+//! The analysis plots (PNG): time series with their moving averages and the steady window
+//! (the paper's Figs. 6-7 a-f), boxplots side by side with their outliers (Figs. 6-7 g-h), a
+//! cross-section of the bed coloured by tag with the walls and its fitted surface (Fig. 4), the
+//! Lacey index, the flowing layer and the residence-time distribution.
 
 use super::AnalysisError;
 use super::drum::Drum;
@@ -8,7 +9,9 @@ use super::repose::SurfaceFit;
 use super::series::Series;
 use super::snapshot::Snapshot;
 use super::stats::{BoxStats, MOVING_AVERAGE_WINDOW, moving_average};
-use crate::plot::{COLOURS, Figure, Series as Line, Style, render};
+use crate::plot::{
+    COLOURS, Entry, Figure, Series as Line, Style, Swatch, draw_legend, legend_height, render,
+};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -19,7 +22,49 @@ fn plot_error(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
     }
 }
 
-/// `dir/<name>.png`: the named columns against time, each with its moving average.
+/// A readable name for a `timeseries.csv` column, for legends and box labels.
+pub fn describe(column: &str) -> String {
+    let fixed = match column {
+        "contacts_all" => "all contacts",
+        "contacts_pp" => "particle-particle contacts",
+        "contacts_pw" => "particle-wall contacts",
+        "torque" => "drive torque",
+        "power" => "drive power",
+        "force_shell_y" => "shell, vertical (y) force",
+        "force_end_z" => "end wall, axial (z) force",
+        "kinetic_energy" => "kinetic energy",
+        "max_overlap_ratio" => "largest overlap / radius",
+        _ => "",
+    };
+    if !fixed.is_empty() {
+        return fixed.into();
+    }
+    // Per-wall columns: wall_<name>_fx, _fy, _fz, _torque.
+    let wall = column.strip_prefix("wall_").and_then(|rest| {
+        let (name, what) = rest.rsplit_once('_')?;
+        let what = match what {
+            "fx" => "x force",
+            "fy" => "y force",
+            "fz" => "z force",
+            "torque" => "torque about its axis",
+            _ => return None,
+        };
+        Some(format!("wall {name}, {what}"))
+    });
+    wall.unwrap_or_else(|| column.to_string())
+}
+
+/// The label of the steady window's shade.
+fn window_label(window: [f64; 2]) -> String {
+    format!(
+        "steady window, t = {} to {} s (the statistics' samples)",
+        super::sig(window[0]),
+        super::sig(window[1])
+    )
+}
+
+/// `dir/<name>.png`: the named columns against time, each with its moving average in the same
+/// colour, and the steady window shaded.
 pub fn time_series(
     dir: &Path,
     name: &str,
@@ -27,60 +72,137 @@ pub fn time_series(
     y_label: &str,
     series: &Series,
     columns: &[&str],
+    window: [f64; 2],
 ) -> Result<(), AnalysisError> {
     let t = series.time();
-    let mut figure = Figure::new(name, title, "t (s)", y_label);
-    for c in columns {
+    let mut figure = Figure::new(name, title, "time t (s)", y_label)
+        .shade(window[0], window[1], window_label(window))
+        .note(format!(
+            "thin: every sample; thick: the moving average of the last {MOVING_AVERAGE_WINDOW} samples"
+        ));
+    for (k, c) in columns.iter().enumerate() {
         let Some(x) = series.column(c) else { continue };
         let ma = moving_average(x, MOVING_AVERAGE_WINDOW);
         figure = figure
-            .with(Line::new(
-                *c,
-                t.iter().copied().zip(x.iter().copied()).collect(),
-                Style::Thin,
-            ))
-            .with(Line::new(
-                format!("{c}, {MOVING_AVERAGE_WINDOW}-sample moving average"),
-                t.iter().copied().zip(ma).collect(),
-                Style::Line,
-            ));
+            .with(
+                Line::new(
+                    "",
+                    t.iter().copied().zip(x.iter().copied()).collect(),
+                    Style::Thin,
+                )
+                .coloured(k),
+            )
+            .with(
+                Line::new(
+                    describe(c),
+                    t.iter().copied().zip(ma).collect(),
+                    Style::Line,
+                )
+                .coloured(k),
+            );
     }
     render(&figure, dir).map_err(|e| plot_error(&dir.join(name), e))
 }
 
-/// `path`: Tukey boxplots side by side, one per `(label, stats)` (outliers counted in the
-/// label, not drawn).
+/// `dir/mixing.png`: the Lacey index of every snapshot against time, the window shaded.
+pub fn mixing(dir: &Path, points: &[(f64, f64)], window: [f64; 2]) -> Result<(), AnalysisError> {
+    let figure = Figure::new(
+        "mixing",
+        "Mixing of the tags: Lacey index of each snapshot",
+        "time t (s)",
+        "Lacey index M (0 segregated, 1 fully mixed)",
+    )
+    .shade(window[0], window[1], window_label(window))
+    .with(Line::new("Lacey index", points.to_vec(), Style::Line))
+    .with(Line::new("", points.to_vec(), Style::Points).coloured(0));
+    render(&figure, dir).map_err(|e| plot_error(&dir.join("mixing"), e))
+}
+
+/// One box of [`boxplots`]: its label, statistics and outlying samples.
+pub struct BoxPlot {
+    pub label: String,
+    pub stats: BoxStats,
+    pub outliers: Vec<f64>,
+}
+
+impl BoxPlot {
+    /// The box of `stats`, with the outliers among `samples` (the samples the statistics are
+    /// of); without them the label says that its outliers are not drawn.
+    pub fn new(label: String, stats: BoxStats, samples: Option<&[f64]>) -> Self {
+        match samples {
+            Some(x) => Self {
+                label,
+                outliers: stats.outliers_of(x),
+                stats,
+            },
+            None => Self {
+                label: format!("{label}, samples unreadable: outliers not drawn"),
+                outliers: Vec::new(),
+                stats,
+            },
+        }
+    }
+}
+
+/// `path`: Tukey boxplots side by side, outliers drawn as rings, with a legend below.
 pub fn boxplots(
     path: &Path,
     title: &str,
     y_label: &str,
-    boxes: &[(String, BoxStats)],
+    boxes: &[BoxPlot],
 ) -> Result<(), AnalysisError> {
     crate::plot::register_font();
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    let grey = RGBColor(90, 90, 90);
+    let legend = [
+        (
+            "box: the middle half of the samples (quartiles)",
+            Swatch::Shade(0.3),
+        ),
+        ("line across: the median", Swatch::Line(Style::Line)),
+        (
+            "whiskers: the farthest samples within 1.5 box heights of the box",
+            Swatch::Line(Style::Line),
+        ),
+        ("rings: the samples beyond (outliers)", Swatch::Ring),
+    ]
+    .map(|(label, swatch)| Entry {
+        label: label.into(),
+        colour: grey,
+        swatch,
+    });
+    let strip = legend_height(&legend, 900);
+    let root = BitMapBackend::new(path, (900, 560 + strip)).into_drawing_area();
     let e = |x: &dyn std::fmt::Display| plot_error(path, x);
     root.fill(&WHITE).map_err(|x| e(&x))?;
+    let (upper, lower) = root.split_vertically(560);
     let (lo, hi) = boxes
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
-            (a.0.min(b.1.whisker_low), a.1.max(b.1.whisker_high))
+            let o = b.outliers.iter();
+            (
+                o.clone()
+                    .fold(a.0.min(b.stats.whisker_low), |m, &v| m.min(v)),
+                o.fold(a.1.max(b.stats.whisker_high), |m, &v| m.max(v)),
+            )
         });
-    let pad = 0.08 * (hi - lo).max(1e-12);
+    let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
+    let (y0, y1) = (lo - pad, hi + pad);
     let n = boxes.len() as f64;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&upper)
         .caption(title, ("sans-serif", 22))
         .margin(15)
-        .x_label_area_size(60)
+        .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(-0.5..n - 0.5, lo - pad..hi + pad)
+        .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
         .map_err(|x| e(&x))?;
     let labels: Vec<String> = boxes
         .iter()
-        .map(|(l, b)| format!("{l} ({} outl.)", b.outliers))
+        .map(|b| format!("{} ({} outliers)", b.label, b.stats.outliers))
         .collect();
     chart
         .configure_mesh()
         .disable_x_mesh()
+        .light_line_style(WHITE.mix(0.0))
         .x_labels(boxes.len().max(1))
         .x_label_formatter(&|x| {
             let k = x.round();
@@ -90,14 +212,23 @@ pub fn boxplots(
                 String::new()
             }
         })
+        .y_label_formatter(&|v| crate::plot::tick(*v, false, y1 - y0))
         .y_desc(y_label)
-        .label_style(("sans-serif", 13))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
         .draw()
         .map_err(|x| e(&x))?;
-    for (k, (_, b)) in boxes.iter().enumerate() {
-        let x = k as f64;
+    for (k, bp) in boxes.iter().enumerate() {
+        let (x, b) = (k as f64, &bp.stats);
         let c = COLOURS[k % COLOURS.len()];
         let w = 0.3;
+        chart
+            .draw_series(
+                bp.outliers
+                    .iter()
+                    .map(|&v| Circle::new((x, v), 3, c.stroke_width(1))),
+            )
+            .map_err(|x| e(&x))?;
         chart
             .draw_series([
                 Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.mix(0.25).filled()),
@@ -117,74 +248,85 @@ pub fn boxplots(
                 .map_err(|x| e(&x))?;
         }
     }
+    draw_legend(&lower, &legend, 70).map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
 }
 
-/// `path`: the beads of one snapshot in the drum's cross-section, coloured by tag, with the
-/// drum's circle and the fitted surface segment (and its angle in the title).
+/// The colour of tag `tag` in the section: the paper's black and green beads, then the
+/// series colours.
+fn tag_colour(tag: u32) -> RGBColor {
+    match tag {
+        0 => RGBColor(40, 40, 40),
+        1 => RGBColor(44, 160, 44),
+        k => [0, 1, 3, 4, 5, 6, 7].map(|i| COLOURS[i])[(k as usize - 2) % 7],
+    }
+}
+
+/// `path`: the beads of one snapshot projected along the axis onto the drum's cross-section,
+/// coloured by tag, with the walls cut at mid-length (`outline`), the fitted surface segment
+/// (its angle in the title), and a legend beside the drum.
 pub fn section(
     path: &Path,
     drum: &Drum,
     snapshot: &Snapshot,
     fit: Option<&SurfaceFit>,
+    outline: &[Vec<(f64, f64)>],
 ) -> Result<(), AnalysisError> {
     crate::plot::register_font();
-    let size = 700;
-    let root = BitMapBackend::new(path, (size, size)).into_drawing_area();
+    let (size, side) = (700, 230);
+    let root = BitMapBackend::new(path, (size + side, size)).into_drawing_area();
     let e = |x: &dyn std::fmt::Display| plot_error(path, x);
     root.fill(&WHITE).map_err(|x| e(&x))?;
+    let (left, right) = root.split_horizontally(size);
     let title = match fit {
         Some(f) => format!(
-            "t = {:.3} s, surface at {:.1} deg",
-            snapshot.t,
+            "Cross-section at t = {} s, surface at {:.1} deg",
+            super::sig(snapshot.t),
             f.angle_degrees.abs()
         ),
-        None => format!("t = {:.3} s", snapshot.t),
+        None => format!("Cross-section at t = {} s", super::sig(snapshot.t)),
     };
     let r = 1.05 * drum.radius;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
+    let mut chart = ChartBuilder::on(&left)
+        .caption(title, ("sans-serif", 20))
         .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
         .build_cartesian_2d(-r..r, -r..r)
         .map_err(|x| e(&x))?;
     chart
         .configure_mesh()
-        .x_desc("h (m)")
-        .y_desc("v (m)")
+        .light_line_style(WHITE.mix(0.0))
+        .x_desc("across the axis, horizontal (m)")
+        .y_desc("up from the drum axis (m)")
+        .x_label_formatter(&|v| crate::plot::tick(*v, false, 2.0 * r))
+        .y_label_formatter(&|v| crate::plot::tick(*v, false, 2.0 * r))
         .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
         .draw()
         .map_err(|x| e(&x))?;
-    let circle: Vec<(f64, f64)> = (0..=360)
-        .map(|k| {
-            let a = (k as f64).to_radians();
-            (drum.radius * a.cos(), drum.radius * a.sin())
-        })
-        .collect();
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            circle,
-            BLACK.stroke_width(2),
-        )))
-        .map_err(|x| e(&x))?;
     // Pixels per metre, for drawing beads at their size.
-    let scale = f64::from(size - 90) / (2.0 * r);
+    let scale = f64::from(size - 100) / (2.0 * r);
     let (e_h, e_v) = drum.section_axes();
+    let mut counts = std::collections::BTreeMap::new();
     for (i, x) in snapshot.position.iter().enumerate() {
         let d = *x - drum.centre;
-        // The paper's black and green beads.
-        let c = if snapshot.tag[i] == 0 {
-            RGBColor(40, 40, 40)
-        } else {
-            RGBColor(44, 160, 44)
-        };
+        let tag = snapshot.tag[i];
+        *counts.entry(tag).or_insert(0usize) += 1;
         let pixels = (snapshot.radius[i] * scale).max(1.0) as i32;
         chart
             .draw_series(std::iter::once(Circle::new(
                 (d.dot(e_h), d.dot(e_v)),
                 pixels,
-                c.mix(0.6).filled(),
+                tag_colour(tag).mix(0.6).filled(),
+            )))
+            .map_err(|x| e(&x))?;
+    }
+    for line in outline {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                line.clone(),
+                BLACK.stroke_width(2),
             )))
             .map_err(|x| e(&x))?;
     }
@@ -193,10 +335,39 @@ pub fn section(
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(a[0], a[1]), (b[0], b[1])],
-                BLACK.stroke_width(3),
+                RGBColor(214, 39, 40).stroke_width(3),
             )))
             .map_err(|x| e(&x))?;
     }
+    let mut legend: Vec<Entry> = counts
+        .iter()
+        .map(|(&tag, &n)| Entry {
+            label: format!("tag {tag}: {n} beads"),
+            colour: tag_colour(tag),
+            swatch: Swatch::Dot(6),
+        })
+        .collect();
+    legend.push(Entry {
+        label: "walls at mid-length".into(),
+        colour: BLACK,
+        swatch: Swatch::Line(Style::Line),
+    });
+    if fit.is_some() {
+        legend.push(Entry {
+            label: "fitted free surface".into(),
+            colour: RGBColor(214, 39, 40),
+            swatch: Swatch::Line(Style::Line),
+        });
+    }
+    let (_, legend_area) = right.split_vertically(60);
+    draw_legend(&legend_area, &legend, 10).map_err(|x| e(&x))?;
+    legend_area
+        .draw(&Text::new(
+            "all beads, seen along the axis",
+            (10, 12 + 22 * legend.len() as i32),
+            ("sans-serif", 13).into_font(),
+        ))
+        .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
 }
 
@@ -217,7 +388,7 @@ pub fn layer(dir: &Path, p: &super::layer::LayerProfile) -> Result<(), AnalysisE
         "height above the free surface (m)",
     )
     .with(Line::new("window mean", points.clone(), Style::Line))
-    .with(Line::new("bin centres", points, Style::Points));
+    .with(Line::new("bin centres", points, Style::Points).coloured(0));
     if let Some(t) = p.thickness {
         let lo = p.velocity.iter().copied().fold(0.0, f64::min);
         let hi = p.velocity.iter().copied().fold(0.0, f64::max);
@@ -262,8 +433,9 @@ pub fn residence(dir: &Path, r: &super::rtd::Rtd) -> Result<(), AnalysisError> {
     let figure = Figure::new(
         "rtd",
         &format!(
-            "Residence-time distribution ({} spheres, mean {:.4} s)",
-            r.count, r.mean
+            "Residence-time distribution ({} spheres, mean {} s)",
+            r.count,
+            super::sig(r.mean)
         ),
         "residence time t (s)",
         "E(t) (1/s)",

@@ -76,6 +76,20 @@ impl Series {
         Some(&self.columns[k])
     }
 
+    /// The samples of column `name` taken in the window `[from, to]` (ends included, as the
+    /// summary's statistics take them).
+    pub fn window(&self, name: &str, [from, to]: [f64; 2]) -> Option<Vec<f64>> {
+        let x = self.column(name)?;
+        let t = self.time();
+        Some(
+            t.iter()
+                .zip(x)
+                .filter(|(t, _)| **t >= from && **t <= to)
+                .map(|(_, &x)| x)
+                .collect(),
+        )
+    }
+
     /// Sample times.
     pub fn time(&self) -> &[f64] {
         self.column("t").unwrap_or(&[])

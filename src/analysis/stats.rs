@@ -111,6 +111,24 @@ impl BoxStats {
     }
 }
 
+impl BoxStats {
+    /// Tukey's fences, 1.5 interquartile ranges beyond the quartiles: samples outside them
+    /// are the outliers.
+    pub fn fences(&self) -> (f64, f64) {
+        let iqr = self.q3 - self.q1;
+        (self.q1 - 1.5 * iqr, self.q3 + 1.5 * iqr)
+    }
+
+    /// The samples of `x` (those these statistics are of) outside the fences, in order.
+    pub fn outliers_of(&self, x: &[f64]) -> Vec<f64> {
+        let (lo, hi) = self.fences();
+        x.iter()
+            .copied()
+            .filter(|v| !v.is_nan() && !(lo..=hi).contains(v))
+            .collect()
+    }
+}
+
 /// The trailing moving average over `window` samples: element `k` is the mean of samples
 /// `k + 1 - window ..= k` (fewer at the start).
 pub fn moving_average(x: &[f64], window: usize) -> Vec<f64> {
@@ -171,6 +189,9 @@ mod tests {
             b.mean_std_error.is_none(),
             "10 samples are too few for batches"
         );
+        // The fences are 3.25 - 6.75 and 7.75 + 6.75.
+        assert_eq!(b.fences(), (-3.5, 14.5));
+        assert_eq!(b.outliers_of(&x), [100.0]);
     }
 
     #[test]

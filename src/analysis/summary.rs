@@ -445,8 +445,10 @@ fn write_surface(dir: &Path, results: &[SnapshotResult]) -> Result<(), AnalysisE
     crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
 }
 
-/// Writes the plots into `dir/plots/`: contacts, power and forces against time with their
-/// moving averages, their boxplots, and a cross-section of the bed.
+/// Writes the plots into `dir/plots/`: contacts, drive power and torque, wall forces and
+/// kinetic energy against time with their moving averages and the steady window, their
+/// boxplots over the window, the Lacey index, a cross-section of the bed with the walls, the
+/// flowing layer and the residence-time distribution (when the run has them).
 pub fn write_plots(
     dir: &Path,
     summary: &Summary,
@@ -456,44 +458,59 @@ pub fn write_plots(
     let out = dir.join("plots");
     std::fs::create_dir_all(&out).map_err(|e| AnalysisError::io(&out, e))?;
     let series = Series::read(dir)?;
+    let window = summary.window;
     if let Some(layer) = &summary.layer {
         plots::layer(&out, layer)?;
     }
     let contacts = ["contacts_all", "contacts_pp", "contacts_pw"];
-    plots::time_series(&out, "contacts", "Contacts", "contacts", &series, &contacts)?;
-    plots::time_series(&out, "power", "Drive power", "P (W)", &series, &["power"])?;
-    plots::time_series(
-        &out,
-        "forces",
-        "Wall forces",
-        "F (N)",
-        &series,
-        &["force_shell_y", "force_end_z"],
-    )?;
-    let boxes = |names: &[&str]| -> Vec<(String, BoxStats)> {
+    let forces = ["force_shell_y", "force_end_z"];
+    let time_plots: [(&str, &str, &str, &[&str]); 5] = [
+        ("contacts", "Contacts", "number of contacts", &contacts),
+        ("power", "Drive power", "power P (W)", &["power"]),
+        ("torque", "Drive torque", "torque T (N m)", &["torque"]),
+        ("forces", "Wall forces", "force F (N)", &forces),
+        (
+            "kinetic-energy",
+            "Kinetic energy of the particles",
+            "kinetic energy E_k (J)",
+            &["kinetic_energy"],
+        ),
+    ];
+    for (name, title, y_label, columns) in time_plots {
+        plots::time_series(&out, name, title, y_label, &series, columns, window)?;
+    }
+    let boxes = |names: &[&str]| -> Vec<plots::BoxPlot> {
         names
             .iter()
-            .filter_map(|n| Some((n.to_string(), *summary.observable(n)?)))
+            .filter_map(|n| {
+                let stats = *summary.observable(n)?;
+                let x = series.window(n, window);
+                Some(plots::BoxPlot::new(plots::describe(n), stats, x.as_deref()))
+            })
             .collect()
     };
-    plots::boxplots(
-        &out.join("box_contacts.png"),
-        "Contacts over the steady window",
-        "contacts",
-        &boxes(&contacts),
-    )?;
-    plots::boxplots(
-        &out.join("box_power.png"),
-        "Drive power over the steady window",
-        "P (W)",
-        &boxes(&["power"]),
-    )?;
-    plots::boxplots(
-        &out.join("box_forces.png"),
-        "Wall forces over the steady window",
-        "F (N)",
-        &boxes(&["force_shell_y", "force_end_z"]),
-    )?;
+    let box_plots: [(&str, &str, &str, &[&str]); 4] = [
+        ("box_contacts", "Contacts", "number of contacts", &contacts),
+        ("box_power", "Drive power", "power P (W)", &["power"]),
+        ("box_torque", "Drive torque", "torque T (N m)", &["torque"]),
+        ("box_forces", "Wall forces", "force F (N)", &forces),
+    ];
+    let over = format!(
+        "over the steady window, t = {} to {} s",
+        sig(window[0]),
+        sig(window[1])
+    );
+    for (name, title, y_label, columns) in box_plots {
+        plots::boxplots(
+            &out.join(format!("{name}.png")),
+            &format!("{title} {over}"),
+            y_label,
+            &boxes(columns),
+        )?;
+    }
+    if summary.mixing.len() > 1 {
+        plots::mixing(&out, &summary.mixing, window)?;
+    }
     if let Some(r) = &summary.residence {
         plots::residence(&out, r)?;
     }
@@ -510,7 +527,15 @@ pub fn write_plots(
             &summary.drum.section(&snap, 2.0 * summary.drum.mean_radius),
             &options.surface,
         );
-        plots::section(&out.join("section.png"), &summary.drum, &snap, fit.as_ref())?;
+        let scene = load_scene(dir, options.case.as_deref())?;
+        let outline = super::outline::section_outline(&scene.walls, &summary.drum, *t);
+        plots::section(
+            &out.join("section.png"),
+            &summary.drum,
+            &snap,
+            fit.as_ref(),
+            &outline,
+        )?;
     }
     Ok(())
 }

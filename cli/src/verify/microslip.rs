@@ -10,7 +10,7 @@ use super::sphere_pair::SpherePair;
 use super::{CaseResult, Check, Effort, NO_CONTACT, Tolerance};
 use tumble::Vec3;
 use tumble::contact::part::Axis;
-use tumble::plot::{Figure, Legend, Series, Style};
+use tumble::plot::{Figure, Series, Style};
 use tumble::scene::Scene;
 
 /// `E*` and `G*` of spheres of `(E, nu)` (SPEC section 2: `1/E* = sum (1 - nu^2)/E`,
@@ -163,7 +163,6 @@ pub fn microslip(effort: Effort) -> CaseResult {
         "incident angle (deg)",
         "e_t = v_x' / v_x",
     );
-    fig.legend = Legend::LowerRight;
     let mut reference_points = Vec::new();
     for material in ["Al oxide", "Al alloy"] {
         let base = t4_scene(material);
@@ -404,7 +403,6 @@ fn constant_normal(r: &mut CaseResult, effort: Effort) {
         "psi1 = v_t/(mu v_n)",
         "psi2 = (v_t' + R w')/(mu v_n)",
     );
-    fig.legend = Legend::UpperRight;
     for material in ["steel", "polyethylene"] {
         let scene = super::cases::t5_scene(material);
         let incidences: Vec<Incidence> = speeds

@@ -1,0 +1,101 @@
+//! The figures' geometry and labels (issue 23, item 6): the cross-section draws the walls where
+//! they are, and the plots name what they show.
+
+use std::path::Path;
+use tumble::Vec3;
+use tumble::analysis::drum::Drum;
+use tumble::analysis::outline::section_outline;
+use tumble::geometry::{DrumSpec, LifterProfile, Lifters};
+
+/// Distance from `p` to the segment `a`-`b`.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (d, q) = ([b[0] - a[0], b[1] - a[1]], [p[0] - a[0], p[1] - a[1]]);
+    let f = ((q[0] * d[0] + q[1] * d[1]) / (d[0] * d[0] + d[1] * d[1])).clamp(0.0, 1.0);
+    (q[0] - f * d[0]).hypot(q[1] - f * d[1])
+}
+
+#[test]
+fn the_section_outline_of_the_lifter_drum_is_its_profile_turned_with_it() {
+    let scene = tumble::config::load(Path::new("cases/lifter-drum.toml")).unwrap();
+    let drum = Drum::of(&scene).unwrap();
+    // The shell's cross-section as geometry/README.md says it was meshed: the extrusion of
+    // this polygon, so the plane at mid-length cuts it in exactly the polygon.
+    let spec = DrumSpec {
+        diameter: 0.241,
+        length: 0.064,
+        segments: 180,
+        lifters: Some(Lifters {
+            count: 8,
+            height: 0.012,
+            width: 0.012,
+            profile: LifterProfile::Rectangle,
+        }),
+    };
+    let profile = spec.profile().unwrap();
+    let perimeter: f64 = (0..profile.len())
+        .map(|k| {
+            let (a, b) = (profile[k], profile[(k + 1) % profile.len()]);
+            (b[0] - a[0]).hypot(b[1] - a[1])
+        })
+        .sum();
+    let tumble::kinematics::Motion::Rotating(rotation) = scene.walls[0].motion else {
+        panic!("the lifter drum's shell turns")
+    };
+    // Gravity is -y and the axis +z, so the section's axes are x (h) and y (v). At t = 0 the
+    // shell has not turned; at 1.7 s (start 1 s, 0.5 s ramp) it has.
+    assert_eq!(drum.section_axes(), (Vec3::X, Vec3::Y));
+    for t in [0.0, 1.7] {
+        let angle = rotation.angle(t);
+        let (s, c) = angle.sin_cos();
+        let turned: Vec<[f64; 2]> = profile
+            .iter()
+            .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+            .collect();
+        let outline = section_outline(&scene.walls, &drum, t);
+        let mut length = 0.0;
+        for line in &outline {
+            for w in line.windows(2) {
+                length += (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            }
+            for &(h, v) in line {
+                // On the turned polygon, to the rounding of the binary STL's f32 coordinates:
+                // half an ulp at 0.12 m is 3.7e-9 m per coordinate, 5.3e-9 m in the plane
+                // (the cut interpolates between two such corners, so it stays within that).
+                let gap = (0..turned.len())
+                    .map(|k| to_segment([h, v], turned[k], turned[(k + 1) % turned.len()]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    gap < 5.3e-9,
+                    "t = {t}: ({h}, {v}) is {gap} m off the profile"
+                );
+            }
+        }
+        // And all of it: the cut's length is the polygon's perimeter (the end caps, normal to
+        // the axis at the drum's ends, are not cut), each segment's length off by at most its
+        // two ends' rounding.
+        let pieces: usize = outline.iter().map(|l| l.len() - 1).sum();
+        assert!(
+            (length - perimeter).abs() < 2.0 * 5.3e-9 * pieces as f64,
+            "t = {t} (angle {angle}): cut {length} m, perimeter {perimeter} m"
+        );
+    }
+}
+
+#[test]
+fn every_plotted_column_has_a_readable_name() {
+    let names: Vec<String> = tumble::observe::COLUMNS
+        .iter()
+        .map(|c| c.0.to_string())
+        .filter(|c| c != "t" && c != "revolutions")
+        .chain(["wall_shell_fx".into(), "wall_front_torque".into()])
+        .collect();
+    for n in names {
+        let d = tumble::analysis::plots::describe(&n);
+        assert!(!d.contains('_') || d.contains("wall "), "{n}: {d}");
+        assert_ne!(d, n);
+    }
+    assert_eq!(
+        tumble::analysis::plots::describe("wall_shell_fx"),
+        "wall shell, x force"
+    );
+}
