@@ -129,6 +129,12 @@ impl Pose {
     pub fn direction_to_world(&self, d: Vec3) -> Vec3 {
         self.orientation * d
     }
+
+    /// World direction to body frame.
+    #[inline(always)]
+    pub fn direction_to_body(&self, d: Vec3) -> Vec3 {
+        self.orientation.inverse() * d
+    }
 }
 
 #[cfg(test)]

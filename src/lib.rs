@@ -18,6 +18,7 @@ pub mod geometry;
 pub mod insert;
 pub mod integrate;
 pub mod kinematics;
+pub mod liner;
 pub mod material;
 pub mod neighbor;
 pub mod observe;

@@ -71,6 +71,8 @@ pub struct Scene {
     pub checkpoint_every: u64,
     /// Particle snapshots between contact networks (0: none).
     pub contact_network_every: u64,
+    /// Per-triangle loads on mesh walls (`[liner_loads]`).
+    pub liner: Option<crate::liner::LinerSpec>,
     pub seed: u64,
     pub model: ModelSpec,
     pub materials: Vec<Material>,

@@ -3,6 +3,7 @@
 use crate::Vec3;
 use crate::contact::kernel::{
     ContactRecord, ContactStats, ForceInput, ForceKernel, ForceTimes, StoredDisplacement,
+    WallContactRecord,
 };
 pub use crate::error::StateMismatch;
 use crate::error::{EditError, RunError};
@@ -257,6 +258,12 @@ impl Simulation {
     /// integrators to the positions at the start of the last step.
     pub fn contacts(&self) -> Option<Vec<ContactRecord>> {
         self.kernel.contacts(&self.neighbors, &self.walls)
+    }
+
+    /// Calls `f` with every particle-wall contact of the last force evaluation; false when
+    /// there is none to report (as for [`Simulation::contacts`]).
+    pub fn wall_contacts(&self, mut f: impl FnMut(&WallContactRecord)) -> bool {
+        self.kernel.wall_contacts(&mut f)
     }
 
     /// The tangential displacement of every live contact.

@@ -404,12 +404,17 @@ fn short_runs_analyse_and_compare_takes_a_window() {
         "box_power",
         "box_torque",
         "box_forces",
-        "mixing",
         "section",
     ] {
         let png = std::fs::read(a.join("plots").join(format!("{name}.png"))).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{name}.png is not a PNG");
     }
+    // The Lacey index needs cells of five beads: 40 falling beads have none, so there is no
+    // curve to draw (tests/figures.rs draws one).
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    let points = summary["mixing"].as_array().map_or(0, |m| m.len());
+    assert_eq!(a.join("plots/mixing.png").exists(), points >= 2, "{points} points");
 
     let compare = |extra: &[&str]| {
         tumble()

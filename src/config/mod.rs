@@ -18,6 +18,7 @@ fn child(base: &[KeySeg], name: &str) -> Vec<KeySeg> {
 }
 
 mod flow;
+mod liner;
 mod schema;
 mod sizes;
 mod validate;

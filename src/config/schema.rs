@@ -29,6 +29,22 @@ pub struct CaseFile {
     pub outlets: Vec<OutletEntry>,
     #[serde(default)]
     pub output: OutputSection,
+    /// Per-triangle loads on mesh walls.
+    pub liner_loads: Option<LinerLoadsEntry>,
+}
+
+/// `[liner_loads]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinerLoadsEntry {
+    /// Mesh walls to load (default: every mesh wall).
+    pub walls: Option<Vec<String>>,
+    /// Start of the summing, s (default 0).
+    pub from: Option<f64>,
+    /// End of the summing, s (default: the run's end).
+    pub to: Option<f64>,
+    /// Length of each window, s: the sums restart every this long (default: one window).
+    pub every: Option<f64>,
 }
 
 /// `[simulation]`.

@@ -88,6 +88,28 @@ pub struct ContactRecord {
     pub force: Vec3,
 }
 
+/// One particle-wall contact of the last force evaluation, for outputs (liner loads).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallContactRecord {
+    /// Storage index of the particle.
+    pub particle: usize,
+    pub wall: usize,
+    /// The mesh triangle of the contact point ([`crate::wall::NO_TRIANGLE`] off meshes).
+    pub triangle: u32,
+    /// The contact point in the wall's body frame.
+    pub body_point: Vec3,
+    /// Force on the particle (the wall gets the opposite).
+    pub force: Vec3,
+    /// The contact began at this evaluation (no contact of the step before handed it its
+    /// history, SPEC section 7).
+    pub began: bool,
+    /// Unit normal from the particle to the wall, overlap, and the velocity of the particle's
+    /// contact point relative to the wall's, as the contact law saw them (SPEC section 2).
+    pub normal: Vec3,
+    pub overlap: f64,
+    pub velocity: Vec3,
+}
+
 /// A force kernel chosen once per scene.
 pub trait ForceKernel: Send + Sync {
     /// Sets every particle's force and torque to the sum of its contact loads in the current
@@ -112,6 +134,9 @@ pub trait ForceKernel: Send + Sync {
     /// or the list changed since (an insertion, a removal, a reordering, a restore) or before
     /// the first evaluation.
     fn contacts(&self, neighbors: &NeighborList, walls: &[Wall]) -> Option<Vec<ContactRecord>>;
+    /// Calls `f` with every particle-wall contact of the last force evaluation, in particle
+    /// order; returns false (calling nothing) when [`ForceKernel::contacts`] would be `None`.
+    fn wall_contacts(&self, f: &mut dyn FnMut(&WallContactRecord)) -> bool;
     /// The contact state for a checkpoint: pair histories by particle pair (storage slots),
     /// wall contacts with their histories, mesh triangle caches.
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8>;
@@ -139,10 +164,23 @@ struct WallContact<S> {
     wall: u16,
     body_point: Vec3,
     history: S,
-    /// The force on the particle at the evaluation that made this contact (for outputs; not
-    /// in checkpoints, which restore no evaluation).
+    /// The force on the particle at the evaluation that made this contact, its mesh
+    /// triangle, and whether it began then (no earlier contact handed it a history), for
+    /// outputs; not in checkpoints, which restore no evaluation.
     #[serde(skip)]
     force: Vec3,
+    #[serde(skip)]
+    triangle: u32,
+    #[serde(skip)]
+    began: bool,
+    /// The contact's unit normal (from the particle to the wall), overlap and relative
+    /// velocity as the contact law saw them.
+    #[serde(skip)]
+    normal: Vec3,
+    #[serde(skip)]
+    overlap: f64,
+    #[serde(skip)]
+    velocity: Vec3,
 }
 
 /// Marks a previous wall contact whose history has been taken over.
@@ -798,6 +836,7 @@ impl<M: ContactLaw> Kernel<M> {
                             history = chunk.previous[q].history;
                             chunk.previous[q].wall = TAKEN;
                         }
+                        let began = best_index.is_none();
                         let n = hit.normal;
                         // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
                         let a_i = ri - hit.overlap;
@@ -837,6 +876,11 @@ impl<M: ContactLaw> Kernel<M> {
                             body_point: hit.body_point,
                             history,
                             force: loads.force,
+                            triangle: hit.triangle,
+                            began,
+                            normal: n,
+                            overlap: hit.overlap,
+                            velocity: c.velocity,
                         });
                         chunk.stats.particle_wall += 1;
                         chunk.stats.max_overlap_ratio =
@@ -1044,18 +1088,37 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
                 }
             }
         }
-        for c in self.wall_chunks.iter().flat_map(|c| c.contacts.iter()) {
-            let wall = c.wall as usize;
+        self.wall_contacts(&mut |c| {
             out.push(ContactRecord {
-                particle: c.particle as usize,
+                particle: c.particle,
                 partner: Partner::Wall {
-                    wall,
-                    point: walls[wall].pose().to_world(c.body_point),
+                    wall: c.wall,
+                    point: walls[c.wall].pose().to_world(c.body_point),
                 },
                 force: c.force,
+            })
+        });
+        Some(out)
+    }
+
+    fn wall_contacts(&self, f: &mut dyn FnMut(&WallContactRecord)) -> bool {
+        if !self.evaluated {
+            return false;
+        }
+        for c in self.wall_chunks.iter().flat_map(|c| c.contacts.iter()) {
+            f(&WallContactRecord {
+                particle: c.particle as usize,
+                wall: c.wall as usize,
+                triangle: c.triangle,
+                body_point: c.body_point,
+                force: c.force,
+                began: c.began,
+                normal: c.normal,
+                overlap: c.overlap,
+                velocity: c.velocity,
             });
         }
-        Some(out)
+        true
     }
 
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement> {

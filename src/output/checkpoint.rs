@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Bumped whenever the payload's layout changes; older files are refused with a clear error.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const MAGIC: &[u8; 8] = b"TUMBLECK";
 const HEADER: usize = 8 + 4 + 8 + 8;
 
@@ -39,6 +39,8 @@ pub struct OutputState {
     pub energy_reference: Option<(f64, f64)>,
     /// The contact network series' index entries (version 3 on).
     pub contact_network: Vec<(f64, usize, String)>,
+    /// The liner loads' sums and window (version 4 on).
+    pub liner: Option<(crate::liner::LinerState, u64)>,
 }
 
 /// FNV-1a, 64 bits: detects torn or flipped bytes (not an adversary).

@@ -54,13 +54,15 @@ impl SnapshotSeries {
     }
 
     /// Writes the particles (with what their contacts add up to) and the mesh walls (posed for
-    /// time `t`) and rewrites the index.
+    /// time `t`, with the cell data `cells` gives for a wall index, if any) and rewrites the
+    /// index.
     pub fn write(
         &mut self,
         p: &Particles,
         contacts: &ParticleContacts,
         walls: &[Wall],
         t: f64,
+        cells: &dyn Fn(usize) -> Vec<CellArray>,
     ) -> std::io::Result<PathBuf> {
         let k = self.snapshots;
         self.snapshots += 1;
@@ -69,7 +71,7 @@ impl SnapshotSeries {
         write_vtp(&path, p, contacts)?;
         self.entries.push((t, 0, format!("vtk/{name}")));
         let mut part = 0;
-        for w in walls {
+        for (index, w) in walls.iter().enumerate() {
             if let Shape::Mesh(m) = &w.shape {
                 part += 1;
                 let name = format!("wall_{}_{k:06}.vtp", w.name);
@@ -79,7 +81,7 @@ impl SnapshotSeries {
                     .iter()
                     .flat_map(|v| pose.to_world(*v).to_array())
                     .collect();
-                write_mesh_vtp(&self.dir.join(&name), points, m.indices())?;
+                write_mesh_vtp(&self.dir.join(&name), points, m.indices(), cells(index))?;
                 self.entries.push((t, part, format!("vtk/{name}")));
             }
         }
@@ -202,14 +204,48 @@ fn vectors(name: &str, v: &[crate::Vec3]) -> Attribute {
     })
 }
 
-/// A wall mesh as XML PolyData (triangles).
-fn write_mesh_vtp(path: &Path, points: Vec<f64>, triangles: &[[u32; 3]]) -> std::io::Result<()> {
+/// Cell data of a mesh: `components` values (1 or 3) per triangle.
+pub struct CellArray {
+    pub name: String,
+    pub components: u32,
+    pub values: Vec<f64>,
+}
+
+/// A wall mesh as XML PolyData (triangles), with cell data.
+fn write_mesh_vtp(
+    path: &Path,
+    points: Vec<f64>,
+    triangles: &[[u32; 3]],
+    cells: Vec<CellArray>,
+) -> std::io::Result<()> {
+    let cell = cells
+        .into_iter()
+        .map(|c| {
+            let elem = if c.components == 3 {
+                ElementType::Vectors
+            } else {
+                ElementType::Scalars {
+                    num_comp: c.components,
+                    lookup_table: None,
+                }
+            };
+            Attribute::DataArray(DataArray {
+                name: c.name,
+                elem,
+                data: IOBuffer::F64(c.values),
+            })
+        })
+        .collect();
     let piece = PolyDataPiece {
         points: IOBuffer::F64(points),
         polys: Some(VertexNumbers::XML {
             connectivity: triangles.iter().flat_map(|t| t.map(u64::from)).collect(),
             offsets: (1..=triangles.len() as u64).map(|k| 3 * k).collect(),
         }),
+        data: Attributes {
+            point: Vec::new(),
+            cell,
+        },
         ..Default::default()
     };
     encode(path, piece)

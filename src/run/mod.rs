@@ -3,6 +3,7 @@
 //! are observers too ([`outputs`]).
 
 pub mod folder;
+pub mod liner;
 pub mod observer;
 pub mod outputs;
 
@@ -184,7 +185,8 @@ pub fn run_with(
 
 /// The observers of every run, in the order the loop calls them: the overlap guard, the
 /// timeseries, the health and energy watch (after the row, so that it shows), the progress
-/// report, the VTK snapshots (when `vtk_every > 0`), the contact network (when
+/// report, the liner loads (with `[liner_loads]`), the VTK snapshots (when `vtk_every > 0`,
+/// with the liner loads as the mesh walls' cell data), the contact network (when
 /// `contact_network_every > 0`) and `final.csv`.
 pub fn default_observers<'a>(
     scene: &Scene,
@@ -197,8 +199,23 @@ pub fn default_observers<'a>(
         Box::new(outputs::Watch::new(scene.flow.is_empty())),
         Box::new(outputs::ProgressReport::new(scene.duration, on_progress)),
     ];
+    let liner = scene.liner.as_ref().map(|spec| {
+        let loads = crate::liner::LinerLoads::new(&scene.walls, &spec.walls);
+        std::sync::Arc::new(std::sync::Mutex::new(loads))
+    });
+    if let (Some(spec), Some(loads)) = (&scene.liner, &liner) {
+        list.push(Box::new(liner::Liner::new(
+            out,
+            spec.clone(),
+            loads.clone(),
+        )));
+    }
     if scene.vtk_every > 0 {
-        list.push(Box::new(outputs::Snapshots::new(out, scene.vtk_every)));
+        list.push(Box::new(outputs::Snapshots::new(
+            out,
+            scene.vtk_every,
+            liner,
+        )));
     }
     if scene.contact_network_every > 0 {
         let every = scene.vtk_every * scene.contact_network_every;

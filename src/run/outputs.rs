@@ -6,7 +6,7 @@ use crate::error::RunError;
 use crate::output::checkpoint::OutputState;
 use crate::output::contacts::{ContactLine, ParticleContacts};
 use crate::output::csv::{TimeseriesWriter, write_particles};
-use crate::output::vtk::{NetworkSeries, SnapshotSeries};
+use crate::output::vtk::{CellArray, NetworkSeries, SnapshotSeries};
 use crate::sim::Simulation;
 use std::path::{Path, PathBuf};
 
@@ -57,15 +57,37 @@ pub struct Snapshots {
     out: PathBuf,
     every: u64,
     series: Option<SnapshotSeries>,
+    /// The liner loads to draw on the mesh walls, if the run has them.
+    liner: Option<super::liner::SharedLoads>,
 }
 
 impl Snapshots {
-    pub fn new(out: &Path, every: u64) -> Self {
+    pub fn new(out: &Path, every: u64, liner: Option<super::liner::SharedLoads>) -> Self {
         Self {
             out: out.to_path_buf(),
             every,
             series: None,
+            liner,
         }
+    }
+
+    /// Writes one snapshot.
+    fn write(&mut self, sim: &Simulation, t: f64) -> Result<(), RunError> {
+        let liner = self
+            .liner
+            .as_ref()
+            .map(|l| l.lock().unwrap_or_else(|e| e.into_inner()));
+        let cells = |w: usize| -> Vec<CellArray> {
+            liner
+                .as_ref()
+                .map(|l| l.cell_data(w, sim.walls()[w].pose()))
+                .unwrap_or_default()
+        };
+        if let Some(s) = self.series.as_mut() {
+            s.write(sim.particles(), &contacts_of(sim), sim.walls(), t, &cells)
+                .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
+        }
+        Ok(())
     }
 }
 
@@ -73,21 +95,18 @@ impl Observer for Snapshots {
     fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         let series = match resumed {
             Some(o) => SnapshotSeries::resume(&self.out, o.snapshots.clone(), o.snapshot_count),
-            None => SnapshotSeries::create(&self.out).and_then(|mut s| {
-                s.write(sim.particles(), &contacts_of(sim), sim.walls(), 0.0)?;
-                Ok(s)
-            }),
+            None => SnapshotSeries::create(&self.out),
         };
         self.series = Some(series.map_err(|e| RunError::io(self.out.join("vtk"), e))?);
+        if resumed.is_none() {
+            self.write(sim, 0.0)?;
+        }
         Ok(())
     }
 
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
-        if let Some(s) = self.series.as_mut()
-            && info.step.is_multiple_of(self.every)
-        {
-            s.write(sim.particles(), &contacts_of(sim), sim.walls(), sim.time())
-                .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
+        if info.step.is_multiple_of(self.every) {
+            self.write(sim, sim.time())?;
         }
         Ok(())
     }

@@ -42,6 +42,7 @@ impl CylinderShell {
             point: self.centre + z * self.axis + self.radius * normal,
             normal,
             overlap: radius - gap,
+            triangle: super::NO_TRIANGLE,
         });
     }
 

@@ -32,6 +32,7 @@ impl Disc {
                 point: centre - h * self.normal,
                 normal: -self.normal,
                 overlap: radius - h,
+                triangle: super::NO_TRIANGLE,
             });
             return;
         }
@@ -51,6 +52,7 @@ impl Disc {
                 point: closest,
                 normal: to_rim / distance,
                 overlap: radius - distance,
+                triangle: super::NO_TRIANGLE,
             });
         }
     }

@@ -459,6 +459,7 @@ impl MeshShape {
                 point: c.point,
                 normal,
                 overlap: radius - c.distance,
+                triangle: c.triangle,
             };
             // Rules 4 and 5: the same physical contact as an earlier survivor.
             let same = out[first..].iter().position(|h| {

@@ -29,7 +29,12 @@ pub struct ShapeHit {
     pub normal: Vec3,
     /// Overlap `dn = R - distance > 0`.
     pub overlap: f64,
+    /// The mesh triangle the contact point lies on ([`NO_TRIANGLE`] for the other shapes).
+    pub triangle: u32,
 }
+
+/// [`ShapeHit::triangle`] of a shape that is not a mesh.
+pub const NO_TRIANGLE: u32 = u32::MAX;
 
 /// One contact of a sphere with a wall, in world coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,6 +42,8 @@ pub struct WallHit {
     pub point: Vec3,
     pub normal: Vec3,
     pub overlap: f64,
+    /// The mesh triangle of the contact point ([`NO_TRIANGLE`] for the other shapes).
+    pub triangle: u32,
     /// The contact point in the wall's body frame, which identifies the contact from one step
     /// to the next (SPEC section 7).
     pub body_point: Vec3,
@@ -300,6 +307,7 @@ impl Wall {
                     point: h.point,
                     normal: h.normal,
                     overlap: h.overlap,
+                    triangle: h.triangle,
                     body_point: self.pose.to_body(h.point),
                 });
             }
@@ -316,6 +324,7 @@ impl Wall {
                 point: self.pose.to_world(h.point),
                 normal: self.pose.direction_to_world(h.normal),
                 overlap: h.overlap,
+                triangle: h.triangle,
                 body_point: h.point,
             });
         }

@@ -21,6 +21,7 @@ impl Plane {
                 point: centre - h * self.normal,
                 normal: -self.normal,
                 overlap: radius - h,
+                triangle: super::NO_TRIANGLE,
             });
         }
     }

@@ -1,0 +1,390 @@
+//! Liner loads on mesh walls: per triangle, summed over a window of simulated time, from the
+//! particle-wall contacts of every step ([`crate::sim::Simulation::wall_contacts`]).
+//!
+//! For a contact with force `F` on the particle, unit normal `n` (particle to wall), overlap
+//! `dn`, and relative velocity `v` of the particle's contact point to the wall (all as the
+//! contact law saw them), over a step of length `dt`:
+//! - force on the wall `-F`, summed as the impulse `-F dt` in the wall's body frame (at each
+//!   step its sum over the triangles, turned to the world, is the wall's total of
+//!   `timeseries.csv` times `dt`, to round-off);
+//! - normal force `f_n = -F . n` (positive in compression) and shear force
+//!   `|F_t| = |F - (F . n) n|`, as the impulses `f_n dt` and `|F_t| dt`: over the window's length
+//!   `T` and the triangle's area `A` they are the mean pressure `sum f_n dt / (T A)` and mean
+//!   shear stress;
+//! - sliding work `-F_t . v_t dt` with `v_t = v - (v . n) n`: the work of the tangential force
+//!   against the slip (positive while it slides; the tangential spring gives some back);
+//! - at the step a contact begins (no contact of the step before handed it its history, SPEC
+//!   section 7), one contact and its normal impact energy `m (v . n)^2 / 2` (`m` the particle's
+//!   mass: the wall is rigid and fixed in its own frame);
+//! - the time a triangle is in contact: `dt` for every step with a share of a contact.
+//!
+//! A contact near a triangle's edge shares all of these among the triangles its contact disc
+//! covers ([`share`]).
+
+pub mod share;
+
+use crate::Vec3;
+use crate::kinematics::Pose;
+use crate::sim::Simulation;
+use crate::wall::{NO_TRIANGLE, Shape, Wall};
+use serde::{Deserialize, Serialize};
+
+/// What `[liner_loads]` asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinerSpec {
+    /// Scene indices of the mesh walls.
+    pub walls: Vec<usize>,
+    /// Summing from `from` to `to` (s), restarting every `every` s when given.
+    pub from: f64,
+    pub to: f64,
+    pub every: Option<f64>,
+}
+
+/// What one mesh wall's triangles have received over the window so far.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TriangleSums {
+    /// `sum -F dt` per triangle: impulse on the wall, N s, in the wall's body frame (the mesh
+    /// file's axes).
+    pub impulse: Vec<Vec3>,
+    /// `sum f_n dt`, N s.
+    pub normal_impulse: Vec<f64>,
+    /// `sum |F_t| dt`, N s.
+    pub shear_impulse: Vec<f64>,
+    /// Contacts begun (shared, so fractional at edges).
+    pub contacts: Vec<f64>,
+    /// Normal impact energy of the contacts begun, J.
+    pub impact_energy: Vec<f64>,
+    /// `sum -F_t . v_t dt`, J.
+    pub sliding_work: Vec<f64>,
+    /// Time with at least one contact, s.
+    pub contact_time: Vec<f64>,
+}
+
+impl TriangleSums {
+    fn zeros(n: usize) -> Self {
+        Self {
+            impulse: vec![Vec3::ZERO; n],
+            normal_impulse: vec![0.0; n],
+            shear_impulse: vec![0.0; n],
+            contacts: vec![0.0; n],
+            impact_energy: vec![0.0; n],
+            sliding_work: vec![0.0; n],
+            contact_time: vec![0.0; n],
+        }
+    }
+}
+
+/// The fixed geometry of one mesh wall's triangles (body frame).
+#[derive(Clone, Debug)]
+pub struct Facets {
+    pub wall: usize,
+    pub name: String,
+    pub area: Vec<f64>,
+    pub normal: Vec<Vec3>,
+    pub centroid: Vec<Vec3>,
+}
+
+impl Facets {
+    /// The triangles of wall `w`, `None` for a wall that is not a mesh.
+    pub fn of(walls: &[Wall], w: usize) -> Option<Self> {
+        let Shape::Mesh(m) = &walls[w].shape else {
+            return None;
+        };
+        let (v, idx) = (m.vertices(), m.indices());
+        let corners = |t: &[u32; 3]| t.map(|k| v[k as usize]);
+        let cross = |c: [Vec3; 3]| (c[1] - c[0]).cross(c[2] - c[0]);
+        Some(Self {
+            wall: w,
+            name: walls[w].name.clone(),
+            area: idx
+                .iter()
+                .map(|t| 0.5 * cross(corners(t)).length())
+                .collect(),
+            normal: idx.iter().map(|t| cross(corners(t)).normalize()).collect(),
+            centroid: idx
+                .iter()
+                .map(|t| {
+                    let c = corners(t);
+                    (c[0] + c[1] + c[2]) / 3.0
+                })
+                .collect(),
+        })
+    }
+}
+
+/// The loads of the chosen mesh walls over the current window.
+#[derive(Clone, Debug)]
+pub struct LinerLoads {
+    pub facets: Vec<Facets>,
+    pub sums: Vec<TriangleSums>,
+    /// Seconds of simulated time summed so far in this window (steps times `dt`).
+    pub duration: f64,
+    /// Steps summed so far in this window.
+    pub steps: u64,
+    /// Per wall and triangle, the last step it had a share (for the contact time).
+    last_step: Vec<Vec<u64>>,
+    /// Which tracked wall (index into `facets`) each scene wall is.
+    slot: Vec<Option<usize>>,
+    scratch: Vec<u32>,
+    shares: Vec<(u32, f64)>,
+}
+
+/// What a checkpoint keeps of [`LinerLoads`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LinerState {
+    pub sums: Vec<TriangleSums>,
+    pub duration: f64,
+    pub steps: u64,
+    pub last_step: Vec<Vec<u64>>,
+}
+
+impl LinerLoads {
+    /// Zero loads on the mesh walls `walls[k]` for `k` in `which`.
+    pub fn new(walls: &[Wall], which: &[usize]) -> Self {
+        let facets: Vec<Facets> = which.iter().filter_map(|&w| Facets::of(walls, w)).collect();
+        let mut slot = vec![None; walls.len()];
+        for (k, f) in facets.iter().enumerate() {
+            slot[f.wall] = Some(k);
+        }
+        Self {
+            sums: facets
+                .iter()
+                .map(|f| TriangleSums::zeros(f.area.len()))
+                .collect(),
+            last_step: facets
+                .iter()
+                .map(|f| vec![u64::MAX; f.area.len()])
+                .collect(),
+            facets,
+            duration: 0.0,
+            steps: 0,
+            slot,
+            scratch: Vec::new(),
+            shares: Vec::new(),
+        }
+    }
+
+    /// Starts a new window.
+    pub fn reset(&mut self) {
+        for (s, f) in self.sums.iter_mut().zip(&self.facets) {
+            *s = TriangleSums::zeros(f.area.len());
+        }
+        self.duration = 0.0;
+        self.steps = 0;
+    }
+
+    pub fn state(&self) -> LinerState {
+        LinerState {
+            sums: self.sums.clone(),
+            duration: self.duration,
+            steps: self.steps,
+            last_step: self.last_step.clone(),
+        }
+    }
+
+    /// Continues from a checkpoint's state (of the same walls).
+    pub fn restore(&mut self, state: &LinerState) -> Result<(), String> {
+        let shape = |s: &TriangleSums| s.impulse.len();
+        let same = state.sums.len() == self.sums.len()
+            && state
+                .sums
+                .iter()
+                .zip(&self.sums)
+                .all(|(a, b)| shape(a) == shape(b));
+        if !same {
+            return Err("the checkpoint's liner loads are of other meshes".into());
+        }
+        self.sums = state.sums.clone();
+        self.duration = state.duration;
+        self.steps = state.steps;
+        self.last_step = state.last_step.clone();
+        Ok(())
+    }
+
+    /// Adds the contacts of the step just taken (`step`, of length `dt`).
+    pub fn add_step(&mut self, sim: &Simulation, step: u64) {
+        let dt = sim.dt();
+        let (p, walls) = (sim.particles(), sim.walls());
+        let Self {
+            facets,
+            sums,
+            last_step,
+            slot,
+            scratch,
+            shares,
+            ..
+        } = self;
+        sim.wall_contacts(|c| {
+            let Some(k) = slot[c.wall] else { return };
+            let Shape::Mesh(mesh) = &walls[c.wall].shape else {
+                return;
+            };
+            if c.triangle == NO_TRIANGLE {
+                return;
+            }
+            let pose: &Pose = walls[c.wall].pose();
+            let n_body = pose.direction_to_body(c.normal);
+            let a = (p.radius[c.particle] * c.overlap).max(0.0).sqrt();
+            let geometry = share::Facets {
+                vertices: mesh.vertices(),
+                indices: mesh.indices(),
+                normals: &facets[k].normal,
+            };
+            let near = |out: &mut Vec<u32>| mesh.triangles_near(c.body_point, a, out);
+            let disc = share::Disc {
+                own: c.triangle,
+                centre: c.body_point,
+                normal: n_body,
+                radius: a,
+            };
+            geometry.shares(disc, near, scratch, shares);
+            let f = c.force;
+            let f_body = pose.direction_to_body(f);
+            let f_n = -f.dot(c.normal);
+            let f_t = f - f.dot(c.normal) * c.normal;
+            let v_n = c.velocity.dot(c.normal);
+            let v_t = c.velocity - v_n * c.normal;
+            let impact = if c.began && v_n > 0.0 {
+                0.5 * p.mass[c.particle] * v_n * v_n
+            } else {
+                0.0
+            };
+            let s = &mut sums[k];
+            for &(t, w) in shares.iter() {
+                let t = t as usize;
+                s.impulse[t] -= (w * dt) * f_body;
+                s.normal_impulse[t] += w * f_n * dt;
+                s.shear_impulse[t] += w * f_t.length() * dt;
+                s.sliding_work[t] -= w * f_t.dot(v_t) * dt;
+                if c.began {
+                    s.contacts[t] += w;
+                    s.impact_energy[t] += w * impact;
+                }
+                if last_step[k][t] != step {
+                    last_step[k][t] = step;
+                    s.contact_time[t] += dt;
+                }
+            }
+        });
+        self.steps += 1;
+        self.duration = self.steps as f64 * dt;
+    }
+}
+
+/// One column of the per-triangle table: its name, unit and values.
+pub struct Column {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub values: Vec<f64>,
+}
+
+impl LinerLoads {
+    /// The per-triangle means and totals of tracked wall `k` over the window so far: mean
+    /// normal and shear force, pressure and shear stress, contacts begun and their rate,
+    /// impact energy, sliding work, contact time and its fraction of the window, and the mean
+    /// force in the body frame (zero means before the window has any time).
+    pub fn columns(&self, k: usize) -> Vec<Column> {
+        let (s, f) = (&self.sums[k], &self.facets[k]);
+        let per_time = if self.duration > 0.0 {
+            1.0 / self.duration
+        } else {
+            0.0
+        };
+        let mean = |x: &[f64]| x.iter().map(|v| v * per_time).collect::<Vec<f64>>();
+        let per_area = |x: &[f64]| {
+            x.iter()
+                .zip(&f.area)
+                .map(|(v, a)| v * per_time / a)
+                .collect::<Vec<f64>>()
+        };
+        let axis = |i: usize| s.impulse.iter().map(|v| v[i] * per_time).collect();
+        let col = |name, unit, values| Column { name, unit, values };
+        vec![
+            col("normal_force", "N", mean(&s.normal_impulse)),
+            col("pressure", "Pa", per_area(&s.normal_impulse)),
+            col("shear_force", "N", mean(&s.shear_impulse)),
+            col("shear_stress", "Pa", per_area(&s.shear_impulse)),
+            col("contacts", "1", s.contacts.clone()),
+            col("contact_rate", "1/s", mean(&s.contacts)),
+            col("impact_energy", "J", s.impact_energy.clone()),
+            col("sliding_work", "J", s.sliding_work.clone()),
+            col("contact_time", "s", s.contact_time.clone()),
+            col("contact_fraction", "1", mean(&s.contact_time)),
+            col("force_x", "N", axis(0)),
+            col("force_y", "N", axis(1)),
+            col("force_z", "N", axis(2)),
+        ]
+    }
+
+    /// Tracked wall `k`'s table as CSV: the triangle, its centroid, area and unit normal (body
+    /// frame), then [`LinerLoads::columns`], with the window in a comment line first.
+    pub fn csv(&self, k: usize, from: f64, to: f64) -> String {
+        let f = &self.facets[k];
+        let columns = self.columns(k);
+        let mut s = format!(
+            "# liner loads of wall {} from t = {} s to t = {} s ({} s summed); body frame\n",
+            f.name,
+            crate::analysis::sig(from),
+            crate::analysis::sig(to),
+            crate::analysis::sig(self.duration)
+        );
+        s.push_str("# units: centroid m, area m^2, normal 1");
+        for c in &columns {
+            s.push_str(&format!(", {} {}", c.name, c.unit));
+        }
+        s.push('\n');
+        s.push_str("triangle,centroid_x,centroid_y,centroid_z,area,normal_x,normal_y,normal_z");
+        for c in &columns {
+            s.push(',');
+            s.push_str(c.name);
+        }
+        s.push('\n');
+        for t in 0..f.area.len() {
+            let (c, n) = (f.centroid[t], f.normal[t]);
+            s.push_str(&format!(
+                "{t},{},{},{},{},{},{},{}",
+                c.x, c.y, c.z, f.area[t], n.x, n.y, n.z
+            ));
+            for col in &columns {
+                s.push_str(&format!(",{}", col.values[t]));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+impl LinerLoads {
+    /// Scene wall `w`'s loads as VTK cell data ([`LinerLoads::columns`], the mean force as
+    /// one vector turned to the world by `pose`); none for a wall not tracked.
+    pub fn cell_data(&self, w: usize, pose: &Pose) -> Vec<crate::output::vtk::CellArray> {
+        let Some(k) = self.slot.get(w).copied().flatten() else {
+            return Vec::new();
+        };
+        let columns = self.columns(k);
+        let per_time = if self.duration > 0.0 {
+            1.0 / self.duration
+        } else {
+            0.0
+        };
+        let force: Vec<f64> = self.sums[k]
+            .impulse
+            .iter()
+            .flat_map(|&v| pose.direction_to_world(v * per_time).to_array())
+            .collect();
+        columns
+            .into_iter()
+            .filter(|c| !c.name.starts_with("force_"))
+            .map(|c| crate::output::vtk::CellArray {
+                name: c.name.to_string(),
+                components: 1,
+                values: c.values,
+            })
+            .chain(std::iter::once(crate::output::vtk::CellArray {
+                name: "force".into(),
+                components: 3,
+                values: force,
+            }))
+            .collect()
+    }
+}

@@ -1,0 +1,107 @@
+//! The liner-loads observer: per-triangle loads of the chosen mesh walls over each window,
+//! written as `liner/<wall>_<K>.csv` when window `K` ends (and, so far, at checkpoints and at
+//! the run's end), and lent to the snapshots as the mesh walls' cell data.
+
+use super::observer::{Observer, StepInfo};
+use crate::error::RunError;
+use crate::liner::{LinerLoads, LinerSpec};
+use crate::output::checkpoint::OutputState;
+use crate::sim::Simulation;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// The loads, shared with the snapshots that draw them.
+pub type SharedLoads = Arc<Mutex<LinerLoads>>;
+
+pub struct Liner {
+    dir: PathBuf,
+    spec: LinerSpec,
+    loads: SharedLoads,
+    /// The window being summed (0, 1, ...).
+    window: u64,
+}
+
+impl Liner {
+    pub fn new(out: &Path, spec: LinerSpec, loads: SharedLoads) -> Self {
+        Self {
+            dir: out.join("liner"),
+            spec,
+            loads,
+            window: 0,
+        }
+    }
+
+    /// Window `k`'s span `(start, end]`.
+    fn span(&self, k: u64) -> (f64, f64) {
+        match self.spec.every {
+            Some(e) => {
+                let start = self.spec.from + k as f64 * e;
+                (start, (start + e).min(self.spec.to))
+            }
+            None => (self.spec.from, self.spec.to),
+        }
+    }
+
+    fn write(&self, loads: &LinerLoads) -> Result<(), RunError> {
+        let (from, to) = self.span(self.window);
+        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
+        for (k, f) in loads.facets.iter().enumerate() {
+            let path = self.dir.join(format!("{}_{}.csv", f.name, self.window));
+            crate::output::write_atomic(&path, loads.csv(k, from, to).as_bytes())
+                .map_err(|e| RunError::io(&path, e))?;
+        }
+        Ok(())
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, LinerLoads> {
+        // A panic elsewhere cannot leave the sums half-updated in a way that matters here.
+        self.loads.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Observer for Liner {
+    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+        if let Some((state, window)) = resumed.and_then(|o| o.liner.as_ref()) {
+            self.window = *window;
+            let restored = self.lock().restore(state);
+            restored.map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
+        }
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        // The step covers (t - dt, t]; it counts when its middle is in the window.
+        let middle = sim.time() - 0.5 * sim.dt();
+        let (start, end) = self.span(self.window);
+        if middle <= start || middle > self.spec.to {
+            return Ok(());
+        }
+        let mut loads = self.loads.lock().unwrap_or_else(|e| e.into_inner());
+        loads.add_step(sim, info.step);
+        if sim.time() + 0.5 * sim.dt() >= end {
+            self.write(&loads)?;
+            if end < self.spec.to {
+                loads.reset();
+                self.window += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+        let loads = self.lock();
+        if loads.duration > 0.0 {
+            self.write(&loads)?;
+        }
+        state.liner = Some((loads.state(), self.window));
+        Ok(())
+    }
+
+    fn end(&mut self, _: &Simulation) -> Result<(), RunError> {
+        let loads = self.lock();
+        if loads.duration > 0.0 {
+            self.write(&loads)?;
+        }
+        Ok(())
+    }
+}
