@@ -105,7 +105,9 @@ fn the_mixing_plot_is_drawn_from_its_points() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("figures-mixing");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let points: Vec<(f64, f64)> = (0..20).map(|k| (0.1 * k as f64, 1.0 - 0.9f64.powi(k))).collect();
+    let points: Vec<(f64, f64)> = (0..20)
+        .map(|k| (0.1 * k as f64, 1.0 - 0.9f64.powi(k)))
+        .collect();
     tumble::analysis::plots::mixing(&dir, &points, [1.0, 2.0]).unwrap();
     let png = std::fs::read(dir.join("mixing.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG"));

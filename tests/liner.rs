@@ -213,6 +213,33 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
         assert_eq!(triangles, m.indices().len());
     }
     assert!(!a.join("liner/drum_2.csv").exists());
+    // tumble analyze reads the newest window back and plots it.
+    let latest = tumble::analysis::liner::latest(&a);
+    assert_eq!(latest.len(), 1);
+    assert_eq!((latest[0].0.as_str(), latest[0].1), ("drum", 1));
+    let table = tumble::analysis::liner::read(&latest[0].2, "drum", 1).unwrap();
+    let written = std::fs::read_to_string(&latest[0].2).unwrap();
+    let first_row: Vec<f64> = written
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(table.area[0], first_row[4]);
+    assert_eq!(table.columns["normal_force"][0], first_row[8]);
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).unwrap();
+    let drum = tumble::analysis::drum::Drum::of(&s).unwrap();
+    tumble::analysis::liner::plots(&plots, &a, &s.walls, &drum).unwrap();
+    for name in ["liner-drum-around.png", "liner-drum-section.png"] {
+        assert!(
+            std::fs::read(plots.join(name))
+                .unwrap()
+                .starts_with(b"\x89PNG")
+        );
+    }
     // The mesh snapshots carry the loads as cell data.
     let vtp = std::fs::read_to_string(a.join("vtk/wall_drum_000003.vtp")).unwrap();
     for name in [

@@ -269,10 +269,10 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity, law: Law) -> String {
         let _ = writeln!(
             m,
             "\nMean absolute difference to the experiment over {} speeds: {mad:.2} deg \
-             (statistical error of our estimate +- {} deg); over 20/40/60 RPM EDEM's is \
+             (statistical error of our estimate +- {:.2} deg); over 20/40/60 RPM EDEM's is \
              {:.2} deg and CFLOWSS's {:.2} deg.\n",
             diffs.len(),
-            tumble::analysis::sig(variance.sqrt() / n),
+            variance.sqrt() / n,
             table_6_error(|r| r.edem),
             table_6_error(|r| r.cflowss)
         );

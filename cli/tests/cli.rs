@@ -414,7 +414,11 @@ fn short_runs_analyse_and_compare_takes_a_window() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     let points = summary["mixing"].as_array().map_or(0, |m| m.len());
-    assert_eq!(a.join("plots/mixing.png").exists(), points >= 2, "{points} points");
+    assert_eq!(
+        a.join("plots/mixing.png").exists(),
+        points >= 2,
+        "{points} points"
+    );
 
     let compare = |extra: &[&str]| {
         tumble()

@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod drum;
 pub mod layer;
+pub mod liner;
 pub mod mixing;
 pub mod outline;
 pub mod plots;

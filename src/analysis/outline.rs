@@ -36,18 +36,33 @@ pub fn section_outline(walls: &[Wall], drum: &Drum, t: f64) -> Vec<Vec<(f64, f64
                 );
             }
             Shape::Mesh(m) => {
-                let world: Vec<Vec3> = m.vertices().iter().map(|&v| pose.to_world(v)).collect();
-                for tri in m.indices() {
-                    let corners = tri.map(|k| world[k as usize]);
-                    if let Some([a, b]) = cut(corners, drum.centre, drum.axis) {
-                        out.push(vec![project(a), project(b)]);
-                    }
+                for (_, [a, b]) in mesh_cut(m, &pose, drum.centre, drum.axis) {
+                    out.push(vec![project(a), project(b)]);
                 }
             }
             Shape::Disc(_) | Shape::Plane(_) => {}
         }
     }
     out
+}
+
+/// The segments (world frame, for the mesh at `pose`) where the plane through `point` normal
+/// to `normal` crosses the mesh's triangles, each with its triangle.
+pub fn mesh_cut(
+    mesh: &crate::wall::MeshShape,
+    pose: &Pose,
+    point: Vec3,
+    normal: Vec3,
+) -> Vec<(u32, [Vec3; 2])> {
+    let world: Vec<Vec3> = mesh.vertices().iter().map(|&v| pose.to_world(v)).collect();
+    mesh.indices()
+        .iter()
+        .enumerate()
+        .filter_map(|(t, tri)| {
+            let corners = tri.map(|k| world[k as usize]);
+            cut(corners, point, normal).map(|s| (t as u32, s))
+        })
+        .collect()
 }
 
 /// Where the plane through `point` normal to `normal` crosses the triangle `corners`: the two

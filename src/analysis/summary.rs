@@ -514,6 +514,8 @@ pub fn write_plots(
     if let Some(r) = &summary.residence {
         plots::residence(&out, r)?;
     }
+    let scene = load_scene(dir, options.case.as_deref())?;
+    super::liner::plots(&out, dir, &scene.walls, &summary.drum)?;
     let list = snapshot::list(dir)?;
     let chosen = match options.section_at {
         Some(t) => list
@@ -527,7 +529,6 @@ pub fn write_plots(
             &summary.drum.section(&snap, 2.0 * summary.drum.mean_radius),
             &options.surface,
         );
-        let scene = load_scene(dir, options.case.as_deref())?;
         let outline = super::outline::section_outline(&scene.walls, &summary.drum, *t);
         plots::section(
             &out.join("section.png"),
