@@ -253,11 +253,18 @@ impl Simulation {
     }
 
     /// Every contact of the last force evaluation with its force on the first body; `None`
-    /// before the first evaluation and after an edit (insertion, removal, restore) until the
-    /// next. With velocity Verlet the forces belong to the current positions; with the Euler
+    /// before the first evaluation, after an edit (insertion, removal, restore) until the
+    /// next, and when that evaluation kept no records ([`Simulation::set_contact_records`]). With velocity Verlet the forces belong to the current positions; with the Euler
     /// integrators to the positions at the start of the last step.
     pub fn contacts(&self) -> Option<Vec<ContactRecord>> {
         self.kernel.contacts(&self.neighbors, &self.walls)
+    }
+
+    /// Whether the force evaluations to come keep a record of each wall contact, for
+    /// [`Simulation::contacts`] and [`Simulation::wall_contacts`] (off unless asked: the run
+    /// loop turns it on for the steps whose outputs read contacts).
+    pub fn set_contact_records(&mut self, on: bool) {
+        self.kernel.set_record(on);
     }
 
     /// Calls `f` with every particle-wall contact of the last force evaluation; false when

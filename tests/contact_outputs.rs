@@ -292,3 +292,22 @@ fn a_contact_network_needs_snapshots() {
         assert!(e.contains(part), "{part} not in {e}");
     }
 }
+
+#[test]
+fn contacts_are_recorded_only_when_asked() {
+    // A run that writes nothing from its contacts does not keep their records (issue 24: no
+    // cost when off); asked for, the step's contacts are there.
+    let mut sim = scene(&stack(Path::new("x"))).simulation().unwrap();
+    for _ in 0..2000 {
+        sim.step();
+    }
+    assert!(sim.contacts().is_none());
+    assert!(!sim.wall_contacts(|_| {}));
+    sim.set_contact_records(true);
+    sim.step();
+    let contacts = sim.contacts().expect("recorded");
+    assert_eq!(contacts.len(), 2, "{contacts:?}");
+    let mut walls = 0;
+    assert!(sim.wall_contacts(|_| walls += 1));
+    assert_eq!(walls, 1);
+}

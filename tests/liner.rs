@@ -76,6 +76,7 @@ fn resting_split(name: &str, x: f64, y: f64, steps: u64) -> Vec<f64> {
     let file = stl(&dir, "plate.stl", &plate());
     let s = scene(&resting(&file, Vec3::new(x, y, R - static_overlap())));
     let mut sim = s.simulation().unwrap();
+    sim.set_contact_records(true);
     let mut loads = LinerLoads::new(sim.walls(), &[0]);
     for step in 1..=steps {
         sim.step();
@@ -159,6 +160,7 @@ fn the_triangles_loads_add_up_to_the_wall_total_at_every_step() {
     let dir = scratch("sums");
     let s = scene(&drum_case(&dir, ""));
     let mut sim = s.simulation().unwrap();
+    sim.set_contact_records(true);
     let mut loads = LinerLoads::new(sim.walls(), &[0]);
     let mut checked = 0;
     for step in 1..=15000u64 {
@@ -171,14 +173,13 @@ fn the_triangles_loads_add_up_to_the_wall_total_at_every_step() {
         }
         let pose = *sim.walls()[0].pose();
         let total: Vec3 = loads.sums[0]
-            .impulse
             .iter()
-            .map(|&j| pose.direction_to_world(j))
+            .map(|l| pose.direction_to_world(l.impulse))
             .sum::<Vec3>()
             / sim.dt();
         let wall = sim.wall_loads()[0].force;
         // Round-off of sums of a few hundred contact forces, each at most the scale.
-        let scale: f64 = loads.sums[0].normal_impulse.iter().sum::<f64>() / sim.dt();
+        let scale: f64 = loads.sums[0].iter().map(|l| l.normal_impulse).sum::<f64>() / sim.dt();
         assert!(
             (total - wall).length() <= 1e-12 * scale.max(1e-30),
             "step {step}: triangles {total:?}, wall {wall:?}"

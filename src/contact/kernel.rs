@@ -131,12 +131,18 @@ pub trait ForceKernel: Send + Sync {
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement>;
     /// Every contact of the last force evaluation with its force, particle-particle pairs in
     /// neighbour-list order and then wall contacts in particle order; `None` when the particles
-    /// or the list changed since (an insertion, a removal, a reordering, a restore) or before
-    /// the first evaluation.
+    /// or the list changed since (an insertion, a removal, a reordering, a restore), before
+    /// the first evaluation, or when it kept no wall-contact records
+    /// ([`ForceKernel::set_record`]).
     fn contacts(&self, neighbors: &NeighborList, walls: &[Wall]) -> Option<Vec<ContactRecord>>;
     /// Calls `f` with every particle-wall contact of the last force evaluation, in particle
-    /// order; returns false (calling nothing) when [`ForceKernel::contacts`] would be `None`.
+    /// order; returns false (calling nothing) when the particles or the list changed since, or
+    /// when that evaluation kept no records ([`ForceKernel::set_record`]).
     fn wall_contacts(&self, f: &mut dyn FnMut(&WallContactRecord)) -> bool;
+    /// Whether the evaluations to come keep a record of each wall contact for
+    /// [`ForceKernel::wall_contacts`] and [`ForceKernel::contacts`] (off by default: a run
+    /// with no output that reads them does not pay for them).
+    fn set_record(&mut self, on: bool);
     /// The contact state for a checkpoint: pair histories by particle pair (storage slots),
     /// wall contacts with their histories, mesh triangle caches.
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8>;
@@ -164,23 +170,6 @@ struct WallContact<S> {
     wall: u16,
     body_point: Vec3,
     history: S,
-    /// The force on the particle at the evaluation that made this contact, its mesh
-    /// triangle, and whether it began then (no earlier contact handed it a history), for
-    /// outputs; not in checkpoints, which restore no evaluation.
-    #[serde(skip)]
-    force: Vec3,
-    #[serde(skip)]
-    triangle: u32,
-    #[serde(skip)]
-    began: bool,
-    /// The contact's unit normal (from the particle to the wall), overlap and relative
-    /// velocity as the contact law saw them.
-    #[serde(skip)]
-    normal: Vec3,
-    #[serde(skip)]
-    overlap: f64,
-    #[serde(skip)]
-    velocity: Vec3,
 }
 
 /// Marks a previous wall contact whose history has been taken over.
@@ -219,6 +208,8 @@ struct WallChunk<S> {
     /// without a wall that stays in place.
     must_test: Vec<u32>,
     hits: Vec<WallHit>,
+    /// The contacts of the last evaluation as outputs see them, when recording.
+    records: Vec<WallContactRecord>,
     scratch: WallScratch,
     /// This chunk's share of each wall's load.
     loads: Vec<WallLoad>,
@@ -247,6 +238,7 @@ impl<S> WallChunk<S> {
                 .collect(),
             must_test: Vec::new(),
             hits: Vec::new(),
+            records: Vec::new(),
             scratch: WallScratch::default(),
             loads: vec![WallLoad::default(); mesh.len()],
             stats: ContactStats::default(),
@@ -312,6 +304,10 @@ pub struct Kernel<M: ContactLaw> {
     /// The slots and wall contacts hold the loads of the current particles and list: set by
     /// an evaluation, cleared by a rebuild, a reordering or a restore.
     evaluated: bool,
+    /// Keep each wall contact's record ([`WallContactRecord`]) at the evaluations to come, and
+    /// whether the last evaluation did.
+    record: bool,
+    recorded: bool,
 }
 
 /// The owner's state, loaded once per row.
@@ -636,6 +632,31 @@ fn gather_left_over<M: ContactLaw>(
     }
 }
 
+/// Keeps the record of wall contact `hit` of particle `i` with wall `w` (`(i, w)`), out of
+/// the hot loop (it runs only for the steps whose outputs read contacts).
+#[cold]
+#[inline(never)]
+fn push_record(
+    records: &mut Vec<WallContactRecord>,
+    (i, w): (usize, usize),
+    hit: &WallHit,
+    force: Vec3,
+    velocity: Vec3,
+    began: bool,
+) {
+    records.push(WallContactRecord {
+        particle: i,
+        wall: w,
+        triangle: hit.triangle,
+        body_point: hit.body_point,
+        force,
+        began,
+        normal: hit.normal,
+        overlap: hit.overlap,
+        velocity,
+    });
+}
+
 /// Counts add, the largest overlap is the largest: exact in any order.
 fn combine(a: ContactStats, b: ContactStats) -> ContactStats {
     ContactStats {
@@ -660,6 +681,8 @@ impl<M: ContactLaw> Kernel<M> {
             walls_pruned_for: None,
             prefetch_reach: PREFETCH_REACH,
             evaluated: false,
+            record: false,
+            recorded: false,
         }
     }
 
@@ -772,6 +795,7 @@ impl<M: ContactLaw> Kernel<M> {
         let refresh = prune && (unmasked || self.walls_pruned_for != Some(list.builds()));
         self.walls_pruned_for = prune.then_some(list.builds());
         let reach = list.settings().skin;
+        let record = self.record;
         let pairs = &self.pairs;
         let dt = input.dt;
         let (position, velocity, angular_velocity) =
@@ -783,6 +807,7 @@ impl<M: ContactLaw> Kernel<M> {
                 chunk.must_test.resize(force.len(), u32::MAX);
             }
             chunk.contacts.clear();
+            chunk.records.clear();
             chunk.loads.fill(WallLoad::default());
             chunk.stats = ContactStats::default();
             let mut cursor = 0;
@@ -836,7 +861,6 @@ impl<M: ContactLaw> Kernel<M> {
                             history = chunk.previous[q].history;
                             chunk.previous[q].wall = TAKEN;
                         }
-                        let began = best_index.is_none();
                         let n = hit.normal;
                         // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
                         let a_i = ri - hit.overlap;
@@ -870,17 +894,21 @@ impl<M: ContactLaw> Kernel<M> {
                         if M::COUPLES && pair.spins() {
                             load.moment += loads.torque_j;
                         }
+                        if record {
+                            push_record(
+                                &mut chunk.records,
+                                (i, w),
+                                &hit,
+                                loads.force,
+                                c.velocity,
+                                best_index.is_none(),
+                            );
+                        }
                         chunk.contacts.push(WallContact {
                             particle: i as u32,
                             wall: w as u16,
                             body_point: hit.body_point,
                             history,
-                            force: loads.force,
-                            triangle: hit.triangle,
-                            began,
-                            normal: n,
-                            overlap: hit.overlap,
-                            velocity: c.velocity,
                         });
                         chunk.stats.particle_wall += 1;
                         chunk.stats.max_overlap_ratio =
@@ -930,6 +958,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
             t.wall += wall_start.elapsed();
         }
         self.evaluated = true;
+        self.recorded = self.record;
         combine(pp, pw)
     }
 
@@ -1070,7 +1099,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
     }
 
     fn contacts(&self, neighbors: &NeighborList, walls: &[Wall]) -> Option<Vec<ContactRecord>> {
-        if !self.evaluated {
+        if !(self.evaluated && self.recorded) {
             return None;
         }
         let mut out = Vec::new();
@@ -1102,23 +1131,17 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
     }
 
     fn wall_contacts(&self, f: &mut dyn FnMut(&WallContactRecord)) -> bool {
-        if !self.evaluated {
+        if !(self.evaluated && self.recorded) {
             return false;
         }
-        for c in self.wall_chunks.iter().flat_map(|c| c.contacts.iter()) {
-            f(&WallContactRecord {
-                particle: c.particle as usize,
-                wall: c.wall as usize,
-                triangle: c.triangle,
-                body_point: c.body_point,
-                force: c.force,
-                began: c.began,
-                normal: c.normal,
-                overlap: c.overlap,
-                velocity: c.velocity,
-            });
+        for r in self.wall_chunks.iter().flat_map(|c| c.records.iter()) {
+            f(r);
         }
         true
+    }
+
+    fn set_record(&mut self, on: bool) {
+        self.record = on;
     }
 
     fn stored_displacements(&self, neighbors: &NeighborList) -> Vec<StoredDisplacement> {

@@ -40,38 +40,40 @@ pub struct LinerSpec {
     pub every: Option<f64>,
 }
 
-/// What one mesh wall's triangles have received over the window so far.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct TriangleSums {
-    /// `sum -F dt` per triangle: impulse on the wall, N s, in the wall's body frame (the mesh
-    /// file's axes).
-    pub impulse: Vec<Vec3>,
+/// What one triangle has received over the window so far (one record per triangle, so that a
+/// contact's update touches one cache line).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TriangleLoad {
+    /// `sum -F dt`: impulse on the wall, N s, in the wall's body frame (the mesh file's axes).
+    pub impulse: Vec3,
     /// `sum f_n dt`, N s.
-    pub normal_impulse: Vec<f64>,
+    pub normal_impulse: f64,
     /// `sum |F_t| dt`, N s.
-    pub shear_impulse: Vec<f64>,
+    pub shear_impulse: f64,
     /// Contacts begun (shared, so fractional at edges).
-    pub contacts: Vec<f64>,
+    pub contacts: f64,
     /// Normal impact energy of the contacts begun, J.
-    pub impact_energy: Vec<f64>,
+    pub impact_energy: f64,
     /// `sum -F_t . v_t dt`, J.
-    pub sliding_work: Vec<f64>,
+    pub sliding_work: f64,
     /// Time with at least one contact, s.
-    pub contact_time: Vec<f64>,
+    pub contact_time: f64,
+    /// The last step with a share of a contact (for the contact time).
+    pub last_step: u64,
 }
 
-impl TriangleSums {
-    fn zeros(n: usize) -> Self {
-        Self {
-            impulse: vec![Vec3::ZERO; n],
-            normal_impulse: vec![0.0; n],
-            shear_impulse: vec![0.0; n],
-            contacts: vec![0.0; n],
-            impact_energy: vec![0.0; n],
-            sliding_work: vec![0.0; n],
-            contact_time: vec![0.0; n],
-        }
-    }
+/// A wall's triangles' loads.
+pub type TriangleSums = Vec<TriangleLoad>;
+
+/// `n` triangles with nothing received.
+fn zeros(n: usize) -> TriangleSums {
+    vec![
+        TriangleLoad {
+            last_step: u64::MAX,
+            ..TriangleLoad::default()
+        };
+        n
+    ]
 }
 
 /// The fixed geometry of one mesh wall's triangles (body frame).
@@ -82,6 +84,8 @@ pub struct Facets {
     pub area: Vec<f64>,
     pub normal: Vec<Vec3>,
     pub centroid: Vec<Vec3>,
+    /// Per triangle, the unit normals of its edges in its plane, pointing inwards.
+    pub inward: Vec<[Vec3; 3]>,
 }
 
 impl Facets {
@@ -108,6 +112,10 @@ impl Facets {
                     (c[0] + c[1] + c[2]) / 3.0
                 })
                 .collect(),
+            inward: idx
+                .iter()
+                .map(|t| share::inward_normals(corners(t)))
+                .collect(),
         })
     }
 }
@@ -121,8 +129,6 @@ pub struct LinerLoads {
     pub duration: f64,
     /// Steps summed so far in this window.
     pub steps: u64,
-    /// Per wall and triangle, the last step it had a share (for the contact time).
-    last_step: Vec<Vec<u64>>,
     /// Which tracked wall (index into `facets`) each scene wall is.
     slot: Vec<Option<usize>>,
     scratch: Vec<u32>,
@@ -135,7 +141,6 @@ pub struct LinerState {
     pub sums: Vec<TriangleSums>,
     pub duration: f64,
     pub steps: u64,
-    pub last_step: Vec<Vec<u64>>,
 }
 
 impl LinerLoads {
@@ -147,14 +152,7 @@ impl LinerLoads {
             slot[f.wall] = Some(k);
         }
         Self {
-            sums: facets
-                .iter()
-                .map(|f| TriangleSums::zeros(f.area.len()))
-                .collect(),
-            last_step: facets
-                .iter()
-                .map(|f| vec![u64::MAX; f.area.len()])
-                .collect(),
+            sums: facets.iter().map(|f| zeros(f.area.len())).collect(),
             facets,
             duration: 0.0,
             steps: 0,
@@ -167,7 +165,7 @@ impl LinerLoads {
     /// Starts a new window.
     pub fn reset(&mut self) {
         for (s, f) in self.sums.iter_mut().zip(&self.facets) {
-            *s = TriangleSums::zeros(f.area.len());
+            *s = zeros(f.area.len());
         }
         self.duration = 0.0;
         self.steps = 0;
@@ -178,13 +176,12 @@ impl LinerLoads {
             sums: self.sums.clone(),
             duration: self.duration,
             steps: self.steps,
-            last_step: self.last_step.clone(),
         }
     }
 
     /// Continues from a checkpoint's state (of the same walls).
     pub fn restore(&mut self, state: &LinerState) -> Result<(), String> {
-        let shape = |s: &TriangleSums| s.impulse.len();
+        let shape = |s: &TriangleSums| s.len();
         let same = state.sums.len() == self.sums.len()
             && state
                 .sums
@@ -197,7 +194,6 @@ impl LinerLoads {
         self.sums = state.sums.clone();
         self.duration = state.duration;
         self.steps = state.steps;
-        self.last_step = state.last_step.clone();
         Ok(())
     }
 
@@ -208,7 +204,6 @@ impl LinerLoads {
         let Self {
             facets,
             sums,
-            last_step,
             slot,
             scratch,
             shares,
@@ -223,21 +218,27 @@ impl LinerLoads {
                 return;
             }
             let pose: &Pose = walls[c.wall].pose();
-            let n_body = pose.direction_to_body(c.normal);
             let a = (p.radius[c.particle] * c.overlap).max(0.0).sqrt();
             let geometry = share::Facets {
                 vertices: mesh.vertices(),
                 indices: mesh.indices(),
                 normals: &facets[k].normal,
+                inward: &facets[k].inward,
             };
-            let near = |out: &mut Vec<u32>| mesh.triangles_near(c.body_point, a, out);
-            let disc = share::Disc {
-                own: c.triangle,
-                centre: c.body_point,
-                normal: n_body,
-                radius: a,
-            };
-            geometry.shares(disc, near, scratch, shares);
+            if geometry.inside(c.triangle, c.body_point, a) {
+                // Nearly every contact: its disc on its own triangle.
+                shares.clear();
+                shares.push((c.triangle, 1.0));
+            } else {
+                let near = |out: &mut Vec<u32>| mesh.triangles_near(c.body_point, a, out);
+                let disc = share::Disc {
+                    own: c.triangle,
+                    centre: c.body_point,
+                    normal: pose.direction_to_body(c.normal),
+                    radius: a,
+                };
+                geometry.shares(disc, near, scratch, shares);
+            }
             let f = c.force;
             let f_body = pose.direction_to_body(f);
             let f_n = -f.dot(c.normal);
@@ -249,20 +250,20 @@ impl LinerLoads {
             } else {
                 0.0
             };
-            let s = &mut sums[k];
+            let (shear, slide) = (f_t.length(), -f_t.dot(v_t));
             for &(t, w) in shares.iter() {
-                let t = t as usize;
-                s.impulse[t] -= (w * dt) * f_body;
-                s.normal_impulse[t] += w * f_n * dt;
-                s.shear_impulse[t] += w * f_t.length() * dt;
-                s.sliding_work[t] -= w * f_t.dot(v_t) * dt;
+                let l = &mut sums[k][t as usize];
+                l.impulse -= (w * dt) * f_body;
+                l.normal_impulse += w * f_n * dt;
+                l.shear_impulse += w * shear * dt;
+                l.sliding_work += w * slide * dt;
                 if c.began {
-                    s.contacts[t] += w;
-                    s.impact_energy[t] += w * impact;
+                    l.contacts += w;
+                    l.impact_energy += w * impact;
                 }
-                if last_step[k][t] != step {
-                    last_step[k][t] = step;
-                    s.contact_time[t] += dt;
+                if l.last_step != step {
+                    l.last_step = step;
+                    l.contact_time += dt;
                 }
             }
         });
@@ -290,26 +291,27 @@ impl LinerLoads {
         } else {
             0.0
         };
-        let mean = |x: &[f64]| x.iter().map(|v| v * per_time).collect::<Vec<f64>>();
-        let per_area = |x: &[f64]| {
-            x.iter()
+        let get = |g: fn(&TriangleLoad) -> f64| s.iter().map(g).collect::<Vec<f64>>();
+        let mean = |g: fn(&TriangleLoad) -> f64| s.iter().map(|l| g(l) * per_time).collect();
+        let per_area = |g: fn(&TriangleLoad) -> f64| {
+            s.iter()
                 .zip(&f.area)
-                .map(|(v, a)| v * per_time / a)
-                .collect::<Vec<f64>>()
+                .map(|(l, a)| g(l) * per_time / a)
+                .collect()
         };
-        let axis = |i: usize| s.impulse.iter().map(|v| v[i] * per_time).collect();
+        let axis = |i: usize| s.iter().map(|l| l.impulse[i] * per_time).collect();
         let col = |name, unit, values| Column { name, unit, values };
         vec![
-            col("normal_force", "N", mean(&s.normal_impulse)),
-            col("pressure", "Pa", per_area(&s.normal_impulse)),
-            col("shear_force", "N", mean(&s.shear_impulse)),
-            col("shear_stress", "Pa", per_area(&s.shear_impulse)),
-            col("contacts", "1", s.contacts.clone()),
-            col("contact_rate", "1/s", mean(&s.contacts)),
-            col("impact_energy", "J", s.impact_energy.clone()),
-            col("sliding_work", "J", s.sliding_work.clone()),
-            col("contact_time", "s", s.contact_time.clone()),
-            col("contact_fraction", "1", mean(&s.contact_time)),
+            col("normal_force", "N", mean(|l| l.normal_impulse)),
+            col("pressure", "Pa", per_area(|l| l.normal_impulse)),
+            col("shear_force", "N", mean(|l| l.shear_impulse)),
+            col("shear_stress", "Pa", per_area(|l| l.shear_impulse)),
+            col("contacts", "1", get(|l| l.contacts)),
+            col("contact_rate", "1/s", mean(|l| l.contacts)),
+            col("impact_energy", "J", get(|l| l.impact_energy)),
+            col("sliding_work", "J", get(|l| l.sliding_work)),
+            col("contact_time", "s", get(|l| l.contact_time)),
+            col("contact_fraction", "1", mean(|l| l.contact_time)),
             col("force_x", "N", axis(0)),
             col("force_y", "N", axis(1)),
             col("force_z", "N", axis(2)),
@@ -368,9 +370,8 @@ impl LinerLoads {
             0.0
         };
         let force: Vec<f64> = self.sums[k]
-            .impulse
             .iter()
-            .flat_map(|&v| pose.direction_to_world(v * per_time).to_array())
+            .flat_map(|l| pose.direction_to_world(l.impulse * per_time).to_array())
             .collect();
         columns
             .into_iter()

@@ -68,15 +68,21 @@ fn tangent_frame(n: Vec3) -> (Vec3, Vec3) {
     (u, n.cross(u))
 }
 
-/// Whether the disc of radius `a` about `c` (in the triangle's plane) lies wholly inside the
-/// triangle `corners`.
-fn disc_inside(c: Vec3, a: f64, corners: [Vec3; 3], normal: Vec3) -> bool {
-    (0..3).all(|k| {
+/// The unit normals of the edges `k -> k+1` of the triangle `corners`, in its plane, pointing
+/// inwards (either winding).
+pub fn inward_normals(corners: [Vec3; 3]) -> [Vec3; 3] {
+    let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+    [0, 1, 2].map(|k| {
         let (p, q) = (corners[k], corners[(k + 1) % 3]);
-        // Distance from c to the edge's line, positive on the triangle's side.
-        let inward = normal.cross(q - p).normalize();
-        (c - p).dot(inward) >= a
+        normal.cross(q - p).normalize_or_zero()
     })
+}
+
+/// Whether the disc of radius `a` about `c` (in the triangle's plane) lies wholly inside the
+/// triangle `corners` with inward edge normals `inward`.
+fn disc_inside(c: Vec3, a: f64, corners: [Vec3; 3], inward: [Vec3; 3]) -> bool {
+    // Each edge's distance to c, positive on the triangle's side.
+    (0..3).all(|k| (c - corners[k]).dot(inward[k]) >= a)
 }
 
 /// A contact's disc: on triangle `own` (where its point lies), centred at `centre` (body
@@ -95,11 +101,19 @@ pub struct Facets<'a> {
     pub indices: &'a [[u32; 3]],
     /// Unit normal of each triangle (by its winding).
     pub normals: &'a [Vec3],
+    /// Inward edge normals of each triangle ([`inward_normals`]).
+    pub inward: &'a [[Vec3; 3]],
 }
 
 impl Facets<'_> {
     fn corners(&self, t: u32) -> [Vec3; 3] {
         self.indices[t as usize].map(|k| self.vertices[k as usize])
+    }
+
+    /// Whether a disc of radius `a` about `c` on triangle `own` lies wholly inside it (then
+    /// [`Facets::shares`] gives it all to `own`).
+    pub fn inside(&self, own: u32, c: Vec3, a: f64) -> bool {
+        a <= 0.0 || disc_inside(c, a, self.corners(own), self.inward[own as usize])
     }
 
     /// The shares of a contact's disc, written to `out` as `(triangle, weight)` with weights
@@ -120,7 +134,7 @@ impl Facets<'_> {
         } = disc;
         out.clear();
         let own_normal = self.normals[own as usize];
-        if a <= 0.0 || disc_inside(c, a, self.corners(own), own_normal) {
+        if self.inside(own, c, a) {
             out.push((own, 1.0));
             return;
         }
@@ -201,10 +215,15 @@ mod tests {
     #[test]
     fn a_contact_on_the_shared_edge_is_split_in_half_and_one_inside_is_not() {
         let (vertices, indices, normals) = square();
+        let inward: Vec<[Vec3; 3]> = indices
+            .iter()
+            .map(|t| inward_normals(t.map(|k| vertices[k as usize])))
+            .collect();
         let f = Facets {
             vertices: &vertices,
             indices: &indices,
             normals: &normals,
+            inward: &inward,
         };
         let (mut scratch, mut out) = (Vec::new(), Vec::new());
         let all = |s: &mut Vec<u32>| s.extend([0, 1]);

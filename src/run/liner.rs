@@ -19,15 +19,18 @@ pub struct Liner {
     loads: SharedLoads,
     /// The window being summed (0, 1, ...).
     window: u64,
+    /// The time step (the time of step `k` is `k dt`).
+    dt: f64,
 }
 
 impl Liner {
-    pub fn new(out: &Path, spec: LinerSpec, loads: SharedLoads) -> Self {
+    pub fn new(out: &Path, spec: LinerSpec, loads: SharedLoads, dt: f64) -> Self {
         Self {
             dir: out.join("liner"),
             spec,
             loads,
             window: 0,
+            dt,
         }
     }
 
@@ -67,6 +70,11 @@ impl Observer for Liner {
             restored.map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
         }
         Ok(())
+    }
+
+    fn needs_contacts(&self, step: u64) -> bool {
+        let middle = (step as f64 - 0.5) * self.dt;
+        middle > self.span(self.window).0 && middle <= self.spec.to
     }
 
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {

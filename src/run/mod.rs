@@ -208,6 +208,7 @@ pub fn default_observers<'a>(
             out,
             spec.clone(),
             loads.clone(),
+            scene.dt,
         )));
     }
     if scene.vtk_every > 0 {
@@ -261,6 +262,7 @@ pub fn run_observed(
     let mut stopped = None;
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
+            sim.set_contact_records(observers.iter().any(|o| o.needs_contacts(step)));
             sim.step();
             let output = step % scene.output_every == 0 || step == steps;
             let sample = output.then(|| observe::sample(sim, &roles));

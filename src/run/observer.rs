@@ -38,6 +38,12 @@ pub trait Observer {
     /// After every step.
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError>;
 
+    /// Whether it reads the contacts after step `step` ([`Simulation::contacts`],
+    /// [`Simulation::wall_contacts`]): the loop then has that step keep their records.
+    fn needs_contacts(&self, _step: u64) -> bool {
+        false
+    }
+
     /// Its part of a checkpoint, written into `state`.
     fn save(&mut self, _state: &mut OutputState) -> Result<(), RunError> {
         Ok(())

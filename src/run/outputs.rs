@@ -111,6 +111,10 @@ impl Observer for Snapshots {
         Ok(())
     }
 
+    fn needs_contacts(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
     fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
         if let Some(s) = &self.series {
             (state.snapshots, state.snapshot_count) = s.state();
@@ -167,6 +171,10 @@ impl Observer for ContactNetwork {
                 .map_err(|e| RunError::io(self.out.join("vtk"), e))?;
         }
         Ok(())
+    }
+
+    fn needs_contacts(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
     }
 
     fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
