@@ -288,3 +288,40 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn liner_loads_need_mesh_walls_and_a_window() {
+    let dir = scratch("errors");
+    let file = stl(&dir, "plate.stl", &plate());
+    let base = resting(&file, Vec3::new(0.0, 0.0, 0.02));
+    let with = |table: &str| base.replace("[liner_loads]\n", table);
+    let cases = [
+        (
+            "[liner_loads]\nwalls = [\"lid\"]\n",
+            vec![
+                "liner_loads.walls[0]",
+                "no wall is called \"lid\"",
+                "[\"plate\"]",
+            ],
+        ),
+        (
+            "[liner_loads]\nfrom = 0.5\nto = 0.2\n",
+            vec!["liner_loads.to", "not after its start"],
+        ),
+        ("[liner_loads]\nevery = 0\n", vec!["liner_loads.every"]),
+        ("[liner_loads]\nwindow = 1\n", vec!["window"]),
+    ];
+    for (table, parts) in cases {
+        let e = rejection(&with(table)).to_string();
+        for part in parts {
+            assert!(e.contains(part), "{part} not in {e}");
+        }
+    }
+    // A wall that is not a mesh.
+    let plane = with("[liner_loads]\nwalls = [\"floor\"]\n").replace(
+        "[liner_loads]",
+        "[[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"wall\"\npoint = [0, 0, -1]\nnormal = [0, 0, 1]\n\n[liner_loads]",
+    );
+    let e = rejection(&plane).to_string();
+    assert!(e.contains("wall \"floor\" is not a mesh"), "{e}");
+}
