@@ -238,7 +238,7 @@ fn section(
         return Ok(());
     };
     let (ch, cv) = project(0.5 * (a + b));
-    let half = 0.15 * drum.radius;
+    let half = 0.2 * drum.radius;
     let legend: Vec<Entry> = (0..5)
         .map(|k| {
             let f = k as f64 / 4.0;
