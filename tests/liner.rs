@@ -317,6 +317,17 @@ fn liner_loads_need_mesh_walls_and_a_window() {
             assert!(e.contains(part), "{part} not in {e}");
         }
     }
+    // A window that starts after a (shortened) run's end is no error: nothing is summed,
+    // and the scene says so.
+    let s = scene(&with("[liner_loads]\nfrom = 5.0\n"));
+    assert!(s.liner.is_none());
+    assert!(
+        s.notes
+            .iter()
+            .any(|n| n.contains("no liner loads are summed")),
+        "{:?}",
+        s.notes
+    );
     // A wall that is not a mesh.
     let plane = with("[liner_loads]\nwalls = [\"floor\"]\n").replace(
         "[liner_loads]",

@@ -58,6 +58,14 @@ pub(super) fn build_liner(
     }
     let duration = case.simulation.duration;
     let from = entry.from.unwrap_or(0.0);
+    if entry.to.is_none() && from.is_finite() && from >= duration {
+        // A run cut short (a trial, a test): nothing to sum, and nothing wrong.
+        pr.notes.push(format!(
+            "[liner_loads] starts at t = {from} s, at or after the run's end ({duration} s): no \
+             liner loads are summed"
+        ));
+        return None;
+    }
     let to = entry.to.unwrap_or(duration);
     if !(from.is_finite() && from >= 0.0) {
         pr.fix(
