@@ -45,19 +45,7 @@ impl Region {
 
     /// Whether `x` lies inside the region.
     pub fn contains(&self, x: Vec3) -> bool {
-        match *self {
-            Region::Box { min, max } => x.cmpge(min).all() && x.cmple(max).all(),
-            Region::Cylinder {
-                centre,
-                axis,
-                radius,
-                half_length,
-            } => {
-                let rel = x - centre;
-                let z = rel.dot(axis);
-                z.abs() <= half_length && (rel - z * axis).length() <= radius
-            }
-        }
+        self.holds(x, 0.0)
     }
 
     /// The interval the region covers along the unit direction `u`.

@@ -24,12 +24,6 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn stl(dir: &Path, name: &str, triangles: &[[Vec3; 3]]) -> String {
-    let path = dir.join(name);
-    tumble::wall::stl::write(&path, triangles).unwrap();
-    path.display().to_string()
-}
-
 fn mass() -> f64 {
     tumble::material::sphere_mass(RHO, R)
 }

@@ -39,12 +39,6 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn stl(dir: &Path, name: &str, triangles: &[[Vec3; 3]]) -> String {
-    let path = dir.join(name);
-    tumble::wall::stl::write(&path, triangles).unwrap();
-    path.display().to_string()
-}
-
 /// The square [-1, 1]^2 at z = 0 as an `n x n` grid, each cell split along a random diagonal
 /// (or all the same way for `seed = None`).
 fn grid(n: usize, seed: Option<u64>) -> Vec<[Vec3; 3]> {

@@ -125,10 +125,9 @@ impl Facets {
 pub struct LinerLoads {
     pub facets: Vec<Facets>,
     pub sums: Vec<TriangleSums>,
-    /// Seconds of simulated time summed so far in this window (steps times `dt`).
-    pub duration: f64,
-    /// Steps summed so far in this window.
+    /// Steps summed so far in this window, of length `dt` ([`LinerLoads::duration`]).
     pub steps: u64,
+    pub dt: f64,
     /// Which tracked wall (index into `facets`) each scene wall is.
     slot: Vec<Option<usize>>,
     scratch: Vec<u32>,
@@ -139,8 +138,8 @@ pub struct LinerLoads {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LinerState {
     pub sums: Vec<TriangleSums>,
-    pub duration: f64,
     pub steps: u64,
+    pub dt: f64,
 }
 
 impl LinerLoads {
@@ -154,8 +153,8 @@ impl LinerLoads {
         Self {
             sums: facets.iter().map(|f| zeros(f.area.len())).collect(),
             facets,
-            duration: 0.0,
             steps: 0,
+            dt: 0.0,
             slot,
             scratch: Vec::new(),
             shares: Vec::new(),
@@ -167,15 +166,14 @@ impl LinerLoads {
         for (s, f) in self.sums.iter_mut().zip(&self.facets) {
             *s = zeros(f.area.len());
         }
-        self.duration = 0.0;
         self.steps = 0;
     }
 
     pub fn state(&self) -> LinerState {
         LinerState {
             sums: self.sums.clone(),
-            duration: self.duration,
             steps: self.steps,
+            dt: self.dt,
         }
     }
 
@@ -192,8 +190,8 @@ impl LinerLoads {
             return Err("the checkpoint's liner loads are of other meshes".into());
         }
         self.sums = state.sums.clone();
-        self.duration = state.duration;
         self.steps = state.steps;
+        self.dt = state.dt;
         Ok(())
     }
 
@@ -268,7 +266,21 @@ impl LinerLoads {
             }
         });
         self.steps += 1;
-        self.duration = self.steps as f64 * dt;
+        self.dt = dt;
+    }
+
+    /// Seconds of simulated time summed so far in this window.
+    pub fn duration(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// `1 / duration`, for the means (0 before the window has any time).
+    fn per_time(&self) -> f64 {
+        if self.steps > 0 {
+            1.0 / self.duration()
+        } else {
+            0.0
+        }
     }
 }
 
@@ -286,11 +298,7 @@ impl LinerLoads {
     /// force in the body frame (zero means before the window has any time).
     pub fn columns(&self, k: usize) -> Vec<Column> {
         let (s, f) = (&self.sums[k], &self.facets[k]);
-        let per_time = if self.duration > 0.0 {
-            1.0 / self.duration
-        } else {
-            0.0
-        };
+        let per_time = self.per_time();
         let get = |g: fn(&TriangleLoad) -> f64| s.iter().map(g).collect::<Vec<f64>>();
         let mean = |g: fn(&TriangleLoad) -> f64| s.iter().map(|l| g(l) * per_time).collect();
         let per_area = |g: fn(&TriangleLoad) -> f64| {
@@ -328,7 +336,7 @@ impl LinerLoads {
             f.name,
             crate::analysis::sig(from),
             crate::analysis::sig(to),
-            crate::analysis::sig(self.duration)
+            crate::analysis::sig(self.duration())
         );
         s.push_str("# units: centroid m, area m^2, normal 1");
         for c in &columns {
@@ -364,16 +372,12 @@ impl LinerLoads {
             return Vec::new();
         };
         let columns = self.columns(k);
-        let per_time = if self.duration > 0.0 {
-            1.0 / self.duration
-        } else {
-            0.0
-        };
+        let per_time = self.per_time();
         let force: Vec<f64> = self.sums[k]
             .iter()
             .flat_map(|l| pose.direction_to_world(l.impulse * per_time).to_array())
             .collect();
-        columns
+        let mut out: Vec<crate::output::vtk::CellArray> = columns
             .into_iter()
             .filter(|c| !c.name.starts_with("force_"))
             .map(|c| crate::output::vtk::CellArray {
@@ -381,11 +385,12 @@ impl LinerLoads {
                 components: 1,
                 values: c.values,
             })
-            .chain(std::iter::once(crate::output::vtk::CellArray {
-                name: "force".into(),
-                components: 3,
-                values: force,
-            }))
-            .collect()
+            .collect();
+        out.push(crate::output::vtk::CellArray {
+            name: "force".into(),
+            components: 3,
+            values: force,
+        });
+        out
     }
 }

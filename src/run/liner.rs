@@ -45,6 +45,14 @@ impl Liner {
         }
     }
 
+    /// Whether step `step`, covering `((step - 1) dt, step dt]`, counts for the window being
+    /// summed: its middle lies in it. (One rule for asking the step to keep its contacts and
+    /// for summing them.)
+    fn counts(&self, step: u64) -> bool {
+        let middle = (step as f64 - 0.5) * self.dt;
+        middle > self.span(self.window).0 && middle <= self.spec.to
+    }
+
     fn write(&self, loads: &LinerLoads) -> Result<(), RunError> {
         let (from, to) = self.span(self.window);
         std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
@@ -73,20 +81,17 @@ impl Observer for Liner {
     }
 
     fn needs_contacts(&self, step: u64) -> bool {
-        let middle = (step as f64 - 0.5) * self.dt;
-        middle > self.span(self.window).0 && middle <= self.spec.to
+        self.counts(step)
     }
 
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
-        // The step covers (t - dt, t]; it counts when its middle is in the window.
-        let middle = sim.time() - 0.5 * sim.dt();
-        let (start, end) = self.span(self.window);
-        if middle <= start || middle > self.spec.to {
+        if !self.counts(info.step) {
             return Ok(());
         }
+        let end = self.span(self.window).1;
         let mut loads = self.loads.lock().unwrap_or_else(|e| e.into_inner());
         loads.add_step(sim, info.step);
-        if sim.time() + 0.5 * sim.dt() >= end {
+        if (info.step as f64 + 0.5) * self.dt >= end {
             self.write(&loads)?;
             if end < self.spec.to {
                 loads.reset();
@@ -98,7 +103,7 @@ impl Observer for Liner {
 
     fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
         let loads = self.lock();
-        if loads.duration > 0.0 {
+        if loads.steps > 0 {
             self.write(&loads)?;
         }
         state.liner = Some((loads.state(), self.window));
@@ -107,7 +112,7 @@ impl Observer for Liner {
 
     fn end(&mut self, _: &Simulation) -> Result<(), RunError> {
         let loads = self.lock();
-        if loads.duration > 0.0 {
+        if loads.steps > 0 {
             self.write(&loads)?;
         }
         Ok(())

@@ -23,6 +23,13 @@ pub fn rejection(text: &str) -> tumble::config::CaseError {
     }
 }
 
+/// Writes `triangles` as the binary STL `dir/name` and returns its path, for a case file.
+pub fn stl(dir: &Path, name: &str, triangles: &[[Vec3; 3]]) -> String {
+    let path = dir.join(name);
+    tumble::wall::stl::write(&path, triangles).unwrap();
+    path.display().to_string()
+}
+
 /// A `[[material]]` table.
 pub fn material(name: &str, e: f64, nu: f64, rho: f64) -> String {
     format!(
