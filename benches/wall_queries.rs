@@ -53,7 +53,7 @@ fn main() {
         segments: 180,
         lifters: None,
     };
-    let mesh = MeshShape::from_triangles(&spec.triangles(false).unwrap(), 10.0).unwrap();
+    let mesh = MeshShape::from_triangles(&spec.triangles(false).unwrap()).unwrap();
     let analytic = CylinderShell {
         centre: Vec3::ZERO,
         axis: Vec3::Z,
@@ -87,7 +87,7 @@ fn main() {
     );
     // An end cap (the fan of 178 thin triangles `tumble mesh drum --split` writes) and beads
     // touching it.
-    let cap = MeshShape::from_triangles(&spec.cap(true).unwrap(), 10.0).unwrap();
+    let cap = MeshShape::from_triangles(&spec.cap(true).unwrap()).unwrap();
     let cap = Wall::new("front", Shape::Mesh(Box::new(cap)), 0, Motion::Fixed);
     let on_cap: Vec<Vec3> = touching
         .iter()

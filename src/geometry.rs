@@ -227,7 +227,7 @@ mod tests {
             lifters: None,
         };
         let t = spec.triangles(true).unwrap();
-        let m = MeshShape::from_triangles(&t, 10.0).unwrap();
+        let m = MeshShape::from_triangles(&t).unwrap();
         assert!(m.info().closed() && m.info().consistently_oriented());
         // Volume of the inscribed 180-gon prism: (N/2) R^2 sin(2 pi/N) L.
         let r = 0.1205;
@@ -255,7 +255,7 @@ mod tests {
                 lifters: Some(lifters),
             };
             let t = spec.triangles(true).unwrap();
-            let m = MeshShape::from_triangles(&t, 10.0).unwrap();
+            let m = MeshShape::from_triangles(&t).unwrap();
             assert!(
                 m.info().closed() && m.info().consistently_oriented(),
                 "{profile:?}"

@@ -274,7 +274,7 @@ proptest! {
         if let Ok(triangles) = tumble::wall::stl::parse(&bytes, Path::new("fuzz.stl")) {
             // And the mesh built from whatever was read (NaN coordinates, slivers) is refused
             // or built, without a panic.
-            let _ = tumble::wall::mesh::MeshShape::from_triangles(&triangles, 1.0);
+            let _ = tumble::wall::mesh::MeshShape::from_triangles(&triangles);
         }
     }
 }

@@ -16,7 +16,6 @@ use crate::neighbor::{NeighborList, NeighborSettings};
 use crate::particles::ParticleInit;
 use crate::scene::{PartTime, Scene, TimeStepReport};
 use crate::sim::Domain;
-use crate::wall::mesh::DEFAULT_COPLANAR_DEGREES;
 use crate::wall::{CylinderShell, Disc, MeshShape, Plane, Shape, Wall, WallHit, WallScratch, stl};
 use std::collections::HashMap;
 use std::path::Path;
@@ -1149,12 +1148,12 @@ fn mesh_shape(
     if !pr.positive(k!["wall", i, "scale"], scale, "scale") {
         return None;
     }
-    let coplanar = w.coplanar_degrees.unwrap_or(DEFAULT_COPLANAR_DEGREES);
-    if !(0.0..=45.0).contains(&coplanar) {
+    if w.coplanar_degrees.is_some() {
         pr.fix(
             k!["wall", i, "coplanar_degrees"],
-            format!("coplanar_degrees must lie in [0, 45], got {coplanar}"),
-            "leave it out for 10 degrees",
+            "coplanar_degrees is gone: contacts of a sphere on a mesh now share their loads \
+             where their contact discs overlap, at any crease angle (docs/physics.md, mesh walls)",
+            "delete the key",
         );
         return None;
     }
@@ -1192,7 +1191,7 @@ fn mesh_shape(
         .iter()
         .map(|t| t.map(|v| rotation * (v * scale) + translate))
         .collect();
-    let mesh = match MeshShape::from_triangles(&placed, coplanar) {
+    let mesh = match MeshShape::from_triangles(&placed) {
         Ok(m) => m,
         Err(e) => {
             pr.fix(

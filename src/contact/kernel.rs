@@ -205,6 +205,67 @@ const TAKEN: u16 = u16::MAX;
 /// corner).
 pub const WALL_MATCH_FRACTION: f64 = 0.25;
 
+/// [`match_previous`]: a hit that continues no previous contact.
+const UNMATCHED: u32 = u32::MAX;
+
+/// Which of the previous step's contacts of one particle (`previous`, those on other walls
+/// or already taken skipped) each of its hits on wall `wall` continues (SPEC section 7): the
+/// closest pair within `limit_sq` (squared body-frame distance) first, then the closest of the
+/// rest, so that a new contact beside an old one cannot take the old one's history from the
+/// hit that continues it. Writes per hit an index into `previous` or [`UNMATCHED`], and marks
+/// the previous contacts taken.
+fn match_previous<S>(
+    hits: &[WallHit],
+    previous: &mut [WallContact<S>],
+    wall: usize,
+    limit_sq: f64,
+    matched: &mut Vec<u32>,
+) {
+    matched.clear();
+    matched.resize(hits.len(), UNMATCHED);
+    loop {
+        let mut best = (limit_sq, UNMATCHED, 0);
+        for (h, hit) in hits.iter().enumerate() {
+            if matched[h] != UNMATCHED {
+                continue;
+            }
+            for (q, old) in previous.iter().enumerate() {
+                let d = (old.body_point - hit.body_point).length_squared();
+                if old.wall as usize == wall && d < best.0 {
+                    best = (d, h as u32, q);
+                }
+            }
+        }
+        if best.1 == UNMATCHED {
+            return;
+        }
+        matched[best.1 as usize] = best.2 as u32;
+        previous[best.2].wall = TAKEN;
+    }
+}
+
+/// The history hit `h` starts its step from, and whether it is a contact that begins: the
+/// history of the previous contact it continues; else, for a contact that appears inside the
+/// zone of a contact that continues (a shallow crease, [`crate::wall::zones`]), a copy of
+/// that one's, as the same patch of the sphere; else a fresh one. Of two new contacts
+/// sharing one zone only the first begins, so a landing on a crease is one impact.
+fn starting_history<S: Copy + Default>(
+    h: usize,
+    hits: &[WallHit],
+    matched: &[u32],
+    previous: &[WallContact<S>],
+) -> (S, bool) {
+    if let Some(old) = previous.get(matched[h] as usize) {
+        return (old.history, false);
+    }
+    let partner = hits[h].partner as usize;
+    match matched.get(partner) {
+        Some(&q) if q != UNMATCHED => (previous[q as usize].history, false),
+        Some(_) => (S::default(), partner > h),
+        None => (S::default(), true),
+    }
+}
+
 /// Particles per work unit of the wall forces and of pass 2 of the pair forces. Fixed, so that
 /// every sum is done in the same order whatever the number of threads (pass 1's tasks follow
 /// the thread count, but each particle's sums do not): results are bit-identical at any thread
@@ -231,6 +292,8 @@ struct WallChunk<S> {
     /// without a wall that stays in place.
     must_test: Vec<u32>,
     hits: Vec<WallHit>,
+    /// Per hit of the wall in hand, the previous contact it continues ([`match_previous`]).
+    matched: Vec<u32>,
     /// The contacts of the last evaluation as outputs see them, when recording.
     records: Vec<WallContactRecord>,
     scratch: WallScratch,
@@ -261,6 +324,7 @@ impl<S> WallChunk<S> {
                 .collect(),
             must_test: Vec::new(),
             hits: Vec::new(),
+            matched: Vec::new(),
             records: Vec::new(),
             scratch: WallScratch::default(),
             loads: vec![WallLoad::default(); mesh.len()],
@@ -938,25 +1002,12 @@ impl<M: ContactLaw> Kernel<M> {
                     }
                     let (axis_point, _) = wall.load_axis();
                     let pair = pairs.get(mat_i, wall.material as usize);
+                    let limit = WALL_MATCH_FRACTION * ri;
+                    let previous = &mut chunk.previous[begin..cursor];
+                    match_previous(&chunk.hits, previous, w, limit * limit, &mut chunk.matched);
                     for h in 0..chunk.hits.len() {
                         let hit = chunk.hits[h];
-                        let mut history = M::State::default();
-                        let limit = WALL_MATCH_FRACTION * ri;
-                        let mut best = limit * limit;
-                        let mut best_index = None;
-                        for (q, old) in chunk.previous[begin..cursor].iter().enumerate() {
-                            if old.wall as usize == w {
-                                let d = (old.body_point - hit.body_point).length_squared();
-                                if d < best {
-                                    best = d;
-                                    best_index = Some(begin + q);
-                                }
-                            }
-                        }
-                        if let Some(q) = best_index {
-                            history = chunk.previous[q].history;
-                            chunk.previous[q].wall = TAKEN;
-                        }
+                        let (mut history, began) = starting_history(h, &chunk.hits, &chunk.matched, previous);
                         let n = hit.normal;
                         // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
                         let a_i = ri - hit.overlap;
@@ -979,7 +1030,10 @@ impl<M: ContactLaw> Kernel<M> {
                             wall: true,
                             dt,
                         };
-                        let loads = pair.contact(&c, &mut history);
+                        let mut loads = pair.contact(&c, &mut history);
+                        if hit.share != 1.0 {
+                            loads.scale(hit.share);
+                        }
                         force[k] += loads.force;
                         if M::TORQUES {
                             torque[k] += loads.torque_i;
@@ -997,7 +1051,7 @@ impl<M: ContactLaw> Kernel<M> {
                                 &hit,
                                 loads.force,
                                 c.velocity,
-                                best_index.is_none(),
+                                began,
                             );
                         }
                         chunk.contacts.push(WallContact {

@@ -139,6 +139,15 @@ impl Loads {
         }
     }
 
+    /// The loads times `share` (a contact bearing part of a shared zone,
+    /// [`crate::wall::zones`]).
+    #[inline]
+    pub fn scale(&mut self, share: f64) {
+        self.force *= share;
+        self.torque_i *= share;
+        self.torque_j *= share;
+    }
+
     /// Adds a force `f` on `i` acting at the contact point (`-f` on `j`), with its moments
     /// `a_i n x f` on `i` and `a_j n x f` on `j` (SPEC section 4: both resist the slip).
     #[inline(always)]

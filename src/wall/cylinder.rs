@@ -38,12 +38,12 @@ impl CylinderShell {
             return;
         }
         let normal = radial / r;
-        out.push(ShapeHit {
-            point: self.centre + z * self.axis + self.radius * normal,
+        out.push(ShapeHit::single(
+            self.centre + z * self.axis + self.radius * normal,
             normal,
-            overlap: radius - gap,
-            triangle: super::NO_TRIANGLE,
-        });
+            radius - gap,
+            super::NO_TRIANGLE,
+        ));
     }
 
     /// [`super::Shape::gap`]: a sphere touches only while `|z| <= half_length` and

@@ -28,12 +28,12 @@ impl Disc {
         let in_plane = rel - h * self.normal;
         let rho = in_plane.length();
         if rho <= self.radius && rho >= self.inner_radius {
-            out.push(ShapeHit {
-                point: centre - h * self.normal,
-                normal: -self.normal,
-                overlap: radius - h,
-                triangle: super::NO_TRIANGLE,
-            });
+            out.push(ShapeHit::single(
+                centre - h * self.normal,
+                -self.normal,
+                radius - h,
+                super::NO_TRIANGLE,
+            ));
             return;
         }
         if rho <= 0.0 {
@@ -48,12 +48,12 @@ impl Disc {
         let to_rim = closest - centre;
         let distance = to_rim.length();
         if distance < radius && distance > 0.0 {
-            out.push(ShapeHit {
-                point: closest,
-                normal: to_rim / distance,
-                overlap: radius - distance,
-                triangle: super::NO_TRIANGLE,
-            });
+            out.push(ShapeHit::single(
+                closest,
+                to_rim / distance,
+                radius - distance,
+                super::NO_TRIANGLE,
+            ));
         }
     }
 

@@ -94,10 +94,10 @@ pub struct MeshShape {
     /// Each triangle's plane and edge lines, a cheap lower bound of the distance to it that
     /// rejects most far triangles without a closest-point projection.
     bounds: Vec<TriangleBound>,
-    /// Two surviving contacts of one sphere whose normals are closer than this (cosine) and
-    /// whose points are within a radius are one contact (the deeper is kept).
-    coplanar_cos: f64,
-    coplanar_degrees: f64,
+    /// Contact points closer than this are one point (rule 4 of [`MeshShape::query`]): two
+    /// single-precision ulps of the largest coordinate, the resolution of an STL, within which
+    /// the triangles around a vertex can place one contact a few nanometres apart.
+    point_tolerance: f64,
     info: MeshInfo,
 }
 
@@ -154,11 +154,6 @@ impl PartialEq for MeshShape {
     }
 }
 
-/// Default angle below which two contacts of one sphere on a mesh count as one: it covers the
-/// facets of a tessellated drum (2 degrees for 180 segments) while keeping the two contacts of
-/// a real corner (a lifter meeting the shell is 90 degrees).
-pub const DEFAULT_COPLANAR_DEGREES: f64 = 10.0;
-
 /// Vertex key for exact merging (`-0.0` and `0.0` are one).
 fn vertex_key(v: Vec3) -> [u64; 3] {
     let k = |x: f64| if x == 0.0 { 0u64 } else { x.to_bits() };
@@ -169,10 +164,7 @@ impl MeshShape {
     /// Builds a mesh wall from triangles (already in the body frame and in metres): merges
     /// identical vertices, removes degenerate and duplicate triangles, and records the
     /// topology.
-    pub fn from_triangles(
-        triangles: &[[Vec3; 3]],
-        coplanar_degrees: f64,
-    ) -> Result<Self, MeshError> {
+    pub fn from_triangles(triangles: &[[Vec3; 3]]) -> Result<Self, MeshError> {
         if triangles.is_empty() {
             return Err(MeshError::Empty);
         }
@@ -307,7 +299,9 @@ impl MeshShape {
             .collect();
         let mesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::empty())
             .map_err(|_| MeshError::Empty)?;
+        let largest = lo.abs().max(hi.abs()).max_element();
         Ok(Self {
+            point_tolerance: 2.0 * f64::from(f32::EPSILON) * largest,
             bounds,
             mesh,
             triangle_edges,
@@ -315,8 +309,6 @@ impl MeshShape {
             edge_owners,
             vertex_triangle_start,
             vertex_triangles,
-            coplanar_cos: coplanar_degrees.to_radians().cos(),
-            coplanar_degrees,
             info,
         })
     }
@@ -333,7 +325,7 @@ impl MeshShape {
             .iter()
             .map(|t| t.map(|k| vertices[k as usize]))
             .collect();
-        match Self::from_triangles(&triangles, self.coplanar_degrees) {
+        match Self::from_triangles(&triangles) {
             Ok(m) if m.indices() == self.indices() && m.vertices().len() == vertices.len() => {
                 Some(Ok(m))
             }
@@ -371,16 +363,16 @@ impl MeshShape {
     /// 1. every triangle within reach gives its closest point and the feature it lies on;
     /// 2. a face contact is kept;
     /// 3. an edge or vertex contact is dropped when a triangle sharing that edge or vertex has
-    ///    a closer point: a face contact on a triangle owning the edge, or the other triangle
+    ///    a closer point, or a face contact as close: a face contact on a triangle owning the edge, or the other triangle
     ///    of a split quad whose closest point is on the quad's outer edge. So a shared edge of
     ///    coplanar triangles or a convex ridge gives one edge contact (normal from the closest
     ///    point), and a vertex contact survives only where no neighbour comes closer;
     /// 4. contacts at the same point (the same edge or vertex reported by each of its
-    ///    triangles) are one;
-    /// 5. two surviving contacts whose points lie within a radius and whose normals differ by
-    ///    less than the coplanar angle are one contact, the deeper kept: the facets of a
-    ///    tessellated curve do not double the force, while a concave corner (a lifter meeting
-    ///    the shell) keeps one contact per face.
+    ///    triangles, or one point placed nanometres apart by single-precision vertices) are
+    ///    one;
+    /// 5. contacts whose contact discs overlap share their loads ([`super::zones`]): the faces
+    ///    of a shallow crease or of a finely tessellated curve do not double the force, while
+    ///    the faces of a corner or a coarse crease, whose discs lie apart, each bear theirs.
     #[inline(never)]
     pub fn query(
         &self,
@@ -460,12 +452,17 @@ impl MeshShape {
         if candidates.is_empty() {
             return;
         }
-        // Distances equal to within round-off are the same point of the surface.
+        // Distances equal to within round-off are the same point of the surface. A face
+        // contact on a triangle owning the edge or vertex at the same distance is the same
+        // contact too (a triangle's closest point is unique), though a single-precision mesh
+        // can put the two points nanometres apart.
         let tolerance = 1e-12 * radius;
         let closer_on = |triangles: &[u32], d: f64| {
-            candidates
-                .iter()
-                .any(|c| c.distance < d - tolerance && triangles.contains(&c.triangle))
+            candidates.iter().any(|c| {
+                let face = matches!(c.feature, Feature::Face(_));
+                (c.distance < d - tolerance || face && c.distance <= d + tolerance)
+                    && triangles.contains(&c.triangle)
+            })
         };
         let first = out.len();
         for c in candidates.iter() {
@@ -478,27 +475,20 @@ impl MeshShape {
                 continue;
             }
             let normal = (c.point - centre) / c.distance;
-            let hit = ShapeHit {
-                point: c.point,
-                normal,
-                overlap: radius - c.distance,
-                triangle: c.triangle,
-            };
-            // Rules 4 and 5: the same physical contact as an earlier survivor.
-            let same = out[first..].iter().position(|h| {
-                let gap = (h.point - hit.point).length_squared();
-                gap <= (1e3 * tolerance).powi(2)
-                    || (h.normal.dot(normal) > self.coplanar_cos && gap < r_sq)
-            });
-            match same {
-                Some(i) => {
-                    if hit.overlap > out[first + i].overlap {
-                        out[first + i] = hit;
-                    }
-                }
+            // Rule 4: the same point as an earlier survivor, to round-off or to the precision
+            // of the mesh's coordinates; the deeper is kept.
+            let same = self.point_tolerance.max(1e3 * tolerance).powi(2);
+            let hit = ShapeHit::single(c.point, normal, radius - c.distance, c.triangle);
+            match out[first..]
+                .iter()
+                .position(|h| (h.point - c.point).length_squared() <= same)
+            {
+                Some(i) if hit.overlap > out[first + i].overlap => out[first + i] = hit,
+                Some(_) => {}
                 None => out.push(hit),
             }
         }
+        super::zones::share_overlapping(radius, &mut out[first..]);
     }
 
     /// Centre of the bounding box.
@@ -558,7 +548,7 @@ mod tests {
 
     #[test]
     fn topology_of_an_open_square() {
-        let m = MeshShape::from_triangles(&square(), 10.0).unwrap();
+        let m = MeshShape::from_triangles(&square()).unwrap();
         let i = m.info();
         assert_eq!((i.triangles, i.vertices), (2, 4));
         assert_eq!(i.boundary_edges, 4);
@@ -574,17 +564,17 @@ mod tests {
         t.push([Vec3::ZERO, Vec3::X, Vec3::X * 2.0]); // collinear
         let flipped = [t[1][0], t[1][2], t[1][1]];
         t[1] = flipped;
-        let m = MeshShape::from_triangles(&t, 10.0).unwrap();
+        let m = MeshShape::from_triangles(&t).unwrap();
         assert_eq!(m.info().removed_duplicate, 1);
         assert_eq!(m.info().removed_degenerate, 1);
         assert_eq!(m.info().inconsistent_edges, 1);
         assert!(matches!(
-            MeshShape::from_triangles(&[], 10.0),
+            MeshShape::from_triangles(&[]),
             Err(MeshError::Empty)
         ));
         let nan = [[Vec3::ZERO, Vec3::X, Vec3::new(f64::NAN, 0.0, 0.0)]];
         assert!(matches!(
-            MeshShape::from_triangles(&nan, 10.0),
+            MeshShape::from_triangles(&nan),
             Err(MeshError::NonFinite { triangle: 0 })
         ));
     }
@@ -601,7 +591,7 @@ mod tests {
             segments: 180,
             lifters: None,
         };
-        let m = MeshShape::from_triangles(&spec.triangles(false).unwrap(), 10.0).unwrap();
+        let m = MeshShape::from_triangles(&spec.triangles(false).unwrap()).unwrap();
         let mut rng = crate::rng::Rng::new(3);
         let (mut c, mut out) = (Vec::new(), Vec::new());
         let (r_drum, r) = (0.1205, 0.00507);
@@ -619,7 +609,7 @@ mod tests {
 
     #[test]
     fn one_contact_over_face_edge_and_vertex() {
-        let m = MeshShape::from_triangles(&square(), 10.0).unwrap();
+        let m = MeshShape::from_triangles(&square()).unwrap();
         let (mut c, mut out) = (Vec::new(), Vec::new());
         for x in [
             Vec3::new(0.7, 0.2, 0.09),

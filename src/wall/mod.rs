@@ -11,6 +11,7 @@ pub mod disc;
 pub mod mesh;
 pub mod plane;
 pub mod stl;
+pub mod zones;
 
 pub use cylinder::CylinderShell;
 pub use disc::Disc;
@@ -31,6 +32,27 @@ pub struct ShapeHit {
     pub overlap: f64,
     /// The mesh triangle the contact point lies on ([`NO_TRIANGLE`] for the other shapes).
     pub triangle: u32,
+    /// The fraction of the contact's loads it applies: below 1 where its contact disc overlaps
+    /// another contact's of the same sphere and mesh ([`zones`]); 1 for the other shapes.
+    pub share: f64,
+    /// The deepest other contact whose disc overlaps this one's (its index among the sphere's
+    /// contacts with this wall), or [`zones::NO_PARTNER`].
+    pub partner: u32,
+}
+
+impl ShapeHit {
+    /// A contact that shares its zone with no other (every analytic shape's).
+    #[inline(always)]
+    pub fn single(point: Vec3, normal: Vec3, overlap: f64, triangle: u32) -> Self {
+        Self {
+            point,
+            normal,
+            overlap,
+            triangle,
+            share: 1.0,
+            partner: zones::NO_PARTNER,
+        }
+    }
 }
 
 /// [`ShapeHit::triangle`] of a shape that is not a mesh.
@@ -47,6 +69,10 @@ pub struct WallHit {
     /// The contact point in the wall's body frame, which identifies the contact from one step
     /// to the next (SPEC section 7).
     pub body_point: Vec3,
+    /// As [`ShapeHit::share`].
+    pub share: f64,
+    /// As [`ShapeHit::partner`], an index among the hits this query appended.
+    pub partner: u32,
 }
 
 /// Reusable buffers of wall queries, so that the step loop does not allocate.
@@ -309,6 +335,8 @@ impl Wall {
                     overlap: h.overlap,
                     triangle: h.triangle,
                     body_point: self.pose.to_body(h.point),
+                    share: h.share,
+                    partner: h.partner,
                 });
             }
         } else {
@@ -326,6 +354,8 @@ impl Wall {
                 overlap: h.overlap,
                 triangle: h.triangle,
                 body_point: h.point,
+                share: h.share,
+                partner: h.partner,
             });
         }
     }

@@ -17,12 +17,12 @@ impl Plane {
     pub fn query(&self, centre: Vec3, radius: f64, out: &mut Vec<ShapeHit>) {
         let h = (centre - self.point).dot(self.normal);
         if h < radius {
-            out.push(ShapeHit {
-                point: centre - h * self.normal,
-                normal: -self.normal,
-                overlap: radius - h,
-                triangle: super::NO_TRIANGLE,
-            });
+            out.push(ShapeHit::single(
+                centre - h * self.normal,
+                -self.normal,
+                radius - h,
+                super::NO_TRIANGLE,
+            ));
         }
     }
 
