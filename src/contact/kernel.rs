@@ -1007,7 +1007,8 @@ impl<M: ContactLaw> Kernel<M> {
                     match_previous(&chunk.hits, previous, w, limit * limit, &mut chunk.matched);
                     for h in 0..chunk.hits.len() {
                         let hit = chunk.hits[h];
-                        let (mut history, began) = starting_history(h, &chunk.hits, &chunk.matched, previous);
+                        let (mut history, began) =
+                            starting_history(h, &chunk.hits, &chunk.matched, previous);
                         let n = hit.normal;
                         // SPEC section 2, wall: a_i = R_i - dn, v_r = v_i + a_i w_i x n - u(x_c).
                         let a_i = ri - hit.overlap;

@@ -370,9 +370,12 @@ impl MeshShape {
     /// 4. contacts at the same point (the same edge or vertex reported by each of its
     ///    triangles, or one point placed nanometres apart by single-precision vertices) are
     ///    one;
-    /// 5. contacts whose contact discs overlap share their loads ([`super::zones`]): the faces
-    ///    of a shallow crease or of a finely tessellated curve do not double the force, while
-    ///    the faces of a corner or a coarse crease, whose discs lie apart, each bear theirs.
+    /// 5. at a concave crease, an edge contact that rule 3 drops becomes the contact with its
+    ///    face's plane, and every face contact bears the part of its contact disc on its own
+    ///    side of the concave creases it reaches ([`super::zones`]): the faces of a shallow
+    ///    crease or of a finely tessellated curve do not double the force, the faces of a
+    ///    corner or a coarse crease, whose discs lie inside them, each bear theirs, and the
+    ///    force changes without a jump as a sphere crosses a crease.
     #[inline(never)]
     pub fn query(
         &self,
@@ -465,6 +468,8 @@ impl MeshShape {
             })
         };
         let first = out.len();
+        let same = self.point_tolerance.max(1e3 * tolerance).powi(2);
+        // Rules 2 to 4 for the contacts with the surface itself.
         for c in candidates.iter() {
             let keep = match c.feature {
                 Feature::Face(_) => true,
@@ -474,21 +479,146 @@ impl MeshShape {
             if !keep || c.distance <= 0.0 {
                 continue;
             }
-            let normal = (c.point - centre) / c.distance;
+            let face = matches!(c.feature, Feature::Face(_));
+            let Some(hit) = self.hit(c.triangle, c.point, c.distance, centre, radius, face) else {
+                continue;
+            };
             // Rule 4: the same point as an earlier survivor, to round-off or to the precision
             // of the mesh's coordinates; the deeper is kept.
-            let same = self.point_tolerance.max(1e3 * tolerance).powi(2);
-            let hit = ShapeHit::single(c.point, normal, radius - c.distance, c.triangle);
             match out[first..]
                 .iter()
-                .position(|h| (h.point - c.point).length_squared() <= same)
+                .position(|h| (h.point - hit.point).length_squared() <= same)
             {
                 Some(i) if hit.overlap > out[first + i].overlap => out[first + i] = hit,
                 Some(_) => {}
                 None => out.push(hit),
             }
         }
-        super::zones::share_overlapping(radius, &mut out[first..]);
+        // Rule 5: the contacts with a neighbour's plane across a concave crease, never merged
+        // (beside a nearly flat crease such a contact lies where the face contact does, and
+        // bears the complement of its share).
+        for c in candidates.iter() {
+            let Feature::Edge(e) = c.feature else {
+                continue;
+            };
+            if !closer_on(self.edge_owners(e), c.distance) {
+                continue;
+            }
+            if let Some((point, distance)) = self.across_concave_edge(c, e, centre, radius) {
+                out.extend(self.hit(c.triangle, point, distance, centre, radius, true));
+            }
+        }
+        Self::pair_across_creases(&mut out[first..]);
+    }
+
+    /// The contact of a sphere with triangle `t` at `point`, `distance` from the centre; a
+    /// face contact (or one with the face's plane) bears the share of its disc on the face's
+    /// side of its concave creases ([`MeshShape::clipped_share`]), and is `None` when that is
+    /// nothing. Its [`ShapeHit::partner`] holds, for now, the triangle across the crease
+    /// that cuts its disc most.
+    fn hit(
+        &self,
+        t: u32,
+        point: Vec3,
+        distance: f64,
+        centre: Vec3,
+        radius: f64,
+        face: bool,
+    ) -> Option<ShapeHit> {
+        let overlap = radius - distance;
+        let mut hit = ShapeHit::single(point, (point - centre) / distance, overlap, t);
+        if face {
+            let a = super::zones::contact_radius(radius, overlap);
+            (hit.share, hit.partner) = self.clipped_share(t, point, centre, a);
+        }
+        (hit.share > 0.0).then_some(hit)
+    }
+
+    /// The fraction of a disc of radius `a` about `point` (in triangle `t`'s plane) on the
+    /// triangle's side of each of its edges that is a concave crease seen from `centre`
+    /// ([`super::zones`]), and the neighbour across the crease that cuts it most (or
+    /// [`super::zones::NO_PARTNER`]); edges to a coplanar or convex neighbour and open edges
+    /// do not cut it. The disc lies inside the triangle, fraction 1, for nearly every contact.
+    fn clipped_share(&self, t: u32, point: Vec3, centre: Vec3, a: f64) -> (f64, u32) {
+        let (mut share, mut across, mut nearest) = (1.0, super::zones::NO_PARTNER, a);
+        for (k, &(m, e)) in self.bounds[t as usize].edges.iter().enumerate() {
+            let inside = e - m.dot(point);
+            if inside >= a {
+                continue;
+            }
+            if let Some(other) =
+                self.concave_neighbour(t, self.triangle_edges[t as usize][k], centre)
+            {
+                share *= super::zones::segment_fraction(inside, a);
+                if inside < nearest {
+                    (across, nearest) = (other, inside);
+                }
+            }
+        }
+        (share, across)
+    }
+
+    /// The partners of one sphere's contacts, from the triangle across the crease that
+    /// [`MeshShape::hit`] left in each to the index of that triangle's deepest contact.
+    fn pair_across_creases(hits: &mut [ShapeHit]) {
+        for i in 0..hits.len() {
+            let across = hits[i].partner;
+            hits[i].partner = super::zones::NO_PARTNER;
+            if across == super::zones::NO_PARTNER {
+                continue;
+            }
+            let mut deepest = 0.0;
+            for j in 0..hits.len() {
+                if j != i && hits[j].triangle == across && hits[j].overlap > deepest {
+                    (hits[i].partner, deepest) = (j as u32, hits[j].overlap);
+                }
+            }
+        }
+    }
+
+    /// The neighbour of triangle `t` across `edge` with which it makes a concave crease seen
+    /// from `centre`, if any: each bends towards the side of the other's plane that `centre` is on (a
+    /// valley the sphere sits in, not a ridge, nor a lifter's top edge seen from above it).
+    /// Coplanar neighbours do not (to the last bit; ones a single-precision rounding away
+    /// can, and the contacts on either side then share the disc as at any shallow crease).
+    fn concave_neighbour(&self, t: u32, edge: u32, centre: Vec3) -> Option<u32> {
+        let towards = |from: u32, to: u32| {
+            let (normal, offset) = self.bounds[from as usize].plane;
+            let own = self.mesh.indices()[from as usize];
+            let far = self.mesh.indices()[to as usize]
+                .into_iter()
+                .find(|v| !own.contains(v));
+            far.is_some_and(|v| {
+                let side = normal.dot(self.mesh.vertices()[v as usize]) - offset;
+                side * (normal.dot(centre) - offset) > 0.0
+            })
+        };
+        self.edge_owners(edge)
+            .iter()
+            .copied()
+            .find(|&other| other != t && towards(t, other) && towards(other, t))
+    }
+
+    /// Rule 5: for candidate `c`, whose closest point lies on edge `e` and which a neighbour
+    /// comes closer to (so rule 3 drops it), the contact with `c`'s triangle's plane when the
+    /// neighbour bends towards the sphere (a concave crease) and the plane is within reach:
+    /// its closest point and distance. Below a concave crease both faces' half-spaces are
+    /// solid, so a sphere pressing into the crease from one side meets the other face's plane
+    /// as an analytic plane; the part of its disc beyond the crease line, on the face, is what
+    /// it bears. It turns into the face's own face contact, without a jump, when the sphere's
+    /// projection crosses onto the face.
+    fn across_concave_edge(
+        &self,
+        c: &Candidate,
+        e: u32,
+        centre: Vec3,
+        radius: f64,
+    ) -> Option<(Vec3, f64)> {
+        let (normal, offset) = self.bounds[c.triangle as usize].plane;
+        let height = normal.dot(centre) - offset;
+        (height.abs() < radius.min(c.distance)
+            && self.concave_neighbour(c.triangle, e, centre).is_some())
+        .then(|| (centre - height * normal, height.abs()))
     }
 
     /// Centre of the bounding box.
@@ -580,11 +710,12 @@ mod tests {
     }
 
     #[test]
-    fn a_sphere_touching_a_tessellated_drum_has_one_contact() {
-        // Inside a 180-segment drum shell, a bead touching the wall anywhere (on a facet, at the
-        // concave edge between facets, at a quad's diagonal) makes one contact: the facets are
-        // 2 degrees apart, within the coplanar angle, and a split quad's diagonal never shadows
-        // its outer edge.
+    fn a_sphere_touching_a_tessellated_drum_has_one_contact_per_facet_it_presses() {
+        // Inside a 180-segment drum shell (facets 2 degrees apart), a bead touching the wall
+        // anywhere (on a facet, near the concave crease between two, at a quad's diagonal)
+        // makes one contact with each facet whose plane its contact disc reaches across, at
+        // most two: a split quad's diagonal never adds one. Farther than a contact radius
+        // from every crease it makes one, bearing all its loads.
         let spec = crate::geometry::DrumSpec {
             diameter: 0.241,
             length: 0.064,
@@ -595,6 +726,13 @@ mod tests {
         let mut rng = crate::rng::Rng::new(3);
         let (mut c, mut out) = (Vec::new(), Vec::new());
         let (r_drum, r) = (0.1205, 0.00507);
+        // A facet by its normal's direction (the contact with a neighbour's plane lies across
+        // the crease, over the facet beside it).
+        let facet = |n: Vec3| {
+            let segment = std::f64::consts::TAU / 180.0;
+            (n.y.atan2(n.x).rem_euclid(std::f64::consts::TAU) / segment).floor() as i64
+        };
+        let (mut pairs, mut alone) = (0, 0);
         for _ in 0..20_000 {
             let (rho, a) = (
                 rng.range(r_drum - r + 1e-5, r_drum - r + 1e-4),
@@ -603,8 +741,32 @@ mod tests {
             let x = Vec3::new(rho * a.cos(), rho * a.sin(), rng.range(-0.027, 0.027));
             out.clear();
             m.query(x, r, &mut c, &mut out);
-            assert_eq!(out.len(), 1, "at {x}: {out:?}");
+            match out.as_slice() {
+                [one] => {
+                    alone += 1;
+                    let nearest_crease = {
+                        let segment = std::f64::consts::TAU / 180.0;
+                        let t = a.rem_euclid(segment);
+                        t.min(segment - t) * r_drum
+                    };
+                    let disc = (r * one.overlap).sqrt();
+                    if nearest_crease > 2.0 * disc {
+                        assert_eq!(one.share, 1.0, "at {x}");
+                    }
+                }
+                [p, q] => {
+                    pairs += 1;
+                    let apart = (facet(p.normal) - facet(q.normal)).rem_euclid(180);
+                    assert!(apart == 1 || apart == 179, "at {x}: {out:?}");
+                    // One of them at least reaches across the crease, and together they never
+                    // bear two whole contacts.
+                    assert!(p.share.min(q.share) < 1.0, "at {x}: {out:?}");
+                    assert!(p.share + q.share < 1.5, "at {x}: {out:?}");
+                }
+                _ => panic!("at {x}: {out:?}"),
+            }
         }
+        assert!(pairs > 1000 && alone > 1000, "{pairs} pairs, {alone} alone");
     }
 
     #[test]

@@ -35,8 +35,9 @@ pub struct ShapeHit {
     /// The fraction of the contact's loads it applies: below 1 where its contact disc overlaps
     /// another contact's of the same sphere and mesh ([`zones`]); 1 for the other shapes.
     pub share: f64,
-    /// The deepest other contact whose disc overlaps this one's (its index among the sphere's
-    /// contacts with this wall), or [`zones::NO_PARTNER`].
+    /// The contact across the concave crease that cuts this one's disc (its index among the
+    /// sphere's contacts with this wall), or [`zones::NO_PARTNER`]: a contact that begins
+    /// takes over its history, as the same patch of the sphere moving across the crease.
     pub partner: u32,
 }
 

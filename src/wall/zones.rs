@@ -1,129 +1,84 @@
-//! The contact-zone rule for a sphere touching a mesh at several points: contacts whose
-//! contact discs overlap share their load instead of each bearing it whole.
+//! Contact zones of a sphere on a mesh at a concave crease: each face bears the part of its
+//! contact disc that lies on its own side of the crease.
 //!
-//! Each contact `i` of a sphere of radius `R` has the Hertz contact disc of a sphere on a plane,
-//! radius `a_i = sqrt(R dn_i)` (Johnson, *Contact Mechanics*, 1985, eq. 4.23 with `R* = R`),
-//! centred on its contact point. Two contacts whose points lie `s_ij >= a_i + a_j` apart press
-//! on separate patches of the sphere and are two independent contacts, as two analytic walls
-//! would be. Closer than that, the patches overlap: in a shallow crease (or at a vertex of a
-//! finely tessellated curve) the two faces press on one patch, and counting both whole would
-//! double the force.
+//! A contact of overlap `dn` presses on the Hertz contact disc of a sphere on a plane, radius
+//! `a = sqrt(R dn)` (Johnson, *Contact Mechanics*, 1985, eq. 4.23 with `R* = R`), centred on
+//! its contact point. Below a concave crease both faces' half-spaces are solid, so a sphere
+//! near the crease meets both faces' planes; but where its disc on one face's plane reaches
+//! past the crease line, that part of the disc presses on the other face, whose own contact
+//! already counts it. So each face contact (and the contact with a neighbour's plane across
+//! a concave crease, see `MeshShape::query`) keeps the fraction of its loads that its disc
+//! has on its own side of each concave crease line: `f(u) = (a^2 acos(-u/a) + u sqrt(a^2 -
+//! u^2)) / (pi a^2)`, `u` the signed distance from the disc's centre to the line, positive
+//! on the face's side (the circular segment; Weisstein, "Circular Segment", MathWorld).
 //!
-//! The rule gives each contact the share of its disc that a partition of unity leaves it: a
-//! point of the sphere covered by `k` discs counts `1/k` to each. For two discs with lens
-//! area `L_ij` (their intersection), contact `i` keeps `w_i = 1 - L_ij / (2 A_i)` of its
-//! loads, `A_i = pi a_i^2`. Written as `w_i = 1 / (1 + sum_j phi_ij)` with
-//! `phi_ij = lambda_ij / (2 - lambda_ij)`, `lambda_ij = L_ij / A_i`, it is exact for two discs
-//! and for any number of coincident equal discs (each `1/k`); for three or more partly
-//! overlapping discs the pairwise sum is an approximation. The share is continuous: it is 1
-//! while the discs are apart and falls smoothly as they overlap, so a sphere moving across a
-//! crease sees no jump in force or normal. Two coincident equal contacts (a crease flattening
-//! to a plane) carry half each, the single plane's force.
+//! The result is exact in both limits and continuous between them:
+//! - the faces of a deep crease (a corner, a coarse polygon) have their discs inside their own
+//!   faces, `f = 1`: two contacts, as two analytic planes;
+//! - as a crease flattens the two discs become one, split by the line, `f_1 + f_2 -> 1`:
+//!   one plane's force, never two;
+//! - a contact reaching across the crease grows from nothing as its disc meets the line, so
+//!   a sphere moving across a crease sees no jump in force or normal.
 //!
-//! A contact that begins inside another contact's zone is that contact's continuation: it
-//! is given its partner's tangential history (see the kernel), so a sphere rolling across a
-//! shallow crease keeps its spring.
+//! For a sphere resting symmetrically in a crease, the fraction equals the share that a
+//! partition of the two overlapping discs gives each (`1 - L/(2 pi a^2)`, `L` their lens).
 
-use super::ShapeHit;
-
-/// [`ShapeHit::partner`] of a contact whose disc overlaps no other.
+/// [`super::ShapeHit::partner`] of a contact beside no concave crease.
 pub const NO_PARTNER: u32 = u32::MAX;
 
-/// Area of the intersection of two discs of radii `r1`, `r2` whose centres are `d` apart
-/// (the circular lens; Weisstein, "Circle-Circle Intersection", MathWorld, eq. 14).
-pub fn lens_area(r1: f64, r2: f64, d: f64) -> f64 {
-    if d >= r1 + r2 {
+/// The fraction of a disc of radius `a` on the positive side of a line at signed distance `u`
+/// from its centre (positive: the centre is on that side).
+pub fn segment_fraction(u: f64, a: f64) -> f64 {
+    if u >= a {
+        return 1.0;
+    }
+    if u <= -a {
         return 0.0;
     }
-    if d <= (r1 - r2).abs() {
-        let r = r1.min(r2);
-        return std::f64::consts::PI * r * r;
-    }
-    let c1 = ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1)).clamp(-1.0, 1.0);
-    let c2 = ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2)).clamp(-1.0, 1.0);
-    let k = ((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2)).max(0.0);
-    r1 * r1 * c1.acos() + r2 * r2 * c2.acos() - 0.5 * k.sqrt()
+    let c = u / a;
+    ((-c).acos() + c * (1.0 - c * c).sqrt()) / std::f64::consts::PI
 }
 
-/// Sets [`ShapeHit::share`] and [`ShapeHit::partner`] of one sphere's contacts with one mesh.
-/// A single contact, or contacts whose discs are apart, keep share 1 and no partner.
-pub fn share_overlapping(radius: f64, hits: &mut [ShapeHit]) {
-    if hits.len() < 2 {
-        return;
-    }
-    for i in 0..hits.len() {
-        let (pi, ai) = (hits[i].point, (radius * hits[i].overlap).sqrt());
-        let area = std::f64::consts::PI * ai * ai;
-        let (mut sum, mut partner, mut deepest) = (0.0, NO_PARTNER, 0.0);
-        for (j, h) in hits.iter().enumerate() {
-            if j == i {
-                continue;
-            }
-            let aj = (radius * h.overlap).sqrt();
-            let lambda = (lens_area(ai, aj, (h.point - pi).length()) / area).min(1.0);
-            if lambda > 0.0 {
-                sum += lambda / (2.0 - lambda);
-                if h.overlap > deepest {
-                    (partner, deepest) = (j as u32, h.overlap);
-                }
-            }
-        }
-        hits[i].share = 1.0 / (1.0 + sum);
-        hits[i].partner = partner;
-    }
+/// The Hertz contact radius `a = sqrt(R dn)` of a contact of overlap `dn`.
+#[inline]
+pub fn contact_radius(radius: f64, overlap: f64) -> f64 {
+    (radius * overlap).sqrt()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Vec3;
     use std::f64::consts::PI;
 
     #[test]
-    fn lens_area_limits_and_a_known_value() {
-        assert_eq!(lens_area(1.0, 1.0, 2.0), 0.0);
-        assert!((lens_area(1.0, 0.5, 0.2) - PI * 0.25).abs() < 1e-15);
-        assert!((lens_area(1.0, 1.0, 0.0) - PI).abs() < 1e-15);
-        // Two unit circles one radius apart: 2 pi/3 - sqrt(3)/2 (each segment of 120 degrees).
-        let expected = 2.0 * PI / 3.0 - 3f64.sqrt() / 2.0;
-        assert!((lens_area(1.0, 1.0, 1.0) - expected).abs() < 1e-14);
-        // Continuous where one disc enters the other and where they part.
-        let inside = lens_area(1.0, 0.5, 0.5);
-        assert!((lens_area(1.0, 0.5, 0.5 + 1e-9) - inside).abs() < 1e-8);
-        assert!(lens_area(1.0, 0.5, 1.5 - 1e-9) < 1e-12);
-    }
-
-    fn hit(x: f64, overlap: f64) -> ShapeHit {
-        ShapeHit {
-            point: Vec3::new(x, 0.0, 0.0),
-            normal: -Vec3::Z,
-            overlap,
-            triangle: 0,
-            share: 1.0,
-            partner: NO_PARTNER,
-        }
+    fn segment_fraction_limits_and_known_values() {
+        assert_eq!(segment_fraction(1.0, 1.0), 1.0);
+        assert_eq!(segment_fraction(-1.0, 1.0), 0.0);
+        assert!((segment_fraction(0.0, 2.0) - 0.5).abs() < 1e-15);
+        // A chord at half the radius cuts off the segment of 120 degrees,
+        // (2 pi/3 - sqrt(3)/2)/2 of the unit disc's area pi... on the far side.
+        let far = (2.0 * PI / 3.0 - 3f64.sqrt() / 2.0) / 2.0 / PI;
+        assert!((segment_fraction(0.5, 1.0) - (1.0 - far)).abs() < 1e-15);
+        assert!((segment_fraction(-0.5, 1.0) - far).abs() < 1e-15);
+        // Continuous where the line meets the disc.
+        assert!(segment_fraction(1.0 - 1e-9, 1.0) > 1.0 - 1e-12);
+        assert!(segment_fraction(-1.0 + 1e-9, 1.0) < 1e-12);
     }
 
     #[test]
-    fn shares_are_the_partition_of_unity_of_the_discs() {
-        // R dn = 1: unit discs. Apart: whole. Coincident: half each (k coincident: 1/k).
-        let mut h = [hit(0.0, 1.0), hit(2.0, 1.0)];
-        share_overlapping(1.0, &mut h);
-        assert_eq!((h[0].share, h[1].share, h[0].partner), (1.0, 1.0, NO_PARTNER));
-        let mut h = [hit(0.0, 1.0), hit(0.0, 1.0), hit(0.0, 1.0)];
-        share_overlapping(1.0, &mut h);
-        assert!(h.iter().all(|h| (h.share - 1.0 / 3.0).abs() < 1e-15));
-        // One radius apart: 1 - L / (2 pi), L the lens above.
-        let mut h = [hit(0.0, 1.0), hit(1.0, 1.0)];
-        share_overlapping(1.0, &mut h);
-        let lens = 2.0 * PI / 3.0 - 3f64.sqrt() / 2.0;
-        assert!((h[0].share - (1.0 - lens / (2.0 * PI))).abs() < 1e-14);
-        assert_eq!((h[0].partner, h[1].partner), (1, 0));
-        // A small disc inside a large one: half its area is its own, the large one loses
-        // half the small one's area.
-        let mut h = [hit(0.0, 1.0), hit(0.1, 0.04)];
-        share_overlapping(1.0, &mut h);
-        assert!((h[1].share - 0.5).abs() < 1e-15);
-        assert!((h[0].share - (1.0 - 0.04 / 2.0)).abs() < 1e-14);
+    fn the_fraction_is_the_share_of_two_equal_overlapping_discs() {
+        // Two discs of radius a whose centres are s apart: each loses half their lens,
+        // 1 - L/(2 pi a^2) with L = 2 a^2 acos(s/2a) - (s/2) sqrt(4a^2 - s^2), which is the
+        // fraction of one disc beyond the line midway between them.
+        let a: f64 = 1.3;
+        for s in [0.0, 0.3, 1.0, 2.0, 2.5] {
+            let lens =
+                2.0 * a * a * (s / (2.0 * a)).acos() - 0.5 * s * (4.0 * a * a - s * s).sqrt();
+            let share = 1.0 - lens / (2.0 * PI * a * a);
+            assert!(
+                (segment_fraction(s / 2.0, a) - share).abs() < 1e-14,
+                "s = {s}"
+            );
+        }
     }
 }

@@ -1,0 +1,248 @@
+//! Shallow creases on mesh walls (issue 24, item 5): a sphere in a V-groove of 2 to 20
+//! degrees against two analytic planes, and at the facets and vertices of polygonal shells of
+//! 180 to 18 segments against the analytic cylinder.
+//!
+//! The expected values come from the crease rule written out here again, apart from
+//! `src/wall/zones.rs` and `src/wall/mesh.rs`: a face contact of overlap `dn` presses on a
+//! disc of radius `a = sqrt(R dn)` (the Hertz contact radius) about its contact point, and
+//! bears the fraction of its loads that the disc has on its own side of a concave crease line
+//! `u` away: all of it for `u >= a`, otherwise the disc less the circular segment beyond the
+//! line, `1 - (a^2 acos(u/a) - u sqrt(a^2 - u^2)) / (pi a^2)`. A frictionless sphere at rest
+//! on two faces whose normals lean `h = theta/2` either side of the vertical touches each at
+//! `u = (R - dn) tan h` from the crease, so `2 w k_H dn^1.5 cos h = m g`, solved below by
+//! bisection.
+
+mod common;
+use common::*;
+use tumble::Vec3;
+use tumble::sim::Simulation;
+
+/// The mesh-contact set of chung_ooi.toml (as tests/mesh.rs): R = 0.1, rho = 2600, E = 2e7,
+/// nu = 0.3, a wall of E = 1e12, g = 9.81.
+const R: f64 = 0.1;
+const RHO: f64 = 2600.0;
+const E: f64 = 2.0e7;
+const NU: f64 = 0.3;
+const E_WALL: f64 = 1.0e12;
+const G: f64 = 9.81;
+const ANGLES: [f64; 5] = [2.0, 4.0, 8.0, 12.0, 20.0];
+
+fn weight(g: f64) -> f64 {
+    tumble::material::sphere_mass(RHO, R) * g
+}
+
+/// `k_H = 4/3 E* sqrt(R)` of the sphere on the wall (SPEC section 3).
+fn k_hertz() -> f64 {
+    let e_star = 1.0 / ((1.0 - NU * NU) / E + (1.0 - NU * NU) / E_WALL);
+    4.0 / 3.0 * e_star * R.sqrt()
+}
+
+/// The fraction of a contact of overlap `dn` whose point lies `u` from a concave crease.
+fn share(dn: f64, u: f64) -> f64 {
+    let a = (R * dn).sqrt();
+    if u >= a {
+        return 1.0;
+    }
+    let beyond = a * a * (u / a).acos() - u * (a * a - u * u).sqrt();
+    1.0 - beyond / (std::f64::consts::PI * a * a)
+}
+
+/// The overlap of each face of a symmetric crease whose faces' normals make `half` (radians)
+/// with the load, at rest under `load`.
+fn crease_overlap(half: f64, load: f64) -> f64 {
+    let force =
+        |dn: f64| 2.0 * share(dn, (R - dn) * half.tan()) * k_hertz() * dn.powf(1.5) * half.cos();
+    let (mut lo, mut hi) = (0.0, 0.1 * R);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if force(mid) < load {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// One sphere at `position` among `walls`, gravity `g` along -z, frictionless, e = 0.5.
+fn one_sphere(walls: &str, position: Vec3, g: f64) -> String {
+    format!(
+        "[simulation]\ndt = 1e-4\nduration = 10\ngravity = [0, 0, {}]\nallow_initial_overlap = true\n\n\
+         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\ndamping = \"exact\"\nclip_tensile = false\n\n{}{}{}\
+         {walls}\n\
+         [[particles]]\nmaterial = \"ball\"\nradius = {R}\npositions = [{:?}]\n",
+        -g,
+        material("ball", E, NU, RHO),
+        material("wall", E_WALL, NU, 1000.0),
+        pair("ball", "wall", 0.0, 0.5),
+        position.to_array(),
+    )
+}
+
+fn wall(name: &str, kind: &str, keys: &str) -> String {
+    format!("[[wall]]\nname = \"{name}\"\nkind = \"{kind}\"\nmaterial = \"wall\"\n{keys}\n\n")
+}
+
+fn vector(v: Vec3) -> String {
+    format!("{:?}", v.to_array())
+}
+
+fn run(text: &str, steps: usize, mut each: impl FnMut(&Simulation)) -> Simulation {
+    let mut sim = scene(text).simulation().unwrap();
+    for _ in 0..steps {
+        sim.step();
+        each(&sim);
+    }
+    sim
+}
+
+/// A single-precision value, as the STL stores it.
+fn f32_exact(x: f64) -> f64 {
+    x as f32 as f64
+}
+
+/// The groove `z = slope |x|` over [-1, 1]^2 (the crease along y), with the slope the STL can
+/// hold, so that the analytic planes are exactly the mesh's faces.
+fn groove(slope: f64) -> Vec<[Vec3; 3]> {
+    let p = |x: f64, y: f64| Vec3::new(x, y, slope * x.abs());
+    vec![
+        [p(-1.0, -1.0), p(0.0, -1.0), p(0.0, 1.0)],
+        [p(-1.0, -1.0), p(0.0, 1.0), p(-1.0, 1.0)],
+        [p(0.0, -1.0), p(1.0, -1.0), p(1.0, 1.0)],
+        [p(0.0, -1.0), p(1.0, 1.0), p(0.0, 1.0)],
+    ]
+}
+
+#[test]
+fn a_sphere_at_rest_in_a_groove_of_2_to_20_degrees() {
+    // Under g and 10 g, so that the contact discs overlap at 2 and 4 degrees and lie apart at
+    // 12 and 20, with 8 degrees on either side. Where they lie apart the mesh is the two
+    // analytic planes, position to 1e-12; where they overlap its overlap is the rule's, to
+    // 1e-9 (the e = 0.5 contact rings down by e^-100 in 3 s), between the two planes' (each
+    // carrying half) and a single plane's (carrying all), and the crease never doubles the
+    // force the sphere feels.
+    let dir = scratch("crease", "groove");
+    let mut regimes = (0, 0);
+    for g in [G, 10.0 * G] {
+        let load = weight(g);
+        for degrees in ANGLES {
+            let slope = f32_exact((0.5 * degrees).to_radians().tan());
+            let half = slope.atan();
+            let file = stl(&dir, &format!("{degrees}.stl"), &groove(slope));
+            let start = Vec3::new(0.0, 0.0, R / half.cos());
+            let mesh = one_sphere(
+                &wall("groove", "mesh", &format!("file = {file:?}")),
+                start,
+                g,
+            );
+            let normal = |sign: f64| Vec3::new(sign * half.sin(), 0.0, half.cos());
+            let planes = one_sphere(
+                &(wall(
+                    "left",
+                    "plane",
+                    &format!("point = [0, 0, 0]\nnormal = {}", vector(normal(1.0))),
+                ) + &wall(
+                    "right",
+                    "plane",
+                    &format!("point = [0, 0, 0]\nnormal = {}", vector(normal(-1.0))),
+                )),
+                start,
+                g,
+            );
+            let m = run(&mesh, 30_000, |_| {});
+            let p = run(&planes, 30_000, |_| {});
+            let (xm, xp) = (m.particles().position[0], p.particles().position[0]);
+            let what = format!("{degrees} degrees, {:.0} g", g / G);
+            assert_eq!(m.contact_stats().particle_wall, 2, "{what}");
+            let got = R - xm.z * half.cos();
+            let expected = crease_overlap(half, load);
+            assert!(
+                (got / expected - 1.0).abs() < 1e-9,
+                "{what}: overlap {got} vs {expected}"
+            );
+            let planes_overlap = R - xp.z * half.cos();
+            let single = (load / k_hertz()).powf(2.0 / 3.0);
+            let apart = share(expected, (R - expected) * half.tan()) == 1.0;
+            if apart {
+                regimes.0 += 1;
+                assert!((xm - xp).length() < 1e-12, "{what}: {xm} vs planes {xp}");
+            } else {
+                regimes.1 += 1;
+                assert!(
+                    planes_overlap < got && got < single,
+                    "{what}: {got} not between the planes' {planes_overlap} and one plane's {single}"
+                );
+            }
+            let total = m.wall_loads()[0].force;
+            assert!(
+                (total.z / -load - 1.0).abs() < 1e-9 && total.x.abs() < 1e-9 * load,
+                "{what}: {total:?}"
+            );
+        }
+    }
+    assert_eq!(
+        regimes,
+        (4, 6),
+        "cases with the discs apart and overlapping"
+    );
+}
+
+#[test]
+fn the_force_is_continuous_across_the_crease_at_every_angle() {
+    // A sphere too heavy to be deflected (density 1e15, undamped) slides across the crease at
+    // constant speed, at the height where it rests under g, from 3 contact radii on one side
+    // to 3 on the other, 1/2000 of a contact radius per step: the force it feels is the force
+    // field of the crease. The lateral force turns from one face's to the other's, by
+    // 2 F sin(theta/2) in all, over a few contact radii, so one step changes it by about
+    // 1/2000 of that turn where it turns fastest; twice that fails. (Without the contact with
+    // the neighbour's plane, a face's contact would appear at once with the overlap it has
+    // when the sphere's projection crosses onto it: a jump of 9 per cent of the turn at
+    // 2 degrees and 3 at 4, checked by removing it. The rule before this one kept the deeper
+    // contact below 10 degrees and turned the whole way in one step.)
+    let dir = scratch("crease", "sweep");
+    for degrees in ANGLES {
+        let slope = f32_exact((0.5 * degrees).to_radians().tan());
+        let half = slope.atan();
+        let file = stl(&dir, &format!("{degrees}.stl"), &groove(slope));
+        let dn = crease_overlap(half, weight(G));
+        let a = (R * dn).sqrt();
+        let (dt, steps) = (1e-4, 12_000);
+        let speed = a / 2000.0 / dt;
+        let start = Vec3::new(-3.0 * a, 0.0, (R - dn) / half.cos());
+        let text = one_sphere(
+            &wall("groove", "mesh", &format!("file = {file:?}")),
+            start,
+            0.0,
+        )
+        .replace("density = 2600", "density = 1e15")
+        // Undamped: the dashpot of e = 0.5 scales with the square root of the mass.
+        .replace("restitution = 0.5", "restitution = 1")
+        .replace(
+            &format!("positions = [{:?}]", start.to_array()),
+            &format!(
+                "positions = [{:?}]\nvelocities = [[{speed:e}, 0, 0]]",
+                start.to_array()
+            ),
+        );
+        let (mut previous, mut largest_jump, mut normal): (Option<f64>, f64, f64) =
+            (None, 0.0, 0.0);
+        let sim = run(&text, steps, |s| {
+            let f = s.wall_loads()[0].force;
+            if let Some(p) = previous {
+                largest_jump = largest_jump.max((f.x - p).abs());
+            }
+            previous = Some(f.x);
+            normal = normal.max(f.z.abs());
+        });
+        let x = sim.particles().position[0];
+        assert!(
+            x.x > 2.9 * a && (x.z - start.z).abs() < 1e-3 * dn,
+            "{degrees} degrees: ends at {x} from {start}"
+        );
+        let turn = 2.0 * normal * half.sin();
+        assert!(
+            largest_jump < 1e-3 * turn,
+            "{degrees} degrees: the lateral force jumps by {largest_jump} N in one step, of a {turn} N turn"
+        );
+    }
+}
