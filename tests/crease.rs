@@ -246,3 +246,223 @@ fn the_force_is_continuous_across_the_crease_at_every_angle() {
         );
     }
 }
+
+/// A polygonal shell of `segments` facets about the y axis, vertices on the circle of radius
+/// `radius` at angles `offset + 2 pi k / segments` in the x-z plane, y in [-1, 1], each facet
+/// split into two triangles; the vertices as the STL stores them.
+fn polygon_shell(segments: usize, radius: f64, offset: f64) -> Vec<[Vec3; 3]> {
+    // Vertex k % segments, so that the last facet shares the first's edge (a closed shell).
+    let corner = |k: usize, y: f64| {
+        let phi = offset + std::f64::consts::TAU * (k % segments) as f64 / segments as f64;
+        Vec3::new(
+            f32_exact(radius * phi.cos()),
+            y,
+            f32_exact(radius * phi.sin()),
+        )
+    };
+    (0..segments)
+        .flat_map(|k| {
+            let (a, b, c, d) = (
+                corner(k, -1.0),
+                corner(k + 1, -1.0),
+                corner(k + 1, 1.0),
+                corner(k, 1.0),
+            );
+            [[a, b, c], [a, c, d]]
+        })
+        .collect()
+}
+
+const SHELL: f64 = 0.5;
+
+fn cylinder() -> String {
+    wall(
+        "shell",
+        "cylinder",
+        &format!("centre = [0, 0, 0]\naxis = [0, 1, 0]\nradius = {SHELL}\nlength = 2"),
+    )
+}
+
+#[test]
+fn polygonal_shells_of_180_to_18_facets_against_the_analytic_cylinder() {
+    // A sphere at rest at the bottom of a shell of N facets (N = 180, 90, 45, 30, 18: creases
+    // of 2 to 20 degrees), with a facet at the bottom and with a vertex there. On the facet it
+    // is the analytic cylinder's contact (one contact, R* = R on both), overlap to 1e-9. At the
+    // vertex it rests in a crease whose faces lean pi/N either side: the rule's overlap, to
+    // 1e-9. Where the two faces' contact discs lie apart (8, 12 and 20 degrees) that is two
+    // independent contacts each bearing half the weight. Where the discs reach across the
+    // crease (2 and 4 degrees) the vertex does not double the force: the overlap lies
+    // between the independent contacts' and the cylinder's, and approaches the cylinder's as
+    // the facets shrink.
+    let dir = scratch("crease", "shells");
+    let load = weight(G);
+    let start = Vec3::new(0.0, 0.0, -(SHELL - R));
+    let c = run(&one_sphere(&cylinder(), start, G), 30_000, |_| {});
+    let on_cylinder = R - (SHELL - c.particles().position[0].z.abs());
+    assert!((on_cylinder / (load / k_hertz()).powf(2.0 / 3.0) - 1.0).abs() < 1e-9);
+    let mut ratios = Vec::new();
+    for degrees in ANGLES {
+        let n = (360.0 / degrees).round() as usize;
+        let bottom = -std::f64::consts::FRAC_PI_2;
+        let step = std::f64::consts::TAU / n as f64;
+        for (what, offset) in [("facet", bottom - step / 2.0), ("vertex", bottom)] {
+            let triangles = polygon_shell(n, SHELL, offset);
+            let file = stl(&dir, &format!("{n}-{what}.stl"), &triangles);
+            let m = run(
+                &one_sphere(
+                    &wall("shell", "mesh", &format!("file = {file:?}")),
+                    start,
+                    G,
+                ),
+                30_000,
+                |_| {},
+            );
+            let x = m.particles().position[0];
+            // The bottom facets' planes, from the stored vertices (facet k spans k to k + 1).
+            let plane = |k: usize| {
+                let [a, b, c] = triangles[2 * (k % n)];
+                let normal = (b - a).cross(c - a).normalize();
+                let normal = if normal.z < 0.0 { -normal } else { normal };
+                (normal, normal.dot(a))
+            };
+            let overlap = |k: usize| {
+                let (normal, d) = plane(k);
+                R - (normal.dot(x) - d).abs()
+            };
+            let label = format!("{n} facets, {what} at the bottom");
+            if what == "facet" {
+                assert_eq!(m.contact_stats().particle_wall, 1, "{label}");
+                let got = overlap(0);
+                assert!(
+                    (got / on_cylinder - 1.0).abs() < 1e-9,
+                    "{label}: {got} vs the cylinder's {on_cylinder}"
+                );
+            } else {
+                assert_eq!(m.contact_stats().particle_wall, 2, "{label}");
+                let (left, right) = (overlap(n - 1), overlap(0));
+                let half = plane(0).0.z.acos();
+                let expected = crease_overlap(half, load);
+                for got in [left, right] {
+                    assert!(
+                        (got / expected - 1.0).abs() < 1e-9,
+                        "{label}: {got} vs {expected}"
+                    );
+                }
+                let independent = (load / (2.0 * half.cos() * k_hertz())).powf(2.0 / 3.0);
+                if share(expected, (R - expected) * half.tan()) == 1.0 {
+                    assert!(
+                        (left / independent - 1.0).abs() < 1e-9,
+                        "{label}: {left} vs {independent}"
+                    );
+                } else {
+                    assert!(independent < left && left < on_cylinder, "{label}: {left}");
+                    ratios.push(left / on_cylinder);
+                }
+            }
+        }
+    }
+    assert_eq!(
+        ratios.len(),
+        2,
+        "shells whose vertex discs reach across the crease"
+    );
+    assert!(
+        ratios.windows(2).all(|w| w[0] > w[1]),
+        "closer to the cylinder on finer shells: {ratios:?}"
+    );
+}
+
+#[test]
+fn a_sphere_rolling_across_shell_vertices_keeps_its_contact_history() {
+    // A shell of N facets turns at 3 RPM about a sphere with friction, which rolls near the
+    // bottom while the facets pass beneath it. Where the sphere's contact patch spans the
+    // crease (2 and 4 degrees: 180 and 90 facets), the contact on the next facet continues the
+    // patch and takes over its history: no contact begins after the first step, across 19 to
+    // 39 facets. On coarser shells the next facet is met apart from the patch on the last
+    // (on 24 facets the two points are 0.26 R apart): a second contact, which begins at first
+    // touch, with the overlap of one step's approach at most, while the first keeps its own
+    // history until it lets go, so no load jumps. (The issue saw this as history lost; a
+    // 15-degree crease is a corner at the scale of the contact, and the patch on the facet
+    // left behind carries its own spring until it separates.) On 30 and 18 facets the sphere
+    // hops from vertex to vertex.
+    let dir = scratch("crease", "rolling");
+    let dt = 1e-4;
+    for n in [180, 90, 45, 30, 24, 18] {
+        let triangles = polygon_shell(n, SHELL, 0.0);
+        let file = stl(&dir, &format!("{n}.stl"), &triangles);
+        let keys = format!(
+            "file = {file:?}\nrotation = {{ rpm = 3, axis = [0, 1, 0], axis_point = [0, 0, 0] }}"
+        );
+        let text = one_sphere(
+            &wall("shell", "mesh", &keys),
+            Vec3::new(0.0, 0.0, -(SHELL - R)),
+            G,
+        )
+        .replace("friction = 0", "friction = 0.5");
+        let mut sim = scene(&text).simulation().unwrap();
+        sim.set_contact_records(true);
+        let (mut began, mut facets) = (0, std::collections::BTreeSet::new());
+        for step in 0..40_000 {
+            sim.step();
+            sim.wall_contacts(|r| {
+                facets.insert(r.triangle / 2);
+                if r.began && step > 0 {
+                    began += 1;
+                    let approach = r.velocity.dot(r.normal).abs() * dt;
+                    assert!(
+                        r.overlap <= 2.0 * approach,
+                        "{n} facets, step {step}: a contact began at overlap {} (one step's approach {approach})",
+                        r.overlap
+                    );
+                }
+            });
+        }
+        assert!(facets.len() >= 4, "{n} facets: it crossed only {facets:?}");
+        if n >= 90 {
+            assert_eq!(
+                began, 0,
+                "{n} facets: {began} contacts began without history"
+            );
+        } else {
+            assert!(began > 0, "{n} facets: the next facet is a second contact");
+        }
+    }
+}
+
+#[test]
+fn a_sphere_on_a_lifter_top_beside_its_edge_has_only_the_top_contact() {
+    // A block's top face meets its side at a convex edge. A sphere resting on the top with its
+    // centre a hair inside the side's plane (0.1 per cent of R) is behind the side face, and
+    // the block's top bends towards its side of the side's plane; but seen from the top the
+    // side bends away, so the edge is no concave crease and the side's plane is not a contact
+    // (taking it for one put a contact of overlap ~R on such a sphere and blew up a drum).
+    // One contact, the weight, the static overlap of one plane.
+    let dir = scratch("crease", "lifter-top");
+    let p = |x: f64, y: f64, z: f64| Vec3::new(x, y, z);
+    let (top, side) = (0.25, 0.5);
+    let block = vec![
+        [p(-1.0, -1.0, top), p(side, -1.0, top), p(side, 1.0, top)],
+        [p(-1.0, -1.0, top), p(side, 1.0, top), p(-1.0, 1.0, top)],
+        [p(side, -1.0, top), p(side, -1.0, 0.0), p(side, 1.0, 0.0)],
+        [p(side, -1.0, top), p(side, 1.0, 0.0), p(side, 1.0, top)],
+    ];
+    let file = stl(&dir, "block.stl", &block);
+    let start = Vec3::new(side - 1e-3 * R, 0.0, top + R);
+    let m = run(
+        &one_sphere(
+            &wall("block", "mesh", &format!("file = {file:?}")),
+            start,
+            G,
+        ),
+        30_000,
+        |s| assert_eq!(s.contact_stats().particle_wall, 1),
+    );
+    let load = m.wall_loads()[0].force;
+    assert!(
+        (load.z / -weight(G) - 1.0).abs() < 1e-9 && load.x.abs() < 1e-9,
+        "{load:?}"
+    );
+    let got = R - (m.particles().position[0].z - top);
+    let expected = (weight(G) / k_hertz()).powf(2.0 / 3.0);
+    assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
+}
