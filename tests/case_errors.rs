@@ -356,6 +356,24 @@ fn a_missing_file_names_where_it_looked() {
     );
 }
 
+#[test]
+fn the_removed_coplanar_angle_is_refused_with_the_fix() {
+    // A case written for the rule that merged contacts below `coplanar_degrees` (issue 24,
+    // item 5) is told the key is gone and why, not left to believe it still acts.
+    let mesh = format!(
+        "{BASE}\n[[wall]]\nname = \"liner\"\nkind = \"mesh\"\nmaterial = \"steel\"\nfile = \"meshes/liner.stl\"\ncoplanar_degrees = 10\n"
+    );
+    rejected(
+        &mesh,
+        &[
+            "`wall[3].coplanar_degrees`",
+            "coplanar_degrees is gone",
+            "share its contact disc",
+            "delete the key",
+        ],
+    );
+}
+
 /// The warning for a step too coarse for the contact's restitution suggests velocity Verlet
 /// only to a case that does not already use it.
 #[test]

@@ -1151,8 +1151,8 @@ fn mesh_shape(
     if w.coplanar_degrees.is_some() {
         pr.fix(
             k!["wall", i, "coplanar_degrees"],
-            "coplanar_degrees is gone: contacts of a sphere on a mesh now share their loads \
-             where their contact discs overlap, at any crease angle (docs/physics.md, mesh walls)",
+            "coplanar_degrees is gone: at a concave crease a sphere's contacts with the two faces \
+             now share its contact disc, at any crease angle (docs/physics.md, mesh walls)",
             "delete the key",
         );
         return None;

@@ -245,10 +245,11 @@ fn match_previous<S>(
 }
 
 /// The history hit `h` starts its step from, and whether it is a contact that begins: the
-/// history of the previous contact it continues; else, for a contact that appears inside the
-/// zone of a contact that continues (a shallow crease, [`crate::wall::zones`]), a copy of
-/// that one's, as the same patch of the sphere; else a fresh one. Of two new contacts
-/// sharing one zone only the first begins, so a landing on a crease is one impact.
+/// history of the previous contact it continues; else, for a contact that appears across a
+/// concave crease from a contact that continues ([`WallHit::partner`],
+/// [`crate::wall::zones`]), a copy of that one's, as the same patch of the sphere moving
+/// across; else a fresh one. Of two new contacts sharing a crease only the first begins, so
+/// a landing on a crease is one impact.
 fn starting_history<S: Copy + Default>(
     h: usize,
     hits: &[WallHit],
