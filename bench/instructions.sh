@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=2000
 if [[ "${1:-}" =~ ^[0-9]+$ ]]; then steps=$1; shift; fi
-cases=(cases/bench/xu2010-20rpm-settled.toml cases/bench/xu2010-mesh-20rpm-settled.toml)
+cases=(${CASES:-cases/bench/xu2010-20rpm-settled.toml cases/bench/xu2010-mesh-20rpm-settled.toml})
 # Prints "instructions particles" of one run.
 count() { # binary case steps
   valgrind --tool=callgrind --callgrind-out-file=/dev/null "$1" bench --threads 1 --steps "$3" "$2" 2>&1 |

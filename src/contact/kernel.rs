@@ -222,6 +222,21 @@ fn match_previous<S>(
     matched: &mut Vec<u32>,
 ) {
     matched.clear();
+    if let [hit] = hits {
+        // One hit (every analytic wall's, most mesh contacts): the nearest previous contact.
+        let mut best = (limit_sq, UNMATCHED as usize);
+        for (q, old) in previous.iter().enumerate() {
+            let d = (old.body_point - hit.body_point).length_squared();
+            if old.wall as usize == wall && d < best.0 {
+                best = (d, q);
+            }
+        }
+        if let Some(old) = previous.get_mut(best.1) {
+            old.wall = TAKEN;
+        }
+        matched.push(best.1 as u32);
+        return;
+    }
     matched.resize(hits.len(), UNMATCHED);
     loop {
         let mut best = (limit_sq, UNMATCHED, 0);
