@@ -157,6 +157,12 @@ pub enum CouplingError {
     },
     #[error("{what} of particle id {id} is not finite. Fix: check the coupled solver's output")]
     NonFinite { what: &'static str, id: u64 },
+    #[error(
+        "torques were given, but this scene integrates no rotation (no pair of materials that \
+         meet in it has friction or rolling resistance), so they would be lost. Fix: pass no \
+         torques, or give the pair friction"
+    )]
+    TorquesIgnored,
     #[error("{0}")]
     Run(#[from] RunError),
 }
@@ -263,6 +269,9 @@ impl Coupled for Simulation {
         check("force", &loads.force)?;
         if let Some(t) = &loads.torque {
             check("torque", t)?;
+            if !self.rotation_enabled() && t.iter().any(|x| *x != Vector3::zeros()) {
+                return Err(CouplingError::TorquesIgnored);
+            }
         }
         let force: Vec<Vec3> = loads.force.iter().map(to_glam).collect();
         let torque: Option<Vec<Vec3>> = loads

@@ -121,6 +121,16 @@ fn bad_coupling_steps_are_refused() {
         sim.step_with_external_forces(&nan, 1e-5),
         Err(CouplingError::NonFinite { .. })
     ));
+    // A lone sphere meets nothing, so its scene integrates no rotation: a torque would be lost.
+    assert!(!sim.rotation_enabled());
+    let spin = ExternalLoads {
+        force: vec![Vector3::zeros()],
+        torque: Some(vec![Vector3::new(0.0, 0.0, 1e-9)]),
+    };
+    assert!(matches!(
+        sim.step_with_external_forces(&spin, 1e-5),
+        Err(CouplingError::TorquesIgnored)
+    ));
     // Nothing moved.
     assert_eq!(sim.steps(), 0);
 }

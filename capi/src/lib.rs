@@ -370,9 +370,10 @@ pub unsafe extern "C" fn tumble_step(
             .map_err(|e| {
                 use tumble::coupling::CouplingError as E;
                 let status = match e {
-                    E::WrongLength { .. } | E::NonFinite { .. } | E::NotAMultiple { .. } => {
-                        TumbleStatus::InvalidArgument
-                    }
+                    E::WrongLength { .. }
+                    | E::NonFinite { .. }
+                    | E::NotAMultiple { .. }
+                    | E::TorquesIgnored => TumbleStatus::InvalidArgument,
                     E::Run(_) => TumbleStatus::Run,
                 };
                 (status, e.to_string())

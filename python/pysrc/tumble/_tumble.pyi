@@ -1,0 +1,67 @@
+"""Type stubs of tumble's extension module (python/src/lib.rs)."""
+from os import PathLike
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike]
+_Vectors = npt.NDArray[np.float64]  # shape (N, 3), float64, in the order of Simulation.ids
+
+class TumbleError(Exception):
+    """tumble refused a case, an array or a step; the message names the file, key and fix."""
+
+class Simulation:
+    """A DEM simulation built from a case file. Every array is in ascending particle id."""
+
+    @staticmethod
+    def from_case(path: _Path) -> "Simulation": ...
+    @staticmethod
+    def from_toml(text: str, base_dir: Optional[_Path] = None) -> "Simulation": ...
+    def step(self, n: int = 1) -> None:
+        """Advance n DEM steps, releasing the GIL."""
+    def step_with_external_forces(
+        self, forces: _Vectors, dt: float, torques: Optional[_Vectors] = None
+    ) -> dict[str, Any]:
+        """Advance dt (a whole number of DEM steps) with the loads held; the coupling report."""
+    def add_particles(
+        self,
+        positions: _Vectors,
+        radii: Sequence[float],
+        velocities: Optional[_Vectors] = None,
+        angular_velocities: Optional[_Vectors] = None,
+        material: int = 0,
+        tag: int = 0,
+    ) -> list[int]: ...
+    def remove_particles(self, ids: Sequence[int]) -> None: ...
+    def solid_fraction(
+        self, origin: Sequence[float], cell: Sequence[float], dims: Sequence[int]
+    ) -> npt.NDArray[np.float64]:
+        """Solid fraction per cell, shape dims, index [i, j, k]; volumes split exactly."""
+    def set_threads(self, threads: int) -> None: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    def __len__(self) -> int: ...
+    @property
+    def ids(self) -> npt.NDArray[np.uint64]: ...
+    @property
+    def positions(self) -> _Vectors: ...
+    @property
+    def velocities(self) -> _Vectors: ...
+    @property
+    def angular_velocities(self) -> _Vectors: ...
+    @property
+    def radii(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def masses(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def materials(self) -> npt.NDArray[np.uint16]: ...
+
+def analyze(run_dir: _Path) -> dict[str, Any]:
+    """The summary of a run folder (what `tumble analyze` writes as summary.json)."""
