@@ -32,6 +32,8 @@ fn error(e: impl std::fmt::Display) -> PyErr {
 #[pyclass(module = "tumble")]
 struct Simulation {
     sim: tumble::sim::Simulation,
+    /// Material names, case-file order, for the state file.
+    materials: Vec<String>,
 }
 
 /// The `(N, 3)` float64 array of one vector field of the particles, gathered into id order.
@@ -79,9 +81,18 @@ fn rows(what: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector3<f64>>
         .collect())
 }
 
-fn load(path: &Path) -> PyResult<tumble::sim::Simulation> {
-    let scene = tumble::config::load(path).map_err(error)?;
-    scene.simulation().map_err(error)
+impl Simulation {
+    fn of(scene: &tumble::scene::Scene) -> PyResult<Self> {
+        Ok(Self {
+            sim: scene.simulation().map_err(error)?,
+            materials: scene.materials.iter().map(|m| m.name.clone()).collect(),
+        })
+    }
+}
+
+/// An I/O error naming the file.
+fn io_error(path: &Path, e: std::io::Error) -> PyErr {
+    error(format!("{}: {e}", path.display()))
 }
 
 #[pymethods]
@@ -90,7 +101,7 @@ impl Simulation {
     /// folder).
     #[staticmethod]
     fn from_case(path: PathBuf) -> PyResult<Self> {
-        Ok(Self { sim: load(&path)? })
+        Self::of(&tumble::config::load(&path).map_err(error)?)
     }
 
     /// The simulation of case-file text; relative paths in it resolve against `base_dir`
@@ -99,10 +110,25 @@ impl Simulation {
     #[pyo3(signature = (text, base_dir = None))]
     fn from_toml(text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let file = base_dir.unwrap_or_default().join("inline.toml");
-        let scene = tumble::config::load_str(text, &file).map_err(error)?;
-        Ok(Self {
-            sim: scene.simulation().map_err(error)?,
-        })
+        Self::of(&tumble::config::load_str(text, &file).map_err(error)?)
+    }
+
+    /// Writes the particles' state as `tumble run` writes `final.csv` (one row per particle;
+    /// a `[[particles]] file` group of a case file starts from it).
+    fn write_state(&self, path: PathBuf) -> PyResult<()> {
+        tumble::output::csv::write_particles(&path, self.sim.particles(), &self.materials)
+            .map_err(|e| io_error(&path, e))
+    }
+
+    /// Writes a VTK PolyData snapshot of the particles (`.vtp`, as the run's `vtk/` series:
+    /// radius, velocity, material, resultant contact force, coordination number).
+    fn write_vtp(&self, path: PathBuf) -> PyResult<()> {
+        let contacts = tumble::output::contacts::ParticleContacts::new(
+            self.sim.particles(),
+            self.sim.contacts().as_deref(),
+        );
+        tumble::output::vtk::write_vtp(&path, self.sim.particles(), &contacts)
+            .map_err(|e| io_error(&path, e))
     }
 
     /// Advances `n` DEM steps (the GIL is released meanwhile).
@@ -311,6 +337,44 @@ impl Simulation {
     }
 }
 
+/// Runs the case file `case` to its end in the folder `out`, writing what `tumble run` writes
+/// there (time series, snapshots, `final.csv`, checkpoints as the case asks), on `threads`
+/// threads (0: one); the GIL is released meanwhile. A folder that already holds files is
+/// refused unless `overwrite`, which removes tumble's outputs there and keeps the rest.
+/// Returns the run's summary (steps, particles, wall seconds, neighbour builds, model).
+#[pyfunction]
+#[pyo3(signature = (case, out, threads = 0, overwrite = false))]
+fn run(
+    py: Python<'_>,
+    case: PathBuf,
+    out: PathBuf,
+    threads: usize,
+    overwrite: bool,
+) -> PyResult<Bound<'_, PyDict>> {
+    let scene = tumble::config::load(&case).map_err(error)?;
+    let contents = tumble::run::folder::contents(&out).map_err(|e| io_error(&out, e))?;
+    if !contents.is_empty() {
+        if !overwrite {
+            return Err(error(format!(
+                "{} already holds {} entries. Fix: overwrite=True to replace tumble's outputs there, or another folder",
+                out.display(),
+                contents.outputs.len() + contents.others.len()
+            )));
+        }
+        tumble::run::folder::clear_outputs(&out).map_err(|e| io_error(&out, e))?;
+    }
+    let summary = py
+        .detach(|| tumble::run::run(&scene, &out, threads, |_| {}))
+        .map_err(error)?;
+    let d = PyDict::new(py);
+    d.set_item("steps", summary.steps)?;
+    d.set_item("particles", summary.particles)?;
+    d.set_item("wall_seconds", summary.wall_seconds)?;
+    d.set_item("neighbor_builds", summary.neighbor_builds)?;
+    d.set_item("model", summary.model)?;
+    Ok(d)
+}
+
 /// The summary of the run in `run_dir` (what `tumble analyze` writes as summary.json), as a
 /// dict.
 #[pyfunction]
@@ -325,6 +389,7 @@ fn analyze(py: Python<'_>, run_dir: PathBuf) -> PyResult<Bound<'_, PyAny>> {
 fn _tumble(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add("TumbleError", m.py().get_type::<TumbleError>())?;
     Ok(())
 }

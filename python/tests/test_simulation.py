@@ -211,6 +211,49 @@ def test_stepping_releases_the_gil():
     assert ticks > 10_000, f"{ticks} Python iterations while {steps} steps ran"
 
 
+def test_the_state_written_restarts_a_case_with_the_same_particles(tmp_path):
+    sim = tumble.Simulation.from_case(QUICKSTART)
+    sim.step(200)
+    state = tmp_path / "state.csv"
+    sim.write_state(state)
+    text = QUICKSTART.read_text()
+    start = text.index("[[particles]]")
+    end = text.find("\n[", start + 1)
+    restart = text[:start] + f'[[particles]]\nfile = "{state}"\n' + (text[end:] if end > 0 else "")
+    again = tumble.Simulation.from_toml(restart, base_dir=QUICKSTART.parent)
+    assert np.array_equal(again.positions, sim.positions)
+    assert np.array_equal(again.velocities, sim.velocities)
+    assert np.array_equal(again.radii, sim.radii)
+    vtp = tmp_path / "snapshot.vtp"
+    sim.write_vtp(vtp)
+    head = vtp.read_bytes()[:200]
+    assert b"VTKFile" in head and b"PolyData" in head
+    with pytest.raises(tumble.TumbleError) as e:
+        sim.write_state(tmp_path / "no" / "such" / "folder" / "state.csv")
+    assert "state.csv" in str(e.value)
+
+
+def test_run_writes_a_run_folder_that_analyze_reads(tmp_path):
+    # The quickstart cut to 1.2 s (the drive starts at 1 s). The summary's critical speed is
+    # the mill formula's, 60/(2 pi) sqrt(g / R) for the 80 mm drum radius.
+    case = tmp_path / "quick.toml"
+    case.write_text(QUICKSTART.read_text().replace("duration = 6.0", "duration = 1.2"))
+    out = tmp_path / "run"
+    summary = tumble.run(case, out, threads=2)
+    assert summary["steps"] == 120_000 and summary["particles"] == 300
+    for name in ["timeseries.csv", "final.csv", "particles.pvd"]:
+        assert (out / name).is_file(), name
+    result = tumble.analyze(out)
+    assert result["rpm"] == pytest.approx(30.0, rel=1e-12)
+    assert result["critical_rpm"] == pytest.approx(60 / (2 * math.pi) * math.sqrt(9.81 / 0.08), rel=1e-12)
+    with pytest.raises(tumble.TumbleError) as e:
+        tumble.run(case, out)
+    assert "overwrite=True" in str(e.value)
+    (out / "notes.txt").write_text("mine")
+    tumble.run(case, out, overwrite=True)
+    assert (out / "notes.txt").read_text() == "mine"
+
+
 def test_analyze_returns_the_summary_of_a_run(tmp_path):
     with pytest.raises(tumble.TumbleError) as e:
         tumble.analyze(tmp_path)

@@ -7,6 +7,6 @@
 
 Arrays are in ascending particle id (the coupling order); see docs/python.md.
 """
-from ._tumble import Simulation, TumbleError, analyze
+from ._tumble import Simulation, TumbleError, analyze, run
 
-__all__ = ["Simulation", "TumbleError", "analyze"]
+__all__ = ["Simulation", "TumbleError", "analyze", "run"]

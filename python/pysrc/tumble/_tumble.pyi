@@ -38,6 +38,10 @@ class Simulation:
         self, origin: Sequence[float], cell: Sequence[float], dims: Sequence[int]
     ) -> npt.NDArray[np.float64]:
         """Solid fraction per cell, shape dims, index [i, j, k]; volumes split exactly."""
+    def write_state(self, path: _Path) -> None:
+        """The particles' state as final.csv (a [[particles]] file group starts from it)."""
+    def write_vtp(self, path: _Path) -> None:
+        """A VTK PolyData snapshot of the particles, as the run's vtk/ series."""
     def set_threads(self, threads: int) -> None: ...
     @property
     def threads(self) -> int: ...
@@ -62,6 +66,9 @@ class Simulation:
     def masses(self) -> npt.NDArray[np.float64]: ...
     @property
     def materials(self) -> npt.NDArray[np.uint16]: ...
+
+def run(case: _Path, out: _Path, threads: int = 0, overwrite: bool = False) -> dict[str, Any]:
+    """Run a case file to its end in a folder, as `tumble run`; the GIL is released."""
 
 def analyze(run_dir: _Path) -> dict[str, Any]:
     """The summary of a run folder (what `tumble analyze` writes as summary.json)."""
