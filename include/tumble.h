@@ -122,6 +122,49 @@ enum TumbleStatus tumble_write_checkpoint(const struct TumbleSimulation *sim, co
 // integrator, models and walls, else TUMBLE_STATUS_CASE and nothing changes.
 enum TumbleStatus tumble_restore_checkpoint(struct TumbleSimulation *sim, const char *path);
 
+// Adds `n` particles between coupling steps: `positions` (3 n doubles, m), `radii` (n, m),
+// and unless NULL `velocities` and `angular_velocities` (3 n each; NULL: at rest), all of
+// material `material` (an index of the case's particle materials, case-file order) and tag
+// `tag`. Unless NULL, `ids` (n values) receives their new ids, each above every earlier one.
+// All or none are added; the other particles keep their ids, order and histories.
+enum TumbleStatus tumble_add_particles(struct TumbleSimulation *sim,
+                                       size_t n,
+                                       const double *positions,
+                                       const double *radii,
+                                       const double *velocities,
+                                       const double *angular_velocities,
+                                       uint16_t material,
+                                       uint32_t tag,
+                                       uint64_t *ids);
+
+// Removes the `n` particles whose ids are in `ids`, between coupling steps (all or none).
+enum TumbleStatus tumble_remove_particles(struct TumbleSimulation *sim,
+                                          const uint64_t *ids,
+                                          size_t n);
+
+// Deposits the particles' volume on the grid of `dims[0] x dims[1] x dims[2]` cells of size
+// `cell` (3 doubles, m) from the corner `origin` (3 doubles): `solid_fraction` (`len` =
+// dims[0] dims[1] dims[2] doubles) receives each cell's particle volume over its volume,
+// cell (i, j, k) at index i + dims[0] (j + dims[1] k) (x fastest). Each sphere's volume is
+// split exactly between the cells it overlaps (docs/coupling.md).
+enum TumbleStatus tumble_solid_fraction(const struct TumbleSimulation *sim,
+                                        const double *origin,
+                                        const double *cell,
+                                        const size_t *dims,
+                                        double *solid_fraction,
+                                        size_t len);
+
+// Sets the number of threads stepping uses (at least 1; results do not depend on it).
+enum TumbleStatus tumble_set_threads(struct TumbleSimulation *sim, size_t threads);
+
+// Writes the particles' state to `path` as `tumble run` writes `final.csv` (a case file's
+// `[[particles]] file` group starts from it).
+enum TumbleStatus tumble_write_state(const struct TumbleSimulation *sim, const char *path);
+
+// Writes a VTK PolyData snapshot of the particles to `path` (`.vtp`, as a run's `vtk/`
+// series: radius, velocity, material, resultant contact force, coordination number).
+enum TumbleStatus tumble_write_vtp(const struct TumbleSimulation *sim, const char *path);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

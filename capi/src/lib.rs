@@ -1,6 +1,7 @@
 //! tumble's C ABI (`include/tumble.h`): create a simulation from a case file or a string,
-//! read its particles into caller arrays, step it with caller forces, read the wall loads,
-//! write and restore checkpoints, free it.
+//! read its particles into caller arrays, step it with caller forces, add and remove
+//! particles, deposit their solid fraction on a grid, read the wall loads, write its state and
+//! snapshots, write and restore checkpoints, set its threads, free it.
 //!
 //! Contract (the same as [`tumble::coupling`]; `docs/coupling.md` has it in full):
 //! - Every per-particle array is in ascending particle id (`tumble_ids`); vectors are
@@ -48,6 +49,8 @@ pub enum TumbleStatus {
 /// A simulation, opaque to C.
 pub struct TumbleSimulation {
     sim: Simulation,
+    /// Material names, case-file order (the state file names each particle's).
+    materials: Vec<String>,
 }
 
 thread_local! {
@@ -135,6 +138,13 @@ unsafe fn slice<'a, T>(
     Ok(unsafe { std::slice::from_raw_parts(p, len) })
 }
 
+/// Interleaved `x0 y0 z0 x1 ...` as vectors.
+fn vectors(v: &[f64]) -> Vec<Vector3<f64>> {
+    v.chunks_exact(3)
+        .map(|c| Vector3::new(c[0], c[1], c[2]))
+        .collect()
+}
+
 fn check_count(
     sim: &TumbleSimulation,
     n: usize,
@@ -160,7 +170,8 @@ fn create(
     let sim = scene
         .simulation()
         .map_err(|e| (TumbleStatus::Case, e.to_string()))?;
-    let boxed = Box::into_raw(Box::new(TumbleSimulation { sim }));
+    let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let boxed = Box::into_raw(Box::new(TumbleSimulation { sim, materials }));
     // SAFETY: `out` is non-null and points to writable storage for a pointer (header).
     unsafe { *out = boxed };
     Ok(())
@@ -353,11 +364,6 @@ pub unsafe extern "C" fn tumble_step(
     guard(|| {
         let sim = unsafe { simulation_mut(sim) }?;
         check_count(sim, n, "forces")?;
-        let vectors = |v: &[f64]| -> Vec<Vector3<f64>> {
-            v.chunks_exact(3)
-                .map(|c| Vector3::new(c[0], c[1], c[2]))
-                .collect()
-        };
         let force = vectors(unsafe { slice(forces, 3 * n, "forces") }?);
         let torque = if torques.is_null() {
             None
@@ -464,4 +470,162 @@ fn checkpoint_error(e: checkpoint::CheckpointError) -> (TumbleStatus, String) {
         _ => TumbleStatus::Case,
     };
     (status, e.to_string())
+}
+
+/// Adds `n` particles between coupling steps: `positions` (3 n doubles, m), `radii` (n, m),
+/// and unless NULL `velocities` and `angular_velocities` (3 n each; NULL: at rest), all of
+/// material `material` (an index of the case's particle materials, case-file order) and tag
+/// `tag`. Unless NULL, `ids` (n values) receives their new ids, each above every earlier one.
+/// All or none are added; the other particles keep their ids, order and histories.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn tumble_add_particles(
+    sim: *mut TumbleSimulation,
+    n: usize,
+    positions: *const f64,
+    radii: *const f64,
+    velocities: *const f64,
+    angular_velocities: *const f64,
+    material: u16,
+    tag: u32,
+    ids: *mut u64,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        let x = vectors(unsafe { slice(positions, 3 * n, "positions") }?);
+        let r = unsafe { slice(radii, n, "radii") }?;
+        let or_rest =
+            |p: *const f64, what: &str| -> Result<Vec<Vector3<f64>>, (TumbleStatus, String)> {
+                if p.is_null() {
+                    Ok(vec![Vector3::zeros(); n])
+                } else {
+                    Ok(vectors(unsafe { slice(p, 3 * n, what) }?))
+                }
+            };
+        let (v, w) = (
+            or_rest(velocities, "velocities")?,
+            or_rest(angular_velocities, "angular_velocities")?,
+        );
+        let new: Vec<tumble::coupling::NewParticle> = (0..n)
+            .map(|k| tumble::coupling::NewParticle {
+                position: x[k],
+                velocity: v[k],
+                angular_velocity: w[k],
+                radius: r[k],
+                material,
+                tag,
+            })
+            .collect();
+        let added =
+            Coupled::add_particles(&mut sim.sim, &new).map_err(|e| invalid(e.to_string()))?;
+        if !ids.is_null() {
+            unsafe { slice_mut(ids, n, "ids") }?.copy_from_slice(&added);
+        }
+        Ok(())
+    })
+}
+
+/// Removes the `n` particles whose ids are in `ids`, between coupling steps (all or none).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_remove_particles(
+    sim: *mut TumbleSimulation,
+    ids: *const u64,
+    n: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        let ids = unsafe { slice(ids, n, "ids") }?;
+        Coupled::remove_particles(&mut sim.sim, ids).map_err(|e| invalid(e.to_string()))
+    })
+}
+
+/// Deposits the particles' volume on the grid of `dims[0] x dims[1] x dims[2]` cells of size
+/// `cell` (3 doubles, m) from the corner `origin` (3 doubles): `solid_fraction` (`len` =
+/// dims[0] dims[1] dims[2] doubles) receives each cell's particle volume over its volume,
+/// cell (i, j, k) at index i + dims[0] (j + dims[1] k) (x fastest). Each sphere's volume is
+/// split exactly between the cells it overlaps (docs/coupling.md).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_solid_fraction(
+    sim: *const TumbleSimulation,
+    origin: *const f64,
+    cell: *const f64,
+    dims: *const usize,
+    solid_fraction: *mut f64,
+    len: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        let origin = unsafe { slice(origin, 3, "origin") }?;
+        let cell = unsafe { slice(cell, 3, "cell") }?;
+        let dims = unsafe { slice(dims, 3, "dims") }?;
+        if cell.iter().any(|c| !(c.is_finite() && *c > 0.0)) || dims.contains(&0) {
+            return Err(invalid(format!(
+                "the grid needs positive cell sizes and counts, got cell {cell:?}, dims {dims:?}"
+            )));
+        }
+        let grid = tumble::coupling::grid::Grid {
+            origin: Vector3::new(origin[0], origin[1], origin[2]),
+            cell: Vector3::new(cell[0], cell[1], cell[2]),
+            dims: [dims[0], dims[1], dims[2]],
+        };
+        if len != grid.len() {
+            return Err(invalid(format!(
+                "solid_fraction: {len} values for {} cells",
+                grid.len()
+            )));
+        }
+        let out = unsafe { slice_mut(solid_fraction, len, "solid_fraction") }?;
+        out.copy_from_slice(&grid.deposit(&sim.sim.particle_state()).solid_fraction);
+        Ok(())
+    })
+}
+
+/// Sets the number of threads stepping uses (at least 1; results do not depend on it).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_set_threads(
+    sim: *mut TumbleSimulation,
+    threads: usize,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        if threads == 0 {
+            return Err(invalid("threads must be at least 1"));
+        }
+        sim.sim
+            .set_threads(threads)
+            .map_err(|e| (TumbleStatus::Run, e.to_string()))
+    })
+}
+
+/// Writes the particles' state to `path` as `tumble run` writes `final.csv` (a case file's
+/// `[[particles]] file` group starts from it).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_write_state(
+    sim: *const TumbleSimulation,
+    path: *const c_char,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        let path = unsafe { c_str(path, "path") }?;
+        tumble::output::csv::write_particles(Path::new(path), sim.sim.particles(), &sim.materials)
+            .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
+    })
+}
+
+/// Writes a VTK PolyData snapshot of the particles to `path` (`.vtp`, as a run's `vtk/`
+/// series: radius, velocity, material, resultant contact force, coordination number).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_write_vtp(
+    sim: *const TumbleSimulation,
+    path: *const c_char,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation(sim) }?;
+        let path = unsafe { c_str(path, "path") }?;
+        let p = sim.sim.particles();
+        let contacts =
+            tumble::output::contacts::ParticleContacts::new(p, sim.sim.contacts().as_deref());
+        tumble::output::vtk::write_vtp(Path::new(path), p, &contacts)
+            .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
+    })
 }

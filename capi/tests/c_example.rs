@@ -25,17 +25,19 @@ fn library_dir() -> PathBuf {
     );
 }
 
-#[test]
-fn the_c_example_settles_at_the_stokes_velocity() {
+/// Compiles `examples/c/<name>.c` against the header and the shared library, runs it with
+/// `arg(out)` (a scratch path), and returns its standard output; panics with the compiler's
+/// or the program's output when either fails.
+fn build_and_run(name: &str, arg: impl Fn(&Path) -> PathBuf) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let lib = library_dir();
-    let out = std::env::temp_dir().join(format!("tumble-coupled-{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!("tumble-{name}-{}", std::process::id()));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let build = Command::new(&cc)
         .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"])
         .arg("-I")
         .arg(root.join("include"))
-        .arg(root.join("examples/c/coupled.c"))
+        .arg(root.join(format!("examples/c/{name}.c")))
         .arg("-L")
         .arg(&lib)
         .args(["-ltumble_c", "-lm", "-o"])
@@ -44,22 +46,36 @@ fn the_c_example_settles_at_the_stokes_velocity() {
         .unwrap_or_else(|e| panic!("cannot run the C compiler `{cc}` (set CC): {e}"));
     assert!(
         build.status.success(),
-        "the C example does not compile:\n{}",
+        "the C example {name} does not compile:\n{}",
         String::from_utf8_lossy(&build.stderr)
     );
     let run = Command::new(&out)
-        .arg(out.with_extension("tck"))
+        .arg(arg(&out))
         .env("LD_LIBRARY_PATH", &lib)
         .env("DYLD_LIBRARY_PATH", &lib)
         .output()
         .expect("the C example runs");
     let _ = std::fs::remove_file(&out);
-    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
     assert!(
         run.status.success(),
-        "the C example failed:\n{stdout}\n{}",
+        "the C example {name} failed:\n{stdout}\n{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    stdout
+}
+
+#[test]
+fn the_c_example_settles_at_the_stokes_velocity() {
+    let stdout = build_and_run("coupled", |out| out.with_extension("tck"));
+    assert!(stdout.contains("all checks passed"), "{stdout}");
+}
+
+#[test]
+fn the_c_inflow_example_adds_removes_deposits_and_writes() {
+    // Issue 25, item 2: particles added and removed from C, the solid fraction on a grid
+    // against the spheres' volume, the state and a snapshot written, the thread count set.
+    let stdout = build_and_run("inflow", |out| out.with_extension("out"));
     assert!(stdout.contains("all checks passed"), "{stdout}");
 }
 
