@@ -15,7 +15,6 @@
 mod common;
 use common::*;
 use tumble::Vec3;
-use tumble::sim::Simulation;
 
 /// The mesh-contact set of chung_ooi.toml (as tests/mesh.rs): R = 0.1, rho = 2600, E = 2e7,
 /// nu = 0.3, a wall of E = 1e12, g = 9.81.
@@ -85,15 +84,6 @@ fn wall(name: &str, kind: &str, keys: &str) -> String {
 
 fn vector(v: Vec3) -> String {
     format!("{:?}", v.to_array())
-}
-
-fn run(text: &str, steps: usize, mut each: impl FnMut(&Simulation)) -> Simulation {
-    let mut sim = scene(text).simulation().unwrap();
-    for _ in 0..steps {
-        sim.step();
-        each(&sim);
-    }
-    sim
 }
 
 /// A single-precision value, as the STL stores it.

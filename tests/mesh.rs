@@ -9,7 +9,6 @@ use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
 use tumble::rng::Rng;
-use tumble::sim::Simulation;
 
 /// Mesh contact set of chung_ooi.toml (mesh_contact_tests): R = 0.1, rho = 2600, E = 2e7,
 /// nu = 0.3, a wall of E = 1e12, g = 9.81.
@@ -98,15 +97,6 @@ fn plane_wall(name: &str, point: Vec3, normal: Vec3) -> String {
         point.to_array(),
         normal.to_array()
     )
-}
-
-fn run(text: &str, steps: usize, mut each: impl FnMut(&Simulation)) -> Simulation {
-    let mut sim = scene(text).simulation().unwrap();
-    for _ in 0..steps {
-        sim.step();
-        each(&sim);
-    }
-    sim
 }
 
 /// Vertices of a triangulation with exactly `k` incident triangles, away from the border.

@@ -15,6 +15,16 @@ pub fn scene(text: &str) -> Scene {
     }
 }
 
+/// The simulation of case-file text after `steps` steps, `each` called after every one.
+pub fn run(text: &str, steps: usize, mut each: impl FnMut(&Simulation)) -> Simulation {
+    let mut sim = scene(text).simulation().unwrap();
+    for _ in 0..steps {
+        sim.step();
+        each(&sim);
+    }
+    sim
+}
+
 /// The validation error of case-file text.
 pub fn rejection(text: &str) -> tumble::config::CaseError {
     match tumble::config::load_str(text, Path::new("tests/inline.toml")) {
