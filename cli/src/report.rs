@@ -260,6 +260,11 @@ pub fn check_report(scene: &Scene) -> String {
                 i.smallest_edge,
                 if i.closed() {
                     "closed".to_string()
+                } else if i.unwelded_edges > 0 {
+                    format!(
+                        "open ({} boundary edges, {} of them on another: unwelded)",
+                        i.boundary_edges, i.unwelded_edges
+                    )
                 } else {
                     format!("open ({} boundary edges)", i.boundary_edges)
                 },

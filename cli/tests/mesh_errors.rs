@@ -152,6 +152,15 @@ fn repairs_and_topology_problems_are_named_warnings() {
     let p = write(&d, "flipped.stl", ascii(&t).as_bytes());
     warned_with(&case(&p, ""), "opposite winding");
 
+    // A second square beside the first, its shared side's vertices 0.1 micrometre off: an
+    // unwelded seam, which the crease rule cannot see.
+    let mut t = square(1.0);
+    let off = 0.5 + 1e-7;
+    t.push([[off, -0.5, 0.0], [1.5, -0.5, 0.0], [1.5, 0.5, 0.0]]);
+    t.push([[off, -0.5, 0.0], [1.5, 0.5, 0.0], [off, 0.5, 0.0]]);
+    let p = write(&d, "seam.stl", ascii(&t).as_bytes());
+    warned_with(&case(&p, ""), "2 open edges lie on other open edges");
+
     let t = vec![[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]];
     let p = write(&d, "all-degenerate.stl", ascii(&t).as_bytes());
     rejected_with(&case(&p, ""), &["all 1 triangles are degenerate"]);

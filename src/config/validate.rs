@@ -1225,6 +1225,15 @@ fn mesh_shape(
             info.non_manifold_edges
         ));
     }
+    if info.unwelded_edges > 0 {
+        warnings.push(format!(
+            "wall \"{wall}\" ({file}): {} open edges lie on other open edges, their vertices a hair \
+             apart but not the same, so the triangles there share no edge: a sphere on such a seam \
+             gets an independent contact from each side, where a welded crease shares one contact \
+             disc (docs/physics.md, mesh walls). Fix: weld the mesh's vertices in the export",
+            info.unwelded_edges
+        ));
+    }
     if info.inconsistent_edges > 0 {
         warnings.push(format!(
             "wall \"{wall}\" ({file}): {} edges between triangles of opposite winding. Contacts do not \

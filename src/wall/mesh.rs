@@ -43,6 +43,10 @@ pub struct MeshInfo {
     pub non_manifold_edges: usize,
     /// Edges whose two triangles traverse them in the same direction (flipped winding).
     pub inconsistent_edges: usize,
+    /// Boundary edges that lie on another boundary edge, their vertices a hair apart but not
+    /// the same (an unwelded seam): the triangles there share no edge, so a crease there is
+    /// not known to the crease rule and a sphere on it gets two independent contacts.
+    pub unwelded_edges: usize,
 }
 
 impl MeshInfo {
@@ -154,6 +158,40 @@ impl PartialEq for MeshShape {
     }
 }
 
+/// The boundary edges (one owner) whose two ends each lie within a millionth of the mesh's
+/// size of the ends of another boundary edge ([`MeshInfo::unwelded_edges`]): the edges sorted
+/// by their midpoints' x, each compared with those whose midpoint is that close in x.
+fn unwelded(vertices: &[Vec3], edges: &[[u32; 2]], owners: &[Vec<(u32, bool)>]) -> usize {
+    let (mut lo, mut hi) = (vertices[0], vertices[0]);
+    for v in vertices {
+        lo = lo.min(*v);
+        hi = hi.max(*v);
+    }
+    let tolerance = 1e-6 * (hi - lo).length();
+    let mut open: Vec<(Vec3, Vec3)> = edges
+        .iter()
+        .zip(owners)
+        .filter(|(_, o)| o.len() == 1)
+        .map(|([a, b], _)| (vertices[*a as usize], vertices[*b as usize]))
+        .collect();
+    open.sort_by(|p, q| (p.0.x + p.1.x).total_cmp(&(q.0.x + q.1.x)));
+    let near = |p: Vec3, q: Vec3| (p - q).length() <= tolerance;
+    let mut marked = vec![false; open.len()];
+    for i in 0..open.len() {
+        let (a, b) = open[i];
+        for j in i + 1..open.len() {
+            let (c, d) = open[j];
+            if (c.x + d.x) - (a.x + b.x) > 2.0 * tolerance {
+                break;
+            }
+            if (near(a, c) && near(b, d)) || (near(a, d) && near(b, c)) {
+                (marked[i], marked[j]) = (true, true);
+            }
+        }
+    }
+    marked.into_iter().filter(|&m| m).count()
+}
+
 /// Vertex key for exact merging (`-0.0` and `0.0` are one).
 fn vertex_key(v: Vec3) -> [u64; 3] {
     let k = |x: f64| if x == 0.0 { 0u64 } else { x.to_bits() };
@@ -260,6 +298,7 @@ impl MeshShape {
             edge_owners.extend(o.iter().map(|&(t, _)| t));
             edge_owner_start.push(edge_owners.len() as u32);
         }
+        let unwelded_edges = unwelded(&vertices, &edge_vertices, &owners);
         let mut per_vertex: Vec<Vec<u32>> = vec![Vec::new(); vertices.len()];
         for (t, ids) in indices.iter().enumerate() {
             for &v in ids {
@@ -292,6 +331,7 @@ impl MeshShape {
             boundary_edges,
             non_manifold_edges,
             inconsistent_edges,
+            unwelded_edges,
         };
         let bounds = indices
             .iter()
@@ -685,6 +725,30 @@ mod tests {
         assert!(!i.closed());
         assert!(i.consistently_oriented());
         assert!((i.smallest_edge - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn an_unwelded_seam_is_counted_and_a_welded_one_is_not() {
+        // Two unit squares side by side at x = 1: sharing their vertices, one surface; with
+        // the right square's vertices a nanometre off, two open edges lying on each other.
+        let square_at = |x0: f64, dx: f64| {
+            let p = |x: f64, y: f64| Vec3::new(x, y, 0.0);
+            let (a, b, c, d) = (
+                p(x0 + dx, 0.0),
+                p(x0 + 1.0, 0.0),
+                p(x0 + 1.0, 1.0),
+                p(x0 + dx, 1.0),
+            );
+            vec![[a, b, c], [a, c, d]]
+        };
+        let mut welded = square();
+        welded.extend(square_at(1.0, 0.0));
+        let m = MeshShape::from_triangles(&welded).unwrap();
+        assert_eq!((m.info().unwelded_edges, m.info().boundary_edges), (0, 6));
+        let mut seam = square();
+        seam.extend(square_at(1.0, 1e-9));
+        let m = MeshShape::from_triangles(&seam).unwrap();
+        assert_eq!((m.info().unwelded_edges, m.info().boundary_edges), (2, 8));
     }
 
     #[test]
