@@ -98,11 +98,30 @@ pub struct MeshShape {
     /// Each triangle's plane and edge lines, a cheap lower bound of the distance to it that
     /// rejects most far triangles without a closest-point projection.
     bounds: Vec<TriangleBound>,
+    /// Per triangle and local edge (AB, BC, CA), the neighbour across it and the heights that
+    /// tell a concave crease ([`MeshShape::concave_neighbour`]), computed once.
+    creases: Vec<[Crease; 3]>,
     /// Contact points closer than this are one point (rule 4 of [`MeshShape::query`]): two
     /// single-precision ulps of the largest coordinate, the resolution of an STL, within which
     /// the triangles around a vertex can place one contact a few nanometres apart.
     point_tolerance: f64,
     info: MeshInfo,
+}
+
+/// The neighbour of a triangle across one of its edges: `other` (or [`Crease::OPEN`] for a
+/// boundary edge, [`Crease::MANY`] for one of three or more triangles), the height of the
+/// neighbour's far vertex over the triangle's plane, and of the triangle's far vertex over the
+/// neighbour's plane.
+#[derive(Clone, Copy, Debug)]
+struct Crease {
+    other: u32,
+    far_other: f64,
+    far_own: f64,
+}
+
+impl Crease {
+    const OPEN: u32 = u32::MAX;
+    const MANY: u32 = u32::MAX - 1;
 }
 
 /// A triangle's plane `n . x = d` (unit normal `n`) and its three edge lines in that plane,
@@ -156,6 +175,53 @@ impl PartialEq for MeshShape {
     fn eq(&self, other: &Self) -> bool {
         self.mesh.vertices() == other.mesh.vertices() && self.mesh.indices() == other.mesh.indices()
     }
+}
+
+/// [`MeshShape::creases`]: per triangle and local edge, the neighbour and the heights of the
+/// far vertices over each other's planes.
+fn creases(
+    mesh: &TriMesh,
+    bounds: &[TriangleBound],
+    triangle_edges: &[[u32; 3]],
+    edge_owner_start: &[u32],
+    edge_owners: &[u32],
+) -> Vec<[Crease; 3]> {
+    let far_height = |from: u32, to: u32| {
+        let (normal, offset) = bounds[from as usize].plane;
+        let own = mesh.indices()[from as usize];
+        let far = mesh.indices()[to as usize]
+            .into_iter()
+            .find(|v| !own.contains(v));
+        far.map_or(0.0, |v| normal.dot(mesh.vertices()[v as usize]) - offset)
+    };
+    (0..triangle_edges.len() as u32)
+        .map(|t| {
+            triangle_edges[t as usize].map(|e| {
+                let owners = &edge_owners[edge_owner_start[e as usize] as usize
+                    ..edge_owner_start[e as usize + 1] as usize];
+                match owners {
+                    [a, b] => {
+                        let other = if *a == t { *b } else { *a };
+                        Crease {
+                            other,
+                            far_other: far_height(t, other),
+                            far_own: far_height(other, t),
+                        }
+                    }
+                    [_] => Crease {
+                        other: Crease::OPEN,
+                        far_other: 0.0,
+                        far_own: 0.0,
+                    },
+                    _ => Crease {
+                        other: Crease::MANY,
+                        far_other: 0.0,
+                        far_own: 0.0,
+                    },
+                }
+            })
+        })
+        .collect()
 }
 
 /// The boundary edges (one owner) whose two ends each lie within a millionth of the mesh's
@@ -333,14 +399,22 @@ impl MeshShape {
             inconsistent_edges,
             unwelded_edges,
         };
-        let bounds = indices
+        let bounds: Vec<TriangleBound> = indices
             .iter()
             .map(|ids| TriangleBound::new(ids.map(|k| vertices[k as usize])))
             .collect();
         let mesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::empty())
             .map_err(|_| MeshError::Empty)?;
         let largest = lo.abs().max(hi.abs()).max_element();
+        let creases = creases(
+            &mesh,
+            &bounds,
+            &triangle_edges,
+            &edge_owner_start,
+            &edge_owners,
+        );
         Ok(Self {
+            creases,
             point_tolerance: 2.0 * f64::from(f32::EPSILON) * largest,
             bounds,
             mesh,
@@ -568,27 +642,29 @@ impl MeshShape {
         let overlap = radius - distance;
         let mut hit = ShapeHit::single(point, (point - centre) / distance, overlap, t);
         if face {
-            let a = super::zones::contact_radius(radius, overlap);
-            (hit.share, hit.partner) = self.clipped_share(t, point, centre, a);
+            (hit.share, hit.partner) = self.clipped_share(t, point, centre, radius * overlap);
         }
         (hit.share > 0.0).then_some(hit)
     }
 
-    /// The fraction of a disc of radius `a` about `point` (in triangle `t`'s plane) on the
+    /// The fraction of a disc of squared radius `a_sq` about `point` (in triangle `t`'s plane) on the
     /// triangle's side of each of its edges that is a concave crease seen from `centre`
     /// ([`super::zones`]), and the neighbour across the crease that cuts it most (or
     /// [`super::zones::NO_PARTNER`]); edges to a coplanar or convex neighbour and open edges
     /// do not cut it. The disc lies inside the triangle, fraction 1, for nearly every contact.
-    fn clipped_share(&self, t: u32, point: Vec3, centre: Vec3, a: f64) -> (f64, u32) {
-        let (mut share, mut across, mut nearest) = (1.0, super::zones::NO_PARTNER, a);
+    fn clipped_share(&self, t: u32, point: Vec3, centre: Vec3, a_sq: f64) -> (f64, u32) {
+        let (mut share, mut across, mut nearest) = (1.0, super::zones::NO_PARTNER, f64::INFINITY);
         for (k, &(m, e)) in self.bounds[t as usize].edges.iter().enumerate() {
             let inside = e - m.dot(point);
+            // Beyond the disc (its radius's root taken only for a disc that reaches the line).
+            if inside >= 0.0 && inside * inside >= a_sq {
+                continue;
+            }
+            let a = a_sq.sqrt();
             if inside >= a {
                 continue;
             }
-            if let Some(other) =
-                self.concave_neighbour(t, self.triangle_edges[t as usize][k], centre)
-            {
+            if let Some(other) = self.concave_neighbour(t, k, centre) {
                 share *= super::zones::segment_fraction(inside, a);
                 if inside < nearest {
                     (across, nearest) = (other, inside);
@@ -621,7 +697,24 @@ impl MeshShape {
     /// valley the sphere sits in, not a ridge, nor a lifter's top edge seen from above it).
     /// Coplanar neighbours do not (to the last bit; ones a single-precision rounding away
     /// can, and the contacts on either side then share the disc as at any shallow crease).
-    fn concave_neighbour(&self, t: u32, edge: u32, centre: Vec3) -> Option<u32> {
+    fn concave_neighbour(&self, t: u32, k: usize, centre: Vec3) -> Option<u32> {
+        let height = |of: u32| {
+            let (normal, offset) = self.bounds[of as usize].plane;
+            normal.dot(centre) - offset
+        };
+        let c = self.creases[t as usize][k];
+        match c.other {
+            Crease::OPEN => None,
+            Crease::MANY => self.concave_among_many(t, self.triangle_edges[t as usize][k], centre),
+            other => {
+                (c.far_other * height(t) > 0.0 && c.far_own * height(other) > 0.0).then_some(other)
+            }
+        }
+    }
+
+    /// [`MeshShape::concave_neighbour`] for an edge of three or more triangles: the first
+    /// owner that makes a concave crease with `t`.
+    fn concave_among_many(&self, t: u32, edge: u32, centre: Vec3) -> Option<u32> {
         let towards = |from: u32, to: u32| {
             let (normal, offset) = self.bounds[from as usize].plane;
             let own = self.mesh.indices()[from as usize];
@@ -656,8 +749,11 @@ impl MeshShape {
     ) -> Option<(Vec3, f64)> {
         let (normal, offset) = self.bounds[c.triangle as usize].plane;
         let height = normal.dot(centre) - offset;
+        let k = self.triangle_edges[c.triangle as usize]
+            .iter()
+            .position(|&own| own == e)?;
         (height.abs() < radius.min(c.distance)
-            && self.concave_neighbour(c.triangle, e, centre).is_some())
+            && self.concave_neighbour(c.triangle, k, centre).is_some())
         .then(|| (centre - height * normal, height.abs()))
     }
 
