@@ -222,41 +222,51 @@ fn match_previous<S>(
     matched: &mut Vec<u32>,
 ) {
     matched.clear();
+    matched.resize(hits.len(), UNMATCHED);
     if let [hit] = hits {
         // One hit (every analytic wall's, most mesh contacts): the nearest previous contact.
-        let mut best = (limit_sq, UNMATCHED as usize);
-        for (q, old) in previous.iter().enumerate() {
-            let d = (old.body_point - hit.body_point).length_squared();
-            if old.wall as usize == wall && d < best.0 {
-                best = (d, q);
-            }
+        if let Some((_, q)) = nearest_previous(hit, previous, wall, limit_sq) {
+            matched[0] = q as u32;
+            previous[q].wall = TAKEN;
         }
-        if let Some(old) = previous.get_mut(best.1) {
-            old.wall = TAKEN;
-        }
-        matched.push(best.1 as u32);
         return;
     }
-    matched.resize(hits.len(), UNMATCHED);
     loop {
-        let mut best = (limit_sq, UNMATCHED, 0);
+        let mut best: Option<(f64, usize, usize)> = None;
         for (h, hit) in hits.iter().enumerate() {
             if matched[h] != UNMATCHED {
                 continue;
             }
-            for (q, old) in previous.iter().enumerate() {
-                let d = (old.body_point - hit.body_point).length_squared();
-                if old.wall as usize == wall && d < best.0 {
-                    best = (d, h as u32, q);
-                }
+            let within = best.map_or(limit_sq, |b| b.0);
+            if let Some((d, q)) = nearest_previous(hit, previous, wall, within) {
+                best = Some((d, h, q));
             }
         }
-        if best.1 == UNMATCHED {
+        let Some((_, h, q)) = best else {
             return;
-        }
-        matched[best.1 as usize] = best.2 as u32;
-        previous[best.2].wall = TAKEN;
+        };
+        matched[h] = q as u32;
+        previous[q].wall = TAKEN;
     }
+}
+
+/// The previous contact on `wall` (not yet taken) nearest to `hit` in the body frame, closer
+/// than `within` (squared), with its squared distance; the first of equals.
+fn nearest_previous<S>(
+    hit: &WallHit,
+    previous: &[WallContact<S>],
+    wall: usize,
+    within: f64,
+) -> Option<(f64, usize)> {
+    let mut best = None;
+    let mut limit = within;
+    for (q, old) in previous.iter().enumerate() {
+        let d = (old.body_point - hit.body_point).length_squared();
+        if old.wall as usize == wall && d < limit {
+            (best, limit) = (Some((d, q)), d);
+        }
+    }
+    best
 }
 
 /// The history hit `h` starts its step from, and whether it is a contact that begins: the

@@ -177,6 +177,17 @@ impl PartialEq for MeshShape {
     }
 }
 
+/// The height over triangle `from`'s plane of the vertex of its neighbour `to` that it does
+/// not share (0 when there is none): its sign tells which side of `from` the neighbour bends to.
+fn far_height(mesh: &TriMesh, bounds: &[TriangleBound], from: u32, to: u32) -> f64 {
+    let (normal, offset) = bounds[from as usize].plane;
+    let own = mesh.indices()[from as usize];
+    let far = mesh.indices()[to as usize]
+        .into_iter()
+        .find(|v| !own.contains(v));
+    far.map_or(0.0, |v| normal.dot(mesh.vertices()[v as usize]) - offset)
+}
+
 /// [`MeshShape::creases`]: per triangle and local edge, the neighbour and the heights of the
 /// far vertices over each other's planes.
 fn creases(
@@ -186,14 +197,7 @@ fn creases(
     edge_owner_start: &[u32],
     edge_owners: &[u32],
 ) -> Vec<[Crease; 3]> {
-    let far_height = |from: u32, to: u32| {
-        let (normal, offset) = bounds[from as usize].plane;
-        let own = mesh.indices()[from as usize];
-        let far = mesh.indices()[to as usize]
-            .into_iter()
-            .find(|v| !own.contains(v));
-        far.map_or(0.0, |v| normal.dot(mesh.vertices()[v as usize]) - offset)
-    };
+    let far_height = |from: u32, to: u32| far_height(mesh, bounds, from, to);
     (0..triangle_edges.len() as u32)
         .map(|t| {
             triangle_edges[t as usize].map(|e| {
@@ -225,15 +229,16 @@ fn creases(
 }
 
 /// The boundary edges (one owner) whose two ends each lie within a millionth of the mesh's
-/// size of the ends of another boundary edge ([`MeshInfo::unwelded_edges`]): the edges sorted
-/// by their midpoints' x, each compared with those whose midpoint is that close in x.
-fn unwelded(vertices: &[Vec3], edges: &[[u32; 2]], owners: &[Vec<(u32, bool)>]) -> usize {
-    let (mut lo, mut hi) = (vertices[0], vertices[0]);
-    for v in vertices {
-        lo = lo.min(*v);
-        hi = hi.max(*v);
-    }
-    let tolerance = 1e-6 * (hi - lo).length();
+/// size (`size`, its bounding box's diagonal) of the ends of another boundary edge
+/// ([`MeshInfo::unwelded_edges`]): the edges sorted by their midpoints' x, each compared with
+/// those whose midpoint is that close in x.
+fn unwelded(
+    vertices: &[Vec3],
+    edges: &[[u32; 2]],
+    owners: &[Vec<(u32, bool)>],
+    size: f64,
+) -> usize {
+    let tolerance = 1e-6 * size;
     let mut open: Vec<(Vec3, Vec3)> = edges
         .iter()
         .zip(owners)
@@ -364,7 +369,6 @@ impl MeshShape {
             edge_owners.extend(o.iter().map(|&(t, _)| t));
             edge_owner_start.push(edge_owners.len() as u32);
         }
-        let unwelded_edges = unwelded(&vertices, &edge_vertices, &owners);
         let mut per_vertex: Vec<Vec<u32>> = vec![Vec::new(); vertices.len()];
         for (t, ids) in indices.iter().enumerate() {
             for &v in ids {
@@ -386,6 +390,7 @@ impl MeshShape {
             lo = lo.min(*v);
             hi = hi.max(*v);
         }
+        let unwelded_edges = unwelded(&vertices, &edge_vertices, &owners, (hi - lo).length());
         let info = MeshInfo {
             triangles: indices.len(),
             vertices: vertices.len(),
@@ -717,14 +722,7 @@ impl MeshShape {
     fn concave_among_many(&self, t: u32, edge: u32, centre: Vec3) -> Option<u32> {
         let towards = |from: u32, to: u32| {
             let (normal, offset) = self.bounds[from as usize].plane;
-            let own = self.mesh.indices()[from as usize];
-            let far = self.mesh.indices()[to as usize]
-                .into_iter()
-                .find(|v| !own.contains(v));
-            far.is_some_and(|v| {
-                let side = normal.dot(self.mesh.vertices()[v as usize]) - offset;
-                side * (normal.dot(centre) - offset) > 0.0
-            })
+            far_height(&self.mesh, &self.bounds, from, to) * (normal.dot(centre) - offset) > 0.0
         };
         self.edge_owners(edge)
             .iter()

@@ -32,8 +32,8 @@ pub struct ShapeHit {
     pub overlap: f64,
     /// The mesh triangle the contact point lies on ([`NO_TRIANGLE`] for the other shapes).
     pub triangle: u32,
-    /// The fraction of the contact's loads it applies: below 1 where its contact disc overlaps
-    /// another contact's of the same sphere and mesh ([`zones`]); 1 for the other shapes.
+    /// The fraction of the contact's loads it applies: below 1 where its contact disc reaches
+    /// across a concave crease of a mesh ([`zones`]); 1 for the other shapes.
     pub share: f64,
     /// The contact across the concave crease that cuts this one's disc (its index among the
     /// sphere's contacts with this wall), or [`zones::NO_PARTNER`]: a contact that begins

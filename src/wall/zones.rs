@@ -39,12 +39,6 @@ pub fn segment_fraction(u: f64, a: f64) -> f64 {
     ((-c).acos() + c * (1.0 - c * c).sqrt()) / std::f64::consts::PI
 }
 
-/// The Hertz contact radius `a = sqrt(R dn)` of a contact of overlap `dn`.
-#[inline]
-pub fn contact_radius(radius: f64, overlap: f64) -> f64 {
-    (radius * overlap).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,8 +49,8 @@ mod tests {
         assert_eq!(segment_fraction(1.0, 1.0), 1.0);
         assert_eq!(segment_fraction(-1.0, 1.0), 0.0);
         assert!((segment_fraction(0.0, 2.0) - 0.5).abs() < 1e-15);
-        // A chord at half the radius cuts off the segment of 120 degrees,
-        // (2 pi/3 - sqrt(3)/2)/2 of the unit disc's area pi... on the far side.
+        // A chord at half the radius cuts off a segment of 120 degrees, of area
+        // (2 pi/3 - sqrt(3)/2)/2 out of the unit disc's pi, on the far side.
         let far = (2.0 * PI / 3.0 - 3f64.sqrt() / 2.0) / 2.0 / PI;
         assert!((segment_fraction(0.5, 1.0) - (1.0 - far)).abs() < 1e-15);
         assert!((segment_fraction(-0.5, 1.0) - far).abs() < 1e-15);
