@@ -558,16 +558,12 @@ pub unsafe extern "C" fn tumble_solid_fraction(
         let origin = unsafe { slice(origin, 3, "origin") }?;
         let cell = unsafe { slice(cell, 3, "cell") }?;
         let dims = unsafe { slice(dims, 3, "dims") }?;
-        if cell.iter().any(|c| !(c.is_finite() && *c > 0.0)) || dims.contains(&0) {
-            return Err(invalid(format!(
-                "the grid needs positive cell sizes and counts, got cell {cell:?}, dims {dims:?}"
-            )));
-        }
-        let grid = tumble::coupling::grid::Grid {
-            origin: Vector3::new(origin[0], origin[1], origin[2]),
-            cell: Vector3::new(cell[0], cell[1], cell[2]),
-            dims: [dims[0], dims[1], dims[2]],
-        };
+        let grid = tumble::coupling::grid::Grid::new(
+            [origin[0], origin[1], origin[2]],
+            [cell[0], cell[1], cell[2]],
+            [dims[0], dims[1], dims[2]],
+        )
+        .map_err(|e| invalid(e.to_string()))?;
         if len != grid.len() {
             return Err(invalid(format!(
                 "solid_fraction: {len} values for {} cells",

@@ -235,27 +235,11 @@ impl Simulation {
         cell: [f64; 3],
         dims: [usize; 3],
     ) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
-        if cell.iter().any(|c| !(c.is_finite() && *c > 0.0)) || dims.contains(&0) {
-            return Err(error(format!(
-                "the grid needs positive cell sizes and cell counts, got cell {cell:?}, dims {dims:?}"
-            )));
-        }
-        let grid = Grid {
-            origin: Vector3::from(origin),
-            cell: Vector3::from(cell),
-            dims,
-        };
+        let grid = Grid::new(origin, cell, dims).map_err(error)?;
         let fields = grid.deposit(&self.sim.particle_state());
-        // tumble's index is x fastest; numpy's C order is the last index fastest.
-        let mut out = vec![vec![vec![0.0; dims[2]]; dims[1]]; dims[0]];
-        for (i, plane) in out.iter_mut().enumerate() {
-            for (j, line) in plane.iter_mut().enumerate() {
-                for (k, value) in line.iter_mut().enumerate() {
-                    *value = fields.solid_fraction[grid.index(i, j, k)];
-                }
-            }
-        }
-        numpy::PyArray3::from_vec3(py, &out).map_err(error)
+        // tumble's index is x fastest: numpy's Fortran order of shape dims.
+        PyArray1::from_vec(py, fields.solid_fraction)
+            .reshape_with_order(dims, numpy::npyffi::NPY_ORDER::NPY_FORTRANORDER)
     }
 
     /// Sets the number of threads stepping uses (results do not depend on it).

@@ -161,8 +161,15 @@ def test_the_solid_fraction_holds_each_spheres_volume_exactly():
     one = tumble.Simulation.from_toml(ONE_BEAD.replace("[[0, 0, 0]]", "[[0.001, 0.001, 0.001]]"))
     phi = one.solid_fraction([-0.004, -0.004, -0.004], [0.01] * 3, [1, 1, 1])
     assert phi[0, 0, 0] * 1e-6 == pytest.approx(4 / 3 * math.pi * 1e-9, rel=1e-12)
-    with pytest.raises(tumble.TumbleError):
+    # Index [i, j, k] is cell i along x, j along y, k along z: a bead wholly inside cell
+    # (3, 2, 1) of a 6 x 4 x 3 grid of 2 mm cells fills only that one.
+    one = tumble.Simulation.from_toml(ONE_BEAD.replace("[[0, 0, 0]]", "[[0.003, 0.001, -0.001]]"))
+    phi = one.solid_fraction([-0.004, -0.004, -0.004], [0.002] * 3, [6, 4, 3])
+    assert phi[3, 2, 1] * 0.002 ** 3 == pytest.approx(4 / 3 * math.pi * 1e-9, rel=1e-12)
+    assert np.count_nonzero(phi) == 1
+    with pytest.raises(tumble.TumbleError) as e:
         sim.solid_fraction([0, 0, 0], [0.0, 1, 1], [1, 1, 1])
+    assert "positive cell sizes" in str(e.value)
 
 
 def test_threads_do_not_change_the_result():

@@ -34,7 +34,28 @@ pub struct CellFields {
     pub outside: f64,
 }
 
+/// A grid that cannot hold particle volume.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("the grid needs positive cell sizes and cell counts, got cell {cell:?}, dims {dims:?}")]
+pub struct GridError {
+    pub cell: [f64; 3],
+    pub dims: [usize; 3],
+}
+
 impl Grid {
+    /// The grid of `dims` cells of size `cell` from `origin`; an error unless every cell size
+    /// is finite and positive and every count at least 1.
+    pub fn new(origin: [f64; 3], cell: [f64; 3], dims: [usize; 3]) -> Result<Self, GridError> {
+        if cell.iter().any(|c| !(c.is_finite() && *c > 0.0)) || dims.contains(&0) {
+            return Err(GridError { cell, dims });
+        }
+        Ok(Self {
+            origin: Vector3::from(origin),
+            cell: Vector3::from(cell),
+            dims,
+        })
+    }
+
     /// Number of cells.
     pub fn len(&self) -> usize {
         self.dims.iter().product()
