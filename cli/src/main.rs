@@ -805,26 +805,25 @@ fn verify_command(args: VerifyArgs) -> ExitCode {
 /// Refuses an --out folder that holds files, unless `overwrite`, which removes tumble's
 /// earlier outputs from it first (nothing else).
 fn prepare_out(out: &std::path::Path, overwrite: bool, quiet: bool) -> Result<(), ExitCode> {
-    use tumble::run::folder;
-    let failed = |e: std::io::Error| {
+    use tumble::run::folder::{self, Prepared};
+    let prepared = folder::prepare(out, overwrite).map_err(|e| {
         eprintln!("tumble: {}: {e}", out.display());
         ExitCode::from(2)
-    };
-    let contents = folder::contents(out).map_err(failed)?;
-    if contents.is_empty() {
-        return Ok(());
-    }
-    if overwrite {
-        let removed = folder::clear_outputs(out).map_err(failed)?;
-        if !quiet && !removed.is_empty() {
-            eprintln!(
-                "tumble: --overwrite: removed {} from {}",
-                removed.join(", "),
-                out.display()
-            );
+    })?;
+    let contents = match prepared {
+        Prepared::Empty => return Ok(()),
+        Prepared::Cleared(removed) => {
+            if !quiet && !removed.is_empty() {
+                eprintln!(
+                    "tumble: --overwrite: removed {} from {}",
+                    removed.join(", "),
+                    out.display()
+                );
+            }
+            return Ok(());
         }
-        return Ok(());
-    }
+        Prepared::Occupied(contents) => contents,
+    };
     let mut names = contents.outputs.clone();
     names.extend(contents.others.iter().cloned());
     let shown = names.iter().take(5).cloned().collect::<Vec<_>>().join(", ");

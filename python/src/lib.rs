@@ -336,16 +336,15 @@ fn run(
     overwrite: bool,
 ) -> PyResult<Bound<'_, PyDict>> {
     let scene = tumble::config::load(&case).map_err(error)?;
-    let contents = tumble::run::folder::contents(&out).map_err(|e| io_error(&out, e))?;
-    if !contents.is_empty() {
-        if !overwrite {
-            return Err(error(format!(
-                "{} already holds {} entries. Fix: overwrite=True to replace tumble's outputs there, or another folder",
-                out.display(),
-                contents.outputs.len() + contents.others.len()
-            )));
-        }
-        tumble::run::folder::clear_outputs(&out).map_err(|e| io_error(&out, e))?;
+    use tumble::run::folder::{self, Prepared};
+    if let Prepared::Occupied(contents) =
+        folder::prepare(&out, overwrite).map_err(|e| io_error(&out, e))?
+    {
+        return Err(error(format!(
+            "{} already holds {} entries. Fix: overwrite=True to replace tumble's outputs there, or another folder",
+            out.display(),
+            contents.outputs.len() + contents.others.len()
+        )));
     }
     let summary = py
         .detach(|| tumble::run::run(&scene, &out, threads, |_| {}))

@@ -87,6 +87,30 @@ pub fn clear_outputs(dir: &Path) -> std::io::Result<Vec<String>> {
     Ok(found)
 }
 
+/// What [`prepare`] did with a folder about to receive a run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Prepared {
+    /// It was empty or did not exist.
+    Empty,
+    /// It held files and `overwrite` removed tumble's outputs among them (these).
+    Cleared(Vec<String>),
+    /// It holds files and nothing was removed: the run must not go there.
+    Occupied(Contents),
+}
+
+/// Readies `dir` for a new run: a folder that holds files is refused (`Occupied`) unless
+/// `overwrite`, which removes tumble's earlier outputs from it first and keeps everything else.
+pub fn prepare(dir: &Path, overwrite: bool) -> std::io::Result<Prepared> {
+    let contents = contents(dir)?;
+    Ok(if contents.is_empty() {
+        Prepared::Empty
+    } else if overwrite {
+        Prepared::Cleared(clear_outputs(dir)?)
+    } else {
+        Prepared::Occupied(contents)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
