@@ -16,24 +16,13 @@ mod common;
 use common::*;
 use tumble::Vec3;
 
-/// The mesh-contact set of chung_ooi.toml (as tests/mesh.rs): R = 0.1, rho = 2600, E = 2e7,
-/// nu = 0.3, a wall of E = 1e12, g = 9.81.
-const R: f64 = 0.1;
-const RHO: f64 = 2600.0;
-const E: f64 = 2.0e7;
-const NU: f64 = 0.3;
-const E_WALL: f64 = 1.0e12;
-const G: f64 = 9.81;
+// The mesh-contact set of chung_ooi.toml, as tests/mesh.rs.
+use common::mesh_set::*;
+
 const ANGLES: [f64; 5] = [2.0, 4.0, 8.0, 12.0, 20.0];
 
 fn weight(g: f64) -> f64 {
-    tumble::material::sphere_mass(RHO, R) * g
-}
-
-/// `k_H = 4/3 E* sqrt(R)` of the sphere on the wall (SPEC section 3).
-fn k_hertz() -> f64 {
-    let e_star = 1.0 / ((1.0 - NU * NU) / E + (1.0 - NU * NU) / E_WALL);
-    4.0 / 3.0 * e_star * R.sqrt()
+    mass() * g
 }
 
 /// The fraction of a contact of overlap `dn` whose point lies `u` from a concave crease.

@@ -10,24 +10,11 @@ use std::path::{Path, PathBuf};
 use tumble::Vec3;
 use tumble::rng::Rng;
 
-/// Mesh contact set of chung_ooi.toml (mesh_contact_tests): R = 0.1, rho = 2600, E = 2e7,
-/// nu = 0.3, a wall of E = 1e12, g = 9.81.
-const R: f64 = 0.1;
-const RHO: f64 = 2600.0;
-const E: f64 = 2.0e7;
-const NU: f64 = 0.3;
-const E_WALL: f64 = 1.0e12;
-const G: f64 = 9.81;
-
-fn mass() -> f64 {
-    tumble::material::sphere_mass(RHO, R)
-}
+use common::mesh_set::*;
 
 /// Hertz static overlap `(m g / k_H)^(2/3)` of the sphere on the wall.
 fn static_overlap() -> f64 {
-    let e_star = 1.0 / ((1.0 - NU * NU) / E + (1.0 - NU * NU) / E_WALL);
-    let k_h = 4.0 / 3.0 * e_star * R.sqrt();
-    (mass() * G / k_h).powf(2.0 / 3.0)
+    (mass() * G / k_hertz()).powf(2.0 / 3.0)
 }
 
 fn scratch(name: &str) -> PathBuf {

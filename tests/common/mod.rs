@@ -236,3 +236,24 @@ pub fn small_lifter_drum(dir: &Path) -> String {
     };
     stl(dir, "drum.stl", &spec.triangles(true).unwrap())
 }
+
+/// The mesh-contact set of chung_ooi.toml (mesh_contact_tests), shared by the mesh and crease
+/// tests: R = 0.1, rho = 2600, E = 2e7, nu = 0.3, a wall of E = 1e12, g = 9.81.
+pub mod mesh_set {
+    pub const R: f64 = 0.1;
+    pub const RHO: f64 = 2600.0;
+    pub const E: f64 = 2.0e7;
+    pub const NU: f64 = 0.3;
+    pub const E_WALL: f64 = 1.0e12;
+    pub const G: f64 = 9.81;
+
+    pub fn mass() -> f64 {
+        tumble::material::sphere_mass(RHO, R)
+    }
+
+    /// `k_H = 4/3 E* sqrt(R)` of the sphere on the wall (SPEC section 3).
+    pub fn k_hertz() -> f64 {
+        let e_star = 1.0 / ((1.0 - NU * NU) / E + (1.0 - NU * NU) / E_WALL);
+        4.0 / 3.0 * e_star * R.sqrt()
+    }
+}
