@@ -161,6 +161,15 @@ enum TumbleStatus tumble_set_threads(struct TumbleSimulation *sim, size_t thread
 // `[[particles]] file` group starts from it).
 enum TumbleStatus tumble_write_state(const struct TumbleSimulation *sim, const char *path);
 
+// Creates (replaces) `dir/timeseries.csv` and `dir/timeseries_columns.csv`, the time series
+// of a `tumble run` (SPEC section 9 observables and each wall's load), for the rows
+// `tumble_write_timeseries` appends. `dir` must exist.
+enum TumbleStatus tumble_open_timeseries(struct TumbleSimulation *sim, const char *dir);
+
+// Appends the current state's row (time, contacts, the loads of the last force evaluation)
+// to the series `tumble_open_timeseries` opened, flushed at once.
+enum TumbleStatus tumble_write_timeseries(struct TumbleSimulation *sim);
+
 // Writes a VTK PolyData snapshot of the particles to `path` (`.vtp`, as a run's `vtk/`
 // series: radius, velocity, material, resultant contact force, coordination number).
 enum TumbleStatus tumble_write_vtp(const struct TumbleSimulation *sim, const char *path);

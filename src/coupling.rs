@@ -60,6 +60,7 @@
 //! ```
 
 pub mod grid;
+pub mod series;
 
 use crate::Vec3;
 use crate::error::{EditError, RunError};

@@ -51,6 +51,10 @@ pub struct TumbleSimulation {
     sim: Simulation,
     /// Material names, case-file order (the state file names each particle's).
     materials: Vec<String>,
+    /// The drum walls of the time series' shell and end columns.
+    roles: tumble::observe::Roles,
+    /// The time series `tumble_open_timeseries` opened.
+    series: Option<tumble::coupling::series::Series>,
 }
 
 thread_local! {
@@ -171,7 +175,12 @@ fn create(
         .simulation()
         .map_err(|e| (TumbleStatus::Case, e.to_string()))?;
     let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
-    let boxed = Box::into_raw(Box::new(TumbleSimulation { sim, materials }));
+    let boxed = Box::into_raw(Box::new(TumbleSimulation {
+        sim,
+        materials,
+        roles: scene.roles(),
+        series: None,
+    }));
     // SAFETY: `out` is non-null and points to writable storage for a pointer (header).
     unsafe { *out = boxed };
     Ok(())
@@ -605,6 +614,43 @@ pub unsafe extern "C" fn tumble_write_state(
         let path = unsafe { c_str(path, "path") }?;
         tumble::output::csv::write_particles(Path::new(path), sim.sim.particles(), &sim.materials)
             .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
+    })
+}
+
+/// Creates (replaces) `dir/timeseries.csv` and `dir/timeseries_columns.csv`, the time series
+/// of a `tumble run` (SPEC section 9 observables and each wall's load), for the rows
+/// `tumble_write_timeseries` appends. `dir` must exist.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_open_timeseries(
+    sim: *mut TumbleSimulation,
+    dir: *const c_char,
+) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        let dir = unsafe { c_str(dir, "dir") }?;
+        let series =
+            tumble::coupling::series::Series::create(Path::new(dir), &sim.sim, sim.roles.clone())
+                .map_err(|e| (TumbleStatus::Io, e.to_string()))?;
+        sim.series = Some(series);
+        Ok(())
+    })
+}
+
+/// Appends the current state's row (time, contacts, the loads of the last force evaluation)
+/// to the series `tumble_open_timeseries` opened, flushed at once.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_write_timeseries(sim: *mut TumbleSimulation) -> TumbleStatus {
+    guard(|| {
+        let sim = unsafe { simulation_mut(sim) }?;
+        match sim.series.as_mut() {
+            Some(s) => s
+                .write(&sim.sim)
+                .map_err(|e| (TumbleStatus::Io, e.to_string())),
+            None => Err((
+                TumbleStatus::InvalidArgument,
+                "no time series is open. Fix: call tumble_open_timeseries first".to_string(),
+            )),
+        }
     })
 }
 

@@ -5,7 +5,9 @@
  * - added particles get new ids and read back at the positions and velocities given;
  * - the solid fraction times the cell volume adds up to the spheres' volume;
  * - a removal keeps the other particles; removing an unknown id is refused with a message;
- * - the state file and the snapshot are written; the thread count is set.
+ * - the state file and the snapshot are written; the thread count is set;
+ * - a time series written while stepping has one row per call, each with the simulation's
+ *   time and the kinetic energy 1/2 sum m v^2 of the velocities read back.
  *
  *   cargo build --release -p tumble-c
  *   cc -std=c99 -Wall -Wextra -Werror -Iinclude examples/c/inflow.c \
@@ -107,6 +109,58 @@ int main(int argc, char **argv) {
     check(tumble_remove_particles(sim, &unknown, 1) == TUMBLE_STATUS_INVALID_ARGUMENT,
           "an unknown id is refused");
     check(strstr(tumble_last_error(), "42") != NULL, "the message names the id");
+
+    /* A time series next to the other outputs: a row after each of three coupling steps. */
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s", prefix);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0'; else snprintf(dir, sizeof dir, ".");
+    check(tumble_write_timeseries(sim) == TUMBLE_STATUS_INVALID_ARGUMENT,
+          "a row before the series is opened is refused");
+    check(tumble_open_timeseries(sim, dir) == TUMBLE_STATUS_OK, "series opened");
+    const double none[9] = {0};
+    double times[3], energies[3];
+    for (int k = 0; k < 3; k++) {
+        check(tumble_step(sim, none, NULL, 3, 10 * tumble_dem_dt(sim), NULL) == TUMBLE_STATUS_OK,
+              "coupling step");
+        check(tumble_write_timeseries(sim) == TUMBLE_STATUS_OK, "row written");
+        double m[3], w[9];
+        tumble_get(sim, TUMBLE_FIELD_MASS, m, 3);
+        tumble_get(sim, TUMBLE_FIELD_VELOCITY, w, 9);
+        energies[k] = 0.0;
+        for (int i = 0; i < 3; i++)
+            energies[k] += 0.5 * m[i] * (w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] +
+                                         w[3 * i + 2] * w[3 * i + 2]);
+        times[k] = tumble_time(sim);
+    }
+    char series[600];
+    snprintf(series, sizeof series, "%s/timeseries.csv", dir);
+    FILE *f = fopen(series, "r");
+    check(f != NULL, "timeseries.csv exists");
+    if (f) {
+        char line[4096];
+        int rows = 0;
+        check(fgets(line, sizeof line, f) && strncmp(line, "t,revolutions,", 14) == 0, "its header");
+        while (fgets(line, sizeof line, f) && rows < 4) {
+            double col[10];
+            char *at = line;
+            for (int c = 0; c < 10; c++) {
+                col[c] = strtod(at, &at);
+                if (*at == ',') at++;
+            }
+            if (rows < 3) {
+                check(col[0] == times[rows], "a row's time is the simulation's");
+                check(fabs(col[9] / energies[rows] - 1.0) < 1e-12,
+                      "a row's kinetic energy is 1/2 sum m v^2");
+            }
+            rows++;
+        }
+        check(rows == 3, "one row per call");
+        fclose(f);
+    }
+    remove(series);
+    snprintf(series, sizeof series, "%s/timeseries_columns.csv", dir);
+    remove(series);
 
     char state[512], snapshot[512];
     snprintf(state, sizeof state, "%s-state.csv", prefix);

@@ -34,6 +34,10 @@ struct Simulation {
     sim: tumble::sim::Simulation,
     /// Material names, case-file order, for the state file.
     materials: Vec<String>,
+    /// The drum walls of the time series' shell and end columns.
+    roles: tumble::observe::Roles,
+    /// The time series `open_timeseries` opened.
+    series: Option<tumble::coupling::series::Series>,
 }
 
 /// The `(N, 3)` float64 array of one vector field of the particles, gathered into id order.
@@ -86,6 +90,8 @@ impl Simulation {
         Ok(Self {
             sim: scene.simulation().map_err(error)?,
             materials: scene.materials.iter().map(|m| m.name.clone()).collect(),
+            roles: scene.roles(),
+            series: None,
         })
     }
 }
@@ -118,6 +124,27 @@ impl Simulation {
     fn write_state(&self, path: PathBuf) -> PyResult<()> {
         tumble::output::csv::write_particles(&path, self.sim.particles(), &self.materials)
             .map_err(|e| io_error(&path, e))
+    }
+
+    /// Creates (replaces) `dir/timeseries.csv` and `dir/timeseries_columns.csv`, the time
+    /// series of a `tumble run` (SPEC section 9 observables and each wall's load), for rows
+    /// that `write_timeseries` appends. `dir` must exist.
+    fn open_timeseries(&mut self, dir: PathBuf) -> PyResult<()> {
+        let series = tumble::coupling::series::Series::create(&dir, &self.sim, self.roles.clone())
+            .map_err(error)?;
+        self.series = Some(series);
+        Ok(())
+    }
+
+    /// Appends the current state's row to the series `open_timeseries` opened (time, contacts,
+    /// the loads of the last force evaluation), flushed at once.
+    fn write_timeseries(&mut self) -> PyResult<()> {
+        match self.series.as_mut() {
+            Some(s) => s.write(&self.sim).map_err(error),
+            None => Err(error(
+                "no time series is open. Fix: call open_timeseries(dir) first",
+            )),
+        }
     }
 
     /// Writes a VTK PolyData snapshot of the particles (`.vtp`, as the run's `vtk/` series:

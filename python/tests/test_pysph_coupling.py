@@ -65,3 +65,12 @@ def test_c_momentum_changes_only_by_gravity_and_walls(summary, case):
     assert m["exchanged"] > 0
     if case != "settling":
         assert m["most_contacts"] > 0, "tumble's walls should take part in the budget"
+
+
+def test_c_catches_a_coupling_that_keeps_the_reaction_from_the_fluid(tmp_path):
+    # The negative control of (c): the same spheres with the fluid not feeling them. The
+    # budget then misses the whole exchange, far outside the rounding bound.
+    t = coupling.Tank(two_way=False)
+    m = coupling.check_momentum(coupling.thrown(t, 0.003, tmp_path))
+    assert not m["passed"]
+    assert m["max_residual"] > 1e6 * m["max_bound"]

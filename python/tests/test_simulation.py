@@ -265,3 +265,32 @@ def test_analyze_returns_the_summary_of_a_run(tmp_path):
     with pytest.raises(tumble.TumbleError) as e:
         tumble.analyze(tmp_path)
     assert str(tmp_path) in str(e.value)
+
+
+def test_a_time_series_is_written_while_a_coupled_script_steps(tmp_path):
+    # A bead thrown at 2 m/s onto nothing: each row's time is the simulation's and its
+    # kinetic energy 1/2 m v^2 of the velocity read back (theory: what the script put in).
+    sim = bead()
+    with pytest.raises(tumble.TumbleError) as e:
+        sim.write_timeseries()
+    assert "open_timeseries" in str(e.value)
+    with pytest.raises(tumble.TumbleError) as e:
+        sim.open_timeseries(tmp_path / "missing")
+    assert "missing" in str(e.value)
+    sim.open_timeseries(tmp_path)
+    expected = []
+    for _ in range(3):
+        sim.step_with_external_forces(np.zeros((1, 3)), 1e-4)
+        sim.write_timeseries()
+        v = sim.velocities[0]
+        expected.append((sim.time, 0.5 * sim.masses[0] * float(v @ v)))
+    lines = (tmp_path / "timeseries.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[0] == "t" and "kinetic_energy" in header
+    rows = [[float(x) for x in line.split(",")] for line in lines[1:]]
+    assert len(rows) == 3
+    k = header.index("kinetic_energy")
+    for row, (t, energy) in zip(rows, expected):
+        assert row[0] == t
+        assert row[k] == pytest.approx(energy, rel=1e-12)
+    assert (tmp_path / "timeseries_columns.csv").is_file()

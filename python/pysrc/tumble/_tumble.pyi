@@ -40,6 +40,10 @@ class Simulation:
         """Solid fraction per cell, shape dims, index [i, j, k]; volumes split exactly."""
     def write_state(self, path: _Path) -> None:
         """The particles' state as final.csv (a [[particles]] file group starts from it)."""
+    def open_timeseries(self, dir: _Path) -> None:
+        """Creates dir/timeseries.csv (and its columns file), as a tumble run's, for rows."""
+    def write_timeseries(self) -> None:
+        """Appends the current state's row (time, contacts, loads) to the open series."""
     def write_vtp(self, path: _Path) -> None:
         """A VTK PolyData snapshot of the particles, as the run's vtk/ series."""
     def set_threads(self, threads: int) -> None: ...
