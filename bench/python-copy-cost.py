@@ -18,7 +18,7 @@ def best(f, reps=7):
         t = time.perf_counter(); f(); ts.append(time.perf_counter() - t)
     return min(ts), np.median(ts)
 print("particles", len(sim))
-for name in ["positions", "velocities", "radii", "ids"]:
+for name in ["positions", "velocities", "angular_velocities", "radii", "masses", "ids", "materials"]:
     print(name, "min %.2f ms median %.2f ms" % tuple(1e3 * v for v in best(lambda: getattr(sim, name))))
 print("step", "min %.2f ms median %.2f ms" % tuple(1e3 * v for v in best(lambda: sim.step(1))))
 print("numpy copy of an (N,3) array", "min %.2f ms median %.2f ms" % tuple(1e3 * v for v in best(lambda: x.copy())))

@@ -564,7 +564,7 @@ def check_buoyancy(t: Tank, b, skip=0.01):
     x = b[b[:, 0] > skip, 1]
     mean, se = mean_and_error(x)
     return dict(mean=mean, sd=float(x.std()), se=se, k=k, expected=[b0, hi],
-                passed=b0 - 3 * se <= mean <= hi + 3 * se)
+                passed=bool(b0 - 3 * se <= mean <= hi + 3 * se))
 
 
 def check_settling(t: Tank, s, c, window=0.02):
@@ -593,7 +593,7 @@ def check_settling(t: Tank, s, c, window=0.02):
                 closed_form=w_sn, expected=[w_slow, w_fast], buoyancy=buoy,
                 measured_balance=w_measured, error_closed=slip / w_sn - 1,
                 error_measured=slip / w_measured - 1,
-                passed=w_slow - 3 * slip_se <= slip <= w_fast + 3 * slip_se)
+                passed=bool(w_slow - 3 * slip_se <= slip <= w_fast + 3 * slip_se))
 
 
 def check_momentum(c):
