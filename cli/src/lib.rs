@@ -6,6 +6,7 @@ pub mod bench;
 pub mod lifter_power;
 pub mod morrell;
 pub mod progress;
+pub mod ranks;
 pub mod report;
 pub mod validate;
 pub mod validation_report;

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-use tumble_cli::{bench, lifter_power, report, validate, validation_report, verify};
+use tumble_cli::{bench, lifter_power, ranks, report, validate, validation_report, verify};
 
 #[derive(Parser)]
 #[command(
@@ -1086,6 +1086,10 @@ fn stop_on_signal() -> &'static AtomicBool {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let _ranks = match ranks::start() {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
     match cli.command {
         Command::Mesh { what } => mesh_command(what),
         Command::Analyze(args) => analyze_command(args),
