@@ -23,6 +23,7 @@ pub mod material;
 pub mod neighbor;
 pub mod observe;
 pub mod output;
+pub mod parallel;
 pub mod particles;
 pub mod plot;
 pub mod psd;
