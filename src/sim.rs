@@ -270,6 +270,13 @@ impl Simulation {
         self.kernel.set_record(on);
     }
 
+    /// Whether the force evaluations to come sum each wall's load exactly, so that the loads
+    /// do not depend on the storage order, threads or ranks ([`crate::parallel::ExactLoad`];
+    /// off unless asked: it costs about 9% of a drum's step).
+    pub fn set_exact_wall_loads(&mut self, on: bool) {
+        self.kernel.set_exact_wall_loads(on);
+    }
+
     /// Calls `f` with every particle-wall contact of the last force evaluation; false when
     /// there is none to report (as for [`Simulation::contacts`]).
     pub fn wall_contacts(&self, mut f: impl FnMut(&WallContactRecord)) -> bool {

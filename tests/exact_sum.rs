@@ -4,59 +4,11 @@
 //! fast robust geometric predicates", 1997). Both give the correctly rounded sum, so they must
 //! agree bit for bit; and the sum must not depend on the order or the split of its terms.
 
+mod common;
+
+use common::fsum;
 use proptest::prelude::*;
 use tumble::parallel::ExactSum;
-
-/// CPython's `math.fsum`, for finite terms whose partial sums do not overflow.
-fn fsum(terms: &[f64]) -> f64 {
-    let mut partials: Vec<f64> = Vec::new();
-    for &term in terms {
-        let mut x = term;
-        let mut i = 0;
-        for k in 0..partials.len() {
-            let mut y = partials[k];
-            if x.abs() < y.abs() {
-                std::mem::swap(&mut x, &mut y);
-            }
-            let hi = x + y;
-            let lo = y - (hi - x);
-            if lo != 0.0 {
-                partials[i] = lo;
-                i += 1;
-            }
-            x = hi;
-        }
-        partials.truncate(i);
-        partials.push(x);
-    }
-    let mut n = partials.len();
-    if n == 0 {
-        return 0.0;
-    }
-    n -= 1;
-    let mut hi = partials[n];
-    let mut lo = 0.0;
-    while n > 0 {
-        let x = hi;
-        n -= 1;
-        let y = partials[n];
-        hi = x + y;
-        let yr = hi - x;
-        lo = y - yr;
-        if lo != 0.0 {
-            break;
-        }
-    }
-    // Round half-even when the rest of the partials agree in sign with the last dropped one.
-    if n > 0 && ((lo < 0.0 && partials[n - 1] < 0.0) || (lo > 0.0 && partials[n - 1] > 0.0)) {
-        let y = lo * 2.0;
-        let x = hi + y;
-        if y == x - hi {
-            hi = x;
-        }
-    }
-    hi
-}
 
 fn exact(terms: &[f64]) -> f64 {
     let mut s = ExactSum::new();
@@ -127,6 +79,10 @@ proptest! {
         digits.iter_mut().zip(pb.0).for_each(|(d, e)| *d += e);
         let reduced = ExactSum::from_parts(digits, pa.1 + pb.1);
         prop_assert_eq!(reduced.value().to_bits(), whole.to_bits());
+        // A cleared sum is an empty one: reused for the second part alone.
+        sa.clear();
+        b.iter().for_each(|&x| sa.add(x));
+        prop_assert_eq!(sa.value().to_bits(), exact(b).to_bits());
     }
 }
 

@@ -11,6 +11,7 @@ use super::{Contact, ContactLaw};
 use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
 use crate::neighbor::{NEW_PARTICLE, NeighborList};
+use crate::parallel::ExactLoad;
 use crate::particles::Particles;
 use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
 use rayon::prelude::*;
@@ -163,6 +164,14 @@ pub trait ForceKernel: Send + Sync {
     /// [`ForceKernel::wall_contacts`] and [`ForceKernel::contacts`] (off by default: a run
     /// with no output that reads them does not pay for them).
     fn set_record(&mut self, on: bool);
+    /// Whether the evaluations to come sum each wall's load exactly
+    /// ([`crate::parallel::ExactLoad`]), so that the total does not depend on how the
+    /// particles fall into chunks, threads or ranks (off by default: it costs about 9% of a
+    /// drum's step, docs/parallel.md).
+    fn set_exact_wall_loads(&mut self, on: bool);
+    /// The exact wall loads of the last evaluation when they are on, for a reduction across
+    /// ranks before the one rounding.
+    fn exact_wall_loads(&self) -> Option<&[ExactLoad]>;
     /// The contact state for a checkpoint: pair histories by particle pair (storage slots),
     /// wall contacts with their histories, mesh triangle caches.
     fn save_contacts(&self, neighbors: &NeighborList) -> Vec<u8>;
@@ -325,7 +334,38 @@ struct WallChunk<S> {
     scratch: WallScratch,
     /// This chunk's share of each wall's load.
     loads: Vec<WallLoad>,
+    /// The same, summed exactly, when the kernel sums wall loads exactly (else empty).
+    exact: Vec<ExactLoad>,
     stats: ContactStats,
+}
+
+/// Books the reaction `reaction` on wall `w`, its moment `arm` about the load axis and a
+/// contact couple: into the exact sums when `exact`, else into the plain ones.
+#[inline(always)]
+fn book(
+    loads: &mut [WallLoad],
+    exact_loads: &mut [ExactLoad],
+    w: usize,
+    exact: bool,
+    reaction: Vec3,
+    arm: Vec3,
+    couple: Option<Vec3>,
+) {
+    if exact {
+        let load = &mut exact_loads[w];
+        load.add_force(reaction);
+        load.add_moment(arm);
+        if let Some(c) = couple {
+            load.add_moment(c);
+        }
+    } else {
+        let load = &mut loads[w];
+        load.force += reaction;
+        load.moment += arm;
+        if let Some(c) = couple {
+            load.moment += c;
+        }
+    }
 }
 
 impl<S> WallChunk<S> {
@@ -354,6 +394,7 @@ impl<S> WallChunk<S> {
             records: Vec::new(),
             scratch: WallScratch::default(),
             loads: vec![WallLoad::default(); mesh.len()],
+            exact: Vec::new(),
             stats: ContactStats::default(),
         }
     }
@@ -413,6 +454,10 @@ pub struct Kernel<M: ContactLaw> {
     /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
     gathered: Vec<u8>,
     wall_chunks: Vec<WallChunk<M::State>>,
+    /// Whether wall loads are summed exactly ([`ForceKernel::set_exact_wall_loads`]).
+    exact_wall_loads: bool,
+    /// Per wall, the exact sum of the chunks' loads of the last evaluation, when on.
+    wall_totals: Vec<ExactLoad>,
     /// The neighbour list build for which the chunks' `must_test` masks were made (the
     /// masks of chunks made since are empty).
     walls_pruned_for: Option<u64>,
@@ -810,6 +855,8 @@ impl<M: ContactLaw> Kernel<M> {
             impacts: Vec::new(),
             gathered: Vec::new(),
             wall_chunks: Vec::new(),
+            exact_wall_loads: false,
+            wall_totals: Vec::new(),
             walls_pruned_for: None,
             prefetch_reach: PREFETCH_REACH,
             evaluated: false,
@@ -982,6 +1029,7 @@ impl<M: ContactLaw> Kernel<M> {
         self.walls_pruned_for = prune.then_some(list.builds());
         let reach = list.settings().skin;
         let record = self.record;
+        let (exact, force_walls) = (self.exact_wall_loads, walls.len());
         let pairs = &self.pairs;
         let dt = input.dt;
         let (position, velocity, angular_velocity) =
@@ -995,6 +1043,10 @@ impl<M: ContactLaw> Kernel<M> {
             chunk.contacts.clear();
             chunk.records.clear();
             chunk.loads.fill(WallLoad::default());
+            chunk
+                .exact
+                .resize(if exact { force_walls } else { 0 }, ExactLoad::default());
+            chunk.exact.iter_mut().for_each(ExactLoad::clear);
             chunk.stats = ContactStats::default();
             let mut cursor = 0;
             for k in 0..force.len() {
@@ -1065,12 +1117,18 @@ impl<M: ContactLaw> Kernel<M> {
                         if M::TORQUES {
                             torque[k] += loads.torque_i;
                         }
-                        let load = &mut chunk.loads[w];
-                        load.force -= loads.force;
-                        load.moment += (hit.point - axis_point).cross(-loads.force);
-                        if M::COUPLES && pair.spins() {
-                            load.moment += loads.torque_j;
-                        }
+                        let reaction = -loads.force;
+                        let arm = (hit.point - axis_point).cross(reaction);
+                        let couple = (M::COUPLES && pair.spins()).then_some(loads.torque_j);
+                        book(
+                            &mut chunk.loads,
+                            &mut chunk.exact,
+                            w,
+                            exact,
+                            reaction,
+                            arm,
+                            couple,
+                        );
                         if record {
                             push_record(
                                 &mut chunk.records,
@@ -1111,16 +1169,39 @@ impl<M: ContactLaw> Kernel<M> {
                 .enumerate()
                 .for_each(work);
         }
-        // The loads, summed in chunk order.
         let mut stats = ContactStats::default();
         for chunk in &self.wall_chunks {
-            for (total, part) in input.wall_loads.iter_mut().zip(&chunk.loads) {
-                total.force += part.force;
-                total.moment += part.moment;
-            }
             stats = combine(stats, chunk.stats);
         }
+        if self.exact_wall_loads {
+            self.sum_exactly(input.wall_loads);
+        } else {
+            // The loads, summed in chunk order.
+            for chunk in &self.wall_chunks {
+                for (total, part) in input.wall_loads.iter_mut().zip(&chunk.loads) {
+                    total.force += part.force;
+                    total.moment += part.moment;
+                }
+            }
+        }
         stats
+    }
+
+    /// Adds the chunks' exact loads, each wall's total rounded once, to `wall_loads`.
+    fn sum_exactly(&mut self, wall_loads: &mut [WallLoad]) {
+        let totals = &mut self.wall_totals;
+        totals.resize(wall_loads.len(), ExactLoad::default());
+        totals.iter_mut().for_each(ExactLoad::clear);
+        for chunk in &self.wall_chunks {
+            for (total, part) in totals.iter_mut().zip(&chunk.exact) {
+                total.merge(part);
+            }
+        }
+        for (load, total) in wall_loads.iter_mut().zip(totals.iter()) {
+            let part = total.value();
+            load.force += part.force;
+            load.moment += part.moment;
+        }
     }
 }
 
@@ -1343,6 +1424,15 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
 
     fn set_record(&mut self, on: bool) {
         self.record = on;
+    }
+
+    fn set_exact_wall_loads(&mut self, on: bool) {
+        self.exact_wall_loads = on;
+        self.wall_totals.clear();
+    }
+
+    fn exact_wall_loads(&self) -> Option<&[ExactLoad]> {
+        self.exact_wall_loads.then_some(&self.wall_totals[..])
     }
 
     fn forget_triangle_caches(&mut self) {

@@ -22,6 +22,12 @@ const CARRY_EVERY: u32 = 1 << 29;
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExactSum {
     digits: [i64; DIGITS],
+    /// The digits that may be non-zero are `lo..=hi` (none when `lo > hi`): a sum of terms of
+    /// similar size touches a few, and clearing or merging it costs only those.
+    lo: usize,
+    hi: usize,
+    /// Terms added since the last carry propagation (a merge counts as their sum plus one):
+    /// each digit's magnitude is below (pending + 1) 2^32.
     pending: u32,
     /// The sum of the non-finite terms (infinities, NaN), 0 when there are none: IEEE
     /// addition restricted to them is associative and commutative.
@@ -32,6 +38,8 @@ impl Default for ExactSum {
     fn default() -> Self {
         Self {
             digits: [0; DIGITS],
+            lo: DIGITS,
+            hi: 0,
             pending: 0,
             special: 0.0,
         }
@@ -71,6 +79,8 @@ impl ExactSum {
             (v >> 64) as i64,
         ];
         let negative = bits >> 63 == 1;
+        self.lo = self.lo.min(q);
+        self.hi = self.hi.max(q + 2);
         for (d, part) in self.digits[q..q + 3].iter_mut().zip(parts) {
             if negative {
                 *d -= part;
@@ -84,22 +94,45 @@ impl ExactSum {
         }
     }
 
-    /// Adds the terms of another sum, exactly.
+    /// Empties the sum, at the cost of the digits it touched.
+    pub fn clear(&mut self) {
+        if self.lo <= self.hi {
+            self.digits[self.lo..=self.hi].fill(0);
+        }
+        (self.lo, self.hi, self.pending, self.special) = (DIGITS, 0, 0, 0.0);
+    }
+
+    /// Adds the terms of another sum, exactly, at the cost of the digits it touched.
     pub fn merge(&mut self, other: &ExactSum) {
-        self.carry();
-        let mut other = other.clone();
-        other.carry();
-        for (d, o) in self.digits.iter_mut().zip(other.digits) {
+        self.special += other.special;
+        if other.lo > other.hi {
+            return;
+        }
+        if self.pending as u64 + other.pending as u64 + 1 >= CARRY_EVERY as u64 {
+            self.carry();
+            let mut other = other.clone();
+            other.carry();
+            return self.merge(&other);
+        }
+        let range = other.lo..=other.hi;
+        for (d, o) in self.digits[range.clone()]
+            .iter_mut()
+            .zip(&other.digits[range])
+        {
             *d += o;
         }
-        self.special += other.special;
-        self.carry();
+        self.lo = self.lo.min(other.lo);
+        self.hi = self.hi.max(other.hi);
+        self.pending += other.pending + 1;
     }
 
     /// Propagates carries: digits 0..DIGITS-1 in [0, 2^32), the top one signed.
     fn carry(&mut self) {
         carry(&mut self.digits);
         self.pending = 0;
+        if self.lo <= self.hi {
+            self.hi = DIGITS - 1; // a negative sum's carries reach the top digit
+        }
     }
 
     /// The digits with carries propagated and the sum of the non-finite terms, for a
@@ -116,6 +149,8 @@ impl ExactSum {
     pub fn from_parts(digits: [i64; DIGITS], special: f64) -> Self {
         let mut s = Self {
             digits,
+            lo: 0,
+            hi: DIGITS - 1,
             pending: 0,
             special,
         };
@@ -194,6 +229,60 @@ fn round_to_double(d: &[i64; DIGITS]) -> f64 {
         // Two exact scalings: f is at least 2^63, so the result is normal.
         f * pow2(e + 100) * pow2(-100)
     }
+}
+
+/// A wall's load (`crate::wall::WallLoad`) summed exactly: force and moment components, each
+/// an [`ExactSum`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExactLoad {
+    force: [ExactSum; 3],
+    moment: [ExactSum; 3],
+}
+
+impl ExactLoad {
+    /// Adds `f` to the force.
+    #[inline]
+    pub fn add_force(&mut self, f: glam::DVec3) {
+        add3(&mut self.force, f);
+    }
+
+    /// Adds `m` to the moment.
+    #[inline]
+    pub fn add_moment(&mut self, m: glam::DVec3) {
+        add3(&mut self.moment, m);
+    }
+
+    /// Empties the load (see [`ExactSum::clear`]).
+    pub fn clear(&mut self) {
+        self.force
+            .iter_mut()
+            .chain(&mut self.moment)
+            .for_each(ExactSum::clear);
+    }
+
+    /// Adds another load's terms, exactly.
+    pub fn merge(&mut self, other: &ExactLoad) {
+        let pairs = self.force.iter_mut().zip(&other.force);
+        pairs
+            .chain(self.moment.iter_mut().zip(&other.moment))
+            .for_each(|(a, b)| a.merge(b));
+    }
+
+    /// The force and moment, each component rounded once.
+    pub fn value(&self) -> crate::wall::WallLoad {
+        let v = |s: &[ExactSum; 3]| glam::DVec3::new(s[0].value(), s[1].value(), s[2].value());
+        crate::wall::WallLoad {
+            force: v(&self.force),
+            moment: v(&self.moment),
+        }
+    }
+}
+
+#[inline]
+fn add3(s: &mut [ExactSum; 3], v: glam::DVec3) {
+    s[0].add(v.x);
+    s[1].add(v.y);
+    s[2].add(v.z);
 }
 
 #[cfg(test)]

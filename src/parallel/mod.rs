@@ -3,4 +3,4 @@
 
 pub mod exact;
 
-pub use exact::ExactSum;
+pub use exact::{ExactLoad, ExactSum};

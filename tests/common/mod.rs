@@ -257,3 +257,57 @@ pub mod mesh_set {
         4.0 / 3.0 * e_star * R.sqrt()
     }
 }
+
+/// The correctly rounded sum of `terms`, as CPython's `math.fsum` (Modules/mathmodule.c:
+/// Shewchuk's exact partials, then a half-even correction), for finite terms whose partial sums
+/// do not overflow. Written apart from `tumble::parallel::ExactSum`, which tests/exact_sum.rs
+/// checks against it.
+pub fn fsum(terms: &[f64]) -> f64 {
+    let mut partials: Vec<f64> = Vec::new();
+    for &term in terms {
+        let mut x = term;
+        let mut i = 0;
+        for k in 0..partials.len() {
+            let mut y = partials[k];
+            if x.abs() < y.abs() {
+                std::mem::swap(&mut x, &mut y);
+            }
+            let hi = x + y;
+            let lo = y - (hi - x);
+            if lo != 0.0 {
+                partials[i] = lo;
+                i += 1;
+            }
+            x = hi;
+        }
+        partials.truncate(i);
+        partials.push(x);
+    }
+    let mut n = partials.len();
+    if n == 0 {
+        return 0.0;
+    }
+    n -= 1;
+    let mut hi = partials[n];
+    let mut lo = 0.0;
+    while n > 0 {
+        let x = hi;
+        n -= 1;
+        let y = partials[n];
+        hi = x + y;
+        let yr = hi - x;
+        lo = y - yr;
+        if lo != 0.0 {
+            break;
+        }
+    }
+    // Round half-even when the rest of the partials agree in sign with the last dropped one.
+    if n > 0 && ((lo < 0.0 && partials[n - 1] < 0.0) || (lo > 0.0 && partials[n - 1] > 0.0)) {
+        let y = lo * 2.0;
+        let x = hi + y;
+        if y == x - hi {
+            hi = x;
+        }
+    }
+    hi
+}
