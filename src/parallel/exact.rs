@@ -252,6 +252,11 @@ impl ExactLoad {
         add3(&mut self.moment, m);
     }
 
+    /// The six sums: force x, y, z, then moment x, y, z.
+    pub fn components(&self) -> impl Iterator<Item = ExactSum> + '_ {
+        self.force.iter().chain(&self.moment).cloned()
+    }
+
     /// Empties the load (see [`ExactSum::clear`]).
     pub fn clear(&mut self) {
         self.force

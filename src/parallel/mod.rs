@@ -1,6 +1,8 @@
 //! What runs on many ranks needs (issue 26, docs/parallel.md): sums that do not depend on how
-//! the terms are split.
+//! the terms are split, and the ranks' collective operations.
 
+pub mod comm;
 pub mod exact;
 
+pub use comm::{Communicator, Single, ThreadRanks, sum_exactly, sum_loads};
 pub use exact::{ExactLoad, ExactSum};
