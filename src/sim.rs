@@ -270,6 +270,61 @@ impl Simulation {
         self.kernel.set_record(on);
     }
 
+    /// Advances one time step as [`Simulation::step`], calling `before` before each force
+    /// evaluation (the hook of a decomposed run: [`crate::parallel::Decomposed`]).
+    pub fn step_with_halo(&mut self, before: impl FnMut(&mut Simulation) + Send) {
+        match self.pool.clone() {
+            Some(pool) if self.parallel() => pool.install(|| self.advance(before, |_| {})),
+            _ => self.advance(before, |_| {}),
+        }
+    }
+
+    /// The neighbour search's settings.
+    pub fn neighbor_settings(&self) -> &crate::neighbor::NeighborSettings {
+        self.neighbors.settings()
+    }
+
+    /// Whether some particle moved far enough since the neighbour list's build for the next
+    /// force evaluation to rebuild it.
+    pub fn needs_rebuild(&self) -> bool {
+        self.neighbors.needs_rebuild(&self.particles.position)
+    }
+
+    /// The contact state keyed by particle ids (for moving particles between ranks).
+    pub fn export_contacts(&self) -> crate::contact::kernel::PortableContacts {
+        self.kernel
+            .export_contacts(&self.neighbors, &self.particles.id)
+    }
+
+    /// Replaces the particles by `particles` (marked ghosts where `ghost` is set), builds the
+    /// neighbour list for them and installs `contacts` (see
+    /// [`crate::contact::kernel::ForceKernel::import_contacts`]). The forces in `particles`
+    /// are taken as those of their positions.
+    pub fn install_particles(
+        &mut self,
+        particles: Particles,
+        ghost: Vec<bool>,
+        contacts: &crate::contact::kernel::PortableContacts,
+    ) -> Result<(), String> {
+        self.particles = particles;
+        self.neighbors
+            .build(&self.particles.position, &self.particles.radius);
+        self.kernel.set_ghosts(ghost);
+        let ids = &self.particles.id;
+        self.kernel
+            .import_contacts(&self.neighbors, ids, &self.walls, contacts)
+    }
+
+    /// The exact wall loads of the last evaluation, when they are on.
+    pub fn exact_wall_load_sums(&self) -> Option<&[crate::parallel::ExactLoad]> {
+        self.kernel.exact_wall_loads()
+    }
+
+    /// Replaces the wall loads of the last evaluation (by their sum over the ranks).
+    pub fn set_wall_loads(&mut self, loads: &[WallLoad]) {
+        self.wall_loads.copy_from_slice(loads);
+    }
+
     /// Whether the force evaluations to come sum each wall's load exactly, so that the loads
     /// do not depend on the storage order, threads or ranks ([`crate::parallel::ExactLoad`];
     /// off unless asked: it costs about 9% of a drum's step).
@@ -341,8 +396,8 @@ impl Simulation {
     /// add loads to `particles.force` and `particles.torque` (the coupling hook).
     pub fn step_with(&mut self, external: impl FnMut(&mut Particles) + Send) {
         match self.pool.clone() {
-            Some(pool) if self.parallel() => pool.install(|| self.advance(external)),
-            _ => self.advance(external),
+            Some(pool) if self.parallel() => pool.install(|| self.advance(|_| {}, external)),
+            _ => self.advance(|_| {}, external),
         }
     }
 
@@ -579,7 +634,13 @@ impl Simulation {
         self.kernel.carry_over(&self.neighbors);
     }
 
-    fn advance(&mut self, mut external: impl FnMut(&mut Particles)) {
+    /// One step; `before` runs before each force evaluation (a decomposed run refreshes its
+    /// ghosts there, [`crate::parallel::Decomposed`]).
+    fn advance(
+        &mut self,
+        mut before: impl FnMut(&mut Self),
+        mut external: impl FnMut(&mut Particles),
+    ) {
         let start = self.times.is_some().then(Instant::now);
         self.sort_if_due();
         // Integration on the threads too: on one, it would pull in every load the other threads
@@ -588,21 +649,25 @@ impl Simulation {
         let (dt, g, rot) = (self.dt, self.gravity, self.rotation);
         match self.integrator {
             Integrator::ForwardEuler => {
+                before(self);
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::forward_euler(p, g, dt, rot, par));
             }
             Integrator::SymplecticEuler => {
+                before(self);
                 self.evaluate_forces(self.time);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::symplectic_euler(p, g, dt, rot, par));
             }
             Integrator::VelocityVerlet => {
                 if !self.forces_current {
+                    before(self);
                     self.evaluate_forces(self.time);
                     external(&mut self.particles);
                 }
                 self.integrate(|p| integrate::kick_drift(p, g, dt, rot, par));
+                before(self);
                 self.evaluate_forces(self.time + dt);
                 external(&mut self.particles);
                 self.integrate(|p| integrate::half_kick(p, g, dt, rot, par));

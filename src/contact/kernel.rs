@@ -169,6 +169,22 @@ pub trait ForceKernel: Send + Sync {
     /// particles fall into chunks, threads or ranks (off by default: it costs about 9% of a
     /// drum's step, docs/parallel.md).
     fn set_exact_wall_loads(&mut self, on: bool);
+    /// Marks the particles whose slots are set in `ghost` as ghosts, copies of particles that
+    /// another rank owns: their wall contacts are neither evaluated nor booked (empty: none).
+    fn set_ghosts(&mut self, ghost: Vec<bool>);
+    /// The contact state keyed by particle ids `ids[slot]`, portable across storage orders
+    /// and ranks (see [`PortableContacts`]).
+    fn export_contacts(&self, neighbors: &NeighborList, ids: &[u64]) -> PortableContacts;
+    /// Replaces the contact state by `contacts`, for particles `ids[slot]` and list
+    /// `neighbors` (just built); each pair's first particle must have the smaller slot, as when
+    /// it was exported. Pairs no longer in the list are dropped (they are apart).
+    fn import_contacts(
+        &mut self,
+        neighbors: &NeighborList,
+        ids: &[u64],
+        walls: &[Wall],
+        contacts: &PortableContacts,
+    ) -> Result<(), String>;
     /// The exact wall loads of the last evaluation when they are on, for a reduction across
     /// ranks before the one rounding.
     fn exact_wall_loads(&self) -> Option<&[ExactLoad]>;
@@ -190,6 +206,19 @@ struct ContactState<S> {
     touching: Vec<(u32, u32)>,
     walls: usize,
     chunks: Vec<SavedChunk<S>>,
+}
+
+/// Contact state keyed by particle ids, for moving particles between ranks (issue 26): each
+/// history is serialised (postcard) so that the type does not depend on the contact law.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PortableContacts {
+    /// `(first id, second id, history)` of every pair with a history; the first particle is
+    /// the one with the smaller storage slot.
+    pub pairs: Vec<(u64, u64, Vec<u8>)>,
+    /// `(first id, second id)` of every pair touching at the last evaluation.
+    pub touching: Vec<(u64, u64)>,
+    /// `(particle id, contact)` of every wall contact, each particle's in their order.
+    pub walls: Vec<(u64, Vec<u8>)>,
 }
 
 /// A wall chunk in a checkpoint: its particle count, contacts and per-wall triangle caches.
@@ -456,6 +485,8 @@ pub struct Kernel<M: ContactLaw> {
     wall_chunks: Vec<WallChunk<M::State>>,
     /// Whether wall loads are summed exactly ([`ForceKernel::set_exact_wall_loads`]).
     exact_wall_loads: bool,
+    /// Per slot, whether the particle is a ghost ([`ForceKernel::set_ghosts`]; empty: none).
+    ghost: Vec<bool>,
     /// Per wall, the exact sum of the chunks' loads of the last evaluation, when on.
     wall_totals: Vec<ExactLoad>,
     /// The neighbour list build for which the chunks' `must_test` masks were made (the
@@ -832,6 +863,11 @@ fn slot_of(neighbors: &NeighborList, i: u32, j: u32) -> Result<Option<usize>, St
     Ok(row.binary_search(&j).ok().map(|k| first + k))
 }
 
+/// Postcard bytes of `x`: serialising plain numbers into memory cannot fail.
+fn to_bytes<T: serde::Serialize>(x: &T) -> Vec<u8> {
+    postcard::to_stdvec(x).unwrap_or_default()
+}
+
 /// Counts add, the largest overlap is the largest: exact in any order.
 fn combine(a: ContactStats, b: ContactStats) -> ContactStats {
     ContactStats {
@@ -856,6 +892,7 @@ impl<M: ContactLaw> Kernel<M> {
             gathered: Vec::new(),
             wall_chunks: Vec::new(),
             exact_wall_loads: false,
+            ghost: Vec::new(),
             wall_totals: Vec::new(),
             walls_pruned_for: None,
             prefetch_reach: PREFETCH_REACH,
@@ -1030,6 +1067,7 @@ impl<M: ContactLaw> Kernel<M> {
         let reach = list.settings().skin;
         let record = self.record;
         let (exact, force_walls) = (self.exact_wall_loads, walls.len());
+        let ghost = &self.ghost;
         let pairs = &self.pairs;
         let dt = input.dt;
         let (position, velocity, angular_velocity) =
@@ -1056,6 +1094,9 @@ impl<M: ContactLaw> Kernel<M> {
                 while cursor < chunk.previous.len() && chunk.previous[cursor].particle as usize == i
                 {
                     cursor += 1;
+                }
+                if ghost.get(i).copied().unwrap_or(false) {
+                    continue;
                 }
                 let (xi, ri, mi) = (position[i], radius[i], mass[i]);
                 let (vi, wi) = (velocity[i], angular_velocity[i]);
@@ -1433,6 +1474,99 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
 
     fn exact_wall_loads(&self) -> Option<&[ExactLoad]> {
         self.exact_wall_loads.then_some(&self.wall_totals[..])
+    }
+
+    fn set_ghosts(&mut self, ghost: Vec<bool>) {
+        self.ghost = ghost;
+    }
+
+    fn export_contacts(&self, neighbors: &NeighborList, ids: &[u64]) -> PortableContacts {
+        PortableContacts {
+            pairs: self
+                .live_pair_histories(neighbors)
+                .map(|(i, j, h)| (ids[i], ids[j as usize], to_bytes(h)))
+                .collect(),
+            touching: self
+                .touching_pairs(neighbors)
+                .into_iter()
+                .map(|(i, j)| (ids[i as usize], ids[j as usize]))
+                .collect(),
+            walls: self
+                .wall_chunks
+                .iter()
+                .flat_map(|c| &c.contacts)
+                .map(|c| (ids[c.particle as usize], to_bytes(c)))
+                .collect(),
+        }
+    }
+
+    fn import_contacts(
+        &mut self,
+        neighbors: &NeighborList,
+        ids: &[u64],
+        walls: &[Wall],
+        contacts: &PortableContacts,
+    ) -> Result<(), String> {
+        let slot_of_id: std::collections::HashMap<u64, u32> = ids
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k as u32))
+            .collect();
+        let slot = |id: u64| {
+            slot_of_id
+                .get(&id)
+                .copied()
+                .ok_or_else(|| format!("contact state: particle {id} is not here"))
+        };
+        let pair_slot = |a: u64, b: u64| -> Result<Option<usize>, String> {
+            let (i, j) = (slot(a)?, slot(b)?);
+            if i >= j {
+                return Err(format!(
+                    "contact state: pair ({a}, {b}) reversed in storage"
+                ));
+            }
+            slot_of(neighbors, i, j)
+        };
+        self.evaluated = false;
+        self.walls_pruned_for = None;
+        self.pair_history = vec![M::State::default(); neighbors.len()];
+        self.slots = vec![Slot::default(); neighbors.len()];
+        self.touching = vec![0; neighbors.len()];
+        for &(a, b) in &contacts.touching {
+            if let Some(k) = pair_slot(a, b)? {
+                self.touching[k] = 1;
+            }
+        }
+        for (a, b, h) in &contacts.pairs {
+            if let Some(k) = pair_slot(*a, *b)? {
+                self.pair_history[k] =
+                    postcard::from_bytes(h).map_err(|e| format!("contact state: {e}"))?;
+                self.touching[k] = 1;
+            }
+        }
+        let n = ids.len();
+        let mesh: Vec<bool> = walls
+            .iter()
+            .map(|w| matches!(w.shape, Shape::Mesh(_)))
+            .collect();
+        self.wall_chunks = (0..n.div_ceil(CHUNK))
+            .map(|c| WallChunk::with_layout(&mesh, CHUNK.min(n - c * CHUNK)))
+            .collect();
+        let mut by_slot = Vec::with_capacity(contacts.walls.len());
+        for (id, bytes) in &contacts.walls {
+            let mut c: WallContact<M::State> =
+                postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
+            c.particle = slot(*id)?;
+            by_slot.push(c);
+        }
+        // Stable: each particle's contacts keep their order.
+        by_slot.sort_by_key(|c| c.particle);
+        for c in by_slot {
+            self.wall_chunks[c.particle as usize / CHUNK]
+                .contacts
+                .push(c);
+        }
+        Ok(())
     }
 
     fn forget_triangle_caches(&mut self) {

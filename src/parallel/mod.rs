@@ -2,7 +2,9 @@
 //! the terms are split, and the ranks' collective operations.
 
 pub mod comm;
+pub mod decomp;
 pub mod exact;
 
 pub use comm::{Communicator, Single, ThreadRanks, sum_exactly, sum_loads};
+pub use decomp::{DecompError, Decomposed, Slabs};
 pub use exact::{ExactLoad, ExactSum};

@@ -1,0 +1,403 @@
+//! A simulation split across ranks by slabs (issue 26, docs/parallel.md, "Decomposition"):
+//! each rank integrates the particles whose centres lie in its slab and holds, as ghosts,
+//! copies of the particles within the interaction reach plus the skin of it. Every rank keeps
+//! its particles in ascending id, so each particle's force is summed over the same partners
+//! in the same order as on one rank, and the run has the same bits on any number of ranks.
+//!
+//! At every neighbour-list rebuild (decided over all ranks) the particles move to the ranks
+//! that now own them, with their wall contacts and their pair histories; between rebuilds the
+//! owners send their ghosts' positions, velocities and spins before each force evaluation.
+
+use super::comm::{Communicator, sum_loads};
+use crate::Vec3;
+use crate::contact::kernel::PortableContacts;
+use crate::particles::Particles;
+use crate::sim::Simulation;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Slabs along one axis: rank `r` owns `cuts[r-1] <= x < cuts[r]` (the first and last slab
+/// extend to infinity).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slabs {
+    pub axis: usize,
+    pub cuts: Vec<f64>,
+}
+
+impl Slabs {
+    /// `ranks` slabs along `axis` holding equal numbers of the particles at `positions`
+    /// (boundaries at the count quantiles).
+    pub fn balanced(positions: &[Vec3], axis: usize, ranks: usize) -> Self {
+        let mut x: Vec<f64> = positions.iter().map(|p| p[axis]).collect();
+        x.sort_by(f64::total_cmp);
+        let cuts = (1..ranks)
+            .map(|r| x.get(r * x.len() / ranks).copied().unwrap_or(0.0))
+            .collect();
+        Self { axis, cuts }
+    }
+
+    fn ranks(&self) -> usize {
+        self.cuts.len() + 1
+    }
+
+    /// The rank owning a particle at `x`.
+    pub fn owner(&self, x: Vec3) -> usize {
+        self.cuts.partition_point(|&c| c <= x[self.axis])
+    }
+
+    /// Whether a particle at `x` belongs on rank `r`: owned there, or within `reach` of its
+    /// slab (a ghost there).
+    pub fn present(&self, x: Vec3, r: usize, reach: f64) -> bool {
+        let v = x[self.axis];
+        let lo = if r == 0 {
+            f64::NEG_INFINITY
+        } else {
+            self.cuts[r - 1]
+        };
+        let hi = self.cuts.get(r).copied().unwrap_or(f64::INFINITY);
+        (lo - v).max(v - hi).max(0.0) <= reach
+    }
+}
+
+/// One particle as it moves between ranks.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct Record {
+    id: u64,
+    tag: u32,
+    material: u16,
+    scalars: [f64; 4],
+    vectors: [Vec3; 5],
+}
+
+impl Record {
+    fn of(p: &Particles, i: usize) -> Self {
+        Self {
+            id: p.id[i],
+            tag: p.tag[i],
+            material: p.material[i],
+            scalars: [p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i]],
+            vectors: [
+                p.position[i],
+                p.velocity[i],
+                p.angular_velocity[i],
+                p.force[i],
+                p.torque[i],
+            ],
+        }
+    }
+
+    fn push_to(&self, p: &mut Particles) {
+        p.id.push(self.id);
+        p.tag.push(self.tag);
+        p.material.push(self.material);
+        let [r, m, im, ii] = self.scalars;
+        p.radius.push(r);
+        p.mass.push(m);
+        p.inv_mass.push(im);
+        p.inv_inertia.push(ii);
+        let [x, v, w, f, t] = self.vectors;
+        p.position.push(x);
+        p.velocity.push(v);
+        p.angular_velocity.push(w);
+        p.force.push(f);
+        p.torque.push(t);
+    }
+}
+
+/// What a rank sends another at a rebuild: particles (owned there, or ghosts there) and the
+/// contact state that rank needs of them.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+struct Parcel {
+    particles: Vec<Record>,
+    contacts: PortableContacts,
+}
+
+/// Why a decomposed run cannot go on.
+#[derive(Debug, thiserror::Error)]
+pub enum DecompError {
+    #[error(
+        "a decomposed run keeps particles in id order: set [neighbor] sort_interval = 0 \
+         (the spatial sort would reorder them)"
+    )]
+    Sorted,
+    #[error("a decomposed run needs its particles in ascending id at the start")]
+    NotInIdOrder,
+    #[error("rank {rank}: {message}")]
+    Exchange { rank: usize, message: String },
+}
+
+/// The ranks' side of a decomposed run: who owns what and who sends what to whom.
+struct Layout<C> {
+    comm: C,
+    slabs: Slabs,
+    /// Ghosts are the particles within this distance of a slab: 2 R_max + skin.
+    reach: f64,
+    /// Per local slot: owned by this rank (else a ghost).
+    owned: Vec<bool>,
+    /// Per rank: the local slots of owned particles that are ghosts there, ascending.
+    send: Vec<Vec<u32>>,
+    /// Per rank: the local slots of the ghosts it owns, ascending.
+    recv: Vec<Vec<u32>>,
+}
+
+/// A simulation on one rank of a slab decomposition.
+pub struct Decomposed<C: Communicator> {
+    sim: Simulation,
+    layout: Layout<C>,
+}
+
+impl<C: Communicator> Decomposed<C> {
+    /// This rank's part of `sim`, which holds every particle of the run (the same on every
+    /// rank), cut into slabs along the axis of the particles' largest extent, balanced by
+    /// count.
+    pub fn new(mut sim: Simulation, comm: C) -> Result<Self, DecompError> {
+        if sim
+            .neighbor_settings()
+            .sort_interval_for(sim.particles().len())
+            .is_some()
+        {
+            return Err(DecompError::Sorted);
+        }
+        let p = sim.particles();
+        if p.id.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(DecompError::NotInIdOrder);
+        }
+        let (lo, hi) = p.position.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &x| (lo.min(x), hi.max(x)),
+        );
+        let extent = (hi - lo).to_array();
+        let axis = (0..3).fold(0, |a, k| if extent[k] > extent[a] { k } else { a });
+        let slabs = Slabs::balanced(&p.position, axis, comm.size());
+        let reach = 2.0 * p.max_radius() + sim.neighbor_settings().skin;
+        sim.set_exact_wall_loads(true);
+        let mut layout = Layout {
+            comm,
+            slabs,
+            reach,
+            owned: Vec::new(),
+            send: Vec::new(),
+            recv: Vec::new(),
+        };
+        // Every rank holds every particle: each keeps its own share, as if it had owned all.
+        let me = layout.comm.rank();
+        let parcel = layout.parcel_for(&sim, me, &vec![true; sim.particles().len()]);
+        layout.install(&mut sim, vec![parcel])?;
+        Ok(Self { sim, layout })
+    }
+
+    /// This rank's simulation: its owned particles and ghosts, in ascending id.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Whether the particle in local slot `i` is owned by this rank.
+    pub fn owns(&self, i: usize) -> bool {
+        self.layout.owned[i]
+    }
+
+    /// The slabs.
+    pub fn slabs(&self) -> &Slabs {
+        &self.layout.slabs
+    }
+
+    /// Advances one step on every rank (a collective call): ghosts refreshed before each
+    /// force evaluation, particles moved at each rebuild, wall loads summed over the ranks.
+    pub fn step(&mut self) -> Result<(), DecompError> {
+        let mut failure = None;
+        let layout = &mut self.layout;
+        self.sim.step_with_halo(|sim| {
+            if failure.is_none()
+                && let Err(e) = layout.before_forces(sim)
+            {
+                failure = Some(e);
+            }
+        });
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        if let Some(sums) = self.sim.exact_wall_load_sums() {
+            let loads = sum_loads(&self.layout.comm, sums);
+            self.sim.set_wall_loads(&loads);
+        }
+        Ok(())
+    }
+}
+
+impl<C: Communicator> Layout<C> {
+    fn error(&self, message: impl Into<String>) -> DecompError {
+        DecompError::Exchange {
+            rank: self.comm.rank(),
+            message: message.into(),
+        }
+    }
+
+    /// Refreshes the ghosts, then moves particles if any rank must rebuild its list.
+    fn before_forces(&mut self, sim: &mut Simulation) -> Result<(), DecompError> {
+        self.refresh(sim)?;
+        let mut rebuild = [sim.needs_rebuild() as i64];
+        self.comm.sum_i64(&mut rebuild);
+        if rebuild[0] > 0 {
+            let owned = self.owned.clone();
+            let parcels = (0..self.comm.size())
+                .map(|r| postcard::to_stdvec(&self.parcel_for(sim, r, &owned)))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| self.error(e.to_string()))?;
+            let incoming = self.comm.all_to_all(parcels);
+            let parcels = incoming
+                .iter()
+                .map(|b| postcard::from_bytes::<Parcel>(b))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| self.error(format!("a parcel from another rank: {e}")))?;
+            self.install(sim, parcels)?;
+        }
+        Ok(())
+    }
+
+    /// Sends the owned particles' positions, velocities and spins to the ranks where they are
+    /// ghosts, and takes this rank's ghosts' from their owners.
+    fn refresh(&self, sim: &mut Simulation) -> Result<(), DecompError> {
+        let p = sim.particles();
+        let outgoing = self
+            .send
+            .iter()
+            .map(|slots| {
+                let states = slots.iter().map(|&i| {
+                    let i = i as usize;
+                    [p.position[i], p.velocity[i], p.angular_velocity[i]]
+                });
+                states
+                    .flatten()
+                    .flat_map(|v| v.to_array())
+                    .flat_map(f64::to_le_bytes)
+            })
+            .map(|bytes| bytes.collect())
+            .collect();
+        let incoming = self.comm.all_to_all(outgoing);
+        let p = sim.particles_mut();
+        for (from, (bytes, slots)) in incoming.iter().zip(&self.recv).enumerate() {
+            if bytes.len() != slots.len() * 72 {
+                return Err(self.error(format!(
+                    "rank {from} sent {} bytes for {} ghosts",
+                    bytes.len(),
+                    slots.len()
+                )));
+            }
+            let mut values = bytes.chunks_exact(8).map(|b| {
+                let mut w = [0u8; 8];
+                w.copy_from_slice(b);
+                f64::from_le_bytes(w)
+            });
+            let mut next = || {
+                Vec3::new(
+                    values.next().unwrap_or(0.0),
+                    values.next().unwrap_or(0.0),
+                    values.next().unwrap_or(0.0),
+                )
+            };
+            for &i in slots {
+                let i = i as usize;
+                p.position[i] = next();
+                p.velocity[i] = next();
+                p.angular_velocity[i] = next();
+            }
+        }
+        Ok(())
+    }
+
+    /// What rank `r` needs from this one, whose particles marked in `authority` it owns
+    /// (every particle at the start): those of them that belong on `r`, the histories of the
+    /// pairs that `r` will hold with one of their particles owned there, and the wall contacts
+    /// of the particles that `r` will own.
+    fn parcel_for(&self, sim: &Simulation, r: usize, authority: &[bool]) -> Parcel {
+        let p = sim.particles();
+        let (slabs, reach) = (&self.slabs, self.reach);
+        let here = |i: usize| slabs.present(p.position[i], r, reach);
+        let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
+        let particles = (0..p.len())
+            .filter(|&i| authority[i] && here(i))
+            .map(|i| Record::of(p, i))
+            .collect();
+        let all = sim.export_contacts();
+        let slot: BTreeMap<u64, usize> = p.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+        let pair_goes = |a: u64, b: u64| {
+            let (i, j) = (slot[&a], slot[&b]);
+            (authority[i] || authority[j])
+                && here(i)
+                && here(j)
+                && (owned_there(i) || owned_there(j))
+        };
+        let contacts = PortableContacts {
+            pairs: all
+                .pairs
+                .into_iter()
+                .filter(|(a, b, _)| pair_goes(*a, *b))
+                .collect(),
+            touching: all
+                .touching
+                .into_iter()
+                .filter(|&(a, b)| pair_goes(a, b))
+                .collect(),
+            walls: all
+                .walls
+                .into_iter()
+                .filter(|(a, _)| authority[slot[a]] && owned_there(slot[a]))
+                .collect(),
+        };
+        Parcel {
+            particles,
+            contacts,
+        }
+    }
+
+    /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
+    /// and works out who sends which ghosts to whom until the next rebuild.
+    fn install(&mut self, sim: &mut Simulation, parcels: Vec<Parcel>) -> Result<(), DecompError> {
+        let mut records: Vec<Record> = Vec::new();
+        let mut pairs = BTreeMap::new();
+        let mut touching = BTreeSet::new();
+        let mut walls = Vec::new();
+        for parcel in parcels {
+            records.extend(parcel.particles);
+            // A pair's history can come from both of its particles' owners: the same bits.
+            for (a, b, h) in parcel.contacts.pairs {
+                pairs.insert((a, b), h);
+            }
+            touching.extend(parcel.contacts.touching);
+            walls.extend(parcel.contacts.walls);
+        }
+        records.sort_by_key(|r| r.id);
+        if records.windows(2).any(|w| w[0].id == w[1].id) {
+            return Err(self.error("a particle arrived twice"));
+        }
+        let mut particles = Particles::default();
+        records.iter().for_each(|r| r.push_to(&mut particles));
+        let me = self.comm.rank();
+        let owner: Vec<usize> = particles
+            .position
+            .iter()
+            .map(|&x| self.slabs.owner(x))
+            .collect();
+        self.owned = owner.iter().map(|&o| o == me).collect();
+        let ranks = self.slabs.ranks();
+        self.send = vec![Vec::new(); ranks];
+        self.recv = vec![Vec::new(); ranks];
+        for (i, &o) in owner.iter().enumerate() {
+            if o == me {
+                let x = particles.position[i];
+                for r in (0..ranks).filter(|&r| r != me && self.slabs.present(x, r, self.reach)) {
+                    self.send[r].push(i as u32);
+                }
+            } else {
+                self.recv[o].push(i as u32);
+            }
+        }
+        let contacts = PortableContacts {
+            pairs: pairs.into_iter().map(|((a, b), h)| (a, b, h)).collect(),
+            touching: touching.into_iter().collect(),
+            walls,
+        };
+        let ghost = self.owned.iter().map(|&o| !o).collect();
+        sim.install_particles(particles, ghost, &contacts)
+            .map_err(|e| self.error(e))
+    }
+}

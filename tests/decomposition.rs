@@ -1,0 +1,137 @@
+//! A run split across ranks by slabs (src/parallel/decomp.rs, issue 26) has the same bits as
+//! on one rank: every particle's position, velocity and spin, and every wall's load, on 1, 2
+//! and 3 ranks (threads of this process standing in for MPI ranks).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use tumble::parallel::{Decomposed, ThreadRanks};
+use tumble::scene::Scene;
+use tumble::sim::Simulation;
+
+/// Per particle id, the bits of its position, velocity and angular velocity.
+type States = BTreeMap<u64, [u64; 9]>;
+
+fn bits(sim: &Simulation, i: usize) -> [u64; 9] {
+    let p = sim.particles();
+    let v = [p.position[i], p.velocity[i], p.angular_velocity[i]];
+    let mut out = [0; 9];
+    for (k, x) in v.iter().flat_map(|v| v.to_array()).enumerate() {
+        out[k] = x.to_bits();
+    }
+    out
+}
+
+fn wall_bits(sim: &Simulation) -> Vec<[u64; 6]> {
+    let loads = sim.wall_loads().iter();
+    loads
+        .map(|l| {
+            let (f, m) = (l.force.to_array(), l.moment.to_array());
+            [f[0], f[1], f[2], m[0], m[1], m[2]].map(f64::to_bits)
+        })
+        .collect()
+}
+
+fn scene(path: &str) -> Scene {
+    let mut scene = tumble::config::load(Path::new(path)).unwrap();
+    scene.neighbor.sort_interval = Some(0);
+    scene
+}
+
+/// The run on one rank, undivided.
+fn undivided(scene: &Scene, steps: usize) -> (States, Vec<[u64; 6]>) {
+    let mut sim = scene.simulation().unwrap();
+    sim.set_exact_wall_loads(true);
+    for _ in 0..steps {
+        sim.step();
+    }
+    let states = (0..sim.particles().len())
+        .map(|i| (sim.particles().id[i], bits(&sim, i)))
+        .collect();
+    (states, wall_bits(&sim))
+}
+
+/// The run on `ranks` ranks: the owned particles of all ranks, rank 0's wall loads (every
+/// rank's are the same), and the number of particles that changed owner along the way.
+fn divided(scene: &Scene, steps: usize, ranks: usize) -> (States, Vec<[u64; 6]>, usize) {
+    let results: Vec<(States, Vec<[u64; 6]>, usize)> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadRanks::group(ranks)
+            .into_iter()
+            .map(|comm| {
+                s.spawn(move || {
+                    let mut d = Decomposed::new(scene.simulation().unwrap(), comm).unwrap();
+                    let owners = |d: &Decomposed<ThreadRanks>| -> Vec<u64> {
+                        let sim = d.simulation();
+                        (0..sim.particles().len())
+                            .filter(|&i| d.owns(i))
+                            .map(|i| sim.particles().id[i])
+                            .collect()
+                    };
+                    let first = owners(&d);
+                    for _ in 0..steps {
+                        d.step().unwrap();
+                    }
+                    let last = owners(&d);
+                    let left = first.iter().filter(|id| !last.contains(id)).count();
+                    let sim = d.simulation();
+                    let states = (0..sim.particles().len())
+                        .filter(|&i| d.owns(i))
+                        .map(|i| (sim.particles().id[i], bits(sim, i)))
+                        .collect();
+                    (states, wall_bits(sim), left)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut all = States::new();
+    let mut moved = 0;
+    for (states, walls, left) in &results {
+        assert_eq!(
+            walls, &results[0].1,
+            "every rank holds the summed wall loads"
+        );
+        for (id, s) in states {
+            assert!(all.insert(*id, *s).is_none(), "particle {id} owned twice");
+        }
+        moved += left;
+    }
+    (all, results[0].1.clone(), moved)
+}
+
+/// Checks the run of `path` for `steps` steps on 1, 2 and 3 ranks against the undivided run,
+/// bit for bit, and returns how many particles changed owner on 2 and on 3 ranks.
+fn same_bits_on_1_2_3_ranks(path: &str, steps: usize) -> [usize; 2] {
+    let scene = scene(path);
+    let (reference, walls) = undivided(&scene, steps);
+    let mut moved = [0; 2];
+    for ranks in 1..=3 {
+        let (states, wall_loads, left) = divided(&scene, steps, ranks);
+        assert_eq!(states.len(), reference.len(), "{path}, {ranks} ranks");
+        let differ = states
+            .iter()
+            .filter(|(id, s)| reference.get(id) != Some(s))
+            .count();
+        assert_eq!(differ, 0, "{path}, {ranks} ranks: particles that differ");
+        assert_eq!(wall_loads, walls, "{path}, {ranks} ranks: wall loads");
+        if ranks > 1 {
+            moved[ranks - 2] = left;
+        }
+    }
+    moved
+}
+
+#[test]
+fn the_quickstart_drum_has_the_same_bits_on_1_2_and_3_ranks() {
+    // 0.2 s: the beads fall, land and start to tumble, many of them across the slabs' cuts.
+    let moved = same_bits_on_1_2_3_ranks("cases/quickstart.toml", 20_000);
+    assert!(
+        moved.iter().all(|&m| m > 20),
+        "particles that changed owner: {moved:?}"
+    );
+}
+
+#[test]
+fn the_mesh_drum_has_the_same_bits_on_1_2_and_3_ranks() {
+    // The settled bed of the paper's drum as meshes: lasting pair and triangle contacts.
+    same_bits_on_1_2_3_ranks("cases/bench/xu2010-mesh-20rpm-settled.toml", 3000);
+}
