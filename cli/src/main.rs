@@ -53,6 +53,23 @@ enum Command {
     /// The plain-drum validation (paper Tables 4-6): run the xu2010 drum at each speed,
     /// analyse every run and compare them with the experiment; writes OUT/compare/validation.md.
     Validate(ValidateArgs),
+    /// Run a case split across the ranks of an `mpirun` launch (or on one rank without it)
+    /// and write every particle's final state and the wall loads to FILE, in ascending id and
+    /// in the shortest form that keeps every bit: the file is the same for any number of ranks
+    /// and threads (docs/parallel.md).
+    CheckRanks {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Steps to run.
+        #[arg(long)]
+        steps: u64,
+        /// Threads per rank.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Where rank 0 writes the states (CSV).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write STL geometry.
     Mesh {
         #[command(subcommand)]
@@ -1086,11 +1103,22 @@ fn stop_on_signal() -> &'static AtomicBool {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let _ranks = match ranks::start() {
+    let ranks = match ranks::start() {
         Ok(r) => r,
         Err(code) => return code,
     };
+    if !matches!(cli.command, Command::CheckRanks { .. })
+        && let Err(code) = ranks.refuse_many(std::env::args().nth(1).as_deref().unwrap_or(""))
+    {
+        return code;
+    }
     match cli.command {
+        Command::CheckRanks {
+            case,
+            steps,
+            threads,
+            out,
+        } => ranks.check(&case, steps, threads, &out),
         Command::Mesh { what } => mesh_command(what),
         Command::Analyze(args) => analyze_command(args),
         Command::Validate(args) => validate_command(args),

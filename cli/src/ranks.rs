@@ -1,44 +1,262 @@
-//! The ranks of an `mpirun` launch (feature `mpi`; issue 26, docs/parallel.md).
+//! The ranks of an `mpirun` launch (feature `mpi`; issue 26, docs/parallel.md), and
+//! `tumble check-ranks`, which runs a case split across them and writes every particle's
+//! final state, so that launches on different rank counts can be compared byte for byte.
 //!
-//! With the feature, MPI is initialised before any command runs and finalised when the
-//! returned guard drops. A launch on more than one rank is refused until the spatial
-//! decomposition exists: N ranks would otherwise each run the whole case and write the same
-//! folder.
+//! With the feature, MPI is initialised (`MPI_THREAD_SERIALIZED`: a rank's collective calls
+//! come from one thread at a time, but not always the main one) before any command runs and
+//! finalised when the returned guard drops.
 
+use std::fmt::Write as _;
+use std::path::Path;
 use std::process::ExitCode;
+use tumble::parallel::{Communicator, Decomposed};
 
 /// Holds MPI initialised (nothing without the feature).
 pub struct Ranks {
     #[cfg(feature = "mpi")]
-    _universe: mpi::environment::Universe,
+    universe: mpi::environment::Universe,
 }
 
-/// Initialises MPI (with the feature) and checks the rank count.
+/// Initialises MPI (with the feature).
 pub fn start() -> Result<Ranks, ExitCode> {
     #[cfg(feature = "mpi")]
     {
-        use mpi::traits::Communicator;
-        let Some(universe) = mpi::initialize() else {
+        let Some((universe, level)) = mpi::initialize_with_threading(mpi::Threading::Serialized)
+        else {
             eprintln!("error: MPI was initialised before tumble started");
             return Err(ExitCode::from(1));
         };
-        let world = universe.world();
-        if world.size() > 1 {
-            if world.rank() == 0 {
+        if level < mpi::Threading::Serialized {
+            eprintln!(
+                "error: this MPI offers thread level {level:?}; tumble needs Serialized \
+                 (Open MPI offers it unless built without thread support)"
+            );
+            return Err(ExitCode::from(1));
+        }
+        Ok(Ranks { universe })
+    }
+    #[cfg(not(feature = "mpi"))]
+    Ok(Ranks {})
+}
+
+impl Ranks {
+    /// The number of ranks launched (1 without MPI).
+    pub fn size(&self) -> usize {
+        #[cfg(feature = "mpi")]
+        {
+            use mpi::traits::Communicator as _;
+            self.universe.world().size() as usize
+        }
+        #[cfg(not(feature = "mpi"))]
+        1
+    }
+
+    /// This process's rank (0 without MPI).
+    pub fn rank(&self) -> usize {
+        #[cfg(feature = "mpi")]
+        {
+            use mpi::traits::Communicator as _;
+            self.universe.world().rank() as usize
+        }
+        #[cfg(not(feature = "mpi"))]
+        0
+    }
+
+    /// Refuses a command that runs on one rank only when launched on several: N ranks would
+    /// each run the whole case and write the same folder.
+    pub fn refuse_many(&self, command: &str) -> Result<(), ExitCode> {
+        if self.size() > 1 {
+            if self.rank() == 0 {
                 eprintln!(
-                    "error: started on {} ranks, but this tumble runs a case on one rank only: \
-                     the spatial decomposition across ranks is not built yet (docs/parallel.md, \
-                     issue 26). Fix: run it with `mpirun -np 1`, or without mpirun, and use \
-                     --threads for the cores of a node",
-                    world.size()
+                    "error: started on {} ranks, but `tumble {command}` runs on one rank only: \
+                     the run loop's outputs from a decomposed run are not built yet \
+                     (docs/parallel.md, issue 26; `tumble check-ranks` runs a case on many). \
+                     Fix: run it with `mpirun -np 1`, or without mpirun, and use --threads for \
+                     the cores of a node",
+                    self.size()
                 );
             }
             return Err(ExitCode::from(2));
         }
-        Ok(Ranks {
-            _universe: universe,
-        })
+        Ok(())
     }
-    #[cfg(not(feature = "mpi"))]
-    Ok(Ranks {})
+
+    /// Runs `case` for `steps` steps split across the launched ranks and has rank 0 write
+    /// every particle's final state to `out` (see [`check_ranks`]).
+    pub fn check(&self, case: &Path, steps: u64, threads: usize, out: &Path) -> ExitCode {
+        #[cfg(feature = "mpi")]
+        {
+            let comm = MpiRanks {
+                world: self.universe.world(),
+            };
+            check_ranks(comm, case, steps, threads, out)
+        }
+        #[cfg(not(feature = "mpi"))]
+        check_ranks(tumble::parallel::Single, case, steps, threads, out)
+    }
+}
+
+/// `tumble check-ranks`: `case` run for `steps` steps on the ranks of `comm`, each with
+/// `threads` threads; rank 0 writes to `out`, in ascending id, every particle's position,
+/// velocity and angular velocity, then each wall's force and moment, every number in the
+/// shortest form that reads back to the same bits. The file is the same for any number of
+/// ranks and threads (docs/parallel.md).
+pub fn check_ranks<C: Communicator>(
+    comm: C,
+    case: &Path,
+    steps: u64,
+    threads: usize,
+    out: &Path,
+) -> ExitCode {
+    let mut scene = match tumble::config::load(case) {
+        Ok(s) => s,
+        Err(e) => {
+            eprint!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    scene.neighbor.sort_interval = Some(0);
+    let (rank, size) = (comm.rank(), comm.size());
+    let failed = |what: &str, e: &dyn std::fmt::Display| {
+        eprintln!("error: rank {rank}: {what}: {e}");
+        ExitCode::from(1)
+    };
+    let mut sim = match scene.simulation() {
+        Ok(s) => s,
+        Err(e) => return failed("building the simulation", &e),
+    };
+    if let Err(e) = sim.set_threads(threads) {
+        return failed("starting threads", &e);
+    }
+    let mut d = match Decomposed::new(sim, comm) {
+        Ok(d) => d,
+        Err(e) => return failed("splitting the case", &e),
+    };
+    for _ in 0..steps {
+        if let Err(e) = d.step() {
+            return failed("stepping", &e);
+        }
+    }
+    let (lines, comm) = (owned_lines(&d), d.communicator());
+    let mut outgoing = vec![Vec::new(); size];
+    outgoing[0] = lines.into_bytes();
+    let incoming = comm.all_to_all(outgoing);
+    if rank != 0 {
+        return ExitCode::SUCCESS;
+    }
+    let mut rows: Vec<(u64, String)> = incoming
+        .iter()
+        .flat_map(|b| {
+            String::from_utf8_lossy(b)
+                .into_owned()
+                .lines()
+                .map(String::from)
+                .collect::<Vec<_>>()
+        })
+        .filter_map(|l| Some((l.split(',').next()?.parse().ok()?, l)))
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    let mut text = String::from("id,x,y,z,vx,vy,vz,wx,wy,wz\n");
+    rows.iter().for_each(|(_, l)| {
+        text.push_str(l);
+        text.push('\n');
+    });
+    text.push_str("wall,fx,fy,fz,mx,my,mz\n");
+    for (w, l) in d.simulation().wall_loads().iter().enumerate() {
+        let (f, m) = (l.force, l.moment);
+        let _ = writeln!(text, "{w},{},{},{},{},{},{}", f.x, f.y, f.z, m.x, m.y, m.z);
+    }
+    if let Err(e) = std::fs::write(out, text) {
+        return failed(&format!("writing {}", out.display()), &e);
+    }
+    eprintln!(
+        "check-ranks: {} particles after {steps} steps on {size} rank(s) -> {}",
+        rows.len(),
+        out.display()
+    );
+    ExitCode::SUCCESS
+}
+
+/// One line per particle this rank owns: id, position, velocity, angular velocity.
+fn owned_lines<C: Communicator>(d: &Decomposed<C>) -> String {
+    let p = d.simulation().particles();
+    let mut text = String::new();
+    for i in (0..p.len()).filter(|&i| d.owns(i)) {
+        let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{},{},{},{}",
+            p.id[i], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z
+        );
+    }
+    text
+}
+
+/// The ranks of `MPI_COMM_WORLD`.
+#[cfg(feature = "mpi")]
+pub struct MpiRanks {
+    world: mpi::topology::SimpleCommunicator,
+}
+
+// SAFETY: MPI is initialised at MPI_THREAD_SERIALIZED (`start`), and a rank makes its
+// collective calls one at a time: the decomposed step calls them from whichever thread runs
+// the step, never from two at once.
+#[cfg(feature = "mpi")]
+unsafe impl Send for MpiRanks {}
+
+#[cfg(feature = "mpi")]
+impl Communicator for MpiRanks {
+    fn rank(&self) -> usize {
+        use mpi::traits::Communicator as _;
+        self.world.rank() as usize
+    }
+
+    fn size(&self) -> usize {
+        use mpi::traits::Communicator as _;
+        self.world.size() as usize
+    }
+
+    fn all_to_all(&self, outgoing: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        use mpi::Count;
+        use mpi::datatype::{Partition, PartitionMut};
+        use mpi::traits::CommunicatorCollectives as _;
+        let send_counts: Vec<Count> = outgoing.iter().map(|b| b.len() as Count).collect();
+        let mut recv_counts = vec![0 as Count; outgoing.len()];
+        self.world
+            .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
+        let offsets = |c: &[Count]| -> Vec<Count> {
+            c.iter()
+                .scan(0, |at, &n| {
+                    let here = *at;
+                    *at += n;
+                    Some(here)
+                })
+                .collect()
+        };
+        let (send_at, recv_at) = (offsets(&send_counts), offsets(&recv_counts));
+        // One byte more than counted in each buffer: two empty vectors share a dangling
+        // address, which MPI takes for a send buffer aliasing the receive one.
+        let mut send: Vec<u8> = outgoing.concat();
+        send.push(0);
+        let total: usize = recv_counts.iter().map(|&n| n as usize).sum();
+        let mut recv = vec![0u8; total + 1];
+        {
+            let s = Partition::new(&send[..], &send_counts[..], &send_at[..]);
+            let mut r = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_at[..]);
+            self.world.all_to_all_varcount_into(&s, &mut r);
+        }
+        recv_at
+            .iter()
+            .zip(&recv_counts)
+            .map(|(&at, &n)| recv[at as usize..(at + n) as usize].to_vec())
+            .collect()
+    }
+
+    fn sum_i64(&self, values: &mut [i64]) {
+        use mpi::collective::SystemOperation;
+        use mpi::traits::CommunicatorCollectives as _;
+        let send = values.to_vec();
+        self.world
+            .all_reduce_into(&send[..], values, SystemOperation::sum());
+    }
 }

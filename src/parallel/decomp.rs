@@ -195,6 +195,11 @@ impl<C: Communicator> Decomposed<C> {
         self.layout.owned[i]
     }
 
+    /// The ranks.
+    pub fn communicator(&self) -> &C {
+        &self.layout.comm
+    }
+
     /// The slabs.
     pub fn slabs(&self) -> &Slabs {
         &self.layout.slabs
