@@ -50,15 +50,29 @@ fn undivided(scene: &Scene, steps: usize) -> (States, Vec<[u64; 6]>) {
     (states, wall_bits(&sim))
 }
 
-/// The run on `ranks` ranks: the owned particles of all ranks, rank 0's wall loads (every
-/// rank's are the same), and the number of particles that changed owner along the way.
-fn divided(scene: &Scene, steps: usize, ranks: usize) -> (States, Vec<[u64; 6]>, usize) {
-    let results: Vec<(States, Vec<[u64; 6]>, usize)> = std::thread::scope(|s| {
+/// What a divided run ends with.
+struct Divided {
+    /// The owned particles of all ranks.
+    states: States,
+    /// Rank 0's wall loads (every rank's are the same).
+    walls: Vec<[u64; 6]>,
+    /// Particles that changed owner along the way.
+    moved: usize,
+    /// Rebalancings of the slabs, and the particles each rank owns at the end.
+    rebalances: u64,
+    counts: Vec<i64>,
+}
+
+/// The run on `ranks` ranks, rebalancing above `limit` (see `Decomposed::set_imbalance_limit`).
+fn divided_with(scene: &Scene, steps: usize, ranks: usize, limit: f64) -> Divided {
+    type Part = (States, Vec<[u64; 6]>, usize, u64, Vec<i64>);
+    let results: Vec<Part> = std::thread::scope(|s| {
         let handles: Vec<_> = ThreadRanks::group(ranks)
             .into_iter()
             .map(|comm| {
                 s.spawn(move || {
                     let mut d = Decomposed::new(scene.simulation().unwrap(), comm).unwrap();
+                    d.set_imbalance_limit(limit);
                     let owners = |d: &Decomposed<ThreadRanks>| -> Vec<u64> {
                         let sim = d.simulation();
                         (0..sim.particles().len())
@@ -77,7 +91,13 @@ fn divided(scene: &Scene, steps: usize, ranks: usize) -> (States, Vec<[u64; 6]>,
                         .filter(|&i| d.owns(i))
                         .map(|i| (sim.particles().id[i], bits(sim, i)))
                         .collect();
-                    (states, wall_bits(sim), left)
+                    (
+                        states,
+                        wall_bits(sim),
+                        left,
+                        d.rebalances(),
+                        d.owned_counts(),
+                    )
                 })
             })
             .collect();
@@ -85,17 +105,33 @@ fn divided(scene: &Scene, steps: usize, ranks: usize) -> (States, Vec<[u64; 6]>,
     });
     let mut all = States::new();
     let mut moved = 0;
-    for (states, walls, left) in &results {
+    for (states, walls, left, rebalances, counts) in &results {
         assert_eq!(
             walls, &results[0].1,
             "every rank holds the summed wall loads"
         );
+        assert_eq!((rebalances, counts), (&results[0].3, &results[0].4));
         for (id, s) in states {
             assert!(all.insert(*id, *s).is_none(), "particle {id} owned twice");
         }
         moved += left;
     }
-    (all, results[0].1.clone(), moved)
+    Divided {
+        states: all,
+        walls: results[0].1.clone(),
+        moved,
+        rebalances: results[0].3,
+        counts: results[0].4.clone(),
+    }
+}
+
+fn divided(scene: &Scene, steps: usize, ranks: usize) -> Divided {
+    divided_with(
+        scene,
+        steps,
+        ranks,
+        tumble::parallel::decomp::IMBALANCE_LIMIT,
+    )
 }
 
 /// Checks the run of `path` for `steps` steps on 1, 2 and 3 ranks against the undivided run,
@@ -105,7 +141,8 @@ fn same_bits_on_1_2_3_ranks(path: &str, steps: usize) -> [usize; 2] {
     let (reference, walls) = undivided(&scene, steps);
     let mut moved = [0; 2];
     for ranks in 1..=3 {
-        let (states, wall_loads, left) = divided(&scene, steps, ranks);
+        let d = divided(&scene, steps, ranks);
+        let (states, wall_loads, left) = (d.states, d.walls, d.moved);
         assert_eq!(states.len(), reference.len(), "{path}, {ranks} ranks");
         let differ = states
             .iter()
@@ -134,4 +171,33 @@ fn the_quickstart_drum_has_the_same_bits_on_1_2_and_3_ranks() {
 fn the_mesh_drum_has_the_same_bits_on_1_2_and_3_ranks() {
     // The settled bed of the paper's drum as meshes: lasting pair and triangle contacts.
     same_bits_on_1_2_3_ranks("cases/bench/xu2010-mesh-20rpm-settled.toml", 3000);
+}
+
+#[test]
+fn slabs_rebalance_as_the_beds_settle_and_the_bits_stay() {
+    // The quickstart's beads fill the drum at the start and settle into its lower part, so
+    // the count-balanced cuts of the start go out of balance.
+    let scene = scene("cases/quickstart.toml");
+    let steps = 20_000;
+    let (reference, _) = undivided(&scene, steps);
+    let fixed = divided_with(&scene, steps, 3, f64::INFINITY);
+    let balanced = divided_with(&scene, steps, 3, 0.1);
+    let imbalance = |c: &[i64]| {
+        let mean = c.iter().sum::<i64>() as f64 / c.len() as f64;
+        *c.iter().max().unwrap() as f64 / mean - 1.0
+    };
+    eprintln!(
+        "fixed cuts: owned {:?}; rebalanced {} times: owned {:?}",
+        fixed.counts, balanced.rebalances, balanced.counts
+    );
+    assert_eq!(fixed.rebalances, 0);
+    assert!(
+        imbalance(&fixed.counts) > 0.1,
+        "the bed must shift: {:?}",
+        fixed.counts
+    );
+    assert!(balanced.rebalances >= 1);
+    assert!(imbalance(&balanced.counts) < imbalance(&fixed.counts));
+    assert_eq!(balanced.states, reference, "rebalancing changes no bit");
+    assert_eq!(fixed.states, reference);
 }

@@ -27,7 +27,11 @@ impl Slabs {
     /// `ranks` slabs along `axis` holding equal numbers of the particles at `positions`
     /// (boundaries at the count quantiles).
     pub fn balanced(positions: &[Vec3], axis: usize, ranks: usize) -> Self {
-        let mut x: Vec<f64> = positions.iter().map(|p| p[axis]).collect();
+        Self::at_quantiles(positions.iter().map(|p| p[axis]).collect(), axis, ranks)
+    }
+
+    /// `ranks` slabs along `axis` holding equal numbers of the coordinates `x` (in any order).
+    pub fn at_quantiles(mut x: Vec<f64>, axis: usize, ranks: usize) -> Self {
         x.sort_by(f64::total_cmp);
         let cuts = (1..ranks)
             .map(|r| x.get(r * x.len() / ranks).copied().unwrap_or(0.0))
@@ -137,7 +141,15 @@ struct Layout<C> {
     send: Vec<Vec<u32>>,
     /// Per rank: the local slots of the ghosts it owns, ascending.
     recv: Vec<Vec<u32>>,
+    /// A rebuild moves the cuts to the count quantiles when the most loaded rank owns more
+    /// than the mean by this fraction.
+    imbalance_limit: f64,
+    /// Rebalancings so far.
+    rebalances: u64,
 }
+
+/// The default of [`Decomposed::set_imbalance_limit`]: a tenth over the mean.
+pub const IMBALANCE_LIMIT: f64 = 0.1;
 
 /// A simulation on one rank of a slab decomposition.
 pub struct Decomposed<C: Communicator> {
@@ -177,6 +189,8 @@ impl<C: Communicator> Decomposed<C> {
             owned: Vec::new(),
             send: Vec::new(),
             recv: Vec::new(),
+            imbalance_limit: IMBALANCE_LIMIT,
+            rebalances: 0,
         };
         // Every rank holds every particle: each keeps its own share, as if it had owned all.
         let me = layout.comm.rank();
@@ -193,6 +207,22 @@ impl<C: Communicator> Decomposed<C> {
     /// Whether the particle in local slot `i` is owned by this rank.
     pub fn owns(&self, i: usize) -> bool {
         self.layout.owned[i]
+    }
+
+    /// Sets the imbalance above which a rebuild rebalances the slabs (see
+    /// [`IMBALANCE_LIMIT`]); infinity never rebalances.
+    pub fn set_imbalance_limit(&mut self, limit: f64) {
+        self.layout.imbalance_limit = limit;
+    }
+
+    /// The slabs' rebalancings so far.
+    pub fn rebalances(&self) -> u64 {
+        self.layout.rebalances
+    }
+
+    /// The number of particles each rank owns (a collective call).
+    pub fn owned_counts(&self) -> Vec<i64> {
+        self.layout.owned_counts()
     }
 
     /// The ranks.
@@ -242,6 +272,7 @@ impl<C: Communicator> Layout<C> {
         let mut rebuild = [sim.needs_rebuild() as i64];
         self.comm.sum_i64(&mut rebuild);
         if rebuild[0] > 0 {
+            self.rebalance_if_needed(sim);
             let owned = self.owned.clone();
             let parcels = (0..self.comm.size())
                 .map(|r| postcard::to_stdvec(&self.parcel_for(sim, r, &owned)))
@@ -256,6 +287,47 @@ impl<C: Communicator> Layout<C> {
             self.install(sim, parcels)?;
         }
         Ok(())
+    }
+
+    /// The number of particles each rank owns.
+    fn owned_counts(&self) -> Vec<i64> {
+        let mut counts = vec![0i64; self.comm.size()];
+        counts[self.comm.rank()] = self.owned.iter().filter(|&&o| o).count() as i64;
+        self.comm.sum_i64(&mut counts);
+        counts
+    }
+
+    /// Moves the cuts to the owned particles' count quantiles when the most loaded rank owns
+    /// more than the mean by the limit. Every rank gets every owned particle's coordinate
+    /// along the axis and cuts the same sorted list, so all agree on the new slabs; the
+    /// exchange that follows moves the particles. Which rank owns a particle changes no bit
+    /// of the run, so neither does when this happens.
+    fn rebalance_if_needed(&mut self, sim: &Simulation) {
+        let counts = self.owned_counts();
+        let total: i64 = counts.iter().sum();
+        let most = counts.iter().copied().max().unwrap_or(0);
+        let mean = total as f64 / counts.len() as f64;
+        if (most as f64) <= mean * (1.0 + self.imbalance_limit) {
+            return;
+        }
+        let p = sim.particles();
+        let axis = self.slabs.axis;
+        let mine: Vec<u8> = (0..p.len())
+            .filter(|&i| self.owned[i])
+            .flat_map(|i| p.position[i][axis].to_le_bytes())
+            .collect();
+        let all = self.comm.all_to_all(vec![mine; self.comm.size()]);
+        let x = all
+            .iter()
+            .flat_map(|b| b.chunks_exact(8))
+            .map(|b| {
+                let mut w = [0u8; 8];
+                w.copy_from_slice(b);
+                f64::from_le_bytes(w)
+            })
+            .collect();
+        self.slabs = Slabs::at_quantiles(x, axis, self.comm.size());
+        self.rebalances += 1;
     }
 
     /// Sends the owned particles' positions, velocities and spins to the ranks where they are
