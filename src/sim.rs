@@ -320,6 +320,17 @@ impl Simulation {
         self.kernel.exact_wall_loads()
     }
 
+    /// Takes `other`'s step, time, force state, contact statistics and wall loads (a
+    /// decomposed run's rank, for the whole run's checkpoint).
+    pub(crate) fn adopt_clock(&mut self, other: &Simulation) {
+        self.step = other.step;
+        self.time = other.time;
+        self.forces_current = other.forces_current;
+        self.stats = other.stats;
+        self.wall_loads = other.wall_loads.clone();
+        self.set_wall_time(self.time);
+    }
+
     /// Replaces the wall loads of the last evaluation (by their sum over the ranks).
     pub fn set_wall_loads(&mut self, loads: &[WallLoad]) {
         self.wall_loads.copy_from_slice(loads);

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use tumble::parallel::{Decomposed, ThreadRanks};
+use tumble::parallel::{Communicator, Decomposed, ThreadRanks};
 use tumble::scene::Scene;
 use tumble::sim::Simulation;
 
@@ -200,4 +200,71 @@ fn slabs_rebalance_as_the_beds_settle_and_the_bits_stay() {
     assert!(imbalance(&balanced.counts) < imbalance(&fixed.counts));
     assert_eq!(balanced.states, reference, "rebalancing changes no bit");
     assert_eq!(fixed.states, reference);
+}
+
+#[test]
+fn a_checkpoint_written_on_3_ranks_resumes_on_2_and_undivided_with_the_same_bits() {
+    let scene = scene("cases/quickstart.toml");
+    let (before, after) = (10_000, 10_000);
+    let (reference, walls) = undivided(&scene, before + after);
+    // Written on 3 ranks, gathered to rank 0, through its bytes.
+    let states: Vec<Option<Vec<u8>>> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadRanks::group(3)
+            .into_iter()
+            .map(|comm| {
+                let scene = &scene;
+                s.spawn(move || {
+                    let rank = comm.rank();
+                    let mut d = Decomposed::new(scene.simulation().unwrap(), comm).unwrap();
+                    (0..before).for_each(|_| d.step().unwrap());
+                    let template = (rank == 0).then(|| scene.simulation().unwrap());
+                    let state = d.checkpoint(template).unwrap();
+                    state.map(|s| postcard::to_stdvec(&s).unwrap())
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert!(
+        states[1..].iter().all(Option::is_none),
+        "only rank 0 holds the state"
+    );
+    let bytes = states[0].clone().expect("rank 0 holds the state");
+    let state: tumble::sim::SimulationState = postcard::from_bytes(&bytes).unwrap();
+    // Resumed undivided.
+    let mut sim = scene.simulation().unwrap();
+    sim.set_exact_wall_loads(true);
+    sim.restore_state(state.clone()).unwrap();
+    (0..after).for_each(|_| sim.step());
+    let resumed: States = (0..sim.particles().len())
+        .map(|i| (sim.particles().id[i], bits(&sim, i)))
+        .collect();
+    assert_eq!(resumed, reference, "resumed undivided");
+    assert_eq!(wall_bits(&sim), walls, "resumed undivided: wall loads");
+    // Resumed on 2 ranks.
+    let parts: Vec<(States, Vec<[u64; 6]>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadRanks::group(2)
+            .into_iter()
+            .map(|comm| {
+                let (scene, state) = (&scene, state.clone());
+                s.spawn(move || {
+                    let mut sim = scene.simulation().unwrap();
+                    sim.restore_state(state).unwrap();
+                    let mut d = Decomposed::new(sim, comm).unwrap();
+                    (0..after).for_each(|_| d.step().unwrap());
+                    let sim = d.simulation();
+                    let states = (0..sim.particles().len())
+                        .filter(|&i| d.owns(i))
+                        .map(|i| (sim.particles().id[i], bits(sim, i)))
+                        .collect::<States>();
+                    (states, wall_bits(sim))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut on_two = States::new();
+    parts.iter().for_each(|(s, _)| on_two.extend(s.clone()));
+    assert_eq!(on_two, reference, "resumed on 2 ranks");
+    assert_eq!(parts[0].1, walls, "resumed on 2 ranks: wall loads");
 }

@@ -194,8 +194,8 @@ impl<C: Communicator> Decomposed<C> {
         };
         // Every rank holds every particle: each keeps its own share, as if it had owned all.
         let me = layout.comm.rank();
-        let parcel = layout.parcel_for(&sim, me, &vec![true; sim.particles().len()]);
-        layout.install(&mut sim, vec![parcel])?;
+        let mut parcels = layout.parcels(&sim, &vec![true; sim.particles().len()]);
+        layout.install(&mut sim, vec![parcels.swap_remove(me)])?;
         Ok(Self { sim, layout })
     }
 
@@ -223,6 +223,42 @@ impl<C: Communicator> Decomposed<C> {
     /// The number of particles each rank owns (a collective call).
     pub fn owned_counts(&self) -> Vec<i64> {
         self.layout.owned_counts()
+    }
+
+    /// The whole run's state, on rank 0 (a collective call; `None` on the other ranks): every
+    /// rank sends its owned particles and their contacts to rank 0, which installs them into
+    /// `template` (a simulation of the same scene, on rank 0 only) and saves that. The state
+    /// is an ordinary checkpoint: it resumes undivided or on any number of ranks (restore it
+    /// into each rank's simulation, then [`Decomposed::new`]), with the same bits.
+    pub fn checkpoint(
+        &self,
+        template: Option<Simulation>,
+    ) -> Result<Option<crate::sim::SimulationState>, DecompError> {
+        let layout = &self.layout;
+        let owned = &layout.owned;
+        let all = self.sim.export_contacts();
+        let mine = parcel(self.sim.particles(), &all, owned, |_| true, |i| owned[i]);
+        let bytes = postcard::to_stdvec(&mine).map_err(|e| layout.error(e.to_string()))?;
+        let mut outgoing = vec![Vec::new(); layout.comm.size()];
+        outgoing[0] = bytes;
+        let incoming = layout.comm.all_to_all(outgoing);
+        if layout.comm.rank() != 0 {
+            return Ok(None);
+        }
+        let Some(mut whole) = template else {
+            return Err(layout.error("rank 0 needs a simulation of the scene to checkpoint into"));
+        };
+        let parcels = incoming
+            .iter()
+            .map(|b| postcard::from_bytes::<Parcel>(b))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| layout.error(format!("a parcel from another rank: {e}")))?;
+        let (particles, contacts) = merge(parcels).map_err(|e| layout.error(e))?;
+        whole
+            .install_particles(particles, Vec::new(), &contacts)
+            .map_err(|e| layout.error(e))?;
+        whole.adopt_clock(&self.sim);
+        Ok(Some(whole.save_state()))
     }
 
     /// The ranks.
@@ -274,8 +310,10 @@ impl<C: Communicator> Layout<C> {
         if rebuild[0] > 0 {
             self.rebalance_if_needed(sim);
             let owned = self.owned.clone();
-            let parcels = (0..self.comm.size())
-                .map(|r| postcard::to_stdvec(&self.parcel_for(sim, r, &owned)))
+            let parcels = self
+                .parcels(sim, &owned)
+                .iter()
+                .map(postcard::to_stdvec)
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(|e| self.error(e.to_string()))?;
             let incoming = self.comm.all_to_all(parcels);
@@ -381,73 +419,27 @@ impl<C: Communicator> Layout<C> {
         Ok(())
     }
 
-    /// What rank `r` needs from this one, whose particles marked in `authority` it owns
-    /// (every particle at the start): those of them that belong on `r`, the histories of the
-    /// pairs that `r` will hold with one of their particles owned there, and the wall contacts
-    /// of the particles that `r` will own.
-    fn parcel_for(&self, sim: &Simulation, r: usize, authority: &[bool]) -> Parcel {
+    /// What each rank needs from this one, whose particles marked in `authority` it owns
+    /// (every particle at the start): those of them that belong there, the histories of the
+    /// pairs it will hold with one of their particles owned there, and the wall contacts of
+    /// the particles it will own.
+    fn parcels(&self, sim: &Simulation, authority: &[bool]) -> Vec<Parcel> {
         let p = sim.particles();
-        let (slabs, reach) = (&self.slabs, self.reach);
-        let here = |i: usize| slabs.present(p.position[i], r, reach);
-        let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
-        let particles = (0..p.len())
-            .filter(|&i| authority[i] && here(i))
-            .map(|i| Record::of(p, i))
-            .collect();
         let all = sim.export_contacts();
-        let slot: BTreeMap<u64, usize> = p.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
-        let pair_goes = |a: u64, b: u64| {
-            let (i, j) = (slot[&a], slot[&b]);
-            (authority[i] || authority[j])
-                && here(i)
-                && here(j)
-                && (owned_there(i) || owned_there(j))
-        };
-        let contacts = PortableContacts {
-            pairs: all
-                .pairs
-                .into_iter()
-                .filter(|(a, b, _)| pair_goes(*a, *b))
-                .collect(),
-            touching: all
-                .touching
-                .into_iter()
-                .filter(|&(a, b)| pair_goes(a, b))
-                .collect(),
-            walls: all
-                .walls
-                .into_iter()
-                .filter(|(a, _)| authority[slot[a]] && owned_there(slot[a]))
-                .collect(),
-        };
-        Parcel {
-            particles,
-            contacts,
-        }
+        let (slabs, reach) = (&self.slabs, self.reach);
+        (0..self.comm.size())
+            .map(|r| {
+                let here = |i: usize| slabs.present(p.position[i], r, reach);
+                let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
+                parcel(p, &all, authority, here, owned_there)
+            })
+            .collect()
     }
 
     /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
     /// and works out who sends which ghosts to whom until the next rebuild.
     fn install(&mut self, sim: &mut Simulation, parcels: Vec<Parcel>) -> Result<(), DecompError> {
-        let mut records: Vec<Record> = Vec::new();
-        let mut pairs = BTreeMap::new();
-        let mut touching = BTreeSet::new();
-        let mut walls = Vec::new();
-        for parcel in parcels {
-            records.extend(parcel.particles);
-            // A pair's history can come from both of its particles' owners: the same bits.
-            for (a, b, h) in parcel.contacts.pairs {
-                pairs.insert((a, b), h);
-            }
-            touching.extend(parcel.contacts.touching);
-            walls.extend(parcel.contacts.walls);
-        }
-        records.sort_by_key(|r| r.id);
-        if records.windows(2).any(|w| w[0].id == w[1].id) {
-            return Err(self.error("a particle arrived twice"));
-        }
-        let mut particles = Particles::default();
-        records.iter().for_each(|r| r.push_to(&mut particles));
+        let (particles, contacts) = merge(parcels).map_err(|e| self.error(e))?;
         let me = self.comm.rank();
         let owner: Vec<usize> = particles
             .position
@@ -468,13 +460,85 @@ impl<C: Communicator> Layout<C> {
                 self.recv[o].push(i as u32);
             }
         }
-        let contacts = PortableContacts {
-            pairs: pairs.into_iter().map(|((a, b), h)| (a, b, h)).collect(),
-            touching: touching.into_iter().collect(),
-            walls,
-        };
         let ghost = self.owned.iter().map(|&o| !o).collect();
         sim.install_particles(particles, ghost, &contacts)
             .map_err(|e| self.error(e))
+    }
+}
+
+/// The particles of `parcels` in ascending id, and their contacts (a pair's history can come
+/// from both of its particles' owners, with the same bits: kept once).
+fn merge(parcels: Vec<Parcel>) -> Result<(Particles, PortableContacts), String> {
+    let mut records: Vec<Record> = Vec::new();
+    let mut pairs = BTreeMap::new();
+    let mut touching = BTreeSet::new();
+    let mut walls = Vec::new();
+    for parcel in parcels {
+        records.extend(parcel.particles);
+        for (a, b, h) in parcel.contacts.pairs {
+            pairs.insert((a, b), h);
+        }
+        touching.extend(parcel.contacts.touching);
+        walls.extend(parcel.contacts.walls);
+    }
+    records.sort_by_key(|r| r.id);
+    if let Some(w) = records.windows(2).find(|w| w[0].id == w[1].id) {
+        return Err(format!("particle {} arrived twice", w[0].id));
+    }
+    let mut particles = Particles::default();
+    records.iter().for_each(|r| r.push_to(&mut particles));
+    let contacts = PortableContacts {
+        pairs: pairs.into_iter().map(|((a, b), h)| (a, b, h)).collect(),
+        touching: touching.into_iter().collect(),
+        walls,
+    };
+    Ok((particles, contacts))
+}
+
+/// From particles `p` (in ascending id) and their contacts `all`, of which this rank owns
+/// those marked in `authority`: for a destination where `here(slot)` particles belong and
+/// `owned_there(slot)` ones are owned, its own particles that belong there, the histories of
+/// the pairs it will hold with one particle owned there (known here when this rank owns one
+/// of them), and the wall contacts of this rank's particles that it will own.
+fn parcel(
+    p: &Particles,
+    all: &PortableContacts,
+    authority: &[bool],
+    here: impl Fn(usize) -> bool,
+    owned_there: impl Fn(usize) -> bool,
+) -> Parcel {
+    let slot = |id: u64| p.id.binary_search(&id).ok();
+    let pair_goes = |a: u64, b: u64| {
+        let (Some(i), Some(j)) = (slot(a), slot(b)) else {
+            return false;
+        };
+        (authority[i] || authority[j]) && here(i) && here(j) && (owned_there(i) || owned_there(j))
+    };
+    let wall_goes = |a: u64| slot(a).is_some_and(|i| authority[i] && owned_there(i));
+    Parcel {
+        particles: (0..p.len())
+            .filter(|&i| authority[i] && here(i))
+            .map(|i| Record::of(p, i))
+            .collect(),
+        contacts: PortableContacts {
+            pairs: all
+                .pairs
+                .iter()
+                .filter(|(a, b, _)| pair_goes(*a, *b))
+                .cloned()
+                .collect(),
+            touching: all
+                .touching
+                .iter()
+                .copied()
+                .filter(|&(a, b)| pair_goes(a, b))
+                .collect(),
+            walls: all
+                .walls
+                .iter()
+                .filter(|(a, _)| wall_goes(*a))
+                .cloned()
+                .collect(),
+        },
     }
 }
