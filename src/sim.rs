@@ -106,6 +106,18 @@ pub struct Simulation {
     /// Threads to run on when the system is large enough (`None`: one).
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     times: Option<PhaseTimes>,
+    /// A decomposed run's contact records, gathered from the ranks into this simulation
+    /// (its rank 0 mirror, [`Simulation::mirror`]); they replace the kernel's.
+    gathered: Option<Box<GatheredContacts>>,
+}
+
+/// The contact records of a decomposed run's last force evaluation, gathered from the ranks
+/// and indexed by the mirror's storage slots, in the order one undivided simulation lists them.
+#[derive(Clone, Debug, Default)]
+pub struct GatheredContacts {
+    pub pairs: Vec<ContactRecord>,
+    pub walls: Vec<WallContactRecord>,
+    pub impacts: Vec<PairImpact>,
 }
 
 /// Below this many particles the chunks run on one thread: the work per step is too small to
@@ -134,6 +146,7 @@ impl Simulation {
             rotation,
             pool: None,
             times: None,
+            gathered: None,
         };
         sim.set_wall_time(0.0);
         sim
@@ -260,6 +273,17 @@ impl Simulation {
     /// next, and when that evaluation kept no records ([`Simulation::set_contact_records`]). With velocity Verlet the forces belong to the current positions; with the Euler
     /// integrators to the positions at the start of the last step.
     pub fn contacts(&self) -> Option<Vec<ContactRecord>> {
+        if let Some(g) = &self.gathered {
+            let walls = g.walls.iter().map(|c| ContactRecord {
+                particle: c.particle,
+                partner: crate::contact::kernel::Partner::Wall {
+                    wall: c.wall,
+                    point: self.walls[c.wall].pose().to_world(c.body_point),
+                },
+                force: c.force,
+            });
+            return Some(g.pairs.iter().copied().chain(walls).collect());
+        }
         self.kernel.contacts(&self.neighbors, &self.walls)
     }
 
@@ -307,6 +331,7 @@ impl Simulation {
         contacts: &crate::contact::kernel::PortableContacts,
     ) -> Result<(), String> {
         self.particles = particles;
+        self.gathered = None;
         self.neighbors
             .build(&self.particles.position, &self.particles.radius);
         self.kernel.set_ghosts(ghost);
@@ -331,6 +356,23 @@ impl Simulation {
         self.set_wall_time(self.time);
     }
 
+    /// Makes this simulation the mirror of a decomposed run at its current step, for the
+    /// observers on rank 0: the gathered `particles` (in ascending id), the run's contact
+    /// counts, step, time and wall loads taken from `rank` (one rank's simulation, whose wall
+    /// loads are already summed over the ranks), and the gathered contact records, if any.
+    pub fn mirror(
+        &mut self,
+        particles: Particles,
+        stats: ContactStats,
+        rank: &Simulation,
+        contacts: Option<GatheredContacts>,
+    ) {
+        self.particles = particles;
+        self.adopt_clock(rank);
+        self.stats = stats;
+        self.gathered = contacts.map(Box::new);
+    }
+
     /// Replaces the wall loads of the last evaluation (by their sum over the ranks).
     pub fn set_wall_loads(&mut self, loads: &[WallLoad]) {
         self.wall_loads.copy_from_slice(loads);
@@ -346,6 +388,10 @@ impl Simulation {
     /// Calls `f` with every particle-wall contact of the last force evaluation; false when
     /// there is none to report (as for [`Simulation::contacts`]).
     pub fn wall_contacts(&self, mut f: impl FnMut(&WallContactRecord)) -> bool {
+        if let Some(g) = &self.gathered {
+            g.walls.iter().for_each(f);
+            return true;
+        }
         self.kernel.wall_contacts(&mut f)
     }
 
@@ -354,6 +400,10 @@ impl Simulation {
     /// report (as for [`Simulation::contacts`]). Contacts of a run's first evaluation do not
     /// count as begun.
     pub fn pair_impacts(&self, mut f: impl FnMut(&PairImpact)) -> bool {
+        if let Some(g) = &self.gathered {
+            g.impacts.iter().for_each(f);
+            return true;
+        }
         self.kernel.pair_impacts(&mut f)
     }
 

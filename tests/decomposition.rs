@@ -268,3 +268,62 @@ fn a_checkpoint_written_on_3_ranks_resumes_on_2_and_undivided_with_the_same_bits
     assert_eq!(on_two, reference, "resumed on 2 ranks");
     assert_eq!(parts[0].1, walls, "resumed on 2 ranks: wall loads");
 }
+
+#[test]
+fn rank_0_gathers_the_contacts_and_counts_of_one_undivided_simulation() {
+    let scene = scene("cases/quickstart.toml");
+    let steps = 15_000;
+    let mut sim = scene.simulation().unwrap();
+    sim.set_exact_wall_loads(true);
+    for step in 1..=steps {
+        sim.set_contact_records(step == steps);
+        sim.step();
+    }
+    let contacts = sim.contacts().unwrap();
+    let mut walls = Vec::new();
+    sim.wall_contacts(|c| walls.push(*c));
+    let mut impacts = Vec::new();
+    sim.pair_impacts(|c| impacts.push(*c));
+    assert!(
+        contacts.len() > 200 && !walls.is_empty() && !impacts.is_empty(),
+        "a bed with contacts: {} contacts, {} on walls, {} impacts",
+        contacts.len(),
+        walls.len(),
+        impacts.len()
+    );
+    for ranks in [2, 3] {
+        let gathered = std::thread::scope(|s| {
+            let handles: Vec<_> = ThreadRanks::group(ranks)
+                .into_iter()
+                .map(|comm| {
+                    let scene = &scene;
+                    s.spawn(move || {
+                        let mut d = Decomposed::new(scene.simulation().unwrap(), comm).unwrap();
+                        for step in 1..=steps {
+                            d.set_contact_records(step == steps);
+                            d.step().unwrap();
+                        }
+                        d.gather(true).unwrap()
+                    })
+                })
+                .collect();
+            let mut all: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+            assert!(all[1..].iter().all(Option::is_none));
+            all.swap_remove(0).unwrap()
+        });
+        assert_eq!(gathered.particles.id, sim.particles().id, "{ranks} ranks");
+        assert_eq!(gathered.particles.position, sim.particles().position);
+        assert_eq!(gathered.particles.force, sim.particles().force);
+        assert_eq!(gathered.stats, sim.contact_stats(), "{ranks} ranks: counts");
+        let g = gathered.contacts.unwrap();
+        let mut mirror = scene.simulation().unwrap();
+        mirror.mirror(gathered.particles, gathered.stats, &sim, Some(g.clone()));
+        assert_eq!(
+            mirror.contacts().unwrap(),
+            contacts,
+            "{ranks} ranks: contacts"
+        );
+        assert_eq!(g.walls, walls, "{ranks} ranks: wall contacts");
+        assert_eq!(g.impacts, impacts, "{ranks} ranks: impacts");
+    }
+}

@@ -70,7 +70,7 @@ pub struct StoredDisplacement {
 }
 
 /// Which body a contact of a [`ContactRecord`] joins its particle to.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Partner {
     /// Another particle (storage index).
     Particle(usize),
@@ -79,7 +79,7 @@ pub enum Partner {
 }
 
 /// One contact of the last force evaluation, for outputs (contact networks, coordination).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactRecord {
     /// Storage index of the particle.
     pub particle: usize,
@@ -90,7 +90,7 @@ pub struct ContactRecord {
 }
 
 /// One particle-wall contact of the last force evaluation, for outputs (liner loads).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallContactRecord {
     /// Storage index of the particle.
     pub particle: usize,
@@ -113,7 +113,7 @@ pub struct WallContactRecord {
 
 /// A particle-particle contact that began at the last force evaluation (the pair was apart at
 /// the evaluation before), for outputs (collision-energy spectra).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairImpact {
     /// Storage indices of the pair's two particles.
     pub particle: usize,

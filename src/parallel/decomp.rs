@@ -10,9 +10,11 @@
 
 use super::comm::{Communicator, sum_loads};
 use crate::Vec3;
-use crate::contact::kernel::PortableContacts;
+use crate::contact::kernel::{
+    ContactRecord, ContactStats, PairImpact, Partner, PortableContacts, WallContactRecord,
+};
 use crate::particles::Particles;
-use crate::sim::Simulation;
+use crate::sim::{GatheredContacts, Simulation};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Slabs along one axis: rank `r` owns `cuts[r-1] <= x < cuts[r]` (the first and last slab
@@ -204,6 +206,12 @@ impl<C: Communicator> Decomposed<C> {
         &self.sim
     }
 
+    /// Whether the force evaluations to come keep contact records (see
+    /// [`Simulation::set_contact_records`]), for [`Decomposed::gather`].
+    pub fn set_contact_records(&mut self, on: bool) {
+        self.sim.set_contact_records(on);
+    }
+
     /// Whether the particle in local slot `i` is owned by this rank.
     pub fn owns(&self, i: usize) -> bool {
         self.layout.owned[i]
@@ -259,6 +267,58 @@ impl<C: Communicator> Decomposed<C> {
             .map_err(|e| layout.error(e))?;
         whole.adopt_clock(&self.sim);
         Ok(Some(whole.save_state()))
+    }
+
+    /// The whole run's particles (in ascending id), contact counts and, with `records`, its
+    /// contact records, gathered to rank 0 (a collective call; `None` on the other ranks).
+    /// Pairs count on the rank owning their first particle; ghosts have no wall contacts.
+    pub fn gather(&self, records: bool) -> Result<Option<Gathered>, DecompError> {
+        let layout = &self.layout;
+        let sim = &self.sim;
+        let (p, owned) = (sim.particles(), &layout.owned);
+        let id = |i: usize| p.id[i];
+        let touching = sim.export_contacts().touching;
+        let pairs_here = touching
+            .iter()
+            .filter(|(a, _)| p.id.binary_search(a).is_ok_and(|i| owned[i]))
+            .count();
+        let mut mine = Report {
+            particles: (0..p.len())
+                .filter(|&i| owned[i])
+                .map(|i| Record::of(p, i))
+                .collect(),
+            counts: [pairs_here, sim.contact_stats().particle_wall],
+            max_overlap: sim.contact_stats().max_overlap_ratio,
+            ..Report::default()
+        };
+        if records {
+            for c in sim.contacts().unwrap_or_default() {
+                if let Partner::Particle(j) = c.partner
+                    && owned[c.particle]
+                {
+                    mine.pairs.push((id(c.particle), id(j), c));
+                }
+            }
+            sim.wall_contacts(|c| mine.walls.push((id(c.particle), *c)));
+            sim.pair_impacts(|c| {
+                if owned[c.particle] {
+                    mine.impacts.push((id(c.particle), id(c.partner), *c));
+                }
+            });
+        }
+        let bytes = postcard::to_stdvec(&mine).map_err(|e| layout.error(e.to_string()))?;
+        let mut outgoing = vec![Vec::new(); layout.comm.size()];
+        outgoing[0] = bytes;
+        let incoming = layout.comm.all_to_all(outgoing);
+        if layout.comm.rank() != 0 {
+            return Ok(None);
+        }
+        let reports = incoming
+            .iter()
+            .map(|b| postcard::from_bytes::<Report>(b))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| layout.error(format!("a report from another rank: {e}")))?;
+        Ok(Some(Gathered::of(reports, records)))
     }
 
     /// The ranks.
@@ -540,5 +600,85 @@ fn parcel(
                 .cloned()
                 .collect(),
         },
+    }
+}
+
+/// What a rank reports to rank 0 for the observers ([`Decomposed::gather`]): its owned
+/// particles, its share of the contact counts (pairs, walls), its largest overlap, and its
+/// contact records keyed by particle ids.
+#[derive(Default, serde::Serialize, serde::Deserialize)]
+struct Report {
+    particles: Vec<Record>,
+    counts: [usize; 2],
+    max_overlap: f64,
+    pairs: Vec<(u64, u64, ContactRecord)>,
+    walls: Vec<(u64, WallContactRecord)>,
+    impacts: Vec<(u64, u64, PairImpact)>,
+}
+
+/// The whole run as rank 0 gathered it ([`Decomposed::gather`]), in ascending id.
+pub struct Gathered {
+    pub particles: Particles,
+    pub stats: ContactStats,
+    /// The contact records, indexed by the gathered particles' slots, in the order of one
+    /// undivided simulation: pairs by (first, second) particle, then wall contacts by
+    /// particle, each particle's in their order.
+    pub contacts: Option<GatheredContacts>,
+}
+
+impl Gathered {
+    fn of(reports: Vec<Report>, records: bool) -> Self {
+        let mut stats = ContactStats::default();
+        let mut records_in = Vec::new();
+        let mut pairs = Vec::new();
+        let mut walls = Vec::new();
+        let mut impacts = Vec::new();
+        for r in reports {
+            stats.particle_particle += r.counts[0];
+            stats.particle_wall += r.counts[1];
+            stats.max_overlap_ratio = stats.max_overlap_ratio.max(r.max_overlap);
+            records_in.extend(r.particles);
+            pairs.extend(r.pairs);
+            walls.extend(r.walls);
+            impacts.extend(r.impacts);
+        }
+        records_in.sort_by_key(|r| r.id);
+        let mut particles = Particles::default();
+        records_in.iter().for_each(|r| r.push_to(&mut particles));
+        let ids = &particles.id;
+        let slot = |id: u64| ids.binary_search(&id).unwrap_or(0);
+        pairs.sort_by_key(|&(a, b, _)| (a, b));
+        walls.sort_by_key(|&(a, _)| a); // stable: each particle's contacts keep their order
+        impacts.sort_by_key(|&(a, b, _)| (a, b));
+        let contacts = records.then(|| GatheredContacts {
+            pairs: pairs
+                .into_iter()
+                .map(|(a, b, c)| ContactRecord {
+                    particle: slot(a),
+                    partner: Partner::Particle(slot(b)),
+                    ..c
+                })
+                .collect(),
+            walls: walls
+                .into_iter()
+                .map(|(a, c)| WallContactRecord {
+                    particle: slot(a),
+                    ..c
+                })
+                .collect(),
+            impacts: impacts
+                .into_iter()
+                .map(|(a, b, c)| PairImpact {
+                    particle: slot(a),
+                    partner: slot(b),
+                    ..c
+                })
+                .collect(),
+        });
+        Self {
+            particles,
+            stats,
+            contacts,
+        }
     }
 }
