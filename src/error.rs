@@ -65,6 +65,8 @@ pub enum RunError {
     Model(#[from] crate::contact::select::BuildError),
     #[error("the wear campaign cannot go on: {0}")]
     Campaign(String),
+    #[error("the run across ranks cannot go on: {0}")]
+    Ranks(String),
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,

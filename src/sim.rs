@@ -345,6 +345,13 @@ impl Simulation {
         self.kernel.exact_wall_loads()
     }
 
+    /// Takes `other`'s step and time (a decomposed run's mirror between gathers).
+    pub fn set_clock_from(&mut self, other: &Simulation) {
+        self.step = other.step;
+        self.time = other.time;
+        self.set_wall_time(self.time);
+    }
+
     /// Takes `other`'s step, time, force state, contact statistics and wall loads (a
     /// decomposed run's rank, for the whole run's checkpoint).
     pub(crate) fn adopt_clock(&mut self, other: &Simulation) {

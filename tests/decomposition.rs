@@ -217,8 +217,8 @@ fn a_checkpoint_written_on_3_ranks_resumes_on_2_and_undivided_with_the_same_bits
                     let rank = comm.rank();
                     let mut d = Decomposed::new(scene.simulation().unwrap(), comm).unwrap();
                     (0..before).for_each(|_| d.step().unwrap());
-                    let template = (rank == 0).then(|| scene.simulation().unwrap());
-                    let state = d.checkpoint(template).unwrap();
+                    let mut template = (rank == 0).then(|| scene.simulation().unwrap());
+                    let state = d.checkpoint(template.as_mut()).unwrap();
                     state.map(|s| postcard::to_stdvec(&s).unwrap())
                 })
             })

@@ -235,12 +235,13 @@ impl<C: Communicator> Decomposed<C> {
 
     /// The whole run's state, on rank 0 (a collective call; `None` on the other ranks): every
     /// rank sends its owned particles and their contacts to rank 0, which installs them into
-    /// `template` (a simulation of the same scene, on rank 0 only) and saves that. The state
+    /// `template` (a simulation of the same scene, on rank 0 only: its state is replaced) and
+    /// saves that. The state
     /// is an ordinary checkpoint: it resumes undivided or on any number of ranks (restore it
     /// into each rank's simulation, then [`Decomposed::new`]), with the same bits.
     pub fn checkpoint(
         &self,
-        template: Option<Simulation>,
+        template: Option<&mut Simulation>,
     ) -> Result<Option<crate::sim::SimulationState>, DecompError> {
         let layout = &self.layout;
         let owned = &layout.owned;
@@ -253,7 +254,7 @@ impl<C: Communicator> Decomposed<C> {
         if layout.comm.rank() != 0 {
             return Ok(None);
         }
-        let Some(mut whole) = template else {
+        let Some(whole) = template else {
             return Err(layout.error("rank 0 needs a simulation of the scene to checkpoint into"));
         };
         let parcels = incoming

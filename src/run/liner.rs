@@ -68,6 +68,10 @@ impl Liner {
 }
 
 impl Observer for Liner {
+    fn needs_state(&self, step: u64) -> bool {
+        self.counts(step)
+    }
+
     fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         if let Some((state, window)) = resumed.and_then(|o| o.liner.as_ref()) {
             self.window = *window;

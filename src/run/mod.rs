@@ -3,6 +3,7 @@
 //! are observers too ([`outputs`]).
 
 pub mod campaign;
+pub mod decomposed;
 pub mod folder;
 pub mod liner;
 pub mod observer;

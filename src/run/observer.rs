@@ -53,6 +53,15 @@ pub trait Observer {
         false
     }
 
+    /// Whether it reads the particles or the contact counts after step `step` (beyond the
+    /// step's `sample`, its time and wall loads): a run split across ranks then gathers them
+    /// to rank 0 for that step (the output steps, the steps that keep contacts and the last
+    /// are gathered anyway). True unless an observer says otherwise, so that one written
+    /// without ranks in mind never reads stale particles.
+    fn needs_state(&self, _step: u64) -> bool {
+        true
+    }
+
     /// Its part of a checkpoint, written into `state`.
     fn save(&mut self, _state: &mut OutputState) -> Result<(), RunError> {
         Ok(())

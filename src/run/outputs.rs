@@ -26,6 +26,10 @@ impl Timeseries {
 }
 
 impl Observer for Timeseries {
+    fn needs_state(&self, _: u64) -> bool {
+        false // the output steps' sample, or the end
+    }
+
     fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         let writer = match resumed {
             Some(o) => TimeseriesWriter::resume(&self.out, o.timeseries_bytes),
@@ -92,6 +96,10 @@ impl Snapshots {
 }
 
 impl Observer for Snapshots {
+    fn needs_state(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
     fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         let series = match resumed {
             Some(o) => SnapshotSeries::resume(&self.out, o.snapshots.clone(), o.snapshot_count),
@@ -147,6 +155,10 @@ impl ContactNetwork {
 }
 
 impl Observer for ContactNetwork {
+    fn needs_state(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
     fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         let entries = resumed
             .map(|o| o.contact_network.clone())
@@ -204,6 +216,10 @@ impl FinalState {
 }
 
 impl Observer for FinalState {
+    fn needs_state(&self, _: u64) -> bool {
+        false // the output steps' sample, or the end
+    }
+
     fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
         Ok(())
     }
@@ -231,6 +247,10 @@ impl OverlapGuard {
 }
 
 impl Observer for OverlapGuard {
+    fn needs_state(&self, _: u64) -> bool {
+        false // the contact counts: a split run gathers when an overlap passes the limit
+    }
+
     fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
         Ok(())
     }
@@ -262,6 +282,10 @@ impl Watch {
 }
 
 impl Observer for Watch {
+    fn needs_state(&self, _: u64) -> bool {
+        false // the output steps' sample, or the end
+    }
+
     fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         self.energy = match resumed {
             Some(o) => o
@@ -302,6 +326,10 @@ impl<F> ProgressReport<F> {
 }
 
 impl<F: FnMut(&super::Progress<'_>)> Observer for ProgressReport<F> {
+    fn needs_state(&self, _: u64) -> bool {
+        false // the output steps' sample, or the end
+    }
+
     fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
         Ok(())
     }

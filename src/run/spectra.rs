@@ -47,6 +47,10 @@ impl ImpactSpectra {
 }
 
 impl Observer for ImpactSpectra {
+    fn needs_state(&self, step: u64) -> bool {
+        self.counts(step)
+    }
+
     fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
         if let Some(state) = resumed.and_then(|o| o.spectra.as_ref()) {
             self.spectra.restore(state);

@@ -1,0 +1,273 @@
+//! The run loop of a run split across ranks (issue 26, docs/parallel.md): every rank steps
+//! its slab of the run ([`Decomposed`]); rank 0 gathers the whole run into a mirror, a
+//! simulation of the scene, at the steps its observers read, calls them, and writes the
+//! checkpoints. The other ranks have no observers. Every decision that changes what the ranks
+//! do next (contact records, a gather, a stop, an error) is agreed by a collective call, so
+//! they all make the same calls in the same order.
+
+use super::observer::{Observer, StepInfo};
+use super::{RunOptions, RunSummary, copy_case};
+use crate::error::RunError;
+use crate::observe;
+use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
+use crate::parallel::{Communicator, DecompError, Decomposed};
+use crate::scene::Scene;
+use crate::sim::Simulation;
+use std::path::Path;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+impl From<DecompError> for RunError {
+    fn from(e: DecompError) -> Self {
+        RunError::Ranks(e.to_string())
+    }
+}
+
+/// Rank 0's side: the observers and the mirror they read.
+struct Root<'o> {
+    observers: Vec<Box<dyn Observer + Send + 'o>>,
+    mirror: Simulation,
+}
+
+/// Runs `scene` split across the ranks of `comm` (the same call on every rank), writing into
+/// `out` from rank 0; `observers` are rank 0's (the other ranks' are ignored). The outputs
+/// are those of one undivided run with `[neighbor] sort_interval = 0`, bit for bit, for any
+/// number of ranks; a checkpoint written on N ranks resumes on any number. Factories and
+/// outlets (`[[factory]]`, `[[outlet]]`) are refused: they add and remove particles, which a
+/// split run does not do yet.
+pub fn run_decomposed<C: Communicator>(
+    scene: &Scene,
+    out: &Path,
+    options: &RunOptions<'_>,
+    comm: C,
+    observers: Vec<Box<dyn Observer + Send + '_>>,
+) -> Result<RunSummary, RunError> {
+    if !scene.flow.is_empty() {
+        return Err(RunError::Ranks(
+            "the case inserts or removes particles ([[factory]] or [[outlet]]), which a run \
+             across ranks does not do yet. Fix: run it on one rank"
+                .into(),
+        ));
+    }
+    let root = comm.rank() == 0;
+    if root {
+        std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
+        copy_case(scene, out)?;
+    }
+    let mut scene = scene.clone();
+    scene.neighbor.sort_interval = Some(0);
+    let mut sim = scene.simulation()?;
+    sim.set_threads(options.threads)
+        .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
+    let checkpoints = CheckpointDir::new(out);
+    let (start, resumed) = starting_state(&comm, &checkpoints, options)?;
+    if let Some(state) = start {
+        sim.restore_state(state)?;
+    }
+    let mut d = Decomposed::new(sim, comm)?;
+    let mut root = match root {
+        true => Some(Root {
+            observers,
+            mirror: scene.simulation()?,
+        }),
+        false => None,
+    };
+    mirror(&d, root.as_mut(), false)?;
+    if let Some(r) = root.as_mut() {
+        for o in r.observers.iter_mut() {
+            o.begin(&r.mirror, resumed.as_ref().map(|r| &r.1))?;
+        }
+    }
+    let steps = scene.steps();
+    let first_step = d.simulation().steps();
+    let roles = scene.roles();
+    let clock = Instant::now();
+    let mut stopped = None;
+    let mut failure: Option<RunError> = None;
+    for step in first_step + 1..=steps {
+        // Decided on rank 0 (the observers' needs) or on any rank (a signal), agreed by all.
+        let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let records = root
+            .as_ref()
+            .is_some_and(|r| r.observers.iter().any(|o| o.needs_contacts(step)));
+        let state = root
+            .as_ref()
+            .is_some_and(|r| r.observers.iter().any(|o| o.needs_state(step)));
+        let [records, state, stop, failed] =
+            agree(d.communicator(), [records, state, stop, failure.is_some()]);
+        if failed {
+            break;
+        }
+        d.set_contact_records(records);
+        d.step()?;
+        let output = step % scene.output_every == 0 || step == steps;
+        let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;
+        let checkpoint = due || (options.final_checkpoint && step == steps) || stop;
+        let overlap = d.simulation().contact_stats().max_overlap_ratio > scene.max_overlap_ratio;
+        let [overlap] = agree(d.communicator(), [overlap]);
+        if records || state || output || checkpoint || overlap || step == steps {
+            mirror(&d, root.as_mut(), records)?;
+        } else if let Some(r) = root.as_mut() {
+            r.mirror.set_clock_from(d.simulation());
+        }
+        if let Some(r) = root.as_mut() {
+            let info_sample = output.then(|| observe::sample(&r.mirror, &roles));
+            let info = StepInfo {
+                step,
+                steps,
+                first_step,
+                elapsed: clock.elapsed().as_secs_f64(),
+                sample: info_sample.as_ref(),
+            };
+            if let Err(e) = r
+                .observers
+                .iter_mut()
+                .try_for_each(|o| o.after_step(&r.mirror, &info))
+            {
+                failure = Some(e);
+            }
+        }
+        if checkpoint && failure.is_none() {
+            match save(&d, root.as_mut(), &checkpoints, step) {
+                Ok(path) => stopped = path.filter(|_| stop),
+                Err(e) => failure = Some(e),
+            }
+        }
+        if stop {
+            break; // on every rank at once: the flag was agreed
+        }
+    }
+    let [failed] = agree(d.communicator(), [failure.is_some()]);
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    mirror(&d, root.as_mut(), false)?;
+    if let Some(r) = root.as_mut() {
+        for o in r.observers.iter_mut() {
+            o.end(&r.mirror)?;
+        }
+    }
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    if failed {
+        return Err(RunError::Ranks(
+            "rank 0 stopped the run (its message says why)".into(),
+        ));
+    }
+    let sim = d.simulation();
+    Ok(RunSummary {
+        steps: sim.steps() - first_step,
+        particles: root
+            .as_ref()
+            .map_or(sim.particles().len(), |r| r.mirror.particles().len()),
+        wall_seconds,
+        neighbor_builds: sim.neighbor_builds(),
+        model: sim.model_description(),
+        skipped_checkpoint: resumed
+            .as_ref()
+            .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
+        resumed_from: resumed.map(|r| r.0),
+        stopped,
+        flow: Vec::new(),
+    })
+}
+
+/// Each flag set on any rank, on every rank.
+fn agree<const N: usize>(comm: &dyn Communicator, flags: [bool; N]) -> [bool; N] {
+    let mut counts = flags.map(i64::from);
+    comm.sum_i64(&mut counts);
+    counts.map(|c| c > 0)
+}
+
+type Resumed = (
+    std::path::PathBuf,
+    OutputState,
+    Option<crate::output::checkpoint::CheckpointError>,
+);
+
+/// The state to start from (`--resume`: the newest readable checkpoint; `start`: that file's),
+/// read by rank 0 and sent to every rank, and, on rank 0, where the outputs stood.
+fn starting_state(
+    comm: &dyn Communicator,
+    checkpoints: &CheckpointDir,
+    options: &RunOptions<'_>,
+) -> Result<(Option<crate::sim::SimulationState>, Option<Resumed>), RunError> {
+    if !(options.resume || options.start.is_some()) {
+        return Ok((None, None));
+    }
+    let mut resumed = None;
+    let mut bytes = Vec::new();
+    let mut problem = None;
+    if comm.rank() == 0 {
+        let read = if options.resume {
+            checkpoints.latest().map(|(path, c, skipped)| {
+                let state = c.simulation.clone();
+                resumed = Some((path, c.outputs, skipped));
+                state
+            })
+        } else {
+            let path = options.start.unwrap_or(Path::new(""));
+            crate::output::checkpoint::read(path).map(|c| c.simulation)
+        };
+        match read {
+            Ok(state) => bytes = postcard::to_stdvec(&state).unwrap_or_default(),
+            Err(e) => problem = Some(e),
+        }
+    }
+    let [failed] = agree(comm, [problem.is_some()]);
+    if let Some(e) = problem {
+        return Err(e.into());
+    }
+    if failed {
+        return Err(RunError::Ranks(
+            "rank 0 could not read the checkpoint".into(),
+        ));
+    }
+    let all = comm.all_to_all(vec![bytes; comm.size()]);
+    let state = postcard::from_bytes(&all[0])
+        .map_err(|e| RunError::Ranks(format!("the checkpoint sent by rank 0: {e}")))?;
+    Ok((Some(state), resumed))
+}
+
+/// Gathers the run into rank 0's mirror (a collective call).
+fn mirror<C: Communicator>(
+    d: &Decomposed<C>,
+    root: Option<&mut Root<'_>>,
+    records: bool,
+) -> Result<(), RunError> {
+    let gathered = d.gather(records)?;
+    if let (Some(r), Some(g)) = (root, gathered) {
+        r.mirror
+            .mirror(g.particles, g.stats, d.simulation(), g.contacts);
+    }
+    Ok(())
+}
+
+/// Writes a checkpoint from rank 0 (a collective call): the whole run's state and the
+/// observers' parts. Returns its path on rank 0.
+fn save<C: Communicator>(
+    d: &Decomposed<C>,
+    root: Option<&mut Root<'_>>,
+    checkpoints: &CheckpointDir,
+    step: u64,
+) -> Result<Option<std::path::PathBuf>, RunError> {
+    // The collective gather first, so that a problem on rank 0 cannot leave the others
+    // waiting in it; it installs the whole run into the mirror.
+    let Some(r) = root else {
+        d.checkpoint(None)?;
+        return Ok(None);
+    };
+    let Some(simulation) = d.checkpoint(Some(&mut r.mirror))? else {
+        return Err(RunError::Ranks("rank 0 holds no checkpoint".into()));
+    };
+    r.mirror.check_health()?;
+    let mut outputs = OutputState::default();
+    for o in r.observers.iter_mut() {
+        o.save(&mut outputs)?;
+    }
+    let checkpoint = Checkpoint {
+        simulation,
+        outputs,
+        flow: Default::default(),
+    };
+    Ok(Some(checkpoints.save(step, &checkpoint)?))
+}
