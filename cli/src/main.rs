@@ -866,7 +866,7 @@ fn prepare_out(out: &std::path::Path, overwrite: bool, quiet: bool) -> Result<()
     Err(ExitCode::from(2))
 }
 
-fn run_command(args: RunArgs) -> ExitCode {
+fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
     let RunArgs {
         case,
         out,
@@ -875,6 +875,9 @@ fn run_command(args: RunArgs) -> ExitCode {
         threads,
         overwrite,
     } = args;
+    // Under mpirun, rank 0 prepares the folder and reports; the others follow quietly.
+    let root = ranks.rank() == 0;
+    let quiet = quiet || !root;
     let out = match (out, &resume) {
         (Some(o), Some(r)) if o != *r => {
             eprintln!(
@@ -888,10 +891,14 @@ fn run_command(args: RunArgs) -> ExitCode {
         (None, Some(r)) => r.clone(),
         (None, None) => unreachable!("clap requires --out unless --resume"),
     };
-    if resume.is_none()
-        && let Err(code) = prepare_out(&out, overwrite, quiet)
-    {
-        return code;
+    if resume.is_none() {
+        let prepared = match root {
+            true => prepare_out(&out, overwrite, quiet),
+            false => Ok(()),
+        };
+        if ranks.any(prepared.is_err()) {
+            return prepared.err().unwrap_or(ExitCode::from(2));
+        }
     }
     let threads = threads.unwrap_or_else(every_core);
     let scene = match tumble::config::load(&case) {
@@ -929,6 +936,16 @@ fn run_command(args: RunArgs) -> ExitCode {
     };
     let mut report = progress_report(bar.clone(), quiet);
     if let Some(campaign) = &scene.campaign {
+        if ranks.size() > 1 {
+            if root {
+                eprintln!(
+                    "error: {}: a wear campaign ([campaign]) runs on one rank only. Fix: run \
+                     it without mpirun, or with mpirun -np 1",
+                    case.display()
+                );
+            }
+            return ExitCode::from(2);
+        }
         let intervals = campaign.intervals;
         let result = tumble::run::campaign::run_campaign(&scene, &out, &options, |k, p| {
             report(&format!("interval {}/{intervals}, ", k + 1), p)
@@ -938,11 +955,14 @@ fn run_command(args: RunArgs) -> ExitCode {
         }
         return campaign_outcome(result, &case, &out, quiet);
     }
-    let result = tumble::run::run_with(&scene, &out, &options, |p| report("", p));
+    let result = ranks.run(&scene, &out, &options, |p| report("", p));
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    run_outcome(result, &case, &out, quiet)
+    match root {
+        true => run_outcome(result, &case, &out, quiet),
+        false => ExitCode::from(result.map_or(1, |_| 0)),
+    }
 }
 
 /// The progress of a run as a bar's message or, without a bar, a line every 10 s; `prefix`
@@ -1107,7 +1127,7 @@ fn main() -> ExitCode {
         Ok(r) => r,
         Err(code) => return code,
     };
-    if !matches!(cli.command, Command::CheckRanks { .. })
+    if !matches!(cli.command, Command::CheckRanks { .. } | Command::Run(_))
         && let Err(code) = ranks.refuse_many(std::env::args().nth(1).as_deref().unwrap_or(""))
     {
         return code;
@@ -1148,6 +1168,6 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Run(args) => run_command(args),
+        Command::Run(args) => run_command(args, &ranks),
     }
 }

@@ -68,11 +68,9 @@ impl Ranks {
         if self.size() > 1 {
             if self.rank() == 0 {
                 eprintln!(
-                    "error: started on {} ranks, but `tumble {command}` runs on one rank only: \
-                     the run loop's outputs from a decomposed run are not built yet \
-                     (docs/parallel.md, issue 26; `tumble check-ranks` runs a case on many). \
-                     Fix: run it with `mpirun -np 1`, or without mpirun, and use --threads for \
-                     the cores of a node",
+                    "error: started on {} ranks, but `tumble {command}` runs on one rank only \
+                     (`tumble run` and `tumble check-ranks` run on many: docs/parallel.md). \
+                     Fix: run it without mpirun, or with `mpirun -np 1`",
                     self.size()
                 );
             }
@@ -81,18 +79,56 @@ impl Ranks {
         Ok(())
     }
 
+    /// Whether `failed` holds on any rank (a collective call under MPI).
+    pub fn any(&self, failed: bool) -> bool {
+        #[cfg(feature = "mpi")]
+        {
+            let mut flag = [failed as i64];
+            self.communicator().sum_i64(&mut flag);
+            flag[0] > 0
+        }
+        #[cfg(not(feature = "mpi"))]
+        failed
+    }
+
+    /// Runs `scene` as `tumble run` does: with MPI, split across the launched ranks (any
+    /// number, one included, so that the outputs are the same bytes for every rank count;
+    /// docs/parallel.md), rank 0 writing the outputs; without, undivided.
+    pub fn run(
+        &self,
+        scene: &tumble::scene::Scene,
+        out: &Path,
+        options: &tumble::run::RunOptions<'_>,
+        on_progress: impl FnMut(&tumble::run::Progress<'_>) + Send,
+    ) -> Result<tumble::run::RunSummary, tumble::error::RunError> {
+        #[cfg(feature = "mpi")]
+        {
+            let comm = self.communicator();
+            let observers = match comm.rank() {
+                0 => tumble::run::default_observers(scene, out, on_progress),
+                _ => Vec::new(),
+            };
+            tumble::run::decomposed::run_decomposed(scene, out, options, comm, observers)
+        }
+        #[cfg(not(feature = "mpi"))]
+        tumble::run::run_with(scene, out, options, on_progress)
+    }
+
+    #[cfg(feature = "mpi")]
+    fn communicator(&self) -> MpiRanks {
+        MpiRanks {
+            world: self.universe.world(),
+        }
+    }
+
     /// Runs `case` for `steps` steps split across the launched ranks and has rank 0 write
     /// every particle's final state to `out` (see [`check_ranks`]).
     pub fn check(&self, case: &Path, steps: u64, threads: usize, out: &Path) -> ExitCode {
         #[cfg(feature = "mpi")]
-        {
-            let comm = MpiRanks {
-                world: self.universe.world(),
-            };
-            check_ranks(comm, case, steps, threads, out)
-        }
+        let comm = self.communicator();
         #[cfg(not(feature = "mpi"))]
-        check_ranks(tumble::parallel::Single, case, steps, threads, out)
+        let comm = tumble::parallel::Single;
+        check_ranks(comm, case, steps, threads, out)
     }
 }
 
