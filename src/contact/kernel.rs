@@ -1067,7 +1067,7 @@ impl<M: ContactLaw> Kernel<M> {
         let reach = list.settings().skin;
         let record = self.record;
         let (exact, force_walls) = (self.exact_wall_loads, walls.len());
-        let ghost = &self.ghost;
+        let ghost = (!self.ghost.is_empty()).then_some(&self.ghost[..]);
         let pairs = &self.pairs;
         let dt = input.dt;
         let (position, velocity, angular_velocity) =
@@ -1081,10 +1081,11 @@ impl<M: ContactLaw> Kernel<M> {
             chunk.contacts.clear();
             chunk.records.clear();
             chunk.loads.fill(WallLoad::default());
-            chunk
-                .exact
-                .resize(if exact { force_walls } else { 0 }, ExactLoad::default());
-            chunk.exact.iter_mut().for_each(ExactLoad::clear);
+            if exact {
+                // (Built only here: an ExactLoad is 3 KB of digits to zero.)
+                chunk.exact.resize_with(force_walls, ExactLoad::default);
+                chunk.exact.iter_mut().for_each(ExactLoad::clear);
+            }
             chunk.stats = ContactStats::default();
             let mut cursor = 0;
             for k in 0..force.len() {
@@ -1095,7 +1096,9 @@ impl<M: ContactLaw> Kernel<M> {
                 {
                     cursor += 1;
                 }
-                if ghost.get(i).copied().unwrap_or(false) {
+                if let Some(g) = ghost
+                    && g[i]
+                {
                     continue;
                 }
                 let (xi, ri, mi) = (position[i], radius[i], mass[i]);
