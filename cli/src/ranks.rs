@@ -168,11 +168,19 @@ pub fn check_ranks<C: Communicator>(
         Ok(d) => d,
         Err(e) => return failed("splitting the case", &e),
     };
+    let clock = std::time::Instant::now();
     for _ in 0..steps {
         if let Err(e) = d.step() {
             return failed("stepping", &e);
         }
     }
+    let seconds = clock.elapsed().as_secs_f64();
+    let (owned, ghosts, sent) = d.halo();
+    eprintln!(
+        "check-ranks: rank {rank}: {owned} owned, {ghosts} ghosts, {sent} sent as ghosts \
+         ({} bytes per force evaluation), {steps} steps in {seconds:.3} s",
+        72 * sent
+    );
     let (lines, comm) = (owned_lines(&d), d.communicator());
     let mut outgoing = vec![Vec::new(); size];
     outgoing[0] = lines.into_bytes();

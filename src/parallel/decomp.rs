@@ -322,6 +322,16 @@ impl<C: Communicator> Decomposed<C> {
         Ok(Some(Gathered::of(reports, records)))
     }
 
+    /// The particles this rank owns, the ghosts it holds, and the owned particles it sends
+    /// as ghosts (one per destination rank): each ghost sent costs 72 bytes per force
+    /// evaluation.
+    pub fn halo(&self) -> (usize, usize, usize) {
+        let l = &self.layout;
+        let owned = l.owned.iter().filter(|&&o| o).count();
+        let sent = l.send.iter().map(Vec::len).sum();
+        (owned, l.owned.len() - owned, sent)
+    }
+
     /// The ranks.
     pub fn communicator(&self) -> &C {
         &self.layout.comm
