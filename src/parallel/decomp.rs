@@ -247,21 +247,12 @@ impl<C: Communicator> Decomposed<C> {
         let owned = &layout.owned;
         let all = self.sim.export_contacts();
         let mine = parcel(self.sim.particles(), &all, owned, |_| true, |i| owned[i]);
-        let bytes = postcard::to_stdvec(&mine).map_err(|e| layout.error(e.to_string()))?;
-        let mut outgoing = vec![Vec::new(); layout.comm.size()];
-        outgoing[0] = bytes;
-        let incoming = layout.comm.all_to_all(outgoing);
-        if layout.comm.rank() != 0 {
+        let Some(parcels) = layout.to_root(&mine)? else {
             return Ok(None);
-        }
+        };
         let Some(whole) = template else {
             return Err(layout.error("rank 0 needs a simulation of the scene to checkpoint into"));
         };
-        let parcels = incoming
-            .iter()
-            .map(|b| postcard::from_bytes::<Parcel>(b))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| layout.error(format!("a parcel from another rank: {e}")))?;
         let (particles, contacts) = merge(parcels).map_err(|e| layout.error(e))?;
         whole
             .install_particles(particles, Vec::new(), &contacts)
@@ -307,18 +298,9 @@ impl<C: Communicator> Decomposed<C> {
                 }
             });
         }
-        let bytes = postcard::to_stdvec(&mine).map_err(|e| layout.error(e.to_string()))?;
-        let mut outgoing = vec![Vec::new(); layout.comm.size()];
-        outgoing[0] = bytes;
-        let incoming = layout.comm.all_to_all(outgoing);
-        if layout.comm.rank() != 0 {
+        let Some(reports) = layout.to_root(&mine)? else {
             return Ok(None);
-        }
-        let reports = incoming
-            .iter()
-            .map(|b| postcard::from_bytes::<Report>(b))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| layout.error(format!("a report from another rank: {e}")))?;
+        };
         Ok(Some(Gathered::of(reports, records)))
     }
 
@@ -371,6 +353,25 @@ impl<C: Communicator> Layout<C> {
             rank: self.comm.rank(),
             message: message.into(),
         }
+    }
+
+    /// Sends `mine` to rank 0 and returns there every rank's, by rank (a collective call;
+    /// `None` on the other ranks).
+    fn to_root<T>(&self, mine: &T) -> Result<Option<Vec<T>>, DecompError>
+    where
+        T: serde::Serialize + serde::de::DeserializeOwned,
+    {
+        let bytes = postcard::to_stdvec(mine).map_err(|e| self.error(e.to_string()))?;
+        let mut outgoing = vec![Vec::new(); self.comm.size()];
+        outgoing[0] = bytes;
+        let incoming = self.comm.all_to_all(outgoing);
+        if self.comm.rank() != 0 {
+            return Ok(None);
+        }
+        let all = incoming.iter().map(|b| postcard::from_bytes(b));
+        let all = all.collect::<Result<Vec<T>, _>>();
+        let all = all.map_err(|e| self.error(format!("a message from another rank: {e}")))?;
+        Ok(Some(all))
     }
 
     /// Refreshes the ghosts, then moves particles if any rank must rebuild its list.

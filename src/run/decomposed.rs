@@ -6,7 +6,7 @@
 //! they all make the same calls in the same order.
 
 use super::observer::{Observer, StepInfo};
-use super::{RunOptions, RunSummary, copy_case};
+use super::{Resumed, RunOptions, RunSummary, copy_case, summary};
 use crate::error::RunError;
 use crate::observe;
 use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
@@ -154,21 +154,10 @@ pub fn run_decomposed<C: Communicator>(
         ));
     }
     let sim = d.simulation();
-    Ok(RunSummary {
-        steps: sim.steps() - first_step,
-        particles: root
-            .as_ref()
-            .map_or(sim.particles().len(), |r| r.mirror.particles().len()),
-        wall_seconds,
-        neighbor_builds: sim.neighbor_builds(),
-        model: sim.model_description(),
-        skipped_checkpoint: resumed
-            .as_ref()
-            .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
-        resumed_from: resumed.map(|r| r.0),
-        stopped,
-        flow: Vec::new(),
-    })
+    let local = sim.particles().len();
+    let particles = root.as_ref().map_or(local, |r| r.mirror.particles().len());
+    let times = (first_step, wall_seconds);
+    Ok(summary(sim, particles, times, resumed, stopped, Vec::new()))
 }
 
 /// Each flag set on any rank, on every rank.
@@ -177,12 +166,6 @@ fn agree<const N: usize>(comm: &dyn Communicator, flags: [bool; N]) -> [bool; N]
     comm.sum_i64(&mut counts);
     counts.map(|c| c > 0)
 }
-
-type Resumed = (
-    std::path::PathBuf,
-    OutputState,
-    Option<crate::output::checkpoint::CheckpointError>,
-);
 
 /// The state to start from (`--resume`: the newest readable checkpoint; `start`: that file's),
 /// read by rank 0 and sent to every rank, and, on rank 0, where the outputs stood.

@@ -343,9 +343,39 @@ pub fn run_observed(
         o.end(&sim)?;
     }
     result?;
-    Ok(RunSummary {
+    let particles = sim.particles().len();
+    let times = (first_step, wall_seconds);
+    Ok(summary(
+        &sim,
+        particles,
+        times,
+        resumed,
+        stopped,
+        flow.report(),
+    ))
+}
+
+/// Where a resumed run continued from, where its outputs stood, and why a newer checkpoint
+/// was skipped, if one was.
+pub(crate) type Resumed = (
+    std::path::PathBuf,
+    OutputState,
+    Option<crate::output::checkpoint::CheckpointError>,
+);
+
+/// The summary of an invocation that ran `sim` (of `particles` in all) from step
+/// `first_step` for `wall_seconds`.
+pub(crate) fn summary(
+    sim: &crate::sim::Simulation,
+    particles: usize,
+    (first_step, wall_seconds): (u64, f64),
+    resumed: Option<Resumed>,
+    stopped: Option<std::path::PathBuf>,
+    flow: Vec<String>,
+) -> RunSummary {
+    RunSummary {
         steps: sim.steps() - first_step,
-        particles: sim.particles().len(),
+        particles,
         wall_seconds,
         neighbor_builds: sim.neighbor_builds(),
         model: sim.model_description(),
@@ -354,8 +384,8 @@ pub fn run_observed(
             .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
         resumed_from: resumed.map(|r| r.0),
         stopped,
-        flow: flow.report(),
-    })
+        flow,
+    }
 }
 
 /// `case.toml`, the text the scene was built from (for a scene made from edited text, the
