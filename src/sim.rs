@@ -352,13 +352,13 @@ impl Simulation {
         self.set_wall_time(self.time);
     }
 
-    /// Takes `other`'s step, time, force state, contact statistics and wall loads (a
-    /// decomposed run's rank, for the whole run's checkpoint).
-    pub(crate) fn adopt_clock(&mut self, other: &Simulation) {
+    /// Takes `other`'s step, time, force state and wall loads (a decomposed run's rank, whose
+    /// wall loads are summed over the ranks), and the run's contact counts `stats`.
+    pub(crate) fn adopt_clock(&mut self, other: &Simulation, stats: ContactStats) {
         self.step = other.step;
         self.time = other.time;
         self.forces_current = other.forces_current;
-        self.stats = other.stats;
+        self.stats = stats;
         self.wall_loads = other.wall_loads.clone();
         self.set_wall_time(self.time);
     }
@@ -375,8 +375,7 @@ impl Simulation {
         contacts: Option<GatheredContacts>,
     ) {
         self.particles = particles;
-        self.adopt_clock(rank);
-        self.stats = stats;
+        self.adopt_clock(rank, stats);
         self.gathered = contacts.map(Box::new);
     }
 

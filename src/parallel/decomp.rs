@@ -247,9 +247,10 @@ impl<C: Communicator> Decomposed<C> {
         let owned = &layout.owned;
         let all = self.sim.export_contacts();
         let mine = parcel(self.sim.particles(), &all, owned, |_| true, |i| owned[i]);
-        let Some(parcels) = layout.to_root(&mine)? else {
+        let Some(parts) = layout.to_root(&(mine, self.local_stats(&all.touching)))? else {
             return Ok(None);
         };
+        let (parcels, stats): (Vec<Parcel>, Vec<ContactStats>) = parts.into_iter().unzip();
         let Some(whole) = template else {
             return Err(layout.error("rank 0 needs a simulation of the scene to checkpoint into"));
         };
@@ -257,8 +258,21 @@ impl<C: Communicator> Decomposed<C> {
         whole
             .install_particles(particles, Vec::new(), &contacts)
             .map_err(|e| layout.error(e))?;
-        whole.adopt_clock(&self.sim);
+        whole.adopt_clock(&self.sim, total(stats));
         Ok(Some(whole.save_state()))
+    }
+
+    /// This rank's share of the run's contact counts, given the pairs touching here: the pairs
+    /// whose first particle it owns, its wall contacts (ghosts have none), its largest overlap
+    /// (ghost pairs are real pairs: the maximum over the ranks is the run's).
+    fn local_stats(&self, touching: &[(u64, u64)]) -> ContactStats {
+        let (p, owned) = (self.sim.particles(), &self.layout.owned);
+        let first_owned = |a: &u64| p.id.binary_search(a).is_ok_and(|i| owned[i]);
+        let here = self.sim.contact_stats();
+        ContactStats {
+            particle_particle: touching.iter().filter(|(a, _)| first_owned(a)).count(),
+            ..here
+        }
     }
 
     /// The whole run's particles (in ascending id), contact counts and, with `records`, its
@@ -269,18 +283,12 @@ impl<C: Communicator> Decomposed<C> {
         let sim = &self.sim;
         let (p, owned) = (sim.particles(), &layout.owned);
         let id = |i: usize| p.id[i];
-        let touching = sim.export_contacts().touching;
-        let pairs_here = touching
-            .iter()
-            .filter(|(a, _)| p.id.binary_search(a).is_ok_and(|i| owned[i]))
-            .count();
         let mut mine = Report {
             particles: (0..p.len())
                 .filter(|&i| owned[i])
                 .map(|i| Record::of(p, i))
                 .collect(),
-            counts: [pairs_here, sim.contact_stats().particle_wall],
-            max_overlap: sim.contact_stats().max_overlap_ratio,
+            stats: self.local_stats(&sim.export_contacts().touching),
             ..Report::default()
         };
         if records {
@@ -615,14 +623,25 @@ fn parcel(
     }
 }
 
+/// The run's contact counts from the ranks' shares: counts add, the largest overlap is the
+/// largest (exact in any order).
+fn total(parts: Vec<ContactStats>) -> ContactStats {
+    parts
+        .into_iter()
+        .fold(ContactStats::default(), |t, s| ContactStats {
+            particle_particle: t.particle_particle + s.particle_particle,
+            particle_wall: t.particle_wall + s.particle_wall,
+            max_overlap_ratio: t.max_overlap_ratio.max(s.max_overlap_ratio),
+        })
+}
+
 /// What a rank reports to rank 0 for the observers ([`Decomposed::gather`]): its owned
 /// particles, its share of the contact counts (pairs, walls), its largest overlap, and its
 /// contact records keyed by particle ids.
 #[derive(Default, serde::Serialize, serde::Deserialize)]
 struct Report {
     particles: Vec<Record>,
-    counts: [usize; 2],
-    max_overlap: f64,
+    stats: ContactStats,
     pairs: Vec<(u64, u64, ContactRecord)>,
     walls: Vec<(u64, WallContactRecord)>,
     impacts: Vec<(u64, u64, PairImpact)>,
@@ -640,15 +659,13 @@ pub struct Gathered {
 
 impl Gathered {
     fn of(reports: Vec<Report>, records: bool) -> Self {
-        let mut stats = ContactStats::default();
+        let mut parts = Vec::new();
         let mut records_in = Vec::new();
         let mut pairs = Vec::new();
         let mut walls = Vec::new();
         let mut impacts = Vec::new();
         for r in reports {
-            stats.particle_particle += r.counts[0];
-            stats.particle_wall += r.counts[1];
-            stats.max_overlap_ratio = stats.max_overlap_ratio.max(r.max_overlap);
+            parts.push(r.stats);
             records_in.extend(r.particles);
             pairs.extend(r.pairs);
             walls.extend(r.walls);
@@ -689,7 +706,7 @@ impl Gathered {
         });
         Self {
             particles,
-            stats,
+            stats: total(parts),
             contacts,
         }
     }
