@@ -297,10 +297,7 @@ impl Simulation {
     /// Advances one time step as [`Simulation::step`], calling `before` before each force
     /// evaluation (the hook of a decomposed run: [`crate::parallel::Decomposed`]).
     pub fn step_with_halo(&mut self, before: impl FnMut(&mut Simulation) + Send) {
-        match self.pool.clone() {
-            Some(pool) if self.parallel() => pool.install(|| self.advance(before, |_| {})),
-            _ => self.advance(before, |_| {}),
-        }
+        self.advance_on_threads(before, |_| {});
     }
 
     /// The neighbour search's settings.
@@ -312,6 +309,11 @@ impl Simulation {
     /// force evaluation to rebuild it.
     pub fn needs_rebuild(&self) -> bool {
         self.neighbors.needs_rebuild(&self.particles.position)
+    }
+
+    /// `(first, second)` storage slots of every pair touching at the last force evaluation.
+    pub fn touching_pairs(&self) -> Vec<(u32, u32)> {
+        self.kernel.touching(&self.neighbors)
     }
 
     /// The contact state keyed by particle ids (for moving particles between ranks).
@@ -355,12 +357,10 @@ impl Simulation {
     /// Takes `other`'s step, time, force state and wall loads (a decomposed run's rank, whose
     /// wall loads are summed over the ranks), and the run's contact counts `stats`.
     pub(crate) fn adopt_clock(&mut self, other: &Simulation, stats: ContactStats) {
-        self.step = other.step;
-        self.time = other.time;
+        self.set_clock_from(other);
         self.forces_current = other.forces_current;
         self.stats = stats;
         self.wall_loads = other.wall_loads.clone();
-        self.set_wall_time(self.time);
     }
 
     /// Makes this simulation the mirror of a decomposed run at its current step, for the
@@ -462,9 +462,18 @@ impl Simulation {
     /// Advances one time step, calling `external` after each force evaluation so that it can
     /// add loads to `particles.force` and `particles.torque` (the coupling hook).
     pub fn step_with(&mut self, external: impl FnMut(&mut Particles) + Send) {
+        self.advance_on_threads(|_| {}, external);
+    }
+
+    /// [`Simulation::advance`] on the thread pool when the system is large enough for it.
+    fn advance_on_threads(
+        &mut self,
+        before: impl FnMut(&mut Self) + Send,
+        external: impl FnMut(&mut Particles) + Send,
+    ) {
         match self.pool.clone() {
-            Some(pool) if self.parallel() => pool.install(|| self.advance(|_| {}, external)),
-            _ => self.advance(|_| {}, external),
+            Some(pool) if self.parallel() => pool.install(|| self.advance(before, external)),
+            _ => self.advance(before, external),
         }
     }
 

@@ -169,6 +169,8 @@ pub trait ForceKernel: Send + Sync {
     /// particles fall into chunks, threads or ranks (off by default: it costs about 9% of a
     /// drum's step, docs/parallel.md).
     fn set_exact_wall_loads(&mut self, on: bool);
+    /// `(first, second)` storage slots of every pair touching at the last evaluation.
+    fn touching(&self, neighbors: &NeighborList) -> Vec<(u32, u32)>;
     /// Marks the particles whose slots are set in `ghost` as ghosts, copies of particles that
     /// another rank owns: their wall contacts are neither evaluated nor booked (empty: none).
     fn set_ghosts(&mut self, ghost: Vec<bool>);
@@ -903,6 +905,33 @@ impl<M: ContactLaw> Kernel<M> {
     }
 
     /// `(owner, partner, history)` of every pair of the list with a non-default history.
+    /// Replaces the pair state for `neighbors` (just built) by the pairs `touching` at the
+    /// last evaluation and the `histories` of pairs, by storage slots (the row's owner first).
+    /// A pair no longer in the list is apart: the next evaluation would forget it.
+    fn set_pairs(
+        &mut self,
+        neighbors: &NeighborList,
+        touching: &[(u32, u32)],
+        histories: Vec<(u32, u32, M::State)>,
+    ) -> Result<(), String> {
+        self.evaluated = false;
+        self.pair_history = vec![M::State::default(); neighbors.len()];
+        self.slots = vec![Slot::default(); neighbors.len()];
+        self.touching = vec![0; neighbors.len()];
+        for &(i, j) in touching {
+            if let Some(k) = slot_of(neighbors, i, j)? {
+                self.touching[k] = 1;
+            }
+        }
+        for (i, j, s) in histories {
+            if let Some(k) = slot_of(neighbors, i, j)? {
+                self.pair_history[k] = s;
+                self.touching[k] = 1;
+            }
+        }
+        Ok(())
+    }
+
     fn live_pair_histories<'a>(
         &'a self,
         neighbors: &'a NeighborList,
@@ -1387,23 +1416,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
     fn restore_contacts(&mut self, neighbors: &NeighborList, bytes: &[u8]) -> Result<(), String> {
         let state: ContactState<M::State> =
             postcard::from_bytes(bytes).map_err(|e| format!("contact state: {e}"))?;
-        self.evaluated = false;
-        self.pair_history = vec![M::State::default(); neighbors.len()];
-        self.slots = vec![Slot::default(); neighbors.len()];
-        // The flags the last evaluation set (a pair no longer in the list is apart).
-        self.touching = vec![0; neighbors.len()];
-        for &(i, j) in &state.touching {
-            if let Some(k) = slot_of(neighbors, i, j)? {
-                self.touching[k] = 1;
-            }
-        }
-        for (i, j, s) in state.pairs {
-            // A pair no longer in the list is apart: the next evaluation would forget it.
-            if let Some(k) = slot_of(neighbors, i, j)? {
-                self.pair_history[k] = s;
-                self.touching[k] = 1;
-            }
-        }
+        self.set_pairs(neighbors, &state.touching, state.pairs)?;
         self.wall_chunks = state
             .chunks
             .into_iter()
@@ -1479,6 +1492,10 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
         self.exact_wall_loads.then_some(&self.wall_totals[..])
     }
 
+    fn touching(&self, neighbors: &NeighborList) -> Vec<(u32, u32)> {
+        self.touching_pairs(neighbors)
+    }
+
     fn set_ghosts(&mut self, ghost: Vec<bool>) {
         self.ghost = ghost;
     }
@@ -1521,39 +1538,32 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
                 .copied()
                 .ok_or_else(|| format!("contact state: particle {id} is not here"))
         };
-        let pair_slot = |a: u64, b: u64| -> Result<Option<usize>, String> {
+        // Storage slots, the pair's first particle first as when exported.
+        let pair = |a: u64, b: u64| -> Result<(u32, u32), String> {
             let (i, j) = (slot(a)?, slot(b)?);
             if i >= j {
                 return Err(format!(
                     "contact state: pair ({a}, {b}) reversed in storage"
                 ));
             }
-            slot_of(neighbors, i, j)
+            Ok((i, j))
         };
-        self.evaluated = false;
-        self.walls_pruned_for = None;
-        self.pair_history = vec![M::State::default(); neighbors.len()];
-        self.slots = vec![Slot::default(); neighbors.len()];
-        self.touching = vec![0; neighbors.len()];
-        for &(a, b) in &contacts.touching {
-            if let Some(k) = pair_slot(a, b)? {
-                self.touching[k] = 1;
-            }
-        }
-        for (a, b, h) in &contacts.pairs {
-            if let Some(k) = pair_slot(*a, *b)? {
-                self.pair_history[k] =
-                    postcard::from_bytes(h).map_err(|e| format!("contact state: {e}"))?;
-                self.touching[k] = 1;
-            }
-        }
-        let n = ids.len();
-        let mesh: Vec<bool> = walls
+        let touching = contacts
+            .touching
             .iter()
-            .map(|w| matches!(w.shape, Shape::Mesh(_)))
-            .collect();
+            .map(|&(a, b)| pair(a, b))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut histories = Vec::with_capacity(contacts.pairs.len());
+        for (a, b, h) in &contacts.pairs {
+            let (i, j) = pair(*a, *b)?;
+            let h = postcard::from_bytes(h).map_err(|e| format!("contact state: {e}"))?;
+            histories.push((i, j, h));
+        }
+        self.set_pairs(neighbors, &touching, histories)?;
+        self.walls_pruned_for = None;
+        let n = ids.len();
         self.wall_chunks = (0..n.div_ceil(CHUNK))
-            .map(|c| WallChunk::with_layout(&mesh, CHUNK.min(n - c * CHUNK)))
+            .map(|c| WallChunk::new(walls, CHUNK.min(n - c * CHUNK)))
             .collect();
         let mut by_slot = Vec::with_capacity(contacts.walls.len());
         for (id, bytes) in &contacts.walls {

@@ -196,8 +196,9 @@ impl<C: Communicator> Decomposed<C> {
         };
         // Every rank holds every particle: each keeps its own share, as if it had owned all.
         let me = layout.comm.rank();
-        let mut parcels = layout.parcels(&sim, &vec![true; sim.particles().len()]);
-        layout.install(&mut sim, vec![parcels.swap_remove(me)])?;
+        let all = sim.export_contacts();
+        let mine = layout.parcel_for(&sim, &all, &vec![true; sim.particles().len()], me);
+        layout.install(&mut sim, vec![mine])?;
         Ok(Self { sim, layout })
     }
 
@@ -247,7 +248,7 @@ impl<C: Communicator> Decomposed<C> {
         let owned = &layout.owned;
         let all = self.sim.export_contacts();
         let mine = parcel(self.sim.particles(), &all, owned, |_| true, |i| owned[i]);
-        let Some(parts) = layout.to_root(&(mine, self.local_stats(&all.touching)))? else {
+        let Some(parts) = layout.to_root(&(mine, self.local_stats()))? else {
             return Ok(None);
         };
         let (parcels, stats): (Vec<Parcel>, Vec<ContactStats>) = parts.into_iter().unzip();
@@ -262,16 +263,15 @@ impl<C: Communicator> Decomposed<C> {
         Ok(Some(whole.save_state()))
     }
 
-    /// This rank's share of the run's contact counts, given the pairs touching here: the pairs
-    /// whose first particle it owns, its wall contacts (ghosts have none), its largest overlap
-    /// (ghost pairs are real pairs: the maximum over the ranks is the run's).
-    fn local_stats(&self, touching: &[(u64, u64)]) -> ContactStats {
-        let (p, owned) = (self.sim.particles(), &self.layout.owned);
-        let first_owned = |a: &u64| p.id.binary_search(a).is_ok_and(|i| owned[i]);
-        let here = self.sim.contact_stats();
+    /// This rank's share of the run's contact counts: the touching pairs whose first particle
+    /// it owns, its wall contacts (ghosts have none), its largest overlap (ghost pairs are
+    /// real pairs: the maximum over the ranks is the run's).
+    fn local_stats(&self) -> ContactStats {
+        let owned = &self.layout.owned;
+        let touching = self.sim.touching_pairs();
         ContactStats {
-            particle_particle: touching.iter().filter(|(a, _)| first_owned(a)).count(),
-            ..here
+            particle_particle: touching.iter().filter(|(i, _)| owned[*i as usize]).count(),
+            ..self.sim.contact_stats()
         }
     }
 
@@ -288,7 +288,7 @@ impl<C: Communicator> Decomposed<C> {
                 .filter(|&i| owned[i])
                 .map(|i| Record::of(p, i))
                 .collect(),
-            stats: self.local_stats(&sim.export_contacts().touching),
+            stats: self.local_stats(),
             ..Report::default()
         };
         if records {
@@ -376,10 +376,17 @@ impl<C: Communicator> Layout<C> {
         if self.comm.rank() != 0 {
             return Ok(None);
         }
+        self.decode(&incoming).map(Some)
+    }
+
+    /// The messages of `incoming`, one per rank.
+    fn decode<T: serde::de::DeserializeOwned>(
+        &self,
+        incoming: &[Vec<u8>],
+    ) -> Result<Vec<T>, DecompError> {
         let all = incoming.iter().map(|b| postcard::from_bytes(b));
         let all = all.collect::<Result<Vec<T>, _>>();
-        let all = all.map_err(|e| self.error(format!("a message from another rank: {e}")))?;
-        Ok(Some(all))
+        all.map_err(|e| self.error(format!("a message from another rank: {e}")))
     }
 
     /// Refreshes the ghosts, then moves particles if any rank must rebuild its list.
@@ -397,11 +404,7 @@ impl<C: Communicator> Layout<C> {
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(|e| self.error(e.to_string()))?;
             let incoming = self.comm.all_to_all(parcels);
-            let parcels = incoming
-                .iter()
-                .map(|b| postcard::from_bytes::<Parcel>(b))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| self.error(format!("a parcel from another rank: {e}")))?;
+            let parcels = self.decode(&incoming)?;
             self.install(sim, parcels)?;
         }
         Ok(())
@@ -504,16 +507,25 @@ impl<C: Communicator> Layout<C> {
     /// pairs it will hold with one of their particles owned there, and the wall contacts of
     /// the particles it will own.
     fn parcels(&self, sim: &Simulation, authority: &[bool]) -> Vec<Parcel> {
-        let p = sim.particles();
         let all = sim.export_contacts();
-        let (slabs, reach) = (&self.slabs, self.reach);
         (0..self.comm.size())
-            .map(|r| {
-                let here = |i: usize| slabs.present(p.position[i], r, reach);
-                let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
-                parcel(p, &all, authority, here, owned_there)
-            })
+            .map(|r| self.parcel_for(sim, &all, authority, r))
             .collect()
+    }
+
+    /// What rank `r` needs (see [`Layout::parcels`]), cut from this rank's contacts `all`.
+    fn parcel_for(
+        &self,
+        sim: &Simulation,
+        all: &PortableContacts,
+        authority: &[bool],
+        r: usize,
+    ) -> Parcel {
+        let p = sim.particles();
+        let (slabs, reach) = (&self.slabs, self.reach);
+        let here = |i: usize| slabs.present(p.position[i], r, reach);
+        let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
+        parcel(p, all, authority, here, owned_there)
     }
 
     /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
