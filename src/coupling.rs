@@ -65,7 +65,8 @@ pub mod series;
 use crate::Vec3;
 use crate::error::{EditError, RunError};
 use crate::material::sphere_volume;
-use crate::particles::ParticleInit;
+use crate::parallel::ExactSum;
+use crate::particles::{ParticleInit, Particles};
 use crate::sim::Simulation;
 use nalgebra::Vector3;
 
@@ -200,32 +201,11 @@ impl Coupled for Simulation {
     }
 
     fn particle_state(&self) -> ParticleState {
-        let p = self.particles();
-        let order = p.by_id();
-        let pick = |v: &[Vec3]| order.iter().map(|&i| to_na(v[i])).collect();
-        ParticleState {
-            ids: order.iter().map(|&i| p.id[i]).collect(),
-            positions: pick(&p.position),
-            velocities: pick(&p.velocity),
-            angular_velocities: pick(&p.angular_velocity),
-            radii: order.iter().map(|&i| p.radius[i]).collect(),
-            volumes: order.iter().map(|&i| sphere_volume(p.radius[i])).collect(),
-            masses: order.iter().map(|&i| p.mass[i]).collect(),
-        }
+        state_of(self.particles(), &self.particles().by_id())
     }
 
     fn add_particles(&mut self, new: &[NewParticle]) -> Result<Vec<u64>, EditError> {
-        let inits: Vec<ParticleInit> = new
-            .iter()
-            .map(|p| ParticleInit {
-                position: to_glam(&p.position),
-                velocity: to_glam(&p.velocity),
-                angular_velocity: to_glam(&p.angular_velocity),
-                radius: p.radius,
-                material: p.material,
-                tag: p.tag,
-            })
-            .collect();
+        let inits: Vec<ParticleInit> = new.iter().map(NewParticle::init).collect();
         Simulation::add_particles(self, &inits)
     }
 
@@ -239,47 +219,14 @@ impl Coupled for Simulation {
         dt_coupling: f64,
     ) -> Result<CouplingReport, CouplingError> {
         let dt = self.dt();
-        let ratio = dt_coupling / dt;
-        let substeps = ratio.round();
-        if !(substeps >= 1.0 && (ratio - substeps).abs() <= 1e-9 * substeps) {
-            return Err(CouplingError::NotAMultiple { dt_coupling, dt });
-        }
+        let substeps = substeps(dt, dt_coupling)?;
         let state_ids = {
             let p = self.particles();
             let mut ids = p.id.clone();
             ids.sort_unstable();
             ids
         };
-        let n = state_ids.len();
-        let check = |what: &'static str, v: &[Vector3<f64>]| {
-            if v.len() != n {
-                return Err(CouplingError::WrongLength {
-                    what,
-                    expected: n,
-                    got: v.len(),
-                });
-            }
-            match v.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
-                Some(k) => Err(CouplingError::NonFinite {
-                    what,
-                    id: state_ids[k],
-                }),
-                None => Ok(()),
-            }
-        };
-        check("force", &loads.force)?;
-        if let Some(t) = &loads.torque {
-            check("torque", t)?;
-            if !self.rotation_enabled() && t.iter().any(|x| *x != Vector3::zeros()) {
-                return Err(CouplingError::TorquesIgnored);
-            }
-        }
-        let force: Vec<Vec3> = loads.force.iter().map(to_glam).collect();
-        let torque: Option<Vec<Vec3>> = loads
-            .torque
-            .as_ref()
-            .map(|t| t.iter().map(to_glam).collect());
-        let substeps = substeps as u64;
+        let (force, torque) = checked_loads(&state_ids, loads, self.rotation_enabled())?;
         let mut wall_impulse = Vec3::ZERO;
         // Load index of each storage slot, rebuilt only when the storage order changes (tumble
         // reorders particles by cell every so often; ids stay).
@@ -305,15 +252,112 @@ impl Coupled for Simulation {
             wall_impulse -= self.wall_loads().iter().map(|l| l.force).sum::<Vec3>() * dt;
         }
         self.check_health()?;
-        let total = |v: &[Vec3]| v.iter().copied().sum::<Vec3>() * dt_coupling;
+        let [impulse, angular_impulse] = impulses(&force, torque.as_deref(), dt_coupling, |s| {
+            s.iter().map(ExactSum::value).collect()
+        });
         Ok(CouplingReport {
             substeps,
             contacts: self.contact_stats().total(),
-            impulse: to_na(total(&force)),
-            angular_impulse: torque
-                .as_deref()
-                .map_or(Vector3::zeros(), |t| to_na(total(t))),
+            impulse,
+            angular_impulse,
             wall_impulse: to_na(wall_impulse),
         })
     }
+}
+
+impl NewParticle {
+    pub(crate) fn init(&self) -> ParticleInit {
+        ParticleInit {
+            position: to_glam(&self.position),
+            velocity: to_glam(&self.velocity),
+            angular_velocity: to_glam(&self.angular_velocity),
+            radius: self.radius,
+            material: self.material,
+            tag: self.tag,
+        }
+    }
+}
+
+/// The state of the particles in slots `order` of `p`.
+pub(crate) fn state_of(p: &Particles, order: &[usize]) -> ParticleState {
+    let pick = |v: &[Vec3]| order.iter().map(|&i| to_na(v[i])).collect();
+    ParticleState {
+        ids: order.iter().map(|&i| p.id[i]).collect(),
+        positions: pick(&p.position),
+        velocities: pick(&p.velocity),
+        angular_velocities: pick(&p.angular_velocity),
+        radii: order.iter().map(|&i| p.radius[i]).collect(),
+        volumes: order.iter().map(|&i| sphere_volume(p.radius[i])).collect(),
+        masses: order.iter().map(|&i| p.mass[i]).collect(),
+    }
+}
+
+/// The DEM steps in one coupling step, refused unless `dt_coupling` is a whole multiple of
+/// `dt` (to a relative 1e-9).
+pub(crate) fn substeps(dt: f64, dt_coupling: f64) -> Result<u64, CouplingError> {
+    let ratio = dt_coupling / dt;
+    let substeps = ratio.round();
+    if !(substeps >= 1.0 && (ratio - substeps).abs() <= 1e-9 * substeps) {
+        return Err(CouplingError::NotAMultiple { dt_coupling, dt });
+    }
+    Ok(substeps as u64)
+}
+
+/// `loads` for the particles `ids` (ascending), checked: one finite value per particle, and
+/// torques only where the scene integrates rotation (`rotation`).
+pub(crate) fn checked_loads(
+    ids: &[u64],
+    loads: &ExternalLoads,
+    rotation: bool,
+) -> Result<(Vec<Vec3>, Option<Vec<Vec3>>), CouplingError> {
+    let n = ids.len();
+    let check = |what: &'static str, v: &[Vector3<f64>]| {
+        if v.len() != n {
+            return Err(CouplingError::WrongLength {
+                what,
+                expected: n,
+                got: v.len(),
+            });
+        }
+        match v.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+            Some(k) => Err(CouplingError::NonFinite { what, id: ids[k] }),
+            None => Ok(()),
+        }
+    };
+    check("force", &loads.force)?;
+    if let Some(t) = &loads.torque {
+        check("torque", t)?;
+        if !rotation && t.iter().any(|x| *x != Vector3::zeros()) {
+            return Err(CouplingError::TorquesIgnored);
+        }
+    }
+    let force = loads.force.iter().map(to_glam).collect();
+    let torque = loads
+        .torque
+        .as_ref()
+        .map(|t| t.iter().map(to_glam).collect());
+    Ok((force, torque))
+}
+
+/// The impulse and angular impulse of loads held for `dt_coupling`: each component's sum
+/// rounded once (exact sums, [`ExactSum`]), so that it depends neither on the order of the
+/// terms nor on how ranks share them; `finish` turns the six sums into values (on several
+/// ranks, by summing them over the ranks).
+pub(crate) fn impulses(
+    force: &[Vec3],
+    torque: Option<&[Vec3]>,
+    dt_coupling: f64,
+    finish: impl FnOnce(&[ExactSum]) -> Vec<f64>,
+) -> [Vector3<f64>; 2] {
+    let mut sums: Vec<ExactSum> = (0..6).map(|_| ExactSum::new()).collect();
+    for (k, v) in [Some(force), torque].into_iter().enumerate() {
+        for x in v.unwrap_or_default() {
+            for (c, s) in sums[3 * k..3 * k + 3].iter_mut().enumerate() {
+                s.add(x[c]);
+            }
+        }
+    }
+    let v = finish(&sums);
+    let at = |k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]) * dt_coupling;
+    [at(0), at(3)]
 }

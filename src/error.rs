@@ -96,6 +96,9 @@ pub enum EditError {
     OutsideDomain { position: [f64; 3] },
     #[error("no particle has id {id}. Fix: remove only ids that `particle_state` lists")]
     UnknownId { id: u64 },
+    /// On several ranks: another rank refused, or the ranks could not exchange the edit.
+    #[error("{0}")]
+    Ranks(String),
 }
 
 impl RunError {

@@ -47,6 +47,16 @@ impl Particles {
         self.id.is_empty()
     }
 
+    /// The id the next [`Particles::push`] gives (ids are never reused).
+    pub(crate) fn next_id(&self) -> u64 {
+        self.next_id
+    }
+
+    /// Makes ids start at `id` (at least), for particles assembled from several ranks' parts.
+    pub(crate) fn reserve_ids_below(&mut self, id: u64) {
+        self.next_id = self.next_id.max(id);
+    }
+
     /// Appends a sphere of the given density and returns its stable id.
     pub fn push(&mut self, init: &ParticleInit, density: f64) -> u64 {
         let mass = sphere_mass(density, init.radius);

@@ -294,10 +294,15 @@ impl Simulation {
         self.kernel.set_record(on);
     }
 
-    /// Advances one time step as [`Simulation::step`], calling `before` before each force
-    /// evaluation (the hook of a decomposed run: [`crate::parallel::Decomposed`]).
-    pub fn step_with_halo(&mut self, before: impl FnMut(&mut Simulation) + Send) {
-        self.advance_on_threads(before, |_| {});
+    /// Advances one time step as [`Simulation::step_with`], calling `before` before each
+    /// force evaluation (the hook of a decomposed run: [`crate::parallel::Decomposed`]) and
+    /// `external` after it.
+    pub fn step_with_halo(
+        &mut self,
+        before: impl FnMut(&mut Simulation) + Send,
+        external: impl FnMut(&mut Particles) + Send,
+    ) {
+        self.advance_on_threads(before, external);
     }
 
     /// The neighbour search's settings.
@@ -332,7 +337,10 @@ impl Simulation {
         ghost: Vec<bool>,
         contacts: &crate::contact::kernel::PortableContacts,
     ) -> Result<(), String> {
+        // Ids stay unique: the next new particle's is above every id this simulation gave.
+        let next = self.particles.next_id();
         self.particles = particles;
+        self.particles.reserve_ids_below(next);
         self.gathered = None;
         self.neighbors
             .build(&self.particles.position, &self.particles.radius);
@@ -358,6 +366,7 @@ impl Simulation {
     /// wall loads are summed over the ranks), and the run's contact counts `stats`.
     pub(crate) fn adopt_clock(&mut self, other: &Simulation, stats: ContactStats) {
         self.set_clock_from(other);
+        self.particles.reserve_ids_below(other.particles.next_id());
         self.forces_current = other.forces_current;
         self.stats = stats;
         self.wall_loads = other.wall_loads.clone();

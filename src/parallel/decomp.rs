@@ -16,6 +16,7 @@ use crate::contact::kernel::{
 use crate::particles::Particles;
 use crate::sim::{GatheredContacts, Simulation};
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Mutex;
 
 /// Slabs along one axis: rank `r` owns `cuts[r-1] <= x < cuts[r]` (the first and last slab
 /// extend to infinity).
@@ -115,6 +116,36 @@ impl Record {
 struct Parcel {
     particles: Vec<Record>,
     contacts: PortableContacts,
+    /// The coupled solver's loads on the particles that will be owned there.
+    loads: Vec<HeldLoad>,
+}
+
+/// The load a coupled solver put on a particle for the coupling step under way
+/// (`parallel/coupled.rs`): it moves with the particle when another rank takes it over.
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
+pub(super) struct HeldLoad {
+    pub id: u64,
+    pub force: Vec3,
+    /// `None` when the solver gave no torques (a zero would turn a -0.0 spin into +0.0).
+    pub torque: Option<Vec3>,
+}
+
+/// Adds `loads` (ascending id) to the forces and torques of the particles `p` (ascending id)
+/// that have one: after each force evaluation of a coupling step, as
+/// [`crate::coupling::Coupled::step_with_external_forces`] does undivided.
+fn apply_loads(p: &mut Particles, loads: &[HeldLoad]) {
+    let mut i = 0;
+    for l in loads {
+        while i < p.len() && p.id[i] < l.id {
+            i += 1;
+        }
+        if i < p.len() && p.id[i] == l.id {
+            p.force[i] += l.force;
+            if let Some(t) = l.torque {
+                p.torque[i] += t;
+            }
+        }
+    }
 }
 
 /// Why a decomposed run cannot go on.
@@ -132,7 +163,7 @@ pub enum DecompError {
 }
 
 /// The ranks' side of a decomposed run: who owns what and who sends what to whom.
-struct Layout<C> {
+pub(super) struct Layout<C> {
     comm: C,
     slabs: Slabs,
     /// Ghosts are the particles within this distance of a slab: 2 R_max + skin.
@@ -155,8 +186,10 @@ pub const IMBALANCE_LIMIT: f64 = 0.1;
 
 /// A simulation on one rank of a slab decomposition.
 pub struct Decomposed<C: Communicator> {
-    sim: Simulation,
-    layout: Layout<C>,
+    pub(super) sim: Simulation,
+    pub(super) layout: Layout<C>,
+    /// A coupling step's loads on this rank's particles, ascending id (empty between steps).
+    pub(super) loads: Vec<HeldLoad>,
 }
 
 impl<C: Communicator> Decomposed<C> {
@@ -197,9 +230,13 @@ impl<C: Communicator> Decomposed<C> {
         // Every rank holds every particle: each keeps its own share, as if it had owned all.
         let me = layout.comm.rank();
         let all = sim.export_contacts();
-        let mine = layout.parcel_for(&sim, &all, &vec![true; sim.particles().len()], me);
-        layout.install(&mut sim, vec![mine])?;
-        Ok(Self { sim, layout })
+        let mine = layout.parcel_for(&sim, &all, &vec![true; sim.particles().len()], me, &[]);
+        layout.install(&mut sim, vec![mine], &mut Vec::new())?;
+        Ok(Self {
+            sim,
+            layout,
+            loads: Vec::new(),
+        })
     }
 
     /// This rank's simulation: its owned particles and ghosts, in ascending id.
@@ -266,7 +303,7 @@ impl<C: Communicator> Decomposed<C> {
     /// This rank's share of the run's contact counts: the touching pairs whose first particle
     /// it owns, its wall contacts (ghosts have none), its largest overlap (ghost pairs are
     /// real pairs: the maximum over the ranks is the run's).
-    fn local_stats(&self) -> ContactStats {
+    pub(super) fn local_stats(&self) -> ContactStats {
         let owned = &self.layout.owned;
         let touching = self.sim.touching_pairs();
         ContactStats {
@@ -337,13 +374,20 @@ impl<C: Communicator> Decomposed<C> {
     pub fn step(&mut self) -> Result<(), DecompError> {
         let mut failure = None;
         let layout = &mut self.layout;
-        self.sim.step_with_halo(|sim| {
-            if failure.is_none()
-                && let Err(e) = layout.before_forces(sim)
-            {
-                failure = Some(e);
-            }
-        });
+        // Both hooks read the loads, and the rebuild hook moves them with their particles.
+        let loads = Mutex::new(std::mem::take(&mut self.loads));
+        let held = || loads.lock().unwrap_or_else(|e| e.into_inner());
+        self.sim.step_with_halo(
+            |sim| {
+                if failure.is_none()
+                    && let Err(e) = layout.before_forces(sim, &mut held())
+                {
+                    failure = Some(e);
+                }
+            },
+            |p| apply_loads(p, &held()),
+        );
+        self.loads = loads.into_inner().unwrap_or_else(|e| e.into_inner());
         if let Some(e) = failure {
             return Err(e);
         }
@@ -356,7 +400,7 @@ impl<C: Communicator> Decomposed<C> {
 }
 
 impl<C: Communicator> Layout<C> {
-    fn error(&self, message: impl Into<String>) -> DecompError {
+    pub(super) fn error(&self, message: impl Into<String>) -> DecompError {
         DecompError::Exchange {
             rank: self.comm.rank(),
             message: message.into(),
@@ -390,24 +434,39 @@ impl<C: Communicator> Layout<C> {
     }
 
     /// Refreshes the ghosts, then moves particles if any rank must rebuild its list.
-    fn before_forces(&mut self, sim: &mut Simulation) -> Result<(), DecompError> {
+    fn before_forces(
+        &mut self,
+        sim: &mut Simulation,
+        loads: &mut Vec<HeldLoad>,
+    ) -> Result<(), DecompError> {
         self.refresh(sim)?;
         let mut rebuild = [sim.needs_rebuild() as i64];
         self.comm.sum_i64(&mut rebuild);
         if rebuild[0] > 0 {
             self.rebalance_if_needed(sim);
             let owned = self.owned.clone();
-            let parcels = self
-                .parcels(sim, &owned)
-                .iter()
-                .map(postcard::to_stdvec)
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| self.error(e.to_string()))?;
-            let incoming = self.comm.all_to_all(parcels);
-            let parcels = self.decode(&incoming)?;
-            self.install(sim, parcels)?;
+            self.exchange(sim, &owned, loads)?;
         }
         Ok(())
+    }
+
+    /// Sends every rank what it needs of the particles marked in `authority` (this rank's
+    /// own) and their `loads`, and installs what the ranks sent this one (a collective call).
+    pub(super) fn exchange(
+        &mut self,
+        sim: &mut Simulation,
+        authority: &[bool],
+        loads: &mut Vec<HeldLoad>,
+    ) -> Result<(), DecompError> {
+        let parcels = self
+            .parcels(sim, authority, loads)
+            .iter()
+            .map(postcard::to_stdvec)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| self.error(e.to_string()))?;
+        let incoming = self.comm.all_to_all(parcels);
+        let parcels = self.decode(&incoming)?;
+        self.install(sim, parcels, loads)
     }
 
     /// The number of particles each rank owns.
@@ -506,31 +565,50 @@ impl<C: Communicator> Layout<C> {
     /// (every particle at the start): those of them that belong there, the histories of the
     /// pairs it will hold with one of their particles owned there, and the wall contacts of
     /// the particles it will own.
-    fn parcels(&self, sim: &Simulation, authority: &[bool]) -> Vec<Parcel> {
+    fn parcels(&self, sim: &Simulation, authority: &[bool], loads: &[HeldLoad]) -> Vec<Parcel> {
         let all = sim.export_contacts();
         (0..self.comm.size())
-            .map(|r| self.parcel_for(sim, &all, authority, r))
+            .map(|r| self.parcel_for(sim, &all, authority, r, loads))
             .collect()
     }
 
-    /// What rank `r` needs (see [`Layout::parcels`]), cut from this rank's contacts `all`.
+    /// What rank `r` needs (see [`Layout::parcels`]), cut from this rank's contacts `all`,
+    /// with the `loads` (ascending id) of the particles it will own.
     fn parcel_for(
         &self,
         sim: &Simulation,
         all: &PortableContacts,
         authority: &[bool],
         r: usize,
+        loads: &[HeldLoad],
     ) -> Parcel {
         let p = sim.particles();
         let (slabs, reach) = (&self.slabs, self.reach);
         let here = |i: usize| slabs.present(p.position[i], r, reach);
         let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
-        parcel(p, all, authority, here, owned_there)
+        let mut parcel = parcel(p, all, authority, here, owned_there);
+        parcel.loads = loads
+            .iter()
+            .filter(|l| {
+                p.id.binary_search(&l.id)
+                    .is_ok_and(|i| authority[i] && owned_there(i))
+            })
+            .copied()
+            .collect();
+        parcel
     }
 
     /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
     /// and works out who sends which ghosts to whom until the next rebuild.
-    fn install(&mut self, sim: &mut Simulation, parcels: Vec<Parcel>) -> Result<(), DecompError> {
+    fn install(
+        &mut self,
+        sim: &mut Simulation,
+        mut parcels: Vec<Parcel>,
+        loads: &mut Vec<HeldLoad>,
+    ) -> Result<(), DecompError> {
+        loads.clear();
+        parcels.iter_mut().for_each(|p| loads.append(&mut p.loads));
+        loads.sort_by_key(|l| l.id);
         let (particles, contacts) = merge(parcels).map_err(|e| self.error(e))?;
         let me = self.comm.rank();
         let owner: Vec<usize> = particles
@@ -632,6 +710,7 @@ fn parcel(
                 .cloned()
                 .collect(),
         },
+        loads: Vec::new(),
     }
 }
 

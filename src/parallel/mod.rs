@@ -2,6 +2,7 @@
 //! the terms are split, and the ranks' collective operations.
 
 pub mod comm;
+mod coupled;
 pub mod decomp;
 pub mod exact;
 
