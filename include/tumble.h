@@ -61,6 +61,30 @@ enum TumbleStatus tumble_create_from_string(const char *text,
                                             const char *name,
                                             struct TumbleSimulation **out);
 
+#if defined(TUMBLE_MPI)
+// As tumble_create_from_file, split across the ranks of an MPI communicator: a collective
+// call, with the same case on every rank. `comm` is the communicator's Fortran handle,
+// `MPI_Comm_c2f(comm)` in C (so that this header needs no mpi.h). Each rank then reads and
+// loads the particles it owns (`tumble_particle_count`, `tumble_ids`, `tumble_get` and
+// `tumble_step` see only those, in ascending id), and every call that changes the simulation
+// is collective; the run has the same bits on any number of ranks (docs/coupling.md, "On
+// several ranks"). Initialise MPI with MPI_Init_thread at MPI_THREAD_SERIALIZED to let a
+// rank use more than one thread. Free it with tumble_free before MPI_Finalize.
+// Only in a library built with the `mpi` feature.
+enum TumbleStatus tumble_create_from_file_mpi(const char *path,
+                                              int32_t comm,
+                                              struct TumbleSimulation **out);
+#endif
+
+#if defined(TUMBLE_MPI)
+// As tumble_create_from_string, split across the ranks of an MPI communicator (see
+// tumble_create_from_file_mpi). Only in a library built with the `mpi` feature.
+enum TumbleStatus tumble_create_from_string_mpi(const char *text,
+                                                const char *name,
+                                                int32_t comm,
+                                                struct TumbleSimulation **out);
+#endif
+
 // Frees a simulation (NULL is ignored).
 void tumble_free(struct TumbleSimulation *sim);
 
@@ -113,11 +137,15 @@ enum TumbleStatus tumble_wall_loads(const struct TumbleSimulation *sim,
                                     size_t walls);
 
 // Writes the simulation's complete state to the checkpoint file `path` (atomically: a
-// temporary file, flushed and renamed). `tumble_restore_checkpoint` on a simulation created
-// from the same case continues from it bit for bit.
-enum TumbleStatus tumble_write_checkpoint(const struct TumbleSimulation *sim, const char *path);
+// temporary file, flushed and renamed). On a split simulation a collective call: rank 0
+// gathers the state and writes it, the same file as one rank would write.
+// `tumble_restore_checkpoint` on a simulation created from the same case continues from it
+// bit for bit.
+enum TumbleStatus tumble_write_checkpoint(struct TumbleSimulation *sim, const char *path);
 
-// Replaces the simulation's state with the checkpoint at `path`, written by
+// Replaces the simulation's state with the checkpoint at `path` (on a split simulation a
+// collective call: every rank reads the file, and it may have been written on any number
+// of ranks), written by
 // `tumble_write_checkpoint` (or `tumble run`) for the same case: the same time step,
 // integrator, models and walls, else TUMBLE_STATUS_CASE and nothing changes.
 enum TumbleStatus tumble_restore_checkpoint(struct TumbleSimulation *sim, const char *path);

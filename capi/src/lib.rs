@@ -17,15 +17,20 @@
 
 #![allow(clippy::missing_safety_doc)] // Every function's safety contract is in its C comment.
 
+use engine::Engine;
 use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
-use tumble::coupling::{Coupled, ExternalLoads};
+use tumble::coupling::ExternalLoads;
 use tumble::material::sphere_volume;
 use tumble::output::checkpoint::{self, Checkpoint, OutputState};
-use tumble::sim::Simulation;
+
+mod engine;
+
+/// A failed call's status and message.
+type Failure = (TumbleStatus, String);
 
 /// What a call did.
 #[repr(C)]
@@ -48,7 +53,7 @@ pub enum TumbleStatus {
 
 /// A simulation, opaque to C.
 pub struct TumbleSimulation {
-    sim: Simulation,
+    engine: Engine,
     /// Material names, case-file order (the state file names each particle's).
     materials: Vec<String>,
     /// The drum walls of the time series' shell and end columns.
@@ -154,7 +159,7 @@ fn check_count(
     n: usize,
     what: &str,
 ) -> Result<usize, (TumbleStatus, String)> {
-    let have = sim.sim.particles().len();
+    let have = sim.engine.count();
     if n != have {
         return Err(invalid(format!(
             "{what}: sized for {n} particles, the simulation has {have}. Fix: size it with tumble_particle_count"
@@ -163,20 +168,34 @@ fn check_count(
     Ok(have)
 }
 
+/// Where a new simulation runs: whole, or split across the ranks of an MPI communicator
+/// (its Fortran handle).
+#[derive(Clone, Copy)]
+enum Placement {
+    Whole,
+    #[cfg(feature = "mpi")]
+    Split(i32),
+}
+
 fn create(
     scene: Result<tumble::scene::Scene, tumble::config::CaseError>,
     out: *mut *mut TumbleSimulation,
-) -> Result<(), (TumbleStatus, String)> {
+    placement: Placement,
+) -> Result<(), Failure> {
     if out.is_null() {
         return Err(invalid("the output pointer is NULL"));
     }
-    let scene = scene.map_err(|e| (TumbleStatus::Case, e.to_string()))?;
-    let sim = scene
-        .simulation()
-        .map_err(|e| (TumbleStatus::Case, e.to_string()))?;
+    #[allow(unused_mut)] // (only a split simulation changes the scene)
+    let mut scene = scene.map_err(|e| (TumbleStatus::Case, e.to_string()))?;
+    let case = |e: &dyn std::fmt::Display| (TumbleStatus::Case, e.to_string());
+    let engine = match placement {
+        Placement::Whole => Engine::Whole(Box::new(scene.simulation().map_err(|e| case(&e))?)),
+        #[cfg(feature = "mpi")]
+        Placement::Split(handle) => split(&mut scene, handle)?,
+    };
     let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
     let boxed = Box::into_raw(Box::new(TumbleSimulation {
-        sim,
+        engine,
         materials,
         roles: scene.roles(),
         series: None,
@@ -184,6 +203,33 @@ fn create(
     // SAFETY: `out` is non-null and points to writable storage for a pointer (header).
     unsafe { *out = boxed };
     Ok(())
+}
+
+/// This rank's part of `scene` split across the communicator whose Fortran handle is
+/// `handle` (collective): ids kept in order (no spatial sort), one thread per rank unless MPI
+/// allows more.
+#[cfg(feature = "mpi")]
+fn split(scene: &mut tumble::scene::Scene, handle: i32) -> Result<Engine, Failure> {
+    use tumble::parallel::{Communicator, Decomposed, MpiRanks};
+    let case = |e: &dyn std::fmt::Display| (TumbleStatus::Case, e.to_string());
+    // SAFETY: the caller passes a valid handle (header).
+    let comm = unsafe { MpiRanks::from_fortran(handle) }.map_err(invalid)?;
+    scene.neighbor.sort_interval = Some(0);
+    let mut sim = scene.simulation().map_err(|e| case(&e))?;
+    if !tumble::parallel::mpi::threads_allowed() {
+        sim.set_threads(1)
+            .map_err(|e| (TumbleStatus::Run, e.to_string()))?;
+    }
+    let template = match comm.rank() {
+        0 => Some(scene.simulation().map_err(|e| case(&e))?),
+        _ => None,
+    };
+    let ranks = Decomposed::new(sim, comm).map_err(|e| (TumbleStatus::Run, e.to_string()))?;
+    Ok(Engine::Split(Box::new(engine::Split {
+        ranks,
+        scene: scene.clone(),
+        template,
+    })))
 }
 
 /// Creates a simulation at t = 0 from the case file at `path` (relative paths in it resolve
@@ -195,7 +241,7 @@ pub unsafe extern "C" fn tumble_create_from_file(
 ) -> TumbleStatus {
     guard(|| {
         let path = unsafe { c_str(path, "path") }?;
-        create(tumble::config::load(Path::new(path)), out)
+        create(tumble::config::load(Path::new(path)), out, Placement::Whole)
     })
 }
 
@@ -210,7 +256,55 @@ pub unsafe extern "C" fn tumble_create_from_string(
     guard(|| {
         let text = unsafe { c_str(text, "text") }?;
         let name = unsafe { c_str(name, "name") }?;
-        create(tumble::config::load_str(text, Path::new(name)), out)
+        create(
+            tumble::config::load_str(text, Path::new(name)),
+            out,
+            Placement::Whole,
+        )
+    })
+}
+
+/// As tumble_create_from_file, split across the ranks of an MPI communicator: a collective
+/// call, with the same case on every rank. `comm` is the communicator's Fortran handle,
+/// `MPI_Comm_c2f(comm)` in C (so that this header needs no mpi.h). Each rank then reads and
+/// loads the particles it owns (`tumble_particle_count`, `tumble_ids`, `tumble_get` and
+/// `tumble_step` see only those, in ascending id), and every call that changes the simulation
+/// is collective; the run has the same bits on any number of ranks (docs/coupling.md, "On
+/// several ranks"). Initialise MPI with MPI_Init_thread at MPI_THREAD_SERIALIZED to let a
+/// rank use more than one thread. Free it with tumble_free before MPI_Finalize.
+/// Only in a library built with the `mpi` feature.
+#[cfg(feature = "mpi")]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_create_from_file_mpi(
+    path: *const c_char,
+    comm: i32,
+    out: *mut *mut TumbleSimulation,
+) -> TumbleStatus {
+    guard(|| {
+        let path = unsafe { c_str(path, "path") }?;
+        create(
+            tumble::config::load(Path::new(path)),
+            out,
+            Placement::Split(comm),
+        )
+    })
+}
+
+/// As tumble_create_from_string, split across the ranks of an MPI communicator (see
+/// tumble_create_from_file_mpi). Only in a library built with the `mpi` feature.
+#[cfg(feature = "mpi")]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tumble_create_from_string_mpi(
+    text: *const c_char,
+    name: *const c_char,
+    comm: i32,
+    out: *mut *mut TumbleSimulation,
+) -> TumbleStatus {
+    guard(|| {
+        let text = unsafe { c_str(text, "text") }?;
+        let name = unsafe { c_str(name, "name") }?;
+        let scene = tumble::config::load_str(text, Path::new(name));
+        create(scene, out, Placement::Split(comm))
     })
 }
 
@@ -233,25 +327,25 @@ pub extern "C" fn tumble_last_error() -> *const c_char {
 /// Number of particles (0 for NULL).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tumble_particle_count(sim: *const TumbleSimulation) -> usize {
-    unsafe { sim.as_ref() }.map_or(0, |s| s.sim.particles().len())
+    unsafe { sim.as_ref() }.map_or(0, |s| s.engine.count())
 }
 
 /// Number of walls, in case-file order (0 for NULL).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tumble_wall_count(sim: *const TumbleSimulation) -> usize {
-    unsafe { sim.as_ref() }.map_or(0, |s| s.sim.walls().len())
+    unsafe { sim.as_ref() }.map_or(0, |s| s.engine.sim().walls().len())
 }
 
 /// The DEM's time step, s (0 for NULL).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tumble_dem_dt(sim: *const TumbleSimulation) -> f64 {
-    unsafe { sim.as_ref() }.map_or(0.0, |s| s.sim.dt())
+    unsafe { sim.as_ref() }.map_or(0.0, |s| s.engine.sim().dt())
 }
 
 /// Simulated time, s (0 for NULL).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tumble_time(sim: *const TumbleSimulation) -> f64 {
-    unsafe { sim.as_ref() }.map_or(0.0, |s| s.sim.time())
+    unsafe { sim.as_ref() }.map_or(0.0, |s| s.engine.sim().time())
 }
 
 /// Copies the particle ids, ascending, into `ids` (`n` values, n = tumble_particle_count).
@@ -265,8 +359,8 @@ pub unsafe extern "C" fn tumble_ids(
         let sim = unsafe { simulation(sim) }?;
         check_count(sim, n, "ids")?;
         let out = unsafe { slice_mut(ids, n, "ids") }?;
-        let p = sim.sim.particles();
-        for (o, i) in out.iter_mut().zip(p.by_id()) {
+        let p = sim.engine.sim().particles();
+        for (o, i) in out.iter_mut().zip(sim.engine.order()) {
             *o = p.id[i];
         }
         Ok(())
@@ -322,17 +416,17 @@ pub unsafe extern "C" fn tumble_get(
             5 => TumbleField::Volume,
             other => return Err(invalid(format!("{other} is not a TumbleField"))),
         };
-        let p = sim.sim.particles();
+        let p = sim.engine.sim().particles();
+        let order = sim.engine.order();
         let width = field.width();
-        if len != width * p.len() {
+        if len != width * order.len() {
             return Err(invalid(format!(
                 "{field:?}: {len} values for {} particles, expected {}",
-                p.len(),
-                width * p.len()
+                order.len(),
+                width * order.len()
             )));
         }
         let out = unsafe { slice_mut(values, len, "values") }?;
-        let order = p.by_id();
         let vectors = match field {
             TumbleField::Position => Some(&p.position),
             TumbleField::Velocity => Some(&p.velocity),
@@ -380,7 +474,8 @@ pub unsafe extern "C" fn tumble_step(
             Some(vectors(unsafe { slice(torques, 3 * n, "torques") }?))
         };
         let report = sim
-            .sim
+            .engine
+            .coupled_mut()
             .step_with_external_forces(&ExternalLoads { force, torque }, dt_coupling)
             .map_err(|e| {
                 use tumble::coupling::CouplingError as E;
@@ -414,7 +509,7 @@ pub unsafe extern "C" fn tumble_wall_loads(
 ) -> TumbleStatus {
     guard(|| {
         let sim = unsafe { simulation(sim) }?;
-        let loads = sim.sim.wall_loads();
+        let loads = sim.engine.sim().wall_loads();
         if walls != loads.len() {
             return Err(invalid(format!(
                 "sized for {walls} walls, the simulation has {}",
@@ -436,18 +531,23 @@ pub unsafe extern "C" fn tumble_wall_loads(
 }
 
 /// Writes the simulation's complete state to the checkpoint file `path` (atomically: a
-/// temporary file, flushed and renamed). `tumble_restore_checkpoint` on a simulation created
-/// from the same case continues from it bit for bit.
+/// temporary file, flushed and renamed). On a split simulation a collective call: rank 0
+/// gathers the state and writes it, the same file as one rank would write.
+/// `tumble_restore_checkpoint` on a simulation created from the same case continues from it
+/// bit for bit.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tumble_write_checkpoint(
-    sim: *const TumbleSimulation,
+    sim: *mut TumbleSimulation,
     path: *const c_char,
 ) -> TumbleStatus {
     guard(|| {
-        let sim = unsafe { simulation(sim) }?;
+        let sim = unsafe { simulation_mut(sim) }?;
         let path = unsafe { c_str(path, "path") }?;
+        let Some(simulation) = sim.engine.save_state()? else {
+            return Ok(());
+        };
         let checkpoint = Checkpoint {
-            simulation: sim.sim.save_state(),
+            simulation,
             outputs: OutputState::default(),
             flow: Default::default(),
         };
@@ -455,7 +555,9 @@ pub unsafe extern "C" fn tumble_write_checkpoint(
     })
 }
 
-/// Replaces the simulation's state with the checkpoint at `path`, written by
+/// Replaces the simulation's state with the checkpoint at `path` (on a split simulation a
+/// collective call: every rank reads the file, and it may have been written on any number
+/// of ranks), written by
 /// `tumble_write_checkpoint` (or `tumble run`) for the same case: the same time step,
 /// integrator, models and walls, else TUMBLE_STATUS_CASE and nothing changes.
 #[unsafe(no_mangle)]
@@ -467,9 +569,7 @@ pub unsafe extern "C" fn tumble_restore_checkpoint(
         let sim = unsafe { simulation_mut(sim) }?;
         let path = unsafe { c_str(path, "path") }?;
         let checkpoint = checkpoint::read(Path::new(path)).map_err(checkpoint_error)?;
-        sim.sim
-            .restore_state(checkpoint.simulation)
-            .map_err(|e| (TumbleStatus::Case, e.to_string()))
+        sim.engine.restore_state(checkpoint.simulation)
     })
 }
 
@@ -525,8 +625,11 @@ pub unsafe extern "C" fn tumble_add_particles(
                 tag,
             })
             .collect();
-        let added =
-            Coupled::add_particles(&mut sim.sim, &new).map_err(|e| invalid(e.to_string()))?;
+        let added = sim
+            .engine
+            .coupled_mut()
+            .add_particles(&new)
+            .map_err(|e| invalid(e.to_string()))?;
         if !ids.is_null() {
             unsafe { slice_mut(ids, n, "ids") }?.copy_from_slice(&added);
         }
@@ -544,7 +647,10 @@ pub unsafe extern "C" fn tumble_remove_particles(
     guard(|| {
         let sim = unsafe { simulation_mut(sim) }?;
         let ids = unsafe { slice(ids, n, "ids") }?;
-        Coupled::remove_particles(&mut sim.sim, ids).map_err(|e| invalid(e.to_string()))
+        sim.engine
+            .coupled_mut()
+            .remove_particles(ids)
+            .map_err(|e| invalid(e.to_string()))
     })
 }
 
@@ -580,7 +686,11 @@ pub unsafe extern "C" fn tumble_solid_fraction(
             )));
         }
         let out = unsafe { slice_mut(solid_fraction, len, "solid_fraction") }?;
-        out.copy_from_slice(&grid.deposit(&sim.sim.particle_state()).solid_fraction);
+        out.copy_from_slice(
+            &grid
+                .deposit(&sim.engine.coupled().particle_state())
+                .solid_fraction,
+        );
         Ok(())
     })
 }
@@ -596,9 +706,7 @@ pub unsafe extern "C" fn tumble_set_threads(
         if threads == 0 {
             return Err(invalid("threads must be at least 1"));
         }
-        sim.sim
-            .set_threads(threads)
-            .map_err(|e| (TumbleStatus::Run, e.to_string()))
+        sim.engine.set_threads(threads)
     })
 }
 
@@ -612,7 +720,8 @@ pub unsafe extern "C" fn tumble_write_state(
     guard(|| {
         let sim = unsafe { simulation(sim) }?;
         let path = unsafe { c_str(path, "path") }?;
-        tumble::output::csv::write_particles(Path::new(path), sim.sim.particles(), &sim.materials)
+        let whole = sim.engine.whole("tumble_write_state")?;
+        tumble::output::csv::write_particles(Path::new(path), whole.particles(), &sim.materials)
             .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
     })
 }
@@ -628,8 +737,9 @@ pub unsafe extern "C" fn tumble_open_timeseries(
     guard(|| {
         let sim = unsafe { simulation_mut(sim) }?;
         let dir = unsafe { c_str(dir, "dir") }?;
+        let whole = sim.engine.whole("tumble_open_timeseries")?;
         let series =
-            tumble::coupling::series::Series::create(Path::new(dir), &sim.sim, sim.roles.clone())
+            tumble::coupling::series::Series::create(Path::new(dir), whole, sim.roles.clone())
                 .map_err(|e| (TumbleStatus::Io, e.to_string()))?;
         sim.series = Some(series);
         Ok(())
@@ -644,7 +754,7 @@ pub unsafe extern "C" fn tumble_write_timeseries(sim: *mut TumbleSimulation) -> 
         let sim = unsafe { simulation_mut(sim) }?;
         match sim.series.as_mut() {
             Some(s) => s
-                .write(&sim.sim)
+                .write(sim.engine.whole("tumble_write_timeseries")?)
                 .map_err(|e| (TumbleStatus::Io, e.to_string())),
             None => Err((
                 TumbleStatus::InvalidArgument,
@@ -664,9 +774,10 @@ pub unsafe extern "C" fn tumble_write_vtp(
     guard(|| {
         let sim = unsafe { simulation(sim) }?;
         let path = unsafe { c_str(path, "path") }?;
-        let p = sim.sim.particles();
+        let whole = sim.engine.whole("tumble_write_vtp")?;
+        let p = whole.particles();
         let contacts =
-            tumble::output::contacts::ParticleContacts::new(p, sim.sim.contacts().as_deref());
+            tumble::output::contacts::ParticleContacts::new(p, whole.contacts().as_deref());
         tumble::output::vtk::write_vtp(Path::new(path), p, &contacts)
             .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
     })

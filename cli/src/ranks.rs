@@ -115,10 +115,8 @@ impl Ranks {
     }
 
     #[cfg(feature = "mpi")]
-    fn communicator(&self) -> MpiRanks {
-        MpiRanks {
-            world: self.universe.world(),
-        }
+    fn communicator(&self) -> tumble::parallel::MpiRanks {
+        tumble::parallel::MpiRanks::world()
     }
 
     /// Runs `case` for `steps` steps split across the launched ranks and has rank 0 write
@@ -234,73 +232,4 @@ fn owned_lines<C: Communicator>(d: &Decomposed<C>) -> String {
         );
     }
     text
-}
-
-/// The ranks of `MPI_COMM_WORLD`.
-#[cfg(feature = "mpi")]
-pub struct MpiRanks {
-    world: mpi::topology::SimpleCommunicator,
-}
-
-// SAFETY: MPI is initialised at MPI_THREAD_SERIALIZED (`start`), and a rank makes its
-// collective calls one at a time: the decomposed step calls them from whichever thread runs
-// the step, never from two at once.
-#[cfg(feature = "mpi")]
-unsafe impl Send for MpiRanks {}
-
-#[cfg(feature = "mpi")]
-impl Communicator for MpiRanks {
-    fn rank(&self) -> usize {
-        use mpi::traits::Communicator as _;
-        self.world.rank() as usize
-    }
-
-    fn size(&self) -> usize {
-        use mpi::traits::Communicator as _;
-        self.world.size() as usize
-    }
-
-    fn all_to_all(&self, outgoing: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
-        use mpi::Count;
-        use mpi::datatype::{Partition, PartitionMut};
-        use mpi::traits::CommunicatorCollectives as _;
-        let send_counts: Vec<Count> = outgoing.iter().map(|b| b.len() as Count).collect();
-        let mut recv_counts = vec![0 as Count; outgoing.len()];
-        self.world
-            .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let offsets = |c: &[Count]| -> Vec<Count> {
-            c.iter()
-                .scan(0, |at, &n| {
-                    let here = *at;
-                    *at += n;
-                    Some(here)
-                })
-                .collect()
-        };
-        let (send_at, recv_at) = (offsets(&send_counts), offsets(&recv_counts));
-        // One byte more than counted in each buffer: two empty vectors share a dangling
-        // address, which MPI takes for a send buffer aliasing the receive one.
-        let mut send: Vec<u8> = outgoing.concat();
-        send.push(0);
-        let total: usize = recv_counts.iter().map(|&n| n as usize).sum();
-        let mut recv = vec![0u8; total + 1];
-        {
-            let s = Partition::new(&send[..], &send_counts[..], &send_at[..]);
-            let mut r = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_at[..]);
-            self.world.all_to_all_varcount_into(&s, &mut r);
-        }
-        recv_at
-            .iter()
-            .zip(&recv_counts)
-            .map(|(&at, &n)| recv[at as usize..(at + n) as usize].to_vec())
-            .collect()
-    }
-
-    fn sum_i64(&self, values: &mut [i64]) {
-        use mpi::collective::SystemOperation;
-        use mpi::traits::CommunicatorCollectives as _;
-        let send = values.to_vec();
-        self.world
-            .all_reduce_into(&send[..], values, SystemOperation::sum());
-    }
 }

@@ -250,6 +250,11 @@ impl<C: Communicator> Decomposed<C> {
         self.sim.set_contact_records(on);
     }
 
+    /// Sets the number of threads this rank steps on (results do not depend on it).
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), rayon::ThreadPoolBuildError> {
+        self.sim.set_threads(threads)
+    }
+
     /// Whether the particle in local slot `i` is owned by this rank.
     pub fn owns(&self, i: usize) -> bool {
         self.layout.owned[i]

@@ -5,7 +5,11 @@ pub mod comm;
 mod coupled;
 pub mod decomp;
 pub mod exact;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 
 pub use comm::{Communicator, Single, ThreadRanks, sum_exactly, sum_loads};
 pub use decomp::{DecompError, Decomposed, Slabs};
 pub use exact::{ExactLoad, ExactSum};
+#[cfg(feature = "mpi")]
+pub use mpi::MpiRanks;
