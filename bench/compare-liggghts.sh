@@ -17,6 +17,10 @@
 #                    Verlet), against the same LIGGGHTS runs
 #   --surface-caps   in the analytic LIGGGHTS case, give the end caps a rotating surface
 #                    velocity instead of turning their meshes (drum-analytic.in surfcaps = 1)
+#   --ranks BIN      also time tumble split across 2 MPI ranks of one thread each:
+#                    `mpirun -np 2 BIN check-ranks CASE --steps N` with BIN the MPI build
+#                    (target/mpi/release/tumble, docs/parallel.md); its rate is P*N over the
+#                    slower rank's loop seconds
 #   --work DIR       folder for the converted inputs, logs and results
 #                    (default bench/liggghts/work)
 #   -h, --help       this text
@@ -45,6 +49,7 @@ from_caller() { if [[ "$1" = /* ]]; then printf '%s' "$1"; else printf '%s/%s' "
 steps=20000
 vv=0
 surfcaps=0
+ranks_bin=""
 work="bench/liggghts/work"
 positional=()
 while [[ $# -gt 0 ]]; do
@@ -53,6 +58,7 @@ while [[ $# -gt 0 ]]; do
         --steps=*) steps="${1#*=}"; shift ;;
         --vv) vv=1; shift ;;
         --surface-caps) surfcaps=1; shift ;;
+        --ranks) [[ $# -ge 2 ]] || die "--ranks needs the MPI build's binary"; ranks_bin="$(from_caller "$2")"; shift 2 ;;
         --work) [[ $# -ge 2 ]] || die "--work needs a value"; work="$(from_caller "$2")"; shift 2 ;;
         --work=*) work="$(from_caller "${1#*=}")"; shift ;;
         -h|--help) usage; exit 0 ;;
@@ -79,6 +85,7 @@ command -v "$mpirun" >/dev/null 2>&1 ||
     die "mpirun not found: '$mpirun' is not on PATH (install an MPI, e.g. openmpi-bin, or set MPIRUN=/path/to/mpirun)"
 [[ -e "$tumble" ]] || die "tumble binary '$tumble' not found (build it with 'cargo build --release' or pass its path)"
 [[ -x "$tumble" && ! -d "$tumble" ]] || die "tumble binary '$tumble' is not an executable file"
+[[ -z "$ranks_bin" || -x "$ranks_bin" ]] || die "--ranks: '$ranks_bin' is not an executable (build it: cargo build --release -p tumble-cli --features mpi --target-dir target/mpi)"
 
 read -r -a mpi_flags <<< "${MPIRUN_FLAGS:-}"
 if "$mpirun" --version 2>&1 | grep -qi "open mpi\|open-mpi\|openrte"; then
@@ -175,6 +182,29 @@ EOF
     tail -n 1 "$results" | awk -F'\t' '{printf "  %-11s tumble   %d thread(s): %.4e p-steps/s\n", $2, $4, $8}'
 }
 
+# run_tumble_ranks CASE TOML REP: appends one row to results.tsv
+run_tumble_ranks() {
+    local c="$1" toml="$2" rep="$3"
+    local out="$work/tumble.$c-np2-rep$rep"
+    if ! "$mpirun" "${mpi_flags[@]}" -np 2 "$ranks_bin" check-ranks "$toml" --steps "$steps" --out "$out.csv" > "$out.out" 2> "$out.err"; then
+        echo "compare-liggghts: tumble on 2 ranks failed: $ranks_bin check-ranks $toml --steps $steps" >&2
+        tail -n 20 "$out.err" >&2
+        exit 1
+    fi
+    python3 - "$out.err" "$rep" "$c" "$steps" >> "$results" <<'EOF'
+import re, sys
+path, rep, case, steps = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+text = open(path).read()
+ranks = re.findall(r"(\d+): (\d+) owned, .*? (\d+) steps in (\S+) s", text)
+if len(ranks) != 2:
+    sys.exit(f"compare-liggghts: expected 2 ranks' lines in {path}")
+particles = sum(int(r[1]) for r in ranks)
+seconds = max(float(r[3]) for r in ranks)
+print(f"{rep}\t{case}\ttumble-ranks\t2\t{particles}\t{steps}\t{seconds}\t{particles * steps / seconds}")
+EOF
+    tail -n 1 "$results" | awk -F'\t' '{printf "  %-11s tumble   2 rank(s): %.4e p-steps/s\n", $2, $8}'
+}
+
 run_all_liggghts() { local c="$1" rep="$2"; run_liggghts "$c" 1 "$rep"; run_liggghts "$c" 2 "$rep"; }
 run_all_tumble() {
     local c="$1" rep="$2" t
@@ -182,6 +212,7 @@ run_all_tumble() {
         run_tumble "$c" "$c" "${tum_case[$c]}" "$t" "$rep"
         if [[ $vv -eq 1 ]]; then run_tumble "$c" "$c-vv" "${tum_vv[$c]}" "$t" "$rep"; fi
     done
+    if [[ -n "$ranks_bin" ]]; then run_tumble_ranks "$c" "${tum_case[$c]}" "$rep"; fi
 }
 
 echo "tumble:   $tumble"
@@ -227,6 +258,13 @@ for lcase, tcase, name in labels:
             continue
         print(f"{name:<38} {n:>13} {statistics.median(lig):>12.4e} {statistics.median(tum):>12.4e} "
               f"{statistics.median(ratios):>16.3f}")
+    # tumble split across 2 ranks (--ranks), against LIGGGHTS on 2 ranks
+    key = lambda k, code, n: (k, lcase if code == "liggghts" else tcase, code, n)
+    ranks = [(rate[key(k, "tumble-ranks", 2)], rate[key(k, "liggghts", 2)]) for k in reps
+             if key(k, "tumble-ranks", 2) in rate and key(k, "liggghts", 2) in rate]
+    if ranks:
+        print(f"{name + ', tumble on 2 ranks':<38} {2:>13} {statistics.median(l for _, l in ranks):>12.4e} "
+              f"{statistics.median(t for t, _ in ranks):>12.4e} {statistics.median(t / l for t, l in ranks):>16.3f}")
 EOF
 echo
 echo "all runs: $results"

@@ -218,6 +218,30 @@ impl ScalingDrum {
         )
     }
 
+    /// The slice prepared in `cache` by [`ScalingDrum::slice`], or why there is none.
+    pub fn slice_prepared(&self, cache: &Path) -> Result<ScalingSlice, String> {
+        let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
+        let beads_file = cache.join(format!("{name}.csv"));
+        let angle_file = cache.join(format!("{name}.angle"));
+        let text = |path: &Path| {
+            std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
+        };
+        let beads = tumble::output::csv::read_particles(&text(&beads_file)?, |_| Ok(0))
+            .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
+        let angle = text(&angle_file)?
+            .trim()
+            .parse::<f64>()
+            .map_err(|e| format!("{}: {e}", angle_file.display()))?;
+        if beads.len() != SLICE_BEADS {
+            return Err(format!(
+                "{}: {} beads, not {SLICE_BEADS}",
+                beads_file.display(),
+                beads.len()
+            ));
+        }
+        Ok(ScalingSlice { beads, angle })
+    }
+
     /// One slice, poured, settled and turned, read from `cache` or made there (a few minutes
     /// on two threads; `progress` is told the fraction done).
     pub fn slice(
@@ -226,32 +250,13 @@ impl ScalingDrum {
         threads: usize,
         mut progress: impl FnMut(f64) + Send,
     ) -> Result<ScalingSlice, String> {
+        // A missing or damaged cache is made again.
+        if let Ok(slice) = self.slice_prepared(cache) {
+            return Ok(slice);
+        }
         let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
         let beads_file = cache.join(format!("{name}.csv"));
         let angle_file = cache.join(format!("{name}.angle"));
-        let read = || -> Result<ScalingSlice, String> {
-            let text = |path: &Path| {
-                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
-            };
-            let beads = tumble::output::csv::read_particles(&text(&beads_file)?, |_| Ok(0))
-                .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
-            let angle = text(&angle_file)?
-                .trim()
-                .parse::<f64>()
-                .map_err(|e| format!("{}: {e}", angle_file.display()))?;
-            if beads.len() != SLICE_BEADS {
-                return Err(format!(
-                    "{}: {} beads, not {SLICE_BEADS}",
-                    beads_file.display(),
-                    beads.len()
-                ));
-            }
-            Ok(ScalingSlice { beads, angle })
-        };
-        // A missing or damaged cache is made again.
-        if let Ok(slice) = read() {
-            return Ok(slice);
-        }
         std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
         let stl = cache.join(format!("{name}.stl"));
         self.write_shell(1, 0.0, &stl)?;
@@ -283,7 +288,7 @@ impl ScalingDrum {
         std::fs::write(&angle_file, format!("{angle}\n"))
             .map_err(|e| format!("{}: {e}", angle_file.display()))?;
         // Read back, so that a fresh slice and a cached one are the same numbers.
-        read()
+        self.slice_prepared(cache)
     }
 
     /// The drum of `n` beads (a multiple of the slice's count): `n / SLICE_BEADS` copies of

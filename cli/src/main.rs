@@ -58,8 +58,16 @@ enum Command {
     /// in the shortest form that keeps every bit: the file is the same for any number of ranks
     /// and threads (docs/parallel.md).
     CheckRanks {
-        /// The case file (TOML).
-        case: PathBuf,
+        /// The case file (TOML); or give --scaling.
+        #[arg(required_unless_present = "scaling", conflicts_with = "scaling")]
+        case: Option<PathBuf>,
+        /// Instead of a case: the lifter drum of `tumble bench --scaling` with this many beads
+        /// (a multiple of 10000; its slice must be prepared, by `tumble bench --scaling 10000`).
+        #[arg(long)]
+        scaling: Option<usize>,
+        /// Where the scaling drum's prepared slice is kept.
+        #[arg(long, default_value = "target/tumble-bench")]
+        cache: PathBuf,
         /// Steps to run.
         #[arg(long)]
         steps: u64,
@@ -144,6 +152,21 @@ struct BenchArgs {
     /// Where the scaling drum's prepared slice is kept (it takes minutes to make).
     #[arg(long, default_value = "target/tumble-bench")]
     cache: PathBuf,
+}
+
+/// The lifter drum of `tumble bench --scaling n` from the slice prepared in `cache`, its
+/// shell written to a folder of this rank's.
+fn scaling_scene(
+    n: usize,
+    cache: &std::path::Path,
+    rank: usize,
+) -> Result<tumble::scene::Scene, String> {
+    let drum = bench::ScalingDrum::default();
+    let slice = drum.slice_prepared(cache).map_err(|e| {
+        format!("{e}. Fix: prepare the slice once with `tumble bench --scaling 10000`")
+    })?;
+    let dir = std::env::temp_dir().join(format!("tumble-ranks-{}-{rank}", std::process::id()));
+    drum.scene(n, &slice, &dir)
 }
 
 #[derive(Args)]
@@ -1135,10 +1158,25 @@ fn main() -> ExitCode {
     match cli.command {
         Command::CheckRanks {
             case,
+            scaling,
+            cache,
             steps,
             threads,
             out,
-        } => ranks.check(&case, steps, threads, &out),
+        } => {
+            let scene = match (case, scaling) {
+                (Some(case), _) => tumble::config::load(&case).map_err(|e| e.to_string()),
+                (None, Some(n)) => scaling_scene(n, &cache, ranks.rank()),
+                (None, None) => Err("give a case file or --scaling N".into()),
+            };
+            match scene {
+                Ok(scene) => ranks.check(scene, steps, threads, &out),
+                Err(e) => {
+                    eprintln!("tumble check-ranks: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Mesh { what } => mesh_command(what),
         Command::Analyze(args) => analyze_command(args),
         Command::Validate(args) => validate_command(args),

@@ -119,36 +119,35 @@ impl Ranks {
         tumble::parallel::MpiRanks::world()
     }
 
-    /// Runs `case` for `steps` steps split across the launched ranks and has rank 0 write
+    /// Runs `scene` for `steps` steps split across the launched ranks and has rank 0 write
     /// every particle's final state to `out` (see [`check_ranks`]).
-    pub fn check(&self, case: &Path, steps: u64, threads: usize, out: &Path) -> ExitCode {
+    pub fn check(
+        &self,
+        scene: tumble::scene::Scene,
+        steps: u64,
+        threads: usize,
+        out: &Path,
+    ) -> ExitCode {
         #[cfg(feature = "mpi")]
         let comm = self.communicator();
         #[cfg(not(feature = "mpi"))]
         let comm = tumble::parallel::Single;
-        check_ranks(comm, case, steps, threads, out)
+        check_ranks(comm, scene, steps, threads, out)
     }
 }
 
-/// `tumble check-ranks`: `case` run for `steps` steps on the ranks of `comm`, each with
+/// `tumble check-ranks`: `scene` run for `steps` steps on the ranks of `comm`, each with
 /// `threads` threads; rank 0 writes to `out`, in ascending id, every particle's position,
 /// velocity and angular velocity, then each wall's force and moment, every number in the
 /// shortest form that reads back to the same bits. The file is the same for any number of
 /// ranks and threads (docs/parallel.md).
 pub fn check_ranks<C: Communicator>(
     comm: C,
-    case: &Path,
+    mut scene: tumble::scene::Scene,
     steps: u64,
     threads: usize,
     out: &Path,
 ) -> ExitCode {
-    let mut scene = match tumble::config::load(case) {
-        Ok(s) => s,
-        Err(e) => {
-            eprint!("{e}");
-            return ExitCode::from(2);
-        }
-    };
     scene.neighbor.sort_interval = Some(0);
     let (rank, size) = (comm.rank(), comm.size());
     let failed = |what: &str, e: &dyn std::fmt::Display| {
@@ -174,11 +173,20 @@ pub fn check_ranks<C: Communicator>(
     }
     let seconds = clock.elapsed().as_secs_f64();
     let (owned, ghosts, sent) = d.halo();
-    eprintln!(
+    let t = d.traffic();
+    // One write, so that the ranks' lines do not interleave.
+    let line = format!(
         "check-ranks: rank {rank}: {owned} owned, {ghosts} ghosts, {sent} sent as ghosts \
-         ({} bytes per force evaluation), {steps} steps in {seconds:.3} s",
-        72 * sent
+         ({} bytes per force evaluation), {steps} steps in {seconds:.3} s; exchanges: \
+         {:.3} s ({:.1} us per step, waits included), {} bytes sent ({:.0} per step), {} calls\n",
+        72 * sent,
+        t.seconds,
+        1e6 * t.seconds / steps.max(1) as f64,
+        t.bytes,
+        t.bytes as f64 / steps.max(1) as f64,
+        t.calls
     );
+    let _ = std::io::Write::write_all(&mut std::io::stderr(), line.as_bytes());
     let (lines, comm) = (owned_lines(&d), d.communicator());
     let mut outgoing = vec![Vec::new(); size];
     outgoing[0] = lines.into_bytes();

@@ -15,8 +15,10 @@ use crate::contact::kernel::{
 };
 use crate::particles::Particles;
 use crate::sim::{GatheredContacts, Simulation};
+use std::cell::Cell;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Mutex;
+use std::time::Instant;
 
 /// Slabs along one axis: rank `r` owns `cuts[r-1] <= x < cuts[r]` (the first and last slab
 /// extend to infinity).
@@ -179,6 +181,19 @@ pub(super) struct Layout<C> {
     imbalance_limit: f64,
     /// Rebalancings so far.
     rebalances: u64,
+    /// What the exchanges of the steps cost so far.
+    traffic: Cell<Traffic>,
+}
+
+/// What a rank's exchanges during the steps have cost so far ([`Decomposed::traffic`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Traffic {
+    /// Seconds in collective calls, waiting for the other ranks included.
+    pub seconds: f64,
+    /// Bytes this rank sent to the others (in a reduction: its values' bytes, once).
+    pub bytes: u64,
+    /// Collective calls.
+    pub calls: u64,
 }
 
 /// The default of [`Decomposed::set_imbalance_limit`]: a tenth over the mean.
@@ -226,6 +241,7 @@ impl<C: Communicator> Decomposed<C> {
             recv: Vec::new(),
             imbalance_limit: IMBALANCE_LIMIT,
             rebalances: 0,
+            traffic: Cell::new(Traffic::default()),
         };
         // Every rank holds every particle: each keeps its own share, as if it had owned all.
         let me = layout.comm.rank();
@@ -364,6 +380,12 @@ impl<C: Communicator> Decomposed<C> {
         (owned, l.owned.len() - owned, sent)
     }
 
+    /// What this rank's exchanges during the steps have cost so far (gathers for outputs and
+    /// checkpoints not included).
+    pub fn traffic(&self) -> Traffic {
+        self.layout.traffic.get()
+    }
+
     /// The ranks.
     pub fn communicator(&self) -> &C {
         &self.layout.comm
@@ -397,7 +419,9 @@ impl<C: Communicator> Decomposed<C> {
             return Err(e);
         }
         if let Some(sums) = self.sim.exact_wall_load_sums() {
-            let loads = sum_loads(&self.layout.comm, sums);
+            let layout = &self.layout;
+            let bytes = 8 * sums.len() as u64 * (super::exact::DIGITS as u64 * 6 + 18);
+            let loads = layout.timed(bytes, || sum_loads(&layout.comm, sums));
             self.sim.set_wall_loads(&loads);
         }
         Ok(())
@@ -410,6 +434,33 @@ impl<C: Communicator> Layout<C> {
             rank: self.comm.rank(),
             message: message.into(),
         }
+    }
+
+    /// Runs the collective call `f`, which sends `bytes` to other ranks, counted in the
+    /// traffic.
+    fn timed<T>(&self, bytes: u64, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let out = f();
+        let mut t = self.traffic.get();
+        t.seconds += start.elapsed().as_secs_f64();
+        // (One rank alone sends nothing.)
+        t.bytes += if self.comm.size() > 1 { bytes } else { 0 };
+        t.calls += 1;
+        self.traffic.set(t);
+        out
+    }
+
+    /// All-to-all, counted in the traffic.
+    fn send(&self, outgoing: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        let me = self.comm.rank();
+        let bytes = outgoing.iter().enumerate().filter(|(r, _)| *r != me);
+        let bytes = bytes.map(|(_, b)| b.len() as u64).sum();
+        self.timed(bytes, || self.comm.all_to_all(outgoing))
+    }
+
+    /// A sum over the ranks, counted in the traffic.
+    fn reduce(&self, values: &mut [i64]) {
+        self.timed(8 * values.len() as u64, || self.comm.sum_i64(values));
     }
 
     /// Sends `mine` to rank 0 and returns there every rank's, by rank (a collective call;
@@ -446,7 +497,7 @@ impl<C: Communicator> Layout<C> {
     ) -> Result<(), DecompError> {
         self.refresh(sim)?;
         let mut rebuild = [sim.needs_rebuild() as i64];
-        self.comm.sum_i64(&mut rebuild);
+        self.reduce(&mut rebuild);
         if rebuild[0] > 0 {
             self.rebalance_if_needed(sim);
             let owned = self.owned.clone();
@@ -469,7 +520,7 @@ impl<C: Communicator> Layout<C> {
             .map(postcard::to_stdvec)
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| self.error(e.to_string()))?;
-        let incoming = self.comm.all_to_all(parcels);
+        let incoming = self.send(parcels);
         let parcels = self.decode(&incoming)?;
         self.install(sim, parcels, loads)
     }
@@ -478,7 +529,7 @@ impl<C: Communicator> Layout<C> {
     fn owned_counts(&self) -> Vec<i64> {
         let mut counts = vec![0i64; self.comm.size()];
         counts[self.comm.rank()] = self.owned.iter().filter(|&&o| o).count() as i64;
-        self.comm.sum_i64(&mut counts);
+        self.reduce(&mut counts);
         counts
     }
 
@@ -501,7 +552,7 @@ impl<C: Communicator> Layout<C> {
             .filter(|&i| self.owned[i])
             .flat_map(|i| p.position[i][axis].to_le_bytes())
             .collect();
-        let all = self.comm.all_to_all(vec![mine; self.comm.size()]);
+        let all = self.send(vec![mine; self.comm.size()]);
         let x = all
             .iter()
             .flat_map(|b| b.chunks_exact(8))
@@ -534,7 +585,7 @@ impl<C: Communicator> Layout<C> {
             })
             .map(|bytes| bytes.collect())
             .collect();
-        let incoming = self.comm.all_to_all(outgoing);
+        let incoming = self.send(outgoing);
         let p = sim.particles_mut();
         for (from, (bytes, slots)) in incoming.iter().zip(&self.recv).enumerate() {
             if bytes.len() != slots.len() * 72 {

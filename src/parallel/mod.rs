@@ -9,7 +9,7 @@ pub mod exact;
 pub mod mpi;
 
 pub use comm::{Communicator, Single, ThreadRanks, sum_exactly, sum_loads};
-pub use decomp::{DecompError, Decomposed, Slabs};
+pub use decomp::{DecompError, Decomposed, Slabs, Traffic};
 pub use exact::{ExactLoad, ExactSum};
 #[cfg(feature = "mpi")]
 pub use mpi::MpiRanks;
