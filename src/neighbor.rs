@@ -134,6 +134,12 @@ impl NeighborList {
         &self.settings
     }
 
+    /// Stops the spatial reordering of the storage (a rank of a decomposed run orders its
+    /// particles itself).
+    pub(crate) fn stop_sorting(&mut self) {
+        self.settings.sort_interval = Some(0);
+    }
+
     /// Number of builds so far.
     pub fn builds(&self) -> u64 {
         self.builds

@@ -227,6 +227,11 @@ impl Simulation {
         self.time
     }
 
+    /// Steps taken since t = 0.
+    pub fn steps_taken(&self) -> u64 {
+        self.step
+    }
+
     pub fn steps(&self) -> u64 {
         self.step
     }
@@ -308,6 +313,12 @@ impl Simulation {
     /// The neighbour search's settings.
     pub fn neighbor_settings(&self) -> &crate::neighbor::NeighborSettings {
         self.neighbors.settings()
+    }
+
+    /// Stops the periodic spatial reordering of the particle storage (a decomposed run's rank
+    /// orders its particles at each exchange instead).
+    pub(crate) fn stop_sorting(&mut self) {
+        self.neighbors.stop_sorting();
     }
 
     /// Whether some particle moved far enough since the neighbour list's build for the next

@@ -327,3 +327,109 @@ fn rank_0_gathers_the_contacts_and_counts_of_one_undivided_simulation() {
         assert_eq!(g.impacts, impacts, "{ranks} ranks: impacts");
     }
 }
+
+/// The scene of `path` as it sorts by default: its ranks order their particles along a
+/// Morton curve at each rebuild (1200 beads: above the 1024 from which a run sorts).
+fn sorted_scene(path: &str) -> Scene {
+    let scene = tumble::config::load(Path::new(path)).unwrap();
+    assert!(
+        scene
+            .neighbor
+            .sort_interval_for(scene.particles.len())
+            .is_some(),
+        "{path} sorts by default"
+    );
+    scene
+}
+
+/// `steps` steps on each of `ranks` ranks from `start` (else t = 0), then a checkpoint
+/// gathered on rank 0 when `checkpoint`; the owned states, the wall loads, whether some
+/// rank's storage is out of id order at the end, and the checkpoint.
+fn split_run(
+    scene: &Scene,
+    ranks: usize,
+    steps: usize,
+    start: Option<&tumble::sim::SimulationState>,
+    checkpoint: bool,
+) -> (
+    States,
+    Vec<[u64; 6]>,
+    bool,
+    Option<tumble::sim::SimulationState>,
+) {
+    type Part = (
+        States,
+        Vec<[u64; 6]>,
+        bool,
+        Option<tumble::sim::SimulationState>,
+    );
+    let parts: Vec<Part> = std::thread::scope(|s| {
+        let handles: Vec<_> = ThreadRanks::group(ranks)
+            .into_iter()
+            .map(|comm| {
+                s.spawn(move || {
+                    let rank = comm.rank();
+                    let mut sim = scene.simulation().unwrap();
+                    if let Some(state) = start {
+                        sim.restore_state(state.clone()).unwrap();
+                    }
+                    let mut d = Decomposed::new(sim, comm).unwrap();
+                    (0..steps).for_each(|_| d.step().unwrap());
+                    let mut template =
+                        (rank == 0 && checkpoint).then(|| scene.simulation().unwrap());
+                    let state = match checkpoint {
+                        true => d.checkpoint(template.as_mut()).unwrap(),
+                        false => None,
+                    };
+                    let sim = d.simulation();
+                    let states = (0..sim.particles().len())
+                        .filter(|&i| d.owns(i))
+                        .map(|i| (sim.particles().id[i], bits(sim, i)))
+                        .collect::<States>();
+                    let shuffled = sim.particles().id.windows(2).any(|w| w[0] > w[1]);
+                    (states, wall_bits(sim), shuffled, state)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut states = States::new();
+    for p in &parts {
+        assert_eq!(p.1, parts[0].1, "every rank holds the summed wall loads");
+        for (id, b) in &p.0 {
+            assert!(
+                states.insert(*id, *b).is_none(),
+                "particle {id} owned twice"
+            );
+        }
+    }
+    let shuffled = parts.iter().any(|p| p.2);
+    let walls = parts[0].1.clone();
+    let state = parts.into_iter().find_map(|p| p.3);
+    (states, walls, shuffled, state)
+}
+
+#[test]
+fn a_sorted_run_has_the_same_bits_on_1_2_and_3_ranks_and_after_a_resume_on_2() {
+    // The ranks order their particles along a Morton curve of their positions at each
+    // rebuild, so pairs turn round in storage and histories follow (docs/parallel.md).
+    let scene = sorted_scene("cases/bench/xu2010-mesh-20rpm-settled.toml");
+    let steps = 3000;
+    let (reference, walls, shuffled, _) = split_run(&scene, 1, steps, None, false);
+    assert!(
+        shuffled,
+        "the storage is out of id order: the Morton order is in use"
+    );
+    for ranks in [2, 3] {
+        let (states, w, _, _) = split_run(&scene, ranks, steps, None, false);
+        assert!(states == reference, "{ranks} ranks: the states' bits");
+        assert_eq!(w, walls, "{ranks} ranks: the wall loads");
+    }
+    // A checkpoint mid-way, written on 3 ranks, resumed on 2: the storage order it holds is
+    // the run's, so the resumed run sums in the same order.
+    let (_, _, _, state) = split_run(&scene, 3, steps / 2, None, true);
+    let state = state.expect("rank 0 gathered the checkpoint");
+    let (resumed, w, _, _) = split_run(&scene, 2, steps - steps / 2, Some(&state), false);
+    assert!(resumed == reference, "resumed on 2 ranks: the states' bits");
+    assert_eq!(w, walls, "resumed on 2 ranks: the wall loads");
+}

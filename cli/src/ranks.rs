@@ -143,12 +143,11 @@ impl Ranks {
 /// ranks and threads (docs/parallel.md).
 pub fn check_ranks<C: Communicator>(
     comm: C,
-    mut scene: tumble::scene::Scene,
+    scene: tumble::scene::Scene,
     steps: u64,
     threads: usize,
     out: &Path,
 ) -> ExitCode {
-    scene.neighbor.sort_interval = Some(0);
     let (rank, size) = (comm.rank(), comm.size());
     let failed = |what: &str, e: &dyn std::fmt::Display| {
         eprintln!("error: rank {rank}: {what}: {e}");

@@ -1538,26 +1538,29 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
                 .copied()
                 .ok_or_else(|| format!("contact state: particle {id} is not here"))
         };
-        // Storage slots, the pair's first particle first as when exported.
-        let pair = |a: u64, b: u64| -> Result<(u32, u32), String> {
+        // Storage slots, the first particle first, and whether the storage now holds the pair
+        // the other way round (the particles were reordered since the export): then the history
+        // is seen from the other particle, as a reordering undivided does.
+        let pair = |a: u64, b: u64| -> Result<(u32, u32, bool), String> {
             let (i, j) = (slot(a)?, slot(b)?);
-            if i >= j {
-                return Err(format!(
-                    "contact state: pair ({a}, {b}) reversed in storage"
-                ));
+            match i.cmp(&j) {
+                std::cmp::Ordering::Less => Ok((i, j, false)),
+                std::cmp::Ordering::Greater => Ok((j, i, true)),
+                std::cmp::Ordering::Equal => {
+                    Err(format!("contact state: pair ({a}, {b}) of one slot"))
+                }
             }
-            Ok((i, j))
         };
         let touching = contacts
             .touching
             .iter()
-            .map(|&(a, b)| pair(a, b))
+            .map(|&(a, b)| pair(a, b).map(|(i, j, _)| (i, j)))
             .collect::<Result<Vec<_>, _>>()?;
         let mut histories = Vec::with_capacity(contacts.pairs.len());
         for (a, b, h) in &contacts.pairs {
-            let (i, j) = pair(*a, *b)?;
+            let (i, j, reversed) = pair(*a, *b)?;
             let h = postcard::from_bytes(h).map_err(|e| format!("contact state: {e}"))?;
-            histories.push((i, j, h));
+            histories.push((i, j, if reversed { M::reversed(h) } else { h }));
         }
         self.set_pairs(neighbors, &touching, histories)?;
         self.walls_pruned_for = None;

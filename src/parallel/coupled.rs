@@ -25,11 +25,12 @@ impl<C: Communicator> Decomposed<C> {
         self.owned_slots().into_iter().map(|i| p.id[i]).collect()
     }
 
-    /// This rank's owned slots, ascending (slots are in ascending id).
+    /// This rank's owned slots, in ascending id.
     fn owned_slots(&self) -> Vec<usize> {
-        (0..self.sim.particles().len())
-            .filter(|&i| self.owns(i))
-            .collect()
+        let p = self.sim.particles();
+        let mut slots: Vec<usize> = (0..p.len()).filter(|&i| self.owns(i)).collect();
+        slots.sort_unstable_by_key(|&i| p.id[i]);
+        slots
     }
 
     /// Sends every rank `mine` and returns all ranks' values, by rank (a collective call).
@@ -65,13 +66,13 @@ impl<C: Communicator> Decomposed<C> {
         n[0] as usize
     }
 
-    /// Installs the particles after an edit: this rank's own are those marked in `authority`
-    /// (a collective call).
-    fn redistribute(&mut self, authority: &[bool]) -> Result<(), String> {
+    /// Installs the particles after an edit: this rank's own are those marked in `authority`,
+    /// in the run's order by `keys` (a collective call).
+    fn redistribute(&mut self, authority: &[bool], keys: &[u64]) -> Result<(), String> {
         let mut loads = Vec::new();
         let layout = &mut self.layout;
         layout
-            .exchange(&mut self.sim, authority, &mut loads)
+            .exchange(&mut self.sim, authority, &mut loads, keys)
             .map_err(|e| e.to_string())
     }
 }
@@ -142,7 +143,8 @@ impl<C: Communicator> Coupled for Decomposed<C> {
         dt_coupling: f64,
     ) -> Result<CouplingReport, CouplingError> {
         let dt = self.sim.dt();
-        let ids = self.owned_ids();
+        let slots = self.owned_slots();
+        let ids: Vec<u64> = slots.iter().map(|&i| self.sim.particles().id[i]).collect();
         let checked = substeps(dt, dt_coupling)
             .and_then(|n| Ok((n, checked_loads(&ids, loads, self.sim.rotation_enabled())?)));
         let (substeps, (force, torque)) = self.agree(checked)?;
@@ -151,6 +153,7 @@ impl<C: Communicator> Coupled for Decomposed<C> {
             .enumerate()
             .map(|(k, &id)| HeldLoad {
                 id,
+                slot: slots[k] as u32,
                 force: force[k],
                 torque: torque.as_ref().map(|t| t[k]),
             })
@@ -222,7 +225,12 @@ impl<C: Communicator> Coupled for Decomposed<C> {
                 false => slabs.owner(p.position[i]) == me,
             })
             .collect();
-        self.redistribute(&authority).map_err(EditError::Ranks)?;
+        // The new particles come after all others in the run's order until the next rebuild,
+        // in id order, as undivided.
+        let mut keys = self.layout.keys().to_vec();
+        keys.resize(p.len(), u64::MAX);
+        self.redistribute(&authority, &keys)
+            .map_err(EditError::Ranks)?;
         Ok(ids[first..first + new.len()].to_vec())
     }
 
@@ -244,10 +252,15 @@ impl<C: Communicator> Coupled for Decomposed<C> {
             return Err(EditError::UnknownId { id: doomed[k] });
         }
         let p = self.sim.particles();
+        let key_of: std::collections::HashMap<u64, u64> =
+            p.id.iter()
+                .copied()
+                .zip(self.layout.keys().iter().copied())
+                .collect();
         let here: Vec<u64> = doomed
             .iter()
             .copied()
-            .filter(|id| p.id.binary_search(id).is_ok())
+            .filter(|id| key_of.contains_key(id))
             .collect();
         self.sim.remove_particles(&here)?;
         let p = self.sim.particles();
@@ -255,6 +268,8 @@ impl<C: Communicator> Coupled for Decomposed<C> {
             p.id.iter()
                 .map(|id| owned.binary_search(id).is_ok())
                 .collect();
-        self.redistribute(&authority).map_err(EditError::Ranks)
+        let keys: Vec<u64> = p.id.iter().map(|id| key_of[id]).collect();
+        self.redistribute(&authority, &keys)
+            .map_err(EditError::Ranks)
     }
 }

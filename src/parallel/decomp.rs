@@ -16,7 +16,7 @@ use crate::contact::kernel::{
 use crate::particles::Particles;
 use crate::sim::{GatheredContacts, Simulation};
 use std::cell::Cell;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -70,6 +70,8 @@ impl Slabs {
 /// One particle as it moves between ranks.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 struct Record {
+    /// Its place in the run's order of storage (see [`Order`]), ties broken by id.
+    key: u64,
     id: u64,
     tag: u32,
     material: u16,
@@ -78,8 +80,9 @@ struct Record {
 }
 
 impl Record {
-    fn of(p: &Particles, i: usize) -> Self {
+    fn of(p: &Particles, i: usize, key: u64) -> Self {
         Self {
+            key,
             id: p.id[i],
             tag: p.tag[i],
             material: p.material[i],
@@ -112,6 +115,43 @@ impl Record {
     }
 }
 
+/// How every rank orders the particles it holds, owned and ghosts: one order of the whole
+/// run, restricted to each rank's particles, so that each particle sums its contacts in the
+/// same order on every rank and the pairs have the same orientation (docs/parallel.md, "Why
+/// today's sums depend on storage"). Particles arriving at a rebuild bring their key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Order {
+    /// The order of the storage at the start, id order for a case (the scene sorts nothing:
+    /// `[neighbor] sort_interval = 0`, or fewer than 1024 particles by default): that of an
+    /// undivided run, which never reorders then.
+    Kept,
+    /// Along a Z-order (Morton) curve through a fixed grid of 2^-12 m cells, ties by id,
+    /// renewed every `sort_interval` steps (as the undivided run's spatial sort, which it
+    /// replaces): a key that depends on nothing but the positions at those steps, so that a run
+    /// resumed from a checkpoint orders its particles as the run that wrote it.
+    Morton,
+}
+
+/// The Morton code of `x` on a grid of 2^-12 m (0.24 mm) cells, 21 bits per axis (a cube of
+/// 512 m about the origin; farther points share the edge cells).
+fn morton(x: Vec3) -> u64 {
+    let spread = |v: f64| -> u64 {
+        let q = ((v * 4096.0).floor() + (1u64 << 20) as f64).clamp(0.0, ((1u64 << 21) - 1) as f64);
+        let mut b = q as u64;
+        b = (b | b << 32) & 0x1f00000000ffff;
+        b = (b | b << 16) & 0x1f0000ff0000ff;
+        b = (b | b << 8) & 0x100f00f00f00f00f;
+        b = (b | b << 4) & 0x10c30c30c30c30c3;
+        (b | b << 2) & 0x1249249249249249
+    };
+    spread(x.x) | spread(x.y) << 1 | spread(x.z) << 2
+}
+
+/// The storage slot of each id of `ids` (any order).
+fn slots_by_id(ids: &[u64]) -> HashMap<u64, usize> {
+    ids.iter().enumerate().map(|(i, &id)| (id, i)).collect()
+}
+
 /// What a rank sends another at a rebuild: particles (owned there, or ghosts there) and the
 /// contact state that rank needs of them.
 #[derive(Default, serde::Serialize, serde::Deserialize)]
@@ -127,25 +167,22 @@ struct Parcel {
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) struct HeldLoad {
     pub id: u64,
+    /// Its particle's storage slot on this rank (set where the load is installed).
+    pub slot: u32,
     pub force: Vec3,
     /// `None` when the solver gave no torques (a zero would turn a -0.0 spin into +0.0).
     pub torque: Option<Vec3>,
 }
 
-/// Adds `loads` (ascending id) to the forces and torques of the particles `p` (ascending id)
-/// that have one: after each force evaluation of a coupling step, as
-/// [`crate::coupling::Coupled::step_with_external_forces`] does undivided.
+/// Adds `loads` to the forces and torques of their particles in `p`: after each force
+/// evaluation of a coupling step, as [`crate::coupling::Coupled::step_with_external_forces`]
+/// does undivided.
 fn apply_loads(p: &mut Particles, loads: &[HeldLoad]) {
-    let mut i = 0;
     for l in loads {
-        while i < p.len() && p.id[i] < l.id {
-            i += 1;
-        }
-        if i < p.len() && p.id[i] == l.id {
-            p.force[i] += l.force;
-            if let Some(t) = l.torque {
-                p.torque[i] += t;
-            }
+        let i = l.slot as usize;
+        p.force[i] += l.force;
+        if let Some(t) = l.torque {
+            p.torque[i] += t;
         }
     }
 }
@@ -153,13 +190,6 @@ fn apply_loads(p: &mut Particles, loads: &[HeldLoad]) {
 /// Why a decomposed run cannot go on.
 #[derive(Debug, thiserror::Error)]
 pub enum DecompError {
-    #[error(
-        "a decomposed run keeps particles in id order: set [neighbor] sort_interval = 0 \
-         (the spatial sort would reorder them)"
-    )]
-    Sorted,
-    #[error("a decomposed run needs its particles in ascending id at the start")]
-    NotInIdOrder,
     #[error("rank {rank}: {message}")]
     Exchange { rank: usize, message: String },
 }
@@ -183,6 +213,13 @@ pub(super) struct Layout<C> {
     rebalances: u64,
     /// What the exchanges of the steps cost so far.
     traffic: Cell<Traffic>,
+    /// How the ranks order their particles, and each local slot's key in that order.
+    order: Order,
+    keys: Vec<u64>,
+    /// Steps between reorderings (Morton order): at the steps that are multiples of it,
+    /// whatever the neighbour lists do, so that a resumed run reorders when the run that
+    /// wrote the checkpoint did.
+    sort_every: u64,
 }
 
 /// What a rank's exchanges during the steps have cost so far ([`Decomposed::traffic`]).
@@ -212,17 +249,13 @@ impl<C: Communicator> Decomposed<C> {
     /// rank), cut into slabs along the axis of the particles' largest extent, balanced by
     /// count.
     pub fn new(mut sim: Simulation, comm: C) -> Result<Self, DecompError> {
-        if sim
-            .neighbor_settings()
-            .sort_interval_for(sim.particles().len())
-            .is_some()
-        {
-            return Err(DecompError::Sorted);
-        }
+        let n = sim.particles().len();
+        let (order, sort_every) = match sim.neighbor_settings().sort_interval_for(n) {
+            Some(k) => (Order::Morton, k),
+            None => (Order::Kept, 0),
+        };
+        sim.stop_sorting();
         let p = sim.particles();
-        if p.id.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(DecompError::NotInIdOrder);
-        }
         let (lo, hi) = p.position.iter().fold(
             (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), &x| (lo.min(x), hi.max(x)),
@@ -242,11 +275,16 @@ impl<C: Communicator> Decomposed<C> {
             imbalance_limit: IMBALANCE_LIMIT,
             rebalances: 0,
             traffic: Cell::new(Traffic::default()),
+            order,
+            keys: Vec::new(),
+            sort_every,
         };
-        // Every rank holds every particle: each keeps its own share, as if it had owned all.
+        // Every rank holds every particle: each keeps its own share, as if it had owned all,
+        // in the order of the storage (a checkpoint's is the order of the run that wrote it).
         let me = layout.comm.rank();
         let all = sim.export_contacts();
-        let mine = layout.parcel_for(&sim, &all, &vec![true; sim.particles().len()], me, &[]);
+        let keys: Vec<u64> = (0..n as u64).collect();
+        let mine = layout.parcel_for(&sim, &all, &vec![true; n], me, &[], &keys);
         layout.install(&mut sim, vec![mine], &mut Vec::new())?;
         Ok(Self {
             sim,
@@ -305,7 +343,15 @@ impl<C: Communicator> Decomposed<C> {
         let layout = &self.layout;
         let owned = &layout.owned;
         let all = self.sim.export_contacts();
-        let mine = parcel(self.sim.particles(), &all, owned, |_| true, |i| owned[i]);
+        let keys = &layout.keys;
+        let mine = parcel(
+            self.sim.particles(),
+            &all,
+            owned,
+            |_| true,
+            |i| owned[i],
+            keys,
+        );
         let Some(parts) = layout.to_root(&(mine, self.local_stats()))? else {
             return Ok(None);
         };
@@ -313,7 +359,7 @@ impl<C: Communicator> Decomposed<C> {
         let Some(whole) = template else {
             return Err(layout.error("rank 0 needs a simulation of the scene to checkpoint into"));
         };
-        let (particles, contacts) = merge(parcels).map_err(|e| layout.error(e))?;
+        let (particles, contacts, _) = merge(parcels).map_err(|e| layout.error(e))?;
         whole
             .install_particles(particles, Vec::new(), &contacts)
             .map_err(|e| layout.error(e))?;
@@ -344,7 +390,7 @@ impl<C: Communicator> Decomposed<C> {
         let mut mine = Report {
             particles: (0..p.len())
                 .filter(|&i| owned[i])
-                .map(|i| Record::of(p, i))
+                .map(|i| Record::of(p, i, 0))
                 .collect(),
             stats: self.local_stats(),
             ..Report::default()
@@ -498,30 +544,52 @@ impl<C: Communicator> Layout<C> {
         self.refresh(sim)?;
         let mut rebuild = [sim.needs_rebuild() as i64];
         self.reduce(&mut rebuild);
-        if rebuild[0] > 0 {
+        let sort = self.order == Order::Morton && sim.steps_taken().is_multiple_of(self.sort_every);
+        if rebuild[0] > 0 || sort {
             self.rebalance_if_needed(sim);
             let owned = self.owned.clone();
-            self.exchange(sim, &owned, loads)?;
+            let p = sim.particles();
+            let keys: Vec<u64> = match sort {
+                true => p.position.iter().map(|&x| morton(x)).collect(),
+                false => self.keys.clone(),
+            };
+            self.exchange(sim, &owned, loads, &keys)?;
         }
         Ok(())
     }
 
+    /// Each local slot's key in the run's order ([`Order`]).
+    pub(super) fn keys(&self) -> &[u64] {
+        &self.keys
+    }
+
     /// Sends every rank what it needs of the particles marked in `authority` (this rank's
-    /// own) and their `loads`, and installs what the ranks sent this one (a collective call).
+    /// own), with their `keys` in the run's order (one per slot) and their `loads`, and
+    /// installs what the ranks sent this one (a collective call).
     pub(super) fn exchange(
         &mut self,
         sim: &mut Simulation,
         authority: &[bool],
         loads: &mut Vec<HeldLoad>,
+        keys: &[u64],
     ) -> Result<(), DecompError> {
-        let parcels = self
-            .parcels(sim, authority, loads)
+        let me = self.comm.rank();
+        let mut parcels = self.parcels(sim, authority, loads, keys);
+        // This rank's own parcel stays here, unencoded.
+        let own = std::mem::take(&mut parcels[me]);
+        let outgoing = parcels
             .iter()
-            .map(postcard::to_stdvec)
+            .enumerate()
+            .map(|(r, p)| match r == me {
+                true => Ok(Vec::new()),
+                false => postcard::to_stdvec(p),
+            })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| self.error(e.to_string()))?;
-        let incoming = self.send(parcels);
-        let parcels = self.decode(&incoming)?;
+        let mut incoming = self.send(outgoing);
+        incoming.remove(me);
+        let mut parcels: Vec<Parcel> = self.decode(&incoming)?;
+        parcels.insert(me, own);
         self.install(sim, parcels, loads)
     }
 
@@ -621,10 +689,16 @@ impl<C: Communicator> Layout<C> {
     /// (every particle at the start): those of them that belong there, the histories of the
     /// pairs it will hold with one of their particles owned there, and the wall contacts of
     /// the particles it will own.
-    fn parcels(&self, sim: &Simulation, authority: &[bool], loads: &[HeldLoad]) -> Vec<Parcel> {
+    fn parcels(
+        &self,
+        sim: &Simulation,
+        authority: &[bool],
+        loads: &[HeldLoad],
+        keys: &[u64],
+    ) -> Vec<Parcel> {
         let all = sim.export_contacts();
         (0..self.comm.size())
-            .map(|r| self.parcel_for(sim, &all, authority, r, loads))
+            .map(|r| self.parcel_for(sim, &all, authority, r, loads, keys))
             .collect()
     }
 
@@ -637,18 +711,16 @@ impl<C: Communicator> Layout<C> {
         authority: &[bool],
         r: usize,
         loads: &[HeldLoad],
+        keys: &[u64],
     ) -> Parcel {
         let p = sim.particles();
         let (slabs, reach) = (&self.slabs, self.reach);
         let here = |i: usize| slabs.present(p.position[i], r, reach);
         let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
-        let mut parcel = parcel(p, all, authority, here, owned_there);
+        let mut parcel = parcel(p, all, authority, here, owned_there, keys);
         parcel.loads = loads
             .iter()
-            .filter(|l| {
-                p.id.binary_search(&l.id)
-                    .is_ok_and(|i| authority[i] && owned_there(i))
-            })
+            .filter(|l| authority[l.slot as usize] && owned_there(l.slot as usize))
             .copied()
             .collect();
         parcel
@@ -665,7 +737,12 @@ impl<C: Communicator> Layout<C> {
         loads.clear();
         parcels.iter_mut().for_each(|p| loads.append(&mut p.loads));
         loads.sort_by_key(|l| l.id);
-        let (particles, contacts) = merge(parcels).map_err(|e| self.error(e))?;
+        let (particles, contacts, keys) = merge(parcels).map_err(|e| self.error(e))?;
+        let slot = slots_by_id(&particles.id);
+        for l in loads.iter_mut() {
+            l.slot = slot[&l.id] as u32;
+        }
+        self.keys = keys;
         let me = self.comm.rank();
         let owner: Vec<usize> = particles
             .position
@@ -692,33 +769,39 @@ impl<C: Communicator> Layout<C> {
     }
 }
 
-/// The particles of `parcels` in ascending id, and their contacts (a pair's history can come
-/// from both of its particles' owners, with the same bits: kept once).
-fn merge(parcels: Vec<Parcel>) -> Result<(Particles, PortableContacts), String> {
+/// The particles of `parcels` in the run's order (by key, then id), their contacts (a pair's
+/// history can come from both of its particles' owners, with the same bits: kept once) and
+/// their keys.
+fn merge(parcels: Vec<Parcel>) -> Result<(Particles, PortableContacts, Vec<u64>), String> {
     let mut records: Vec<Record> = Vec::new();
-    let mut pairs = BTreeMap::new();
-    let mut touching = BTreeSet::new();
+    let mut pairs = Vec::new();
+    let mut touching = Vec::new();
     let mut walls = Vec::new();
     for parcel in parcels {
         records.extend(parcel.particles);
-        for (a, b, h) in parcel.contacts.pairs {
-            pairs.insert((a, b), h);
-        }
+        pairs.extend(parcel.contacts.pairs);
         touching.extend(parcel.contacts.touching);
         walls.extend(parcel.contacts.walls);
     }
-    records.sort_by_key(|r| r.id);
-    if let Some(w) = records.windows(2).find(|w| w[0].id == w[1].id) {
-        return Err(format!("particle {} arrived twice", w[0].id));
+    // Stable sorts: of a pair sent by both of its owners, the copies are the same bits.
+    pairs.sort_by_key(|&(a, b, _)| (a, b));
+    pairs.dedup_by_key(|&mut (a, b, _)| (a, b));
+    touching.sort_unstable();
+    touching.dedup();
+    records.sort_by_key(|r| (r.key, r.id));
+    let mut ids: Vec<u64> = records.iter().map(|r| r.id).collect();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(format!("particle {} arrived twice", w[0]));
     }
     let mut particles = Particles::default();
     records.iter().for_each(|r| r.push_to(&mut particles));
     let contacts = PortableContacts {
-        pairs: pairs.into_iter().map(|((a, b), h)| (a, b, h)).collect(),
-        touching: touching.into_iter().collect(),
+        pairs,
+        touching,
         walls,
     };
-    Ok((particles, contacts))
+    Ok((particles, contacts, records.iter().map(|r| r.key).collect()))
 }
 
 /// From particles `p` (in ascending id) and their contacts `all`, of which this rank owns
@@ -732,8 +815,10 @@ fn parcel(
     authority: &[bool],
     here: impl Fn(usize) -> bool,
     owned_there: impl Fn(usize) -> bool,
+    keys: &[u64],
 ) -> Parcel {
-    let slot = |id: u64| p.id.binary_search(&id).ok();
+    let index = slots_by_id(&p.id);
+    let slot = |id: u64| index.get(&id).copied();
     let pair_goes = |a: u64, b: u64| {
         let (Some(i), Some(j)) = (slot(a), slot(b)) else {
             return false;
@@ -744,7 +829,7 @@ fn parcel(
     Parcel {
         particles: (0..p.len())
             .filter(|&i| authority[i] && here(i))
-            .map(|i| Record::of(p, i))
+            .map(|i| Record::of(p, i, keys[i]))
             .collect(),
         contacts: PortableContacts {
             pairs: all

@@ -31,8 +31,11 @@ struct Root<'o> {
 
 /// Runs `scene` split across the ranks of `comm` (the same call on every rank), writing into
 /// `out` from rank 0; `observers` are rank 0's (the other ranks' are ignored). The outputs
-/// are those of one undivided run with `[neighbor] sort_interval = 0`, bit for bit, for any
-/// number of ranks; a checkpoint written on N ranks resumes on any number. Factories and
+/// are the same bits for any number of ranks, and a checkpoint written on N ranks resumes on
+/// any number. A case that sorts nothing (`[neighbor] sort_interval = 0`, or fewer than 1024
+/// particles by default) gives those of one undivided run; a larger one orders its particles
+/// along a Morton curve at each rebuild (docs/parallel.md), so its bits differ from the
+/// undivided run's, which sorts differently. Factories and
 /// outlets (`[[factory]]`, `[[outlet]]`) are refused: they add and remove particles, which a
 /// split run does not do yet.
 pub fn run_decomposed<C: Communicator>(
@@ -54,8 +57,6 @@ pub fn run_decomposed<C: Communicator>(
         std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
         copy_case(scene, out)?;
     }
-    let mut scene = scene.clone();
-    scene.neighbor.sort_interval = Some(0);
     let mut sim = scene.simulation()?;
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
