@@ -12,8 +12,10 @@
 #   untimed steps, then 500 timed);
 # - `mpirun -np 2 tumble check-ranks --scaling BEADS --steps STEPS` (each rank one thread;
 #   its loop time is the slower rank's, its exchange time and bytes are per rank);
-# and prints particle-steps per second of each. The last line gives the medians and the
-# median over repetitions of the ratio of 2 ranks to 2 threads.
+# - with WITH_LIGGGHTS=1, LIGGGHTS 3.8 on 1 and 2 ranks on the same drum
+#   (bench/liggghts/drum-scaling.in, inputs from bench/liggghts/scaling-drum.py), STEPS steps;
+# and prints particle-steps per second of each. The last lines give the medians and the
+# medians over repetitions of the ratios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 reps=${1:-3}
@@ -45,8 +47,21 @@ for l in lines:
           f"{int(l[8]) / steps:.0f} B/step", file=sys.stderr)
 PY
 }
+liggghts() {
+    [[ "${WITH_LIGGGHTS:-0}" == 1 ]] || return 0
+    local np
+    for np in 1 2; do
+        OMP_NUM_THREADS=1 "${mpirun[@]}" -np $np liggghts -in bench/liggghts/drum-scaling.in \
+            $(cat "$work/lig/scaling-$beads.vars") -var steps "$steps" -log "$work/log.lig" > "$work/screen.lig" 2>&1 \
+            || { echo "ranks-scaling: LIGGGHTS failed"; tail -5 "$work/screen.lig"; exit 1; }
+        awk -v rep="$1" -v np=$np '/^Loop time of/ { printf "%s\tliggghts-%s\t%s\n", rep, np, $12 * $9 / $4 }' "$work/log.lig" >> "$results"
+    done
+}
+if [[ "${WITH_LIGGGHTS:-0}" == 1 ]]; then
+    python3 bench/liggghts/scaling-drum.py --beads "$beads" "$work/lig" > /dev/null
+fi
 for ((rep = 1; rep <= reps; rep++)); do
-    if (( rep % 2 == 1 )); then bench "$rep"; ranks "$rep"; else ranks "$rep"; bench "$rep"; fi
+    if (( rep % 2 == 1 )); then bench "$rep"; ranks "$rep"; liggghts "$rep"; else liggghts "$rep"; ranks "$rep"; bench "$rep"; fi
     grep "^$rep	" "$results" | tr '\t' ' '
 done
 python3 - "$results" <<'PY'
@@ -60,4 +75,9 @@ speed = statistics.median(rate[(r, "ranks-2")] / rate[(r, "threads-1")] for r in
 print(f"medians over {len(reps)} repetitions (particle-steps/s): 1 thread {med('threads-1'):.4g}, "
       f"2 threads {med('threads-2'):.4g}, 2 ranks {med('ranks-2'):.4g}; 2 ranks / 2 threads {ratio:.3f}, "
       f"2 ranks / 1 thread {speed:.3f}")
+if all((r, "liggghts-2") in rate for r in reps):
+    vs = lambda k, l: statistics.median(rate[(r, k)] / rate[(r, l)] for r in reps)
+    print(f"LIGGGHTS: 1 rank {med('liggghts-1'):.4g}, 2 ranks {med('liggghts-2'):.4g}; tumble/LIGGGHTS: "
+          f"1 thread / 1 rank {vs('threads-1', 'liggghts-1'):.3f}, 2 threads / 2 ranks "
+          f"{vs('threads-2', 'liggghts-2'):.3f}, 2 ranks / 2 ranks {vs('ranks-2', 'liggghts-2'):.3f}")
 PY

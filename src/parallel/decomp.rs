@@ -53,6 +53,18 @@ impl Slabs {
         self.cuts.partition_point(|&c| c <= x[self.axis])
     }
 
+    /// The ranks where a particle at `x` belongs ([`Slabs::present`]), ascending: a few
+    /// slabs about its own, found by bisection.
+    pub fn near(&self, x: Vec3, reach: f64) -> impl Iterator<Item = usize> + '_ {
+        let v = x[self.axis];
+        let first = self
+            .cuts
+            .partition_point(|&c| c <= v - reach)
+            .saturating_sub(1);
+        let last = (self.cuts.partition_point(|&c| c <= v + reach) + 1).min(self.cuts.len());
+        (first..=last).filter(move |&r| self.present(x, r, reach))
+    }
+
     /// Whether a particle at `x` belongs on rank `r`: owned there, or within `reach` of its
     /// slab (a ghost there).
     pub fn present(&self, x: Vec3, r: usize, reach: f64) -> bool {
@@ -282,9 +294,9 @@ impl<C: Communicator> Decomposed<C> {
         // Every rank holds every particle: each keeps its own share, as if it had owned all,
         // in the order of the storage (a checkpoint's is the order of the run that wrote it).
         let me = layout.comm.rank();
-        let all = sim.export_contacts();
         let keys: Vec<u64> = (0..n as u64).collect();
-        let mine = layout.parcel_for(&sim, &all, &vec![true; n], me, &[], &keys);
+        let mut parcels = layout.parcels(&sim, &vec![true; n], &[], &keys);
+        let mine = std::mem::take(&mut parcels[me]);
         layout.install(&mut sim, vec![mine], &mut Vec::new())?;
         Ok(Self {
             sim,
@@ -344,14 +356,10 @@ impl<C: Communicator> Decomposed<C> {
         let owned = &layout.owned;
         let all = self.sim.export_contacts();
         let keys = &layout.keys;
-        let mine = parcel(
-            self.sim.particles(),
-            &all,
-            owned,
-            |_| true,
-            |i| owned[i],
-            keys,
-        );
+        let p = self.sim.particles();
+        let to_root = |i: usize| owned[i].then_some(0);
+        let mut mine = sort_out(p, &all, owned, keys, &[], 1, |_| vec![0], to_root);
+        let mine = mine.remove(0);
         let Some(parts) = layout.to_root(&(mine, self.local_stats()))? else {
             return Ok(None);
         };
@@ -686,9 +694,9 @@ impl<C: Communicator> Layout<C> {
     }
 
     /// What each rank needs from this one, whose particles marked in `authority` it owns
-    /// (every particle at the start): those of them that belong there, the histories of the
-    /// pairs it will hold with one of their particles owned there, and the wall contacts of
-    /// the particles it will own.
+    /// (every particle at the start): those of them that belong there, with their `keys`,
+    /// the histories of the pairs it will hold with one of their particles owned there, and the
+    /// wall contacts and `loads` of the particles it will own.
     fn parcels(
         &self,
         sim: &Simulation,
@@ -696,34 +704,19 @@ impl<C: Communicator> Layout<C> {
         loads: &[HeldLoad],
         keys: &[u64],
     ) -> Vec<Parcel> {
-        let all = sim.export_contacts();
-        (0..self.comm.size())
-            .map(|r| self.parcel_for(sim, &all, authority, r, loads, keys))
-            .collect()
-    }
-
-    /// What rank `r` needs (see [`Layout::parcels`]), cut from this rank's contacts `all`,
-    /// with the `loads` (ascending id) of the particles it will own.
-    fn parcel_for(
-        &self,
-        sim: &Simulation,
-        all: &PortableContacts,
-        authority: &[bool],
-        r: usize,
-        loads: &[HeldLoad],
-        keys: &[u64],
-    ) -> Parcel {
         let p = sim.particles();
+        let all = sim.export_contacts();
         let (slabs, reach) = (&self.slabs, self.reach);
-        let here = |i: usize| slabs.present(p.position[i], r, reach);
-        let owned_there = |i: usize| slabs.owner(p.position[i]) == r;
-        let mut parcel = parcel(p, all, authority, here, owned_there, keys);
-        parcel.loads = loads
-            .iter()
-            .filter(|l| authority[l.slot as usize] && owned_there(l.slot as usize))
-            .copied()
-            .collect();
-        parcel
+        sort_out(
+            p,
+            &all,
+            authority,
+            keys,
+            loads,
+            self.comm.size(),
+            |i| slabs.near(p.position[i], reach).collect(),
+            |i| Some(slabs.owner(p.position[i])),
+        )
     }
 
     /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
@@ -804,55 +797,72 @@ fn merge(parcels: Vec<Parcel>) -> Result<(Particles, PortableContacts, Vec<u64>)
     Ok((particles, contacts, records.iter().map(|r| r.key).collect()))
 }
 
-/// From particles `p` (in ascending id) and their contacts `all`, of which this rank owns
-/// those marked in `authority`: for a destination where `here(slot)` particles belong and
-/// `owned_there(slot)` ones are owned, its own particles that belong there, the histories of
-/// the pairs it will hold with one particle owned there (known here when this rank owns one
-/// of them), and the wall contacts of this rank's particles that it will own.
-fn parcel(
+/// What each of `ranks` destinations needs of particles `p` and their contacts `all`, of
+/// which this rank owns those marked in `authority`, in one pass: the particles it owns that
+/// belong there (`near(slot)`: the destinations where a particle belongs, ascending), the
+/// histories of the pairs held there with one particle owned there (`owner(slot)`: the
+/// destination that will own it, if any) and known here (this rank owns one of the two), the
+/// wall contacts and `loads` of the particles it will own. Each particle and pair is looked at
+/// once, whatever the number of destinations.
+#[allow(clippy::too_many_arguments)]
+fn sort_out(
     p: &Particles,
     all: &PortableContacts,
     authority: &[bool],
-    here: impl Fn(usize) -> bool,
-    owned_there: impl Fn(usize) -> bool,
     keys: &[u64],
-) -> Parcel {
+    loads: &[HeldLoad],
+    ranks: usize,
+    near: impl Fn(usize) -> Vec<usize>,
+    owner: impl Fn(usize) -> Option<usize>,
+) -> Vec<Parcel> {
+    let mut out: Vec<Parcel> = (0..ranks).map(|_| Parcel::default()).collect();
+    let near: Vec<Vec<usize>> = (0..p.len()).map(near).collect();
+    let owner: Vec<Option<usize>> = (0..p.len()).map(owner).collect();
+    for i in (0..p.len()).filter(|&i| authority[i]) {
+        for &r in &near[i] {
+            out[r].particles.push(Record::of(p, i, keys[i]));
+        }
+    }
     let index = slots_by_id(&p.id);
     let slot = |id: u64| index.get(&id).copied();
-    let pair_goes = |a: u64, b: u64| {
+    // The destinations of a pair: where both particles belong and one of them is owned.
+    let pair_to = |a: u64, b: u64, f: &mut dyn FnMut(usize)| {
         let (Some(i), Some(j)) = (slot(a), slot(b)) else {
-            return false;
+            return;
         };
-        (authority[i] || authority[j]) && here(i) && here(j) && (owned_there(i) || owned_there(j))
+        if !(authority[i] || authority[j]) {
+            return;
+        }
+        for &r in near[i].iter().filter(|r| near[j].contains(r)) {
+            if owner[i] == Some(r) || owner[j] == Some(r) {
+                f(r);
+            }
+        }
     };
-    let wall_goes = |a: u64| slot(a).is_some_and(|i| authority[i] && owned_there(i));
-    Parcel {
-        particles: (0..p.len())
-            .filter(|&i| authority[i] && here(i))
-            .map(|i| Record::of(p, i, keys[i]))
-            .collect(),
-        contacts: PortableContacts {
-            pairs: all
-                .pairs
-                .iter()
-                .filter(|(a, b, _)| pair_goes(*a, *b))
-                .cloned()
-                .collect(),
-            touching: all
-                .touching
-                .iter()
-                .copied()
-                .filter(|&(a, b)| pair_goes(a, b))
-                .collect(),
-            walls: all
-                .walls
-                .iter()
-                .filter(|(a, _)| wall_goes(*a))
-                .cloned()
-                .collect(),
-        },
-        loads: Vec::new(),
+    for (a, b, h) in &all.pairs {
+        pair_to(*a, *b, &mut |r| {
+            out[r].contacts.pairs.push((*a, *b, h.clone()))
+        });
     }
+    for &(a, b) in &all.touching {
+        pair_to(a, b, &mut |r| out[r].contacts.touching.push((a, b)));
+    }
+    for (a, c) in &all.walls {
+        if let Some(i) = slot(*a).filter(|&i| authority[i])
+            && let Some(r) = owner[i]
+        {
+            out[r].contacts.walls.push((*a, c.clone()));
+        }
+    }
+    for l in loads {
+        let i = l.slot as usize;
+        if authority[i]
+            && let Some(r) = owner[i]
+        {
+            out[r].loads.push(*l);
+        }
+    }
+    out
 }
 
 /// The run's contact counts from the ranks' shares: counts add, the largest overlap is the
