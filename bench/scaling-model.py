@@ -9,7 +9,11 @@ the bytes a rank sends per step, the load imbalance: the defaults are the 2026-1
 measurements, each flag says where it comes from), and a stated network model, it predicts
 the time per step of one rank and the parallel efficiency
 
-    E = c_p n / ( c_p (n + kappa g) (1 + iota) + T_comm )
+    E = c_p n / ( c_p (1 + omega) (n + kappa g) (1 + iota) + c_x (n + g) / k + T_comm )
+
+(c_p the undivided run's cost, omega a rank's extra cost per particle, c_x the exchange's
+packing per particle per rebuild, k the steps between rebuilds), so E is against the undivided
+run on one thread, and the line P = 1 shows what the split path itself costs.
 
 for n particles per rank, g ghosts per rank, on P ranks, for two decompositions (slabs, as
 built; cubic bricks, recursive bisection, not built) and two ways of exchanging (the built
@@ -34,17 +38,28 @@ p.add_argument("--density", type=float, default=None,
 p.add_argument("--imbalance", type=float, default=0.03,
                help="time lost waiting for the slowest rank, a fraction of the compute "
                     "(check-ranks' exchange time on 2 ranks less its transfer time)")
+p.add_argument("--rank-overhead", type=float, default=0.3,
+               help="extra cost per particle-step of a rank's step over the undivided one, "
+                    "exchanges left out (one rank of tumble check-ranks against tumble bench: "
+                    "the Morton order's locality, the exact wall-load sums, the triangle caches "
+                    "rebuilt after each exchange)")
 p.add_argument("--kappa", type=float, default=0.5,
                help="extra pair work per ghost, in particle-steps: a ghost's pairs with owned "
                     "beads are evaluated on both ranks (about half of its pairs)")
 p.add_argument("--thread-efficiency", type=float, default=0.886,
                help="2-thread efficiency at 10^5 beads (docs/performance.md, Scaling)")
 p.add_argument("--walls", type=int, default=3, help="walls whose loads are reduced exactly each step")
-p.add_argument("--rebuild-every", type=float, default=25.0,
-               help="steps between neighbour-list rebuilds (migrations), from the same run")
-p.add_argument("--migrate-bytes", type=float, default=None,
-               help="bytes a rank sends at a rebuild, from the same run; default: 4 ghost "
-                    "layers' worth of particles with contacts (200 bytes each)")
+p.add_argument("--rebuild-every", type=float, default=83.0,
+               help="steps between neighbour-list rebuilds (each one an exchange), from the same "
+                    "run (500 steps, 6 rebuilds)")
+p.add_argument("--migrate-bytes-per-ghost", type=float, default=900.0,
+               help="bytes a rank sends at a rebuild per ghost it holds, from the same run: its "
+                    "bytes per step less the halo's and the reductions', times the steps "
+                    "between rebuilds, over its ghosts")
+p.add_argument("--exchange-cost", type=float, default=None,
+               help="s of packing and unpacking per particle a rank holds, per rebuild (the "
+                    "exchange's work beyond the neighbour-list build an undivided rebuild does "
+                    "too); required")
 # --- network model (stated, not measured here) ---------------------------------------------
 p.add_argument("--latency", type=float, default=1.5e-6, help="s per message between nodes (InfiniBand HDR MPI)")
 p.add_argument("--bandwidth", type=float, default=12e9, help="bytes/s of a node's link, shared by its ranks")
@@ -55,7 +70,7 @@ p.add_argument("--pair-overhead", type=float, default=0.3e-6,
                help="s per rank pair in an MPI_Alltoallv over all ranks, empty messages included "
                     "(pairwise exchange: P-1 steps)")
 a = p.parse_args()
-for name in ("cp", "ghost_depth", "density"):
+for name in ("cp", "ghost_depth", "density", "exchange_cost"):
     if getattr(a, name) is None:
         p.error(f"--{name.replace('_', '-')} is required (a measured value; see docs/performance.md)")
 
@@ -82,15 +97,17 @@ def ghosts(n, P, shape, cross_section=None):
 
 def step_time(n, P, shape, exchange, cross_section=None, threads=1, eff_t=1.0):
     g, neighbours = ghosts(n, P, shape, cross_section) if P > 1 else (0.0, 0)
-    compute = cp * (n + a.kappa * g) / (threads * eff_t)
+    compute = cp * (1 + a.rank_overhead) * (n + a.kappa * g) / (threads * eff_t)
     compute *= 1 + (a.imbalance if P > 1 else 0.0)
+    # Packing and unpacking at each rebuild (on one thread: it is not threaded).
+    compute += a.exchange_cost * (n + g) / a.rebuild_every
     share = a.bandwidth / a.ranks_per_node  # a rank's share of its node's link
     # A node's bricks form a cube of c^3: 1/c of their faces face another node; the rest of
     # the traffic stays in the node's shared memory.
     off = 1 / a.ranks_per_node ** (1 / 3) if shape == "bricks" else 1.0
     per_byte = off / share + (1 - off) / a.shm_bandwidth
     halo_bytes = 72 * g
-    migrate = a.migrate_bytes if a.migrate_bytes is not None else 4 * 200 * g
+    migrate = a.migrate_bytes_per_ghost * g
     if exchange == "all-to-all" and P > 1:
         # Two MPI calls per exchange (counts, then data), each visiting every other rank.
         a2a = 2 * (P - 1) * a.pair_overhead
@@ -110,8 +127,10 @@ def efficiency(n, P, shape, exchange, cross_section=None, threads=1, eff_t=1.0):
     return cp * n / (threads * (compute + comm)), compute + comm, g
 
 
-print("Inputs: c_p = %.1f ns/particle-step, ghost depth %.2f mm, %.3g beads/m^3, imbalance %.1f%%, kappa %.2f"
-      % (a.cp, 1e3 * h, rho, 100 * a.imbalance, a.kappa))
+print("Inputs: c_p = %.1f ns/particle-step (a rank: +%.0f%%), ghost depth %.2f mm, %.3g beads/m^3, imbalance %.1f%%, kappa %.2f,"
+      % (a.cp, 100 * a.rank_overhead, 1e3 * h, rho, 100 * a.imbalance, a.kappa))
+print("        exchange %.2g s per particle per rebuild, a rebuild every %.0f steps, %.0f bytes per ghost per rebuild"
+      % (a.exchange_cost, a.rebuild_every, a.migrate_bytes_per_ghost))
 print("Network: latency %.2g s, %.3g bytes/s per node shared by %d ranks; all-to-all %.2g s per rank pair"
       % (a.latency, a.bandwidth, a.ranks_per_node, a.pair_overhead))
 print()
