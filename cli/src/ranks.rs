@@ -177,13 +177,15 @@ pub fn check_ranks<C: Communicator>(
     let line = format!(
         "check-ranks: rank {rank}: {owned} owned, {ghosts} ghosts, {sent} sent as ghosts \
          ({} bytes per force evaluation), {steps} steps in {seconds:.3} s; exchanges: \
-         {:.3} s ({:.1} us per step, waits included), {} bytes sent ({:.0} per step), {} calls\n",
+         {:.3} s ({:.1} us per step, waits included), {} bytes sent ({:.0} per step), {} calls; \
+         {} rebalancings\n",
         72 * sent,
         t.seconds,
         1e6 * t.seconds / steps.max(1) as f64,
         t.bytes,
         t.bytes as f64 / steps.max(1) as f64,
-        t.calls
+        t.calls,
+        d.rebalances()
     );
     let _ = std::io::Write::write_all(&mut std::io::stderr(), line.as_bytes());
     let (lines, comm) = (owned_lines(&d), d.communicator());

@@ -230,6 +230,15 @@ int main(int argc, char **argv) {
      * most 0.995. Contacts with the shell and the end caps slow the beads touching them: 1%
      * more is allowed (0.6% on 2026-12-24). */
     check(ratio > 0.985 && ratio < 0.9951, "the beads turn with the fluid");
+    /* What needs the whole simulation says so, and changes nothing. */
+    check(tumble_write_state(sim, "never-written.csv") == TUMBLE_STATUS_INVALID_ARGUMENT &&
+              strstr(tumble_last_error(), "split across MPI ranks") != NULL,
+          "tumble_write_state on a split simulation is refused with the reason");
+    FILE *never = fopen("never-written.csv", "r");
+    check(never == NULL, "the refused call wrote no file");
+    if (never != NULL) {
+        fclose(never);
+    }
     if (tumble_write_checkpoint(sim, checkpoint) != TUMBLE_STATUS_OK) {
         die("cannot write the checkpoint");
     }
