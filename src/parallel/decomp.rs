@@ -1,8 +1,9 @@
 //! A simulation split across ranks by slabs (issue 26, docs/parallel.md, "Decomposition"):
 //! each rank integrates the particles whose centres lie in its slab and holds, as ghosts,
 //! copies of the particles within the interaction reach plus the skin of it. Every rank keeps
-//! its particles in ascending id, so each particle's force is summed over the same partners
-//! in the same order as on one rank, and the run has the same bits on any number of ranks.
+//! its particles in one order of the whole run ([`Order`]: the start's, or a Morton curve
+//! renewed every `sort_interval` steps), so each particle's force is summed over the same
+//! partners in the same order on any number of ranks, and the run has the same bits.
 //!
 //! At every neighbour-list rebuild (decided over all ranks) the particles move to the ranks
 //! that now own them, with their wall contacts and their pair histories; between rebuilds the
@@ -252,7 +253,7 @@ pub const IMBALANCE_LIMIT: f64 = 0.1;
 pub struct Decomposed<C: Communicator> {
     pub(super) sim: Simulation,
     pub(super) layout: Layout<C>,
-    /// A coupling step's loads on this rank's particles, ascending id (empty between steps).
+    /// A coupling step's loads on this rank's particles, by id (empty between steps).
     pub(super) loads: Vec<HeldLoad>,
 }
 
@@ -305,7 +306,7 @@ impl<C: Communicator> Decomposed<C> {
         })
     }
 
-    /// This rank's simulation: its owned particles and ghosts, in ascending id.
+    /// This rank's simulation: its owned particles and ghosts, in the run's order ([`Order`]).
     pub fn simulation(&self) -> &Simulation {
         &self.sim
     }
@@ -719,7 +720,7 @@ impl<C: Communicator> Layout<C> {
         )
     }
 
-    /// Makes the particles of `parcels` this rank's, in ascending id, with their contacts,
+    /// Makes the particles of `parcels` this rank's, in the run's order, with their contacts,
     /// and works out who sends which ghosts to whom until the next rebuild.
     fn install(
         &mut self,
