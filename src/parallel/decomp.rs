@@ -1,7 +1,7 @@
 //! A simulation split across ranks by slabs (issue 26, docs/parallel.md, "Decomposition"):
 //! each rank integrates the particles whose centres lie in its slab and holds, as ghosts,
 //! copies of the particles within the interaction reach plus the skin of it. Every rank keeps
-//! its particles in one order of the whole run ([`Order`]: the start's, or a Morton curve
+//! its particles in one order of the whole run (`Order`: the start's, or a Morton curve
 //! renewed every `sort_interval` steps), so each particle's force is summed over the same
 //! partners in the same order on any number of ranks, and the run has the same bits.
 //!
@@ -306,7 +306,7 @@ impl<C: Communicator> Decomposed<C> {
         })
     }
 
-    /// This rank's simulation: its owned particles and ghosts, in the run's order ([`Order`]).
+    /// This rank's simulation: its owned particles and ghosts, in the run's order (`Order`).
     pub fn simulation(&self) -> &Simulation {
         &self.sim
     }
@@ -567,7 +567,7 @@ impl<C: Communicator> Layout<C> {
         Ok(())
     }
 
-    /// Each local slot's key in the run's order ([`Order`]).
+    /// Each local slot's key in the run's order (`Order`).
     pub(super) fn keys(&self) -> &[u64] {
         &self.keys
     }
