@@ -12,34 +12,13 @@ const SLIDER: u64 = 0;
 
 /// The slider (id 0) at x = -0.3 m, moving at 2 m/s along x without spin, so that it slides
 /// and friction spins it up; seven beads at rest on the floor at z = 0.1 m, spread along x,
-/// set the slabs' cuts (count quantiles: x = -0.133, 0, 0.133 on 4 ranks).
-fn case() -> String {
-    let (r, rho, e_mod, nu) = (0.01, 2500.0, 1.0e8, 0.25);
-    let y = r - 1e-5;
-    let mut positions = vec![format!("[-0.3, {y}, 0]")];
-    let mut velocities = vec!["[2, 0, 0]".to_string()];
-    for k in 0..7 {
-        positions.push(format!("[{}, {y}, 0.1]", -0.2 + k as f64 * 0.4 / 6.0));
-        velocities.push("[0, 0, 0]".into());
-    }
-    format!(
-        "[simulation]\ndt = 1e-5\nduration = 0.3\ngravity = [0, -9.81, 0]\nallow_initial_overlap = true\n\n\
-         [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\nhistory = \"vector\"\n\n{}{}{}{}\
-         [[wall]]\nname = \"floor\"\nkind = \"plane\"\nmaterial = \"rigid\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\n\
-         [[particles]]\nmaterial = \"b\"\nradius = {r}\npositions = [{}]\nvelocities = [{}]\n\n\
-         [neighbor]\nsort_interval = 0\n",
-        material("b", e_mod, nu, rho),
-        rigid("rigid", 0.3),
-        pair("b", "b", 0.3, 0.5),
-        pair("b", "rigid", 0.3, 0.5),
-        positions.join(", "),
-        velocities.join(", ")
-    )
-}
+/// set the slabs' cuts (count quantiles: x = -0.133, 0, 0.133 on 4 ranks). The case file is
+/// also run under mpirun by .ci/mpi.
+const CASE: &str = "tests/cases/crossing.toml";
 
 #[test]
 fn a_bead_crossing_every_slab_keeps_its_history_and_its_bits() {
-    let scene = scene(&case());
+    let scene = scene_from(CASE);
     let mut sim = scene.simulation().unwrap();
     sim.set_exact_wall_loads(true);
     (0..STEPS).for_each(|_| sim.step());

@@ -68,6 +68,9 @@ enum Command {
         /// Where the scaling drum's prepared slice is kept.
         #[arg(long, default_value = "target/tumble-bench")]
         cache: PathBuf,
+        /// Keep the slabs' first cuts (no rebalancing), e.g. to make a particle cross them.
+        #[arg(long)]
+        fixed_cuts: bool,
         /// Steps to run.
         #[arg(long)]
         steps: u64,
@@ -1160,6 +1163,7 @@ fn main() -> ExitCode {
             case,
             scaling,
             cache,
+            fixed_cuts,
             steps,
             threads,
             out,
@@ -1170,7 +1174,7 @@ fn main() -> ExitCode {
                 (None, None) => Err("give a case file or --scaling N".into()),
             };
             match scene {
-                Ok(scene) => ranks.check(scene, steps, threads, &out),
+                Ok(scene) => ranks.check(scene, steps, threads, fixed_cuts, &out),
                 Err(e) => {
                     eprintln!("tumble check-ranks: {e}");
                     ExitCode::from(2)

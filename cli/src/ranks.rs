@@ -126,13 +126,14 @@ impl Ranks {
         scene: tumble::scene::Scene,
         steps: u64,
         threads: usize,
+        fixed_cuts: bool,
         out: &Path,
     ) -> ExitCode {
         #[cfg(feature = "mpi")]
         let comm = self.communicator();
         #[cfg(not(feature = "mpi"))]
         let comm = tumble::parallel::Single;
-        check_ranks(comm, scene, steps, threads, out)
+        check_ranks(comm, scene, steps, threads, fixed_cuts, out)
     }
 }
 
@@ -146,6 +147,7 @@ pub fn check_ranks<C: Communicator>(
     scene: tumble::scene::Scene,
     steps: u64,
     threads: usize,
+    fixed_cuts: bool,
     out: &Path,
 ) -> ExitCode {
     let (rank, size) = (comm.rank(), comm.size());
@@ -164,6 +166,9 @@ pub fn check_ranks<C: Communicator>(
         Ok(d) => d,
         Err(e) => return failed("splitting the case", &e),
     };
+    if fixed_cuts {
+        d.set_imbalance_limit(f64::INFINITY);
+    }
     let clock = std::time::Instant::now();
     for _ in 0..steps {
         if let Err(e) = d.step() {
