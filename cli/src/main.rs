@@ -981,12 +981,13 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         }
         return campaign_outcome(result, &case, &out, quiet);
     }
+    let started = std::time::SystemTime::now();
     let result = ranks.run(&scene, &out, &options, |p| report("", p));
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
     match root {
-        true => run_outcome(result, &case, &out, quiet),
+        true => run_outcome(result, &case, &out, started, quiet),
         false => ExitCode::from(result.map_or(1, |_| 0)),
     }
 }
@@ -1080,6 +1081,7 @@ fn run_outcome(
     result: Result<tumble::run::RunSummary, tumble::error::RunError>,
     case: &std::path::Path,
     out: &std::path::Path,
+    started: std::time::SystemTime,
     quiet: bool,
 ) -> ExitCode {
     match result {
@@ -1109,7 +1111,12 @@ fn run_outcome(
         }
         Err(e) => {
             eprintln!("tumble: run stopped: {e}");
-            eprintln!("the last state is in {}", out.join("final.csv").display());
+            // Only a state this run wrote (a run that fails before its first step writes none).
+            let last = out.join("final.csv");
+            let modified = std::fs::metadata(&last).and_then(|m| m.modified());
+            if modified.is_ok_and(|t| t >= started) {
+                eprintln!("the last state is in {}", last.display());
+            }
             ExitCode::from(1)
         }
     }

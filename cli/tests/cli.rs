@@ -141,8 +141,33 @@ fn exit_codes_distinguish_bad_input_from_runtime_failure() {
     assert_eq!(output.status.code(), Some(1));
     let err = String::from_utf8_lossy(&output.stderr);
     assert!(err.contains("run stopped") && err.contains("dt"), "{err}");
-    // The last state is kept for diagnosis.
+    // The last state is kept for diagnosis, where the message says.
     assert!(out.join("final.csv").exists());
+    let named = format!("the last state is in {}", out.join("final.csv").display());
+    assert!(err.contains(&named), "{err}");
+}
+
+#[test]
+fn a_failed_resume_names_no_state_it_did_not_write() {
+    // Issue 27: `--resume` on a folder without checkpoints stopped with "the last state is in
+    // DIR/final.csv", a file that was never written.
+    let dir = scratch("failed_resume");
+    let case = dir.join("small.toml");
+    std::fs::write(&case, SMALL_DRUM).unwrap();
+    let out = dir.join("never-ran");
+    std::fs::create_dir_all(&out).unwrap();
+    let output = tumble()
+        .args(["run", "--quiet"])
+        .arg(&case)
+        .arg("--resume")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(err.contains("no checkpoint in"), "{err}");
+    assert!(!out.join("final.csv").exists());
+    assert!(!err.contains("final.csv"), "names a file that does not exist: {err}");
 }
 
 #[test]
