@@ -167,7 +167,10 @@ fn a_failed_resume_names_no_state_it_did_not_write() {
     assert_eq!(output.status.code(), Some(1), "{err}");
     assert!(err.contains("no checkpoint in"), "{err}");
     assert!(!out.join("final.csv").exists());
-    assert!(!err.contains("final.csv"), "names a file that does not exist: {err}");
+    assert!(
+        !err.contains("final.csv"),
+        "names a file that does not exist: {err}"
+    );
 }
 
 #[test]
