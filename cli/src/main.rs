@@ -961,6 +961,22 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         ..Default::default()
     };
     let mut report = progress_report(bar.clone(), quiet);
+    // A resumed run says where it continues from (at its first report) and how much
+    // simulated time the interrupted run had gone beyond it.
+    let reached = resume
+        .as_ref()
+        .and_then(|dir| last_time(&dir.join("timeseries.csv")));
+    let mut announce = (resume.is_some() && !quiet).then_some((bar.clone(), scene.dt, reached));
+    let mut report = move |prefix: &str, p: &tumble::run::Progress<'_>| {
+        if let Some((bar, dt, reached)) = announce.take() {
+            let line = resume_line(p.first_step, dt, reached);
+            match bar {
+                Some(bar) => bar.println(line),
+                None => eprintln!("{line}"),
+            }
+        }
+        report(prefix, p)
+    };
     if let Some(campaign) = &scene.campaign {
         if ranks.size() > 1 {
             if root {
@@ -1073,6 +1089,29 @@ fn stopped(
         checkpoint.display()
     );
     ExitCode::from(130)
+}
+
+/// The simulated time of the last row of the time series at `path`, if it has one.
+fn last_time(path: &std::path::Path) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let last = text.lines().rev().find(|l| !l.trim().is_empty())?;
+    last.split(',').next()?.trim().parse().ok()
+}
+
+/// What a resumed run says when it starts: the step and time it continues from, and the
+/// simulated time the interrupted run had written beyond it (`reached`: its time series' last
+/// row), which this run simulates again.
+fn resume_line(first_step: u64, dt: f64, reached: Option<f64>) -> String {
+    let from = first_step as f64 * dt;
+    let lost = match reached {
+        Some(t) if t > from => format!(
+            "the interrupted run's outputs had reached t = {t} s, so {:.6} s of simulated time are run again",
+            t - from
+        ),
+        Some(_) => "no simulated time is lost".to_string(),
+        None => "the interrupted run left no time series".to_string(),
+    };
+    format!("tumble: resuming at step {first_step} (t = {from:.6} s); {lost}")
 }
 
 /// What a run's end says, and its exit code: 0 done, 130 stopped by a signal (with how to

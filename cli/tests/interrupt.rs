@@ -94,6 +94,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
     let root = fresh("root");
     let case = case(&root);
     let case_arg = case.to_str().unwrap();
+    let dt = tumble::config::load(&case).unwrap().dt;
     let whole = root.join("whole");
     run_ok(&["run", case_arg, "--out", whole.to_str().unwrap()]);
     let expected = outputs(&whole);
@@ -148,7 +149,39 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         {
             continue; // Killed before its first checkpoint: nothing to resume.
         }
-        run_ok(&["run", case_arg, "--resume", dir.to_str().unwrap()]);
+        // The resume says where it starts and what it runs again (issue 27, item 3): from the
+        // newest checkpoint's step, the time the killed run's series had reached.
+        let newest = tumble::output::checkpoint::CheckpointDir::new(&dir).list();
+        let step: u64 = newest
+            .last()
+            .and_then(|p| p.file_stem()?.to_str()?.strip_prefix("step-")?.parse().ok())
+            .expect("a checkpoint named step-N.tck");
+        let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+        let reached: f64 = series
+            .lines()
+            .last()
+            .and_then(|l| l.split(',').next()?.parse().ok())
+            .unwrap();
+        let resumed = Command::new(env!("CARGO_BIN_EXE_tumble"))
+            .args([
+                "run",
+                case_arg,
+                "--resume",
+                dir.to_str().unwrap(),
+                "--threads",
+                "1",
+            ])
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&resumed.stderr);
+        assert!(resumed.status.success(), "{said}");
+        let from = step as f64 * dt;
+        let start = format!("resuming at step {step} (t = {from:.6} s)");
+        assert!(said.contains(&start), "expected {start:?} in: {said}");
+        if reached > from {
+            let lost = format!("so {:.6} s of simulated time are run again", reached - from);
+            assert!(said.contains(&lost), "expected {lost:?} in: {said}");
+        }
         assert!(
             outputs(&dir) == expected,
             "resumed after kill -9 at row {after_rows}"
