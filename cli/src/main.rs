@@ -158,7 +158,7 @@ struct BenchArgs {
 }
 
 /// The lifter drum of `tumble bench --scaling n` from the slice prepared in `cache`, its
-/// shell written to a folder of this rank's.
+/// shell written to a folder of this rank's and removed once loaded.
 fn scaling_scene(
     n: usize,
     cache: &std::path::Path,
@@ -169,7 +169,10 @@ fn scaling_scene(
         format!("{e}. Fix: prepare the slice once with `tumble bench --scaling 10000`")
     })?;
     let dir = std::env::temp_dir().join(format!("tumble-ranks-{}-{rank}", std::process::id()));
-    drum.scene(n, &slice, &dir)
+    let scene = drum.scene(n, &slice, &dir);
+    // The scene holds the shell's triangles, read when it was loaded.
+    let _ = std::fs::remove_dir_all(&dir);
+    scene
 }
 
 #[derive(Args)]
@@ -997,13 +1000,14 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         }
         return campaign_outcome(result, &case, &out, quiet);
     }
-    let started = std::time::SystemTime::now();
+    // What final.csv was before the run, to tell afterwards whether the run wrote it.
+    let final_before = modified(&out.join("final.csv"));
     let result = ranks.run(&scene, &out, &options, |p| report("", p));
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
     match root {
-        true => run_outcome(result, &case, &out, started, quiet),
+        true => run_outcome(result, &case, &out, final_before, quiet),
         false => ExitCode::from(result.map_or(1, |_| 0)),
     }
 }
@@ -1091,6 +1095,11 @@ fn stopped(
     ExitCode::from(130)
 }
 
+/// When the file at `path` was last modified, if it exists.
+fn modified(path: &std::path::Path) -> Option<std::time::SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
 /// The simulated time of the last row of the time series at `path`, if it has one.
 fn last_time(path: &std::path::Path) -> Option<f64> {
     let text = std::fs::read_to_string(path).ok()?;
@@ -1120,7 +1129,7 @@ fn run_outcome(
     result: Result<tumble::run::RunSummary, tumble::error::RunError>,
     case: &std::path::Path,
     out: &std::path::Path,
-    started: std::time::SystemTime,
+    final_before: Option<std::time::SystemTime>,
     quiet: bool,
 ) -> ExitCode {
     match result {
@@ -1151,9 +1160,11 @@ fn run_outcome(
         Err(e) => {
             eprintln!("tumble: run stopped: {e}");
             // Only a state this run wrote (a run that fails before its first step writes none).
+            // Its modification time changed, rather than is later than the run's start: file
+            // times come from a coarser clock, a few ms behind.
             let last = out.join("final.csv");
-            let modified = std::fs::metadata(&last).and_then(|m| m.modified());
-            if modified.is_ok_and(|t| t >= started) {
+            let now = modified(&last);
+            if now.is_some() && now != final_before {
                 eprintln!("the last state is in {}", last.display());
             }
             ExitCode::from(1)
