@@ -65,10 +65,7 @@ impl Engine {
         match self {
             Engine::Whole(s) => s.particles().by_id(),
             #[cfg(feature = "mpi")]
-            Engine::Split(s) => {
-                let n = s.ranks.simulation().particles().len();
-                (0..n).filter(|&i| s.ranks.owns(i)).collect()
-            }
+            Engine::Split(s) => s.ranks.owned_slots(),
         }
     }
 

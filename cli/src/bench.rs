@@ -140,6 +140,13 @@ impl Default for ScalingDrum {
     }
 }
 
+/// The prepared slice's name in `cache` and its beads' and angle's files.
+fn slice_files(cache: &Path) -> (String, std::path::PathBuf, std::path::PathBuf) {
+    let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
+    let (beads, angle) = (format!("{name}.csv"), format!("{name}.angle"));
+    (name, cache.join(beads), cache.join(angle))
+}
+
 /// How many slices of `unit` beads make `n` beads, or why `n` is not a drum size.
 pub fn whole_slices(n: usize, unit: usize) -> Result<usize, String> {
     if unit == 0 || n == 0 || !n.is_multiple_of(unit) {
@@ -220,9 +227,7 @@ impl ScalingDrum {
 
     /// The slice prepared in `cache` by [`ScalingDrum::slice`], or why there is none.
     pub fn slice_prepared(&self, cache: &Path) -> Result<ScalingSlice, String> {
-        let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
-        let beads_file = cache.join(format!("{name}.csv"));
-        let angle_file = cache.join(format!("{name}.angle"));
+        let (_, beads_file, angle_file) = slice_files(cache);
         let text = |path: &Path| {
             std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
         };
@@ -254,9 +259,7 @@ impl ScalingDrum {
         if let Ok(slice) = self.slice_prepared(cache) {
             return Ok(slice);
         }
-        let name = format!("scaling-slice-v{SLICE_VERSION}-{SLICE_BEADS}");
-        let beads_file = cache.join(format!("{name}.csv"));
-        let angle_file = cache.join(format!("{name}.angle"));
+        let (name, beads_file, angle_file) = slice_files(cache);
         std::fs::create_dir_all(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
         let stl = cache.join(format!("{name}.stl"));
         self.write_shell(1, 0.0, &stl)?;

@@ -25,8 +25,9 @@ impl<C: Communicator> Decomposed<C> {
         self.owned_slots().into_iter().map(|i| p.id[i]).collect()
     }
 
-    /// This rank's owned slots, in ascending id.
-    fn owned_slots(&self) -> Vec<usize> {
+    /// The storage slots of this rank's owned particles (in [`Decomposed::simulation`]), in
+    /// ascending id: the order of [`Decomposed::owned_ids`].
+    pub fn owned_slots(&self) -> Vec<usize> {
         let p = self.sim.particles();
         let mut slots: Vec<usize> = (0..p.len()).filter(|&i| self.owns(i)).collect();
         slots.sort_unstable_by_key(|&i| p.id[i]);

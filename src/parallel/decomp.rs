@@ -253,7 +253,7 @@ pub const IMBALANCE_LIMIT: f64 = 0.1;
 pub struct Decomposed<C: Communicator> {
     pub(super) sim: Simulation,
     pub(super) layout: Layout<C>,
-    /// A coupling step's loads on this rank's particles, by id (empty between steps).
+    /// A coupling step's loads on this rank's particles (empty between steps).
     pub(super) loads: Vec<HeldLoad>,
 }
 
@@ -294,10 +294,8 @@ impl<C: Communicator> Decomposed<C> {
         };
         // Every rank holds every particle: each keeps its own share, as if it had owned all,
         // in the order of the storage (a checkpoint's is the order of the run that wrote it).
-        let me = layout.comm.rank();
         let keys: Vec<u64> = (0..n as u64).collect();
-        let mut parcels = layout.parcels(&sim, &vec![true; n], &[], &keys);
-        let mine = std::mem::take(&mut parcels[me]);
+        let mine = layout.own_parcel(&sim, &keys);
         layout.install(&mut sim, vec![mine], &mut Vec::new())?;
         Ok(Self {
             sim,
@@ -475,7 +473,8 @@ impl<C: Communicator> Decomposed<C> {
         }
         if let Some(sums) = self.sim.exact_wall_load_sums() {
             let layout = &self.layout;
-            let bytes = 8 * sums.len() as u64 * (super::exact::DIGITS as u64 * 6 + 18);
+            // Per wall, six exact sums of DIGITS digits and three flags (`sum_exactly`).
+            let bytes = 8 * sums.len() as u64 * 6 * (super::exact::DIGITS as u64 + 3);
             let loads = layout.timed(bytes, || sum_loads(&layout.comm, sums));
             self.sim.set_wall_loads(&loads);
         }
@@ -720,6 +719,26 @@ impl<C: Communicator> Layout<C> {
         )
     }
 
+    /// What this rank keeps at the start, when it holds every particle (as if it owned them
+    /// all), with their `keys`: only its own parcel is cut, not every rank's.
+    fn own_parcel(&self, sim: &Simulation, keys: &[u64]) -> Parcel {
+        let p = sim.particles();
+        let all = sim.export_contacts();
+        let (slabs, reach, me) = (&self.slabs, self.reach, self.comm.rank());
+        let x = |i: usize| p.position[i];
+        let mut parcels = sort_out(
+            p,
+            &all,
+            &vec![true; p.len()],
+            keys,
+            &[],
+            self.comm.size(),
+            |i| slabs.near(x(i), reach).filter(|&r| r == me).collect(),
+            |i| Some(slabs.owner(x(i))).filter(|&r| r == me),
+        );
+        std::mem::take(&mut parcels[me])
+    }
+
     /// Makes the particles of `parcels` this rank's, in the run's order, with their contacts,
     /// and works out who sends which ghosts to whom until the next rebuild.
     fn install(
@@ -730,7 +749,6 @@ impl<C: Communicator> Layout<C> {
     ) -> Result<(), DecompError> {
         loads.clear();
         parcels.iter_mut().for_each(|p| loads.append(&mut p.loads));
-        loads.sort_by_key(|l| l.id);
         let (particles, contacts, keys) = merge(parcels).map_err(|e| self.error(e))?;
         let slot = slots_by_id(&particles.id);
         for l in loads.iter_mut() {
