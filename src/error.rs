@@ -109,6 +109,16 @@ impl RunError {
             source,
         }
     }
+
+    /// Whether this is an error only reading a checkpoint to continue from raises (none
+    /// readable, damaged, of another version or another case): the run did not start.
+    pub fn is_from_reading_a_checkpoint(&self) -> bool {
+        match self {
+            RunError::Checkpoint(CheckpointError::Io { action, .. }) => *action == "read",
+            RunError::Checkpoint(_) | RunError::Resume(_) => true,
+            _ => false,
+        }
+    }
 }
 
 /// A checkpoint that does not belong to the simulation it is restored into.
@@ -162,6 +172,9 @@ pub enum CheckpointError {
          one; tumble keeps the last two)"
     )]
     Corrupt { path: PathBuf, reason: String },
-    #[error("no checkpoint in {dir}. Fix: run with [output] checkpoint_every = N to write them")]
+    #[error(
+        "no checkpoint in {dir}: the run there stopped before it wrote one, or ran with \
+         [output] checkpoint_every = 0. Fix: start the run again instead of resuming it"
+    )]
     None { dir: PathBuf },
 }

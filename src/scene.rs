@@ -67,8 +67,8 @@ pub struct Scene {
     pub gravity: Vec3,
     pub output_every: u64,
     pub vtk_every: u64,
-    /// Steps between checkpoints (0: none).
-    pub checkpoint_every: u64,
+    /// When checkpoints are written (`[output] checkpoint_every`).
+    pub checkpoint: crate::output::cadence::Cadence,
     /// Particle snapshots between contact networks (0: none).
     pub contact_network_every: u64,
     /// Per-triangle loads on mesh walls (`[liner_loads]`).

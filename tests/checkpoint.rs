@@ -20,7 +20,7 @@ fn drum(case: &str, integrator: Integrator) -> Scene {
     scene.duration = 3000.0 * scene.dt;
     scene.output_every = 100;
     scene.vtk_every = 1500;
-    scene.checkpoint_every = 1000;
+    scene.checkpoint = tumble::output::cadence::Cadence::Steps(1000);
     scene
 }
 
@@ -105,6 +105,33 @@ fn a_resumed_run_is_the_uninterrupted_run() {
             let _ = std::fs::remove_dir_all(d);
         }
     }
+}
+
+/// The cadence decides only when checkpoints are written (issue 27): a run checkpointing
+/// every 97 steps, or every 20 ms of wall-clock time (at steps that change from run to run),
+/// writes the same bytes as one writing none.
+#[test]
+fn checkpoints_change_no_output_byte() {
+    use tumble::output::cadence::Cadence;
+    let mut scene = drum(
+        "cases/bench/xu2010-mesh-20rpm-settled.toml",
+        Integrator::VelocityVerlet,
+    );
+    scene.checkpoint = Cadence::Off;
+    let none = fresh("cadence-none");
+    let summary = run(&scene, &none, false, None);
+    assert_eq!(summary.checkpoints_written, 0);
+    assert!(CheckpointDir::new(&none).list().is_empty());
+    let expected = outputs(&none);
+    for cadence in [Cadence::Steps(97), Cadence::Wall(0.02)] {
+        scene.checkpoint = cadence;
+        let dir = fresh("cadence");
+        let summary = run(&scene, &dir, false, None);
+        assert!(summary.checkpoints_written >= 2, "{cadence:?}: {summary:?}");
+        assert!(outputs(&dir) == expected, "{cadence:?}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    let _ = std::fs::remove_dir_all(none);
 }
 
 #[test]

@@ -8,12 +8,15 @@ use tumble::parallel::{Communicator, ThreadRanks};
 use tumble::run::{RunOptions, decomposed::run_decomposed, default_observers};
 use tumble::scene::Scene;
 
-/// The quickstart, run for `duration` seconds.
+/// The quickstart, run for `duration` seconds, with no automatic checkpoints (whose steps
+/// depend on the clock: the folders compared here hold the checkpoints too).
 fn quickstart(duration: f64) -> Scene {
     let path = Path::new("cases/quickstart.toml");
     let text = std::fs::read_to_string(path).unwrap();
     let text = text.replace("duration = 6.0", &format!("duration = {duration}"));
-    tumble::config::load_str(&text, path).unwrap()
+    let mut scene = tumble::config::load_str(&text, path).unwrap();
+    scene.checkpoint = tumble::output::cadence::Cadence::Off;
+    scene
 }
 
 fn on_ranks(scene: &Scene, out: &Path, ranks: usize, options: &RunOptions<'_>) {

@@ -101,10 +101,16 @@ struct RunArgs {
     /// loads, spectra, a campaign's intervals); other files are kept.
     #[arg(long, conflicts_with = "resume")]
     overwrite: bool,
-    /// Continue the run in this output folder from its newest checkpoint (written with
-    /// [output] checkpoint_every); the result is bit-identical to an uninterrupted run.
+    /// Continue the run in this output folder from its newest checkpoint; the result is
+    /// bit-identical to an uninterrupted run.
     #[arg(long, value_name = "DIR")]
     resume: Option<PathBuf>,
+    /// When to write checkpoints, instead of the case's [output] checkpoint_every: a number
+    /// of steps, a wall-clock interval ("30 s", "10 min", "1 h"), "auto" (the default: a tenth
+    /// of the run, 10 s to 10 min apart) or 0 (none). Only when they are written depends on
+    /// it, never what the run computes.
+    #[arg(long, value_name = "WHEN", value_parser = parse_cadence)]
+    checkpoint_every: Option<tumble::output::cadence::Cadence>,
     /// No progress output.
     #[arg(long, short)]
     quiet: bool,
@@ -155,6 +161,12 @@ struct BenchArgs {
     /// Where the scaling drum's prepared slice is kept (it takes minutes to make).
     #[arg(long, default_value = "target/tumble-bench")]
     cache: PathBuf,
+}
+
+/// `--checkpoint-every`'s value.
+fn parse_cadence(text: &str) -> Result<tumble::output::cadence::Cadence, String> {
+    tumble::output::cadence::Cadence::parse(text)
+        .map_err(|why| format!("{why}: give a number of steps, \"30 s\", \"10 min\", \"auto\" or 0"))
 }
 
 /// The lifter drum of `tumble bench --scaling n` from the slice prepared in `cache`, its
@@ -874,7 +886,10 @@ fn prepare_out(out: &std::path::Path, overwrite: bool, quiet: bool) -> Result<()
     names.extend(contents.others.iter().cloned());
     let shown = names.iter().take(5).cloned().collect::<Vec<_>>().join(", ");
     let more = names.len().saturating_sub(5);
-    let resume = if contents.outputs.iter().any(|n| n == "checkpoints") {
+    let checkpointed = !tumble::output::checkpoint::CheckpointDir::new(out)
+        .list()
+        .is_empty();
+    let resume = if checkpointed {
         format!(
             ", --resume {} to continue its checkpointed run",
             out.display()
@@ -903,6 +918,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         quiet,
         threads,
         overwrite,
+        checkpoint_every,
     } = args;
     // Under mpirun, rank 0 prepares the folder and reports; the others follow quietly.
     let root = ranks.rank() == 0;
@@ -930,13 +946,16 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         }
     }
     let threads = threads.unwrap_or_else(every_core);
-    let scene = match tumble::config::load(&case) {
+    let mut scene = match tumble::config::load(&case) {
         Ok(s) => s,
         Err(e) => {
             eprint!("{e}");
             return ExitCode::from(2);
         }
     };
+    if let Some(cadence) = checkpoint_every {
+        scene.checkpoint = cadence;
+    }
     let steps = scene.steps();
     for n in &scene.notes {
         eprintln!("note: {n}");
@@ -1000,16 +1019,32 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         }
         return campaign_outcome(result, &case, &out, quiet);
     }
-    // What final.csv was before the run, to tell afterwards whether the run wrote it.
-    let final_before = modified(&out.join("final.csv"));
+    let ending = Ending {
+        case: &case,
+        out: &out,
+        // What final.csv was before the run, to tell afterwards whether the run wrote it.
+        final_before: modified(&out.join("final.csv")),
+        resume: resume.is_some(),
+        quiet,
+    };
     let result = ranks.run(&scene, &out, &options, |p| report("", p));
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
     match root {
-        true => run_outcome(result, &case, &out, final_before, quiet),
+        true => run_outcome(result, &ending),
         false => ExitCode::from(result.map_or(1, |_| 0)),
     }
+}
+
+/// What [`run_outcome`] says a run's end from.
+struct Ending<'a> {
+    case: &'a std::path::Path,
+    out: &'a std::path::Path,
+    /// When `out/final.csv` was last modified before the run, if it existed.
+    final_before: Option<std::time::SystemTime>,
+    resume: bool,
+    quiet: bool,
 }
 
 /// The progress of a run as a bar's message or, without a bar, a line every 10 s; `prefix`
@@ -1124,51 +1159,110 @@ fn resume_line(first_step: u64, dt: f64, reached: Option<f64>) -> String {
 }
 
 /// What a run's end says, and its exit code: 0 done, 130 stopped by a signal (with how to
-/// continue), 1 stopped by an error.
+/// continue), 1 stopped by an error. Every file it names exists.
 fn run_outcome(
     result: Result<tumble::run::RunSummary, tumble::error::RunError>,
-    case: &std::path::Path,
-    out: &std::path::Path,
-    final_before: Option<std::time::SystemTime>,
-    quiet: bool,
+    end: &Ending<'_>,
 ) -> ExitCode {
-    match result {
-        Ok(summary) => {
-            if let (Some(skipped), Some(from)) =
-                (&summary.skipped_checkpoint, &summary.resumed_from)
-            {
-                eprintln!("warning: {skipped}; resumed from {}", from.display());
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(e) if end.resume && e.is_from_reading_a_checkpoint() => {
+            eprintln!("tumble: cannot resume: {e}");
+            // No readable checkpoint (a mismatched case has its own fix).
+            if matches!(e, tumble::error::RunError::Checkpoint(_)) {
+                eprintln!("{}", start_again(end));
             }
-            for line in &summary.flow {
-                eprintln!("warning: {line}");
-            }
-            if let Some(c) = &summary.stopped {
-                return stopped(case, out, c);
-            }
-            if !quiet {
-                eprintln!(
-                    "done: {} steps in {} ({:.3e} particle-steps/s), {} neighbour list builds, model {}",
-                    summary.steps,
-                    format_duration(summary.wall_seconds),
-                    summary.particle_steps_per_second(),
-                    summary.neighbor_builds,
-                    summary.model
-                );
-            }
-            ExitCode::SUCCESS
+            return ExitCode::from(1);
         }
         Err(e) => {
             eprintln!("tumble: run stopped: {e}");
             // Only a state this run wrote (a run that fails before its first step writes none).
             // Its modification time changed, rather than is later than the run's start: file
             // times come from a coarser clock, a few ms behind.
-            let last = out.join("final.csv");
+            let last = end.out.join("final.csv");
             let now = modified(&last);
-            if now.is_some() && now != final_before {
+            if now.is_some() && now != end.final_before {
                 eprintln!("the last state is in {}", last.display());
             }
-            ExitCode::from(1)
+            return ExitCode::from(1);
         }
+    };
+    if let (Some(skipped), Some(from)) = (&summary.skipped_checkpoint, &summary.resumed_from) {
+        eprintln!("warning: {skipped}; resumed from {}", from.display());
+    }
+    for line in &summary.flow {
+        eprintln!("warning: {line}");
+    }
+    if let Some(c) = &summary.stopped {
+        return stopped(end.case, end.out, c);
+    }
+    if !end.quiet {
+        eprintln!(
+            "done: {} steps in {} ({:.3e} particle-steps/s), {} neighbour list builds, model {}{}",
+            summary.steps,
+            format_duration(summary.wall_seconds),
+            summary.particle_steps_per_second(),
+            summary.neighbor_builds,
+            summary.model,
+            checkpoint_cost(&summary),
+        );
+        eprintln!("{}", outputs_line(end.out));
+    }
+    ExitCode::SUCCESS
+}
+
+/// What to do when a folder has nothing to resume from: start again, into it.
+fn start_again(end: &Ending<'_>) -> String {
+    let has_run = end.out.join("timeseries.csv").exists();
+    format!(
+        "{}start it with: tumble run {} --out {}{}",
+        match has_run {
+            true => "the run there cannot continue; ",
+            false => "no run has written there; ",
+        },
+        end.case.display(),
+        end.out.display(),
+        if has_run { " --overwrite" } else { "" }
+    )
+}
+
+/// Where the outputs are: the folder, tumble's files in it, and the newest checkpoint (to go
+/// on from, after raising the duration).
+fn outputs_line(out: &std::path::Path) -> String {
+    let names: Vec<String> = tumble::run::folder::contents(out)
+        .map(|c| c.outputs)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|n| match out.join(&n).is_dir() {
+            true => format!("{n}/"),
+            false => n,
+        })
+        .collect();
+    let newest = tumble::output::checkpoint::CheckpointDir::new(out).list().pop();
+    format!(
+        "the outputs are in {}: {}{}",
+        out.display(),
+        names.join(", "),
+        match newest {
+            Some(c) => format!(
+                "; the newest checkpoint is {} (raise duration and --resume to go on)",
+                c.display()
+            ),
+            None => String::new(),
+        }
+    )
+}
+
+/// What the run's checkpoints cost, for its last line ("" when it wrote none).
+fn checkpoint_cost(summary: &tumble::run::RunSummary) -> String {
+    match summary.checkpoints_written {
+        0 => String::new(),
+        n => format!(
+            "; {n} checkpoint{} in {:.3} s ({:.2}% of the run)",
+            if n == 1 { "" } else { "s" },
+            summary.checkpoint_seconds,
+            100.0 * summary.checkpoint_seconds / summary.wall_seconds.max(1e-9)
+        ),
     }
 }
 

@@ -99,6 +99,7 @@ pub fn check_report(scene: &Scene) -> String {
             String::new()
         }
     );
+    let _ = writeln!(s, "checkpoints: {}", scene.checkpoint.describe());
     if scene.laws.frictionless {
         let _ = writeln!(
             s,

@@ -472,10 +472,11 @@ pub struct OutputSection {
     pub end_wall: Option<String>,
     /// Walls whose y forces sum to `force_shell_y` (default: every cylinder wall).
     pub shell_walls: Option<Vec<String>>,
-    /// Steps between checkpoints in `OUT/checkpoints` (0 or absent: none); the last two are
-    /// kept, and `tumble run CASE --out OUT --resume` continues from the newest.
-    #[serde(default)]
-    pub checkpoint_every: u64,
+    /// When to write checkpoints in `OUT/checkpoints`: a number of steps, a wall-clock interval
+    /// (`"10 min"`), `"auto"` (absent: the default) or 0 (none); read into
+    /// [`crate::output::cadence::Cadence`]. The last two are kept, and `tumble run CASE
+    /// --resume OUT` continues from the newest.
+    pub checkpoint_every: Option<toml::Value>,
     /// Write the contact network (`vtk/contacts_*.vtp`, `contacts.pvd`) at every this many
     /// particle snapshots (0 or absent: never).
     #[serde(default)]

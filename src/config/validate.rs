@@ -2,6 +2,7 @@
 
 use super::schema::*;
 use super::{CaseError, CaseProblem, KeySeg, key_string, locate};
+use crate::output::cadence::Cadence;
 use crate::Vec3;
 use crate::contact::axes::Elastic;
 use crate::contact::part::{self, Axis, ErrorKey, Given, Values};
@@ -218,6 +219,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     inlets_in_domain(&mut pr, &flow, domain.as_ref());
     mesh_placement(&mut pr, case, &walls, &particles);
     let (shell_walls, end_wall) = output_roles(&mut pr, case, &walls, &wall_index);
+    let checkpoint = checkpoint_cadence(&mut pr, case.output.checkpoint_every.as_ref());
     if case.output.contact_network_every > 0 && sim.vtk_every == 0 {
         pr.fix(
             k!["output", "contact_network_every"],
@@ -247,7 +249,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         gravity,
         output_every: sim.output_every,
         vtk_every: sim.vtk_every,
-        checkpoint_every: case.output.checkpoint_every,
+        checkpoint,
         contact_network_every: case.output.contact_network_every,
         seed: sim.seed,
         model: spec,
@@ -918,6 +920,27 @@ fn mesh_placement(pr: &mut Problems, case: &CaseFile, walls: &[Wall], particles:
             }
         }
     }
+}
+
+/// `[output] checkpoint_every`: steps, a wall-clock interval, `"auto"` or 0 (absent: auto).
+fn checkpoint_cadence(pr: &mut Problems, given: Option<&toml::Value>) -> Cadence {
+    let read = match given {
+        None => Ok(Cadence::Auto),
+        Some(toml::Value::Integer(n)) => u64::try_from(*n)
+            .map(Cadence::steps)
+            .map_err(|_| format!("{n} steps is negative")),
+        Some(toml::Value::String(t)) => Cadence::parse(t),
+        Some(other) => Err(format!("{} is a {}", other, other.type_str())),
+    };
+    read.unwrap_or_else(|why| {
+        pr.fix(
+            k!["output", "checkpoint_every"],
+            format!("{why}: it must be a number of steps, a wall-clock interval or \"auto\""),
+            "write e.g. checkpoint_every = 100000 (steps), \"10 min\" (or \"30 s\", \"1 h\"), \
+             \"auto\" (the default: a tenth of the run, 10 s to 10 min apart) or 0 (none)",
+        );
+        Cadence::Auto
+    })
 }
 
 /// The walls the drum-level observables refer to: `(shell walls, end wall)`.

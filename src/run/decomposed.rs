@@ -9,6 +9,7 @@ use super::observer::{Observer, StepInfo};
 use super::{Resumed, RunOptions, RunSummary, copy_case, summary};
 use crate::error::RunError;
 use crate::observe;
+use crate::output::cadence::CheckpointClock;
 use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
 use crate::parallel::{Communicator, DecompError, Decomposed};
 use crate::scene::Scene;
@@ -85,24 +86,27 @@ pub fn run_decomposed<C: Communicator>(
     let clock = Instant::now();
     let mut stopped = None;
     let mut failure: Option<RunError> = None;
+    let mut timer = CheckpointClock::new(scene.checkpoint);
     for step in first_step + 1..=steps {
-        // Decided on rank 0 (the observers' needs) or on any rank (a signal), agreed by all.
+        // Decided on rank 0 (the observers' needs, its clock's checkpoints) or on any rank (a
+        // signal), agreed by all.
         let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let elapsed = clock.elapsed().as_secs_f64();
+        let due = root.is_some() && timer.due(step, elapsed, step - first_step, steps - step);
         let records = root
             .as_ref()
             .is_some_and(|r| r.observers.iter().any(|o| o.needs_contacts(step)));
         let state = root
             .as_ref()
             .is_some_and(|r| r.observers.iter().any(|o| o.needs_state(step)));
-        let [records, state, stop, failed] =
-            agree(d.communicator(), [records, state, stop, failure.is_some()]);
+        let [records, state, stop, due, failed] =
+            agree(d.communicator(), [records, state, stop, due, failure.is_some()]);
         if failed {
             break;
         }
         d.set_contact_records(records);
         d.step()?;
         let output = step % scene.output_every == 0 || step == steps;
-        let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;
         let checkpoint = due || (options.final_checkpoint && step == steps) || stop;
         let overlap = d.simulation().contact_stats().max_overlap_ratio > scene.max_overlap_ratio;
         let [overlap] = agree(d.communicator(), [overlap]);
@@ -129,10 +133,12 @@ pub fn run_decomposed<C: Communicator>(
             }
         }
         if checkpoint && failure.is_none() {
+            let began = clock.elapsed().as_secs_f64();
             match save(&d, root.as_mut(), &checkpoints, step) {
                 Ok(path) => stopped = path.filter(|_| stop),
                 Err(e) => failure = Some(e),
             }
+            timer.wrote(began, clock.elapsed().as_secs_f64());
         }
         if stop {
             break; // on every rank at once: the flag was agreed
@@ -158,7 +164,14 @@ pub fn run_decomposed<C: Communicator>(
     let local = sim.particles().len();
     let particles = root.as_ref().map_or(local, |r| r.mirror.particles().len());
     let times = (first_step, wall_seconds);
-    Ok(summary(sim, particles, times, resumed, stopped, Vec::new()))
+    Ok(summary(
+        sim,
+        particles,
+        times,
+        resumed,
+        (stopped, &timer),
+        Vec::new(),
+    ))
 }
 
 /// Each flag set on any rank, on every rank.

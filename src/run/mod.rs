@@ -14,6 +14,7 @@ pub use observer::{Observer, StepInfo};
 
 use crate::error::RunError;
 use crate::observe::{self, Sample};
+use crate::output::cadence::CheckpointClock;
 use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -64,6 +65,10 @@ pub struct RunSummary {
     pub stopped: Option<PathBuf>,
     /// What the factories could not do ([`crate::flow::Flow::report`]).
     pub flow: Vec<String>,
+    /// Checkpoints this invocation wrote.
+    pub checkpoints_written: u64,
+    /// Wall-clock seconds it spent writing them (within `wall_seconds`).
+    pub checkpoint_seconds: f64,
 }
 
 impl RunSummary {
@@ -286,17 +291,19 @@ pub fn run_observed(
     let roles = scene.roles();
     let start = Instant::now();
     let mut stopped = None;
+    let mut clock = CheckpointClock::new(scene.checkpoint);
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
             sim.set_contact_records(observers.iter().any(|o| o.needs_contacts(step)));
             sim.step();
             let output = step % scene.output_every == 0 || step == steps;
             let sample = output.then(|| observe::sample(sim, &roles));
+            let elapsed = start.elapsed().as_secs_f64();
             let info = StepInfo {
                 step,
                 steps,
                 first_step,
-                elapsed: start.elapsed().as_secs_f64(),
+                elapsed,
                 sample: sample.as_ref(),
             };
             for o in observers.iter_mut() {
@@ -307,9 +314,10 @@ pub fn run_observed(
                 flow.apply(sim, step, output)?;
             }
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-            let due = scene.checkpoint_every > 0 && step % scene.checkpoint_every == 0;
+            let due = clock.due(step, elapsed, step - first_step, steps - step);
             let last = options.final_checkpoint && step == steps;
             if due || last || (stop && step < steps) {
+                let began = start.elapsed().as_secs_f64();
                 sim.check_health()?;
                 let mut outputs = OutputState::default();
                 for o in observers.iter_mut() {
@@ -326,6 +334,7 @@ pub fn run_observed(
                     flow.write(out)
                         .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
                 }
+                clock.wrote(began, start.elapsed().as_secs_f64());
                 if stop {
                     stopped = Some(path);
                     break;
@@ -350,7 +359,7 @@ pub fn run_observed(
         particles,
         times,
         resumed,
-        stopped,
+        (stopped, &clock),
         flow.report(),
     ))
 }
@@ -370,7 +379,7 @@ pub(crate) fn summary(
     particles: usize,
     (first_step, wall_seconds): (u64, f64),
     resumed: Option<Resumed>,
-    stopped: Option<std::path::PathBuf>,
+    (stopped, clock): (Option<std::path::PathBuf>, &CheckpointClock),
     flow: Vec<String>,
 ) -> RunSummary {
     RunSummary {
@@ -385,6 +394,8 @@ pub(crate) fn summary(
         resumed_from: resumed.map(|r| r.0),
         stopped,
         flow,
+        checkpoints_written: clock.written,
+        checkpoint_seconds: clock.seconds,
     }
 }
 
