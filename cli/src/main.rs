@@ -165,8 +165,9 @@ struct BenchArgs {
 
 /// `--checkpoint-every`'s value.
 fn parse_cadence(text: &str) -> Result<tumble::output::cadence::Cadence, String> {
-    tumble::output::cadence::Cadence::parse(text)
-        .map_err(|why| format!("{why}: give a number of steps, \"30 s\", \"10 min\", \"auto\" or 0"))
+    tumble::output::cadence::Cadence::parse(text).map_err(|why| {
+        format!("{why}: give a number of steps, \"30 s\", \"10 min\", \"auto\" or 0")
+    })
 }
 
 /// The lifter drum of `tumble bench --scaling n` from the slice prepared in `cache`, its
@@ -1238,7 +1239,9 @@ fn outputs_line(out: &std::path::Path) -> String {
             false => n,
         })
         .collect();
-    let newest = tumble::output::checkpoint::CheckpointDir::new(out).list().pop();
+    let newest = tumble::output::checkpoint::CheckpointDir::new(out)
+        .list()
+        .pop();
     format!(
         "the outputs are in {}: {}{}",
         out.display(),

@@ -118,12 +118,25 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         .unwrap()
         .unwrap();
     assert_eq!(status.code(), Some(130), "{stderr}");
-    assert!(
-        stderr.contains("--resume"),
-        "tells how to continue: {stderr}"
-    );
     assert_whole(&term);
-    run_ok(&["run", case_arg, "--resume", term.to_str().unwrap()]);
+    // "continue with: tumble run CASE --resume DIR (checkpoint P)" (issue 27, item 2): P is
+    // the newest checkpoint, whole, of the step the run stopped at, and the command works.
+    let said = stderr
+        .split("continue with: ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("tells how to continue: {stderr}"));
+    let (command, rest) = said.split_once(" (checkpoint ").unwrap();
+    let named = Path::new(rest.split_once(')').unwrap().0);
+    let listed = tumble::output::checkpoint::CheckpointDir::new(&term).list();
+    assert_eq!(listed.last().map(PathBuf::as_path), Some(named), "{stderr}");
+    let state = tumble::output::checkpoint::read(named).unwrap().simulation;
+    assert_eq!(Some(state.step), step_of(named), "{}", named.display());
+    assert_eq!(
+        command,
+        format!("tumble run {case_arg} --resume {}", term.display())
+    );
+    let words: Vec<&str> = command.split_whitespace().collect();
+    run_ok(&words[1..]);
     assert!(outputs(&term) == expected, "resumed after SIGTERM");
 
     // kill -9 at three moments: whole files only, then --resume gives the same bytes.
@@ -152,9 +165,9 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         // The resume says where it starts and what it runs again (issue 27, item 3): from the
         // newest checkpoint's step, the time the killed run's series had reached.
         let newest = tumble::output::checkpoint::CheckpointDir::new(&dir).list();
-        let step: u64 = newest
+        let step = newest
             .last()
-            .and_then(|p| p.file_stem()?.to_str()?.strip_prefix("step-")?.parse().ok())
+            .and_then(|p| step_of(p))
             .expect("a checkpoint named step-N.tck");
         let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
         let reached: f64 = series
@@ -193,6 +206,15 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         "the kills came too early to test resuming"
     );
     let _ = std::fs::remove_dir_all(&root);
+}
+
+/// The step a checkpoint file is named for (`step-N.tck`).
+fn step_of(path: &Path) -> Option<u64> {
+    path.file_stem()?
+        .to_str()?
+        .strip_prefix("step-")?
+        .parse()
+        .ok()
 }
 
 /// Waits until `dir/timeseries.csv` has `rows` data rows (or 60 s).

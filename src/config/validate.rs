@@ -2,7 +2,6 @@
 
 use super::schema::*;
 use super::{CaseError, CaseProblem, KeySeg, key_string, locate};
-use crate::output::cadence::Cadence;
 use crate::Vec3;
 use crate::contact::axes::Elastic;
 use crate::contact::part::{self, Axis, ErrorKey, Given, Values};
@@ -14,6 +13,7 @@ use crate::material::{
     sphere_mass,
 };
 use crate::neighbor::{NeighborList, NeighborSettings};
+use crate::output::cadence::Cadence;
 use crate::particles::ParticleInit;
 use crate::scene::{PartTime, Scene, TimeStepReport};
 use crate::sim::Domain;

@@ -44,9 +44,7 @@ impl Cadence {
         if let Ok(steps) = t.parse::<u64>() {
             return Ok(Self::steps(steps));
         }
-        let split = t
-            .find(|c: char| c.is_ascii_alphabetic())
-            .unwrap_or(t.len());
+        let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
         let (number, unit) = (t[..split].trim(), t[split..].trim());
         let scale = match unit {
             "s" => 1.0,
@@ -130,8 +128,8 @@ impl CheckpointClock {
                     0 => 0.0,
                     d => elapsed * (d + left) as f64 / d as f64,
                 };
-                let share = (Cadence::AUTO_FRACTION * expected)
-                    .clamp(Cadence::AUTO_MIN, Cadence::AUTO_MAX);
+                let share =
+                    (Cadence::AUTO_FRACTION * expected).clamp(Cadence::AUTO_MIN, Cadence::AUTO_MAX);
                 // The time by which one more checkpoint keeps them at MAX_COST of the run.
                 let budget = (self.seconds + self.cost) / Cadence::MAX_COST;
                 Some(share.max(budget - self.last))
@@ -178,7 +176,16 @@ mod tests {
         ] {
             assert_eq!(Cadence::parse(text), Ok(cadence), "{text:?}");
         }
-        for bad in ["", "ten min", "10 minutes", "-5 s", "0 s", "inf s", "5 d", "s"] {
+        for bad in [
+            "",
+            "ten min",
+            "10 minutes",
+            "-5 s",
+            "0 s",
+            "inf s",
+            "5 d",
+            "s",
+        ] {
             assert!(Cadence::parse(bad).is_err(), "{bad:?} was accepted");
         }
     }

@@ -54,15 +54,25 @@ pub fn run_decomposed<C: Communicator>(
         ));
     }
     let root = comm.rank() == 0;
-    if root {
-        std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
-        copy_case(scene, out)?;
-    }
     let mut sim = scene.simulation()?;
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let checkpoints = CheckpointDir::new(out);
     let (start, resumed) = starting_state(&comm, &checkpoints, options)?;
+    // Once there is a state to start from: a failed resume writes nothing.
+    let prepared = match root {
+        true => std::fs::create_dir_all(out)
+            .map_err(|e| RunError::io(out, e))
+            .and_then(|_| copy_case(scene, out)),
+        false => Ok(()),
+    };
+    let [failed] = agree(&comm, [prepared.is_err()]);
+    prepared?;
+    if failed {
+        return Err(RunError::Ranks(
+            "rank 0 could not write into the output folder".into(),
+        ));
+    }
     if let Some(state) = start {
         sim.restore_state(state)?;
     }
@@ -99,8 +109,10 @@ pub fn run_decomposed<C: Communicator>(
         let state = root
             .as_ref()
             .is_some_and(|r| r.observers.iter().any(|o| o.needs_state(step)));
-        let [records, state, stop, due, failed] =
-            agree(d.communicator(), [records, state, stop, due, failure.is_some()]);
+        let [records, state, stop, due, failed] = agree(
+            d.communicator(),
+            [records, state, stop, due, failure.is_some()],
+        );
         if failed {
             break;
         }

@@ -262,8 +262,6 @@ pub fn run_observed(
     options: &RunOptions<'_>,
     mut observers: Vec<Box<dyn Observer + Send + '_>>,
 ) -> Result<RunSummary, RunError> {
-    std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
-    copy_case(scene, out)?;
     let mut sim = scene.simulation()?;
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
@@ -283,6 +281,9 @@ pub fn run_observed(
         }
         None
     };
+    // Once there is a state to start from: a failed resume writes nothing.
+    std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
+    copy_case(scene, out)?;
     for o in observers.iter_mut() {
         o.begin(&sim, resumed.as_ref().map(|r| &r.1))?;
     }

@@ -1,0 +1,340 @@
+//! Every message of `tumble run` that names a file or a state tells the truth (issue 27, item
+//! 2): at a normal end, a blow-up, a failed resume and bad input, each file it names exists and
+//! holds what it says, and each command it offers works. SIGTERM and kill -9 with `--resume`
+//! are in `interrupt.rs`.
+
+#[path = "../../tests/common/mod.rs"]
+mod common;
+use common::outputs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const SMALL_DRUM: &str = include_str!("../../tests/cases/small-drum.toml");
+
+fn tumble() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tumble"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("messages-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `tumble run ARGS --threads 1`, with what it said on stderr.
+fn run(args: &[&std::ffi::OsStr]) -> (Output, String) {
+    let output = tumble()
+        .arg("run")
+        .args(args)
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&output.stderr).into_owned();
+    (output, said)
+}
+
+/// The text between `start` and the next `end` in `said`.
+fn between<'a>(said: &'a str, start: &str, end: &str) -> &'a str {
+    let from = said
+        .find(start)
+        .unwrap_or_else(|| panic!("no {start:?} in: {said}"))
+        + start.len();
+    let to = said[from..].find(end).map_or(said.len(), |i| from + i);
+    &said[from..to]
+}
+
+/// Runs a command that a message offers ("tumble run CASE --out DIR ..."), word by word.
+fn run_offered(command: &str) -> (Output, String) {
+    let words: Vec<&str> = command.split_whitespace().collect();
+    assert_eq!(&words[..2], ["tumble", "run"], "{command}");
+    let args: Vec<&std::ffi::OsStr> = words[2..].iter().map(std::ffi::OsStr::new).collect();
+    run(&args)
+}
+
+/// The step a checkpoint file is named for.
+fn step_of(path: &Path) -> u64 {
+    path.file_stem()
+        .and_then(|s| s.to_str()?.strip_prefix("step-")?.parse().ok())
+        .unwrap_or_else(|| panic!("{} is not named step-N.tck", path.display()))
+}
+
+#[test]
+fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
+    let dir = scratch("normal");
+    let case = dir.join("drum.toml");
+    std::fs::write(&case, SMALL_DRUM).unwrap();
+    let out = dir.join("out");
+    let (output, said) = run(&[
+        case.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--checkpoint-every".as_ref(),
+        "1500".as_ref(),
+    ]);
+    assert!(output.status.success(), "{said}");
+    // "the outputs are in OUT: a, b/, ...; the newest checkpoint is P (raise duration ...)":
+    // every entry of OUT, each as it is (folders with a slash).
+    let listed = between(
+        &said,
+        &format!("the outputs are in {}: ", out.display()),
+        ";",
+    );
+    let mut entries: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            match e.path().is_dir() {
+                true => format!("{name}/"),
+                false => name,
+            }
+        })
+        .collect();
+    entries.sort();
+    assert_eq!(listed.split(", ").collect::<Vec<_>>(), entries, "{said}");
+    let newest = PathBuf::from(between(&said, "the newest checkpoint is ", " ("));
+    // 5000 steps, a checkpoint every 1500 (the last two kept): 4500 is the newest.
+    assert_eq!(step_of(&newest), 4500);
+    let checkpoint = tumble::output::checkpoint::read(&newest).unwrap();
+    assert_eq!(checkpoint.simulation.step, 4500);
+    // Raising the duration and resuming, as it says, is the longer run.
+    let longer = SMALL_DRUM.replace("duration = 0.05", "duration = 0.08");
+    assert_ne!(longer, SMALL_DRUM);
+    let longer_case = dir.join("longer.toml");
+    std::fs::write(&longer_case, &longer).unwrap();
+    std::fs::write(&case, &longer).unwrap();
+    let every = ["--checkpoint-every".as_ref(), "1500".as_ref()];
+    let (output, said) = run(&[
+        &[case.as_os_str(), "--resume".as_ref(), out.as_os_str()],
+        &every[..],
+    ]
+    .concat());
+    assert!(output.status.success(), "{said}");
+    assert!(said.contains("resuming at step 4500"), "{said}");
+    let straight = dir.join("straight");
+    let (output, said) = run(&[
+        &[
+            longer_case.as_os_str(),
+            "--out".as_ref(),
+            straight.as_os_str(),
+        ],
+        &every[..],
+    ]
+    .concat());
+    assert!(output.status.success(), "{said}");
+    let same = |a: &Path, b: &Path| {
+        let strip = |d: &Path| {
+            let mut o = outputs(d);
+            // The copy of the case names its own file; the case text is the same.
+            o.retain(|(name, _)| name != "case_path.txt");
+            o
+        };
+        strip(a) == strip(b)
+    };
+    assert!(same(&out, &straight), "the extended run differs");
+}
+
+#[test]
+fn a_blow_up_names_the_state_it_stopped_in() {
+    let dir = scratch("blowup");
+    let case = dir.join("unstable.toml");
+    let text = SMALL_DRUM
+        .replace("dt = 1e-5", "dt = 2e-3\nallow_large_dt = true")
+        .replace("duration = 0.05", "duration = 2");
+    std::fs::write(&case, text).unwrap();
+    let out = dir.join("out");
+    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert_eq!(output.status.code(), Some(1), "{said}");
+    let last = out.join("final.csv");
+    assert!(
+        said.contains(&format!("the last state is in {}", last.display())),
+        "{said}"
+    );
+    // "an overlap reached R of the particle radius ... between particles A and B": final.csv
+    // holds that state, the two beads overlapping by R radii.
+    let ratio: f64 = between(&said, "an overlap reached ", " ").parse().unwrap();
+    let pair = between(&said, "between particles ", ".");
+    let ids: Vec<u64> = pair.split(" and ").map(|s| s.parse().unwrap()).collect();
+    let text = std::fs::read_to_string(&last).unwrap();
+    assert_eq!(text.lines().count(), 41, "every bead");
+    let bead = |id: u64| -> (f64, [f64; 3]) {
+        let row: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .find(|l| l.split(',').next() == Some(&id.to_string()))
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap_or(f64::NAN))
+            .collect();
+        (row[3], [row[4], row[5], row[6]])
+    };
+    let ((ra, a), (rb, b)) = (bead(ids[0]), bead(ids[1]));
+    let distance = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    let overlap = (ra + rb - distance) / ra.min(rb);
+    // The message prints 3 decimals.
+    assert!((overlap - ratio).abs() <= 5e-4, "{overlap} against {ratio}");
+}
+
+#[test]
+fn a_failed_resume_says_why_and_how_to_start_again() {
+    let dir = scratch("failed-resume");
+    let case = dir.join("drum.toml");
+    std::fs::write(&case, SMALL_DRUM).unwrap();
+
+    // Nothing ran there: the start it offers works.
+    let empty = dir.join("empty");
+    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), empty.as_os_str()]);
+    assert_eq!(output.status.code(), Some(1), "{said}");
+    assert!(
+        said.contains("tumble: cannot resume: no checkpoint in"),
+        "{said}"
+    );
+    assert!(
+        !said.contains("final.csv") && !said.contains("run stopped"),
+        "{said}"
+    );
+    let offered = between(&said, "no run has written there; start it with: ", "\n");
+    let (output, again) = run_offered(offered);
+    assert!(output.status.success(), "{offered}: {again}");
+    assert!(empty.join("final.csv").exists());
+
+    // A run without checkpoints: nothing to resume; the restart offered overwrites it.
+    let none = dir.join("none");
+    let (output, said) = run(&[
+        case.as_os_str(),
+        "--out".as_ref(),
+        none.as_os_str(),
+        "--checkpoint-every".as_ref(),
+        "0".as_ref(),
+    ]);
+    assert!(output.status.success(), "{said}");
+    assert!(!said.contains("newest checkpoint"), "{said}");
+    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), none.as_os_str()]);
+    assert_eq!(output.status.code(), Some(1), "{said}");
+    let offered = between(
+        &said,
+        "the run there cannot continue; start it with: ",
+        "\n",
+    );
+    assert!(offered.ends_with("--overwrite"), "{offered}");
+    let (output, again) = run_offered(offered);
+    assert!(output.status.success(), "{offered}: {again}");
+
+    // A damaged newest checkpoint: the one before is used, and the warning names both.
+    let damaged = dir.join("damaged");
+    let (output, said) = run(&[
+        case.as_os_str(),
+        "--out".as_ref(),
+        damaged.as_os_str(),
+        "--checkpoint-every".as_ref(),
+        "2000".as_ref(),
+    ]);
+    assert!(output.status.success(), "{said}");
+    let newest = damaged.join("checkpoints/step-000000004000.tck");
+    let older = damaged.join("checkpoints/step-000000002000.tck");
+    let mut bytes = std::fs::read(&newest).unwrap();
+    let n = bytes.len();
+    bytes[n - 5] ^= 0xff;
+    std::fs::write(&newest, bytes).unwrap();
+    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), damaged.as_os_str()]);
+    assert!(output.status.success(), "{said}");
+    assert!(
+        said.contains(&format!("{} is damaged", newest.display())),
+        "{said}"
+    );
+    assert!(
+        said.contains(&format!("resumed from {}", older.display())),
+        "{said}"
+    );
+    assert!(said.contains("resuming at step 2000"), "{said}");
+
+    // Another case's checkpoint: refused with the setting that differs; no restart offered
+    // (the fix is the case the run started with).
+    let other = dir.join("other.toml");
+    std::fs::write(&other, SMALL_DRUM.replace("dt = 1e-5", "dt = 5e-6")).unwrap();
+    let before = outputs(&damaged);
+    let (output, said) = run(&[other.as_os_str(), "--resume".as_ref(), damaged.as_os_str()]);
+    assert_eq!(output.status.code(), Some(1), "{said}");
+    let refused = "cannot resume: the checkpoint was written with [simulation] dt = 1e-5";
+    assert!(said.contains(refused), "{said}");
+    assert!(
+        outputs(&damaged) == before,
+        "a refused resume changed the outputs"
+    );
+    assert!(!said.contains("start it with"), "{said}");
+}
+
+#[test]
+fn bad_input_names_the_file_and_key_and_touches_no_output() {
+    let dir = scratch("bad-input");
+    let case = dir.join("drum.toml");
+    std::fs::write(&case, SMALL_DRUM).unwrap();
+    let out = dir.join("out");
+    let (output, said) = run(&[
+        case.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--checkpoint-every".as_ref(),
+        "0".as_ref(),
+    ]);
+    assert!(output.status.success(), "{said}");
+    let before = outputs(&out);
+
+    // A bad value in the case: the file and the key, exit 2, the folder as it was.
+    let bad = dir.join("bad.toml");
+    assert!(!SMALL_DRUM.contains("[output]"));
+    let text = format!("{SMALL_DRUM}\n[output]\ncheckpoint_every = \"ten minutes\"\n");
+    std::fs::write(&bad, text).unwrap();
+    let (output, said) = run(&[bad.as_os_str(), "--resume".as_ref(), out.as_os_str()]);
+    assert_eq!(output.status.code(), Some(2), "{said}");
+    assert!(said.contains(&bad.display().to_string()), "{said}");
+    assert!(said.contains("checkpoint_every"), "{said}");
+    assert!(said.contains("\"10 min\""), "names a fix: {said}");
+    assert!(
+        outputs(&out) == before,
+        "a refused case changed the outputs"
+    );
+
+    // A bad --checkpoint-every: exit 2, naming the flag.
+    let (output, said) = run(&[
+        case.as_os_str(),
+        "--out".as_ref(),
+        dir.join("never").as_os_str(),
+        "--checkpoint-every".as_ref(),
+        "soon".as_ref(),
+    ]);
+    assert_eq!(output.status.code(), Some(2), "{said}");
+    assert!(said.contains("--checkpoint-every"), "{said}");
+    assert!(!dir.join("never").exists());
+
+    // --out on a finished run without checkpoints: refused, offering no --resume.
+    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert_eq!(output.status.code(), Some(2), "{said}");
+    assert!(
+        said.contains("--overwrite") && !said.contains("--resume"),
+        "{said}"
+    );
+    assert!(outputs(&out) == before, "a refused run changed the outputs");
+
+    // With checkpoints: the --resume it offers works.
+    let kept = dir.join("kept");
+    let every = ["--checkpoint-every".as_ref(), "2000".as_ref()];
+    let (output, said) = run(&[
+        &[case.as_os_str(), "--out".as_ref(), kept.as_os_str()],
+        &every[..],
+    ]
+    .concat());
+    assert!(output.status.success(), "{said}");
+    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), kept.as_os_str()]);
+    assert_eq!(output.status.code(), Some(2), "{said}");
+    let offered = between(&said, ", --resume ", " to continue");
+    assert_eq!(Path::new(offered), kept);
+    let (output, said) = run(&[
+        &[case.as_os_str(), "--resume".as_ref(), offered.as_ref()],
+        &every[..],
+    ]
+    .concat());
+    assert!(output.status.success(), "{said}");
+    assert!(said.contains("resuming at step 4000"), "{said}");
+}
