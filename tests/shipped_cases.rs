@@ -40,3 +40,37 @@ fn every_shipped_case_file_validates() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
+
+/// The paper cases and the quickstart checkpoint by default (issue 27): automatically, a
+/// tenth of the run apart within 10 s and 10 min (src/output/cadence.rs, whose tests bound
+/// what a kill loses), and every other case that runs for long checkpoints too.
+#[test]
+fn the_paper_cases_and_the_quickstart_checkpoint_by_default() {
+    use tumble::output::cadence::Cadence;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = ["20", "40", "60", "80"]
+        .iter()
+        .flat_map(|rpm| [format!("xu2010-{rpm}rpm"), format!("xu2010-hm-{rpm}rpm")])
+        .collect();
+    names.extend(
+        [
+            "quickstart",
+            "xu2010-mesh-20rpm",
+            "lifter-drum",
+            "rolling-drum",
+        ]
+        .map(String::from),
+    );
+    for name in names {
+        let path = root.join("cases").join(format!("{name}.toml"));
+        let scene = tumble::config::load(&path).unwrap();
+        match scene.checkpoint {
+            Cadence::Auto => {}
+            Cadence::Steps(n) => {
+                // Explicitly every 1 s of simulated time or more often.
+                assert!(n as f64 * scene.dt <= 1.0 + 1e-9, "{name}: every {n} steps");
+            }
+            other => panic!("{name}: checkpoints {other:?}"),
+        }
+    }
+}

@@ -231,3 +231,106 @@ fn wait_for_rows(dir: &Path, rows: usize) {
     }
     panic!("the run in {} did not get to {rows} rows", dir.display());
 }
+
+/// The quickstart as shipped checkpoints by default (issue 27), and a kill -9 loses at most
+/// one interval. Lengthened to 20 s of simulated time (about a minute on one thread here), so
+/// that its expected time's tenth is below the shortest automatic interval, 10 s: it
+/// checkpoints every 10 s. Killed 11.5 to 14 s after its first checkpoint, it must have written
+/// a second; then --resume continues from the newest (to a duration just past it, to keep the
+/// test short).
+#[test]
+fn the_quickstart_checkpoints_by_default_and_a_kill_loses_at_most_one_interval() {
+    use std::time::SystemTime;
+    use tumble::output::cadence::Cadence;
+    use tumble::output::checkpoint::CheckpointDir;
+    let root = fresh("quickstart");
+    std::fs::create_dir_all(&root).unwrap();
+    let shipped = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../cases/quickstart.toml"
+    ))
+    .unwrap();
+    assert!(
+        !shipped.contains("checkpoint_every"),
+        "the default, as shipped"
+    );
+    let long = shipped.replace("duration = 6.0", "duration = 20.0");
+    assert_ne!(long, shipped);
+    let case = root.join("quickstart.toml");
+    std::fs::write(&case, &long).unwrap();
+    let scene = tumble::config::load(&case).unwrap();
+    assert_eq!(scene.checkpoint, Cadence::Auto);
+    let out = root.join("out");
+    let mut child = tumble(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .spawn()
+    .unwrap();
+    let checkpoints = CheckpointDir::new(&out);
+    let start = Instant::now();
+    while checkpoints.list().is_empty() {
+        assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before a checkpoint"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let first = start.elapsed().as_secs_f64();
+    // Cadence::AUTO_MIN after the first, plus 1.5 to 4 s (from the process id: printed), so
+    // that without a second checkpoint the newest would be older than the bound below.
+    let extra = 1.5 + (std::process::id() % 250) as f64 / 100.0;
+    std::thread::sleep(Duration::from_secs_f64(Cadence::AUTO_MIN + extra));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before the kill, {:.1} s after its first checkpoint (at {first:.1} s)",
+        Cadence::AUTO_MIN + extra
+    );
+    child.kill().unwrap(); // SIGKILL
+    let killed = SystemTime::now();
+    child.wait().unwrap();
+    assert_whole(&out);
+    let newest = checkpoints.list().pop().unwrap();
+    let written = std::fs::metadata(&newest).unwrap().modified().unwrap();
+    let age = killed
+        .duration_since(written)
+        .unwrap_or_default()
+        .as_secs_f64();
+    // One interval, plus: the step after it is due (under 1 ms here), the write, and this
+    // test's polling (20 ms); 1 s more for a busy machine's scheduling.
+    assert!(
+        age <= Cadence::AUTO_MIN + 1.0,
+        "killed {age:.2} s after the newest checkpoint ({}), {extra:.2} s into the second \
+         interval",
+        newest.display()
+    );
+    // --resume continues from it (to just past it).
+    let step = step_of(&newest).unwrap();
+    let from = step as f64 * scene.dt;
+    let end = from + 0.01;
+    std::fs::write(
+        &case,
+        long.replace("duration = 20.0", &format!("duration = {end}")),
+    )
+    .unwrap();
+    let resumed = Command::new(env!("CARGO_BIN_EXE_tumble"))
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--resume",
+            out.to_str().unwrap(),
+        ])
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{said}");
+    assert!(
+        said.contains(&format!("resuming at step {step} (t = {from:.6} s)")),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
