@@ -135,3 +135,29 @@ fn a_checkpoint_written_on_3_ranks_continues_on_2_with_the_same_bytes() {
         std::fs::remove_dir_all(d).unwrap();
     }
 }
+
+/// Checkpoints on rank 0's clock (issue 27), every 10 ms of wall-clock time, at steps that
+/// change from run to run: agreed by every rank before the step, they change no output byte.
+#[test]
+fn wall_clock_checkpoints_on_ranks_change_no_output() {
+    use tumble::output::cadence::Cadence;
+    let mut scene = quickstart(0.06);
+    let none = temp("clock-none");
+    on_ranks(&scene, &none, 2, &RunOptions::default());
+    scene.checkpoint = Cadence::Wall(0.01);
+    let timed = temp("clock-timed");
+    on_ranks(&scene, &timed, 2, &RunOptions::default());
+    let written = std::fs::read_dir(timed.join("checkpoints"))
+        .unwrap()
+        .count();
+    assert!(written >= 1, "no checkpoint written");
+    let outputs = |d: &Path| {
+        let mut f = files(d);
+        f.retain(|(p, _)| !p.starts_with("checkpoints"));
+        f
+    };
+    assert!(outputs(&timed) == outputs(&none), "the outputs differ");
+    for d in [none, timed] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

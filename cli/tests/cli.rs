@@ -108,6 +108,7 @@ fn check_prints_derived_numbers() {
         "Froude number",
         "realised",
         "total mass",
+        "checkpoints: automatic: a tenth of the run's expected time apart, 10 s to 10 min",
     ] {
         assert!(text.contains(fragment), "{fragment} missing from:\n{text}");
     }
