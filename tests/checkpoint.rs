@@ -196,3 +196,110 @@ fn bad_checkpoints_are_refused_clearly() {
     assert!(e.to_string().contains("[simulation] dt"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Counts this invocation's steps for a clock on which each step takes `STEP_SECONDS`, and
+/// "kills" the run at the end of step `kill_at` (a panic: nothing after it runs, as after a
+/// SIGKILL).
+struct SteppedClock<'a> {
+    done: &'a std::sync::atomic::AtomicU64,
+    kill_at: Option<u64>,
+}
+
+impl tumble::run::observer::Observer for SteppedClock<'_> {
+    fn begin(
+        &mut self,
+        _: &tumble::sim::Simulation,
+        _: Option<&tumble::output::checkpoint::OutputState>,
+    ) -> Result<(), tumble::error::RunError> {
+        Ok(())
+    }
+
+    fn after_step(
+        &mut self,
+        _: &tumble::sim::Simulation,
+        info: &tumble::run::observer::StepInfo<'_>,
+    ) -> Result<(), tumble::error::RunError> {
+        self.done
+            .store(info.step - info.first_step, Ordering::Relaxed);
+        if self.kill_at == Some(info.step) {
+            panic!("killed at step {}", info.step);
+        }
+        Ok(())
+    }
+}
+
+/// The paper cases as shipped (issue 27) on a clock where each step takes 0.1 s: their 12
+/// million steps would take 14 days, so the automatic interval is its cap, 10 minutes, 6000
+/// steps. Killed at a random step between the second and third interval's ends, a run has
+/// kept the checkpoints of steps 6000 and 12000 (either may be a step later, by the clock's
+/// rounding), so it has lost at most one interval; resumed from the newest, it writes the
+/// uninterrupted run's bytes.
+#[test]
+fn a_killed_paper_case_loses_at_most_one_interval() {
+    use std::sync::atomic::AtomicU64;
+    use tumble::output::cadence::Cadence;
+    use tumble::run::{Clock, default_observers, run_observed};
+    const STEP_SECONDS: f64 = 0.1;
+    let interval = 6000; // 10 minutes of 0.1 s steps
+    let seed = std::process::id() as u64;
+    for (k, name) in [
+        "xu2010-20rpm",
+        "xu2010-40rpm",
+        "xu2010-60rpm",
+        "xu2010-80rpm",
+        "xu2010-mesh-20rpm",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = Path::new("cases").join(format!("{name}.toml"));
+        let mut scene = tumble::config::load(&path).unwrap();
+        assert_eq!(scene.checkpoint, Cadence::Auto, "{name}");
+        assert!(scene.steps() >= 12_000_000, "{name}");
+        // 12100 to 17900: past the second interval's end by more than a step.
+        let kill_at = 2 * interval + 100 + (seed * 7919 + 104_729 * k as u64) % (interval - 200);
+        let out = fresh(&format!("paper-{name}"));
+        let done = AtomicU64::new(0);
+        let clock = || done.load(Ordering::Relaxed) as f64 * STEP_SECONDS;
+        let run = |scene: &Scene, out: &Path, resume: bool, kill_at: Option<u64>| {
+            let mut observers = default_observers(scene, out, |_| {});
+            observers.push(Box::new(SteppedClock {
+                done: &done,
+                kill_at,
+            }));
+            let options = RunOptions {
+                threads: 2,
+                resume,
+                clock: Some(Clock(&clock)),
+                ..Default::default()
+            };
+            run_observed(scene, out, &options, observers)
+        };
+        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run(&scene, &out, false, Some(kill_at))
+        }));
+        assert!(killed.is_err(), "{name}: not killed");
+        let kept = CheckpointDir::new(&out).list();
+        let steps: Vec<u64> = kept
+            .iter()
+            .map(|p| checkpoint::read(p).unwrap().simulation.step)
+            .collect();
+        assert_eq!(steps.len(), 2, "{name}: {steps:?}");
+        for (got, expected) in steps.iter().zip([interval, 2 * interval]) {
+            assert!(
+                (expected..=expected + 1).contains(got),
+                "{name}: killed at step {kill_at}, checkpoints of steps {steps:?}"
+            );
+        }
+        // Resumed to just past the newest; the same bytes as a run straight there.
+        scene.duration = (steps[1] + 300) as f64 * scene.dt;
+        let resumed = run(&scene, &out, true, None).unwrap();
+        assert_eq!(resumed.resumed_from.as_ref(), kept.last());
+        let straight = fresh(&format!("paper-{name}-straight"));
+        run(&scene, &straight, false, None).unwrap();
+        assert!(outputs(&out) == outputs(&straight), "{name}: resumed");
+        for d in [out, straight] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}

@@ -93,6 +93,7 @@ pub fn run_campaign(
             stop: options.stop,
             start: start.as_deref(),
             final_checkpoint: true,
+            clock: options.clock,
         };
         let observers = default_observers(&scene_k, &dir, |p| on_progress(k, p));
         let summary = run_observed(&scene_k, &dir, &run_options, observers)?;

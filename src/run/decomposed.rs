@@ -101,8 +101,8 @@ pub fn run_decomposed<C: Communicator>(
         // Decided on rank 0 (the observers' needs, its clock's checkpoints) or on any rank (a
         // signal), agreed by all.
         let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-        let elapsed = clock.elapsed().as_secs_f64();
-        let due = root.is_some() && timer.due(step, elapsed, step - first_step, steps - step);
+        let now = options.seconds_since(clock);
+        let due = root.is_some() && timer.due(step, now, step - first_step, steps - step);
         let records = root
             .as_ref()
             .is_some_and(|r| r.observers.iter().any(|o| o.needs_contacts(step)));
@@ -145,12 +145,12 @@ pub fn run_decomposed<C: Communicator>(
             }
         }
         if checkpoint && failure.is_none() {
-            let began = clock.elapsed().as_secs_f64();
+            let began = options.seconds_since(clock);
             match save(&d, root.as_mut(), &checkpoints, step) {
                 Ok(path) => stopped = path.filter(|_| stop),
                 Err(e) => failure = Some(e),
             }
-            timer.wrote(began, clock.elapsed().as_secs_f64());
+            timer.wrote(began, options.seconds_since(clock));
         }
         if stop {
             break; // on every rank at once: the flag was agreed

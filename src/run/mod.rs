@@ -95,6 +95,29 @@ pub struct RunOptions<'a> {
     pub start: Option<&'a Path>,
     /// Write a checkpoint at the last step too (a wear campaign's intervals continue from it).
     pub final_checkpoint: bool,
+    /// The clock the checkpoint cadence reads (default: the wall clock). Only when
+    /// checkpoints are written depends on it; a test plays a long run on a clock of its own.
+    pub clock: Option<Clock<'a>>,
+}
+
+/// Seconds since the run began, as a [`RunOptions::clock`] tells them.
+#[derive(Clone, Copy)]
+pub struct Clock<'a>(pub &'a (dyn Fn() -> f64 + Sync));
+
+impl std::fmt::Debug for Clock<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Clock(..)")
+    }
+}
+
+impl RunOptions<'_> {
+    /// Seconds since `start` on the cadence's clock.
+    pub(crate) fn seconds_since(&self, start: Instant) -> f64 {
+        match self.clock {
+            Some(c) => (c.0)(),
+            None => start.elapsed().as_secs_f64(),
+        }
+    }
 }
 
 /// Runs `scene` for its whole duration on `threads` threads (the results do not depend on
@@ -315,10 +338,10 @@ pub fn run_observed(
                 flow.apply(sim, step, output)?;
             }
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-            let due = clock.due(step, elapsed, step - first_step, steps - step);
+            let now = options.seconds_since(start);
+            let due = clock.due(step, now, step - first_step, steps - step);
             let last = options.final_checkpoint && step == steps;
             if due || last || (stop && step < steps) {
-                let began = start.elapsed().as_secs_f64();
                 sim.check_health()?;
                 let mut outputs = OutputState::default();
                 for o in observers.iter_mut() {
@@ -335,7 +358,7 @@ pub fn run_observed(
                     flow.write(out)
                         .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
                 }
-                clock.wrote(began, start.elapsed().as_secs_f64());
+                clock.wrote(now, options.seconds_since(start));
                 if stop {
                     stopped = Some(path);
                     break;
