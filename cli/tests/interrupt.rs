@@ -5,7 +5,7 @@
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
-use common::outputs;
+use common::{assert_whole, outputs};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -62,31 +62,6 @@ fn run_ok(args: &[&str]) {
 
 fn fresh(name: &str) -> PathBuf {
     common::fresh_path(&format!("int-{name}"))
-}
-
-/// What a killed run leaves must be whole: every CSV row complete, every VTK file complete.
-fn assert_whole(dir: &Path) {
-    if let Ok(text) = std::fs::read_to_string(dir.join("timeseries.csv")) {
-        let header = text.split_inclusive('\n').next().unwrap_or("");
-        let columns = header.split(',').count();
-        for line in text.split_inclusive('\n') {
-            assert!(line.ends_with('\n'), "a truncated row: {line:?}");
-            assert_eq!(line.split(',').count(), columns, "a short row: {line:?}");
-        }
-    }
-    for e in std::fs::read_dir(dir.join("vtk"))
-        .into_iter()
-        .flatten()
-        .flatten()
-    {
-        let p = e.path();
-        if p.extension().is_some_and(|x| x == "vtp") {
-            let bytes = std::fs::read(&p).unwrap();
-            let tail =
-                String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(32)..]).to_string();
-            assert!(tail.contains("</VTKFile>"), "{} is truncated", p.display());
-        }
-    }
 }
 
 #[test]

@@ -22,8 +22,19 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// `tumble run CASE FLAG DIR --threads 1` (FLAG: --out or --resume), with `--checkpoint-every
+/// EVERY` if given; and what it said on stderr.
+fn run(case: &Path, flag: &str, dir: &Path, every: Option<&str>) -> (Output, String) {
+    use std::ffi::OsStr;
+    let mut args = vec![case.as_os_str(), OsStr::new(flag), dir.as_os_str()];
+    if let Some(e) = every {
+        args.extend([OsStr::new("--checkpoint-every"), OsStr::new(e)]);
+    }
+    run_args(&args)
+}
+
 /// `tumble run ARGS --threads 1`, with what it said on stderr.
-fn run(args: &[&std::ffi::OsStr]) -> (Output, String) {
+fn run_args(args: &[&std::ffi::OsStr]) -> (Output, String) {
     let output = tumble()
         .arg("run")
         .args(args)
@@ -49,7 +60,7 @@ fn run_offered(command: &str) -> (Output, String) {
     let words: Vec<&str> = command.split_whitespace().collect();
     assert_eq!(&words[..2], ["tumble", "run"], "{command}");
     let args: Vec<&std::ffi::OsStr> = words[2..].iter().map(std::ffi::OsStr::new).collect();
-    run(&args)
+    run_args(&args)
 }
 
 /// The step a checkpoint file is named for.
@@ -65,13 +76,7 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     let case = dir.join("drum.toml");
     std::fs::write(&case, SMALL_DRUM).unwrap();
     let out = dir.join("out");
-    let (output, said) = run(&[
-        case.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-        "--checkpoint-every".as_ref(),
-        "1500".as_ref(),
-    ]);
+    let (output, said) = run(&case, "--out", &out, Some("1500"));
     assert!(output.status.success(), "{said}");
     // "the outputs are in OUT: a, b/, ...; the newest checkpoint is P (raise duration ...)":
     // every entry of OUT, each as it is (folders with a slash).
@@ -104,24 +109,12 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     let longer_case = dir.join("longer.toml");
     std::fs::write(&longer_case, &longer).unwrap();
     std::fs::write(&case, &longer).unwrap();
-    let every = ["--checkpoint-every".as_ref(), "1500".as_ref()];
-    let (output, said) = run(&[
-        &[case.as_os_str(), "--resume".as_ref(), out.as_os_str()],
-        &every[..],
-    ]
-    .concat());
+    let every = Some("1500");
+    let (output, said) = run(&case, "--resume", out.as_ref(), every);
     assert!(output.status.success(), "{said}");
     assert!(said.contains("resuming at step 4500"), "{said}");
     let straight = dir.join("straight");
-    let (output, said) = run(&[
-        &[
-            longer_case.as_os_str(),
-            "--out".as_ref(),
-            straight.as_os_str(),
-        ],
-        &every[..],
-    ]
-    .concat());
+    let (output, said) = run(&longer_case, "--out", straight.as_ref(), every);
     assert!(output.status.success(), "{said}");
     let same = |a: &Path, b: &Path| {
         let strip = |d: &Path| {
@@ -144,7 +137,7 @@ fn a_blow_up_names_the_state_it_stopped_in() {
         .replace("duration = 0.05", "duration = 2");
     std::fs::write(&case, text).unwrap();
     let out = dir.join("out");
-    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let (output, said) = run(&case, "--out", &out, None);
     assert_eq!(output.status.code(), Some(1), "{said}");
     let last = out.join("final.csv");
     assert!(
@@ -184,7 +177,7 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
 
     // Nothing ran there: the start it offers works.
     let empty = dir.join("empty");
-    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), empty.as_os_str()]);
+    let (output, said) = run(&case, "--resume", &empty, None);
     assert_eq!(output.status.code(), Some(1), "{said}");
     assert!(
         said.contains("tumble: cannot resume: no checkpoint in"),
@@ -201,16 +194,10 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
 
     // A run without checkpoints: nothing to resume; the restart offered overwrites it.
     let none = dir.join("none");
-    let (output, said) = run(&[
-        case.as_os_str(),
-        "--out".as_ref(),
-        none.as_os_str(),
-        "--checkpoint-every".as_ref(),
-        "0".as_ref(),
-    ]);
+    let (output, said) = run(&case, "--out", &none, Some("0"));
     assert!(output.status.success(), "{said}");
     assert!(!said.contains("newest checkpoint"), "{said}");
-    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), none.as_os_str()]);
+    let (output, said) = run(&case, "--resume", &none, None);
     assert_eq!(output.status.code(), Some(1), "{said}");
     let offered = between(
         &said,
@@ -223,13 +210,7 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
 
     // A damaged newest checkpoint: the one before is used, and the warning names both.
     let damaged = dir.join("damaged");
-    let (output, said) = run(&[
-        case.as_os_str(),
-        "--out".as_ref(),
-        damaged.as_os_str(),
-        "--checkpoint-every".as_ref(),
-        "2000".as_ref(),
-    ]);
+    let (output, said) = run(&case, "--out", &damaged, Some("2000"));
     assert!(output.status.success(), "{said}");
     let newest = damaged.join("checkpoints/step-000000004000.tck");
     let older = damaged.join("checkpoints/step-000000002000.tck");
@@ -237,7 +218,7 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
     let n = bytes.len();
     bytes[n - 5] ^= 0xff;
     std::fs::write(&newest, bytes).unwrap();
-    let (output, said) = run(&[case.as_os_str(), "--resume".as_ref(), damaged.as_os_str()]);
+    let (output, said) = run(&case, "--resume", &damaged, None);
     assert!(output.status.success(), "{said}");
     assert!(
         said.contains(&format!("{} is damaged", newest.display())),
@@ -254,7 +235,7 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
     let other = dir.join("other.toml");
     std::fs::write(&other, SMALL_DRUM.replace("dt = 1e-5", "dt = 5e-6")).unwrap();
     let before = outputs(&damaged);
-    let (output, said) = run(&[other.as_os_str(), "--resume".as_ref(), damaged.as_os_str()]);
+    let (output, said) = run(&other, "--resume", &damaged, None);
     assert_eq!(output.status.code(), Some(1), "{said}");
     let refused = "cannot resume: the checkpoint was written with [simulation] dt = 1e-5";
     assert!(said.contains(refused), "{said}");
@@ -271,13 +252,7 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
     let case = dir.join("drum.toml");
     std::fs::write(&case, SMALL_DRUM).unwrap();
     let out = dir.join("out");
-    let (output, said) = run(&[
-        case.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-        "--checkpoint-every".as_ref(),
-        "0".as_ref(),
-    ]);
+    let (output, said) = run(&case, "--out", &out, Some("0"));
     assert!(output.status.success(), "{said}");
     let before = outputs(&out);
 
@@ -286,7 +261,7 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
     assert!(!SMALL_DRUM.contains("[output]"));
     let text = format!("{SMALL_DRUM}\n[output]\ncheckpoint_every = \"ten minutes\"\n");
     std::fs::write(&bad, text).unwrap();
-    let (output, said) = run(&[bad.as_os_str(), "--resume".as_ref(), out.as_os_str()]);
+    let (output, said) = run(&bad, "--resume", &out, None);
     assert_eq!(output.status.code(), Some(2), "{said}");
     assert!(said.contains(&bad.display().to_string()), "{said}");
     assert!(said.contains("checkpoint_every"), "{said}");
@@ -297,19 +272,13 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
     );
 
     // A bad --checkpoint-every: exit 2, naming the flag.
-    let (output, said) = run(&[
-        case.as_os_str(),
-        "--out".as_ref(),
-        dir.join("never").as_os_str(),
-        "--checkpoint-every".as_ref(),
-        "soon".as_ref(),
-    ]);
+    let (output, said) = run(&case, "--out", &dir.join("never"), Some("soon"));
     assert_eq!(output.status.code(), Some(2), "{said}");
     assert!(said.contains("--checkpoint-every"), "{said}");
     assert!(!dir.join("never").exists());
 
     // --out on a finished run without checkpoints: refused, offering no --resume.
-    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let (output, said) = run(&case, "--out", &out, None);
     assert_eq!(output.status.code(), Some(2), "{said}");
     assert!(
         said.contains("--overwrite") && !said.contains("--resume"),
@@ -319,22 +288,14 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
 
     // With checkpoints: the --resume it offers works.
     let kept = dir.join("kept");
-    let every = ["--checkpoint-every".as_ref(), "2000".as_ref()];
-    let (output, said) = run(&[
-        &[case.as_os_str(), "--out".as_ref(), kept.as_os_str()],
-        &every[..],
-    ]
-    .concat());
+    let every = Some("2000");
+    let (output, said) = run(&case, "--out", kept.as_ref(), every);
     assert!(output.status.success(), "{said}");
-    let (output, said) = run(&[case.as_os_str(), "--out".as_ref(), kept.as_os_str()]);
+    let (output, said) = run(&case, "--out", &kept, None);
     assert_eq!(output.status.code(), Some(2), "{said}");
     let offered = between(&said, ", --resume ", " to continue");
     assert_eq!(Path::new(offered), kept);
-    let (output, said) = run(&[
-        &[case.as_os_str(), "--resume".as_ref(), offered.as_ref()],
-        &every[..],
-    ]
-    .concat());
+    let (output, said) = run(&case, "--resume", offered.as_ref(), every);
     assert!(output.status.success(), "{said}");
     assert!(said.contains("resuming at step 4000"), "{said}");
 }

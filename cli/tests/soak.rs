@@ -15,7 +15,7 @@
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
-use common::outputs;
+use common::{assert_whole, outputs};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
@@ -108,32 +108,6 @@ fn reached(dir: &Path) -> f64 {
         .ok()
         .and_then(|t| t.lines().last()?.split(',').next()?.parse().ok())
         .unwrap_or(0.0)
-}
-
-/// What a killed run leaves is whole: every time-series row complete, every VTK file closed.
-fn assert_whole(dir: &Path) {
-    if let Ok(text) = std::fs::read_to_string(dir.join("timeseries.csv")) {
-        let columns = text.lines().next().unwrap_or("").split(',').count();
-        for line in text.split_inclusive('\n') {
-            assert!(line.ends_with('\n'), "a truncated row: {line:?}");
-            assert_eq!(line.split(',').count(), columns, "a short row: {line:?}");
-        }
-    }
-    for e in std::fs::read_dir(dir.join("vtk"))
-        .into_iter()
-        .flatten()
-        .flatten()
-    {
-        let p = e.path();
-        if p.extension().is_some_and(|x| x == "vtp") {
-            let text = std::fs::read_to_string(&p).unwrap();
-            assert!(
-                text.trim_end().ends_with("</VTKFile>"),
-                "{} is cut",
-                p.display()
-            );
-        }
-    }
 }
 
 /// Runs the soak; returns its kills.
