@@ -12,31 +12,6 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch("campaign", name)
 }
 
-/// A small lifter drum (100 mm, four lifters, meshed with its caps) with 150 beads, turning
-/// at 60 RPM, worn by Archard and Finnie over 3 intervals of 0.05 s after a lead-in of 0.1 s.
-fn campaign_case(dir: &Path, acceleration: f64) -> String {
-    let file = small_lifter_drum(dir);
-    format!(
-        "[simulation]\ndt = 2e-5\nduration = 0.25\ngravity = [0, -9.81, 0]\noutput_every = 100\n\
-         vtk_every = 2500\n\
-         seed = 3\n\n\
-         [model]\nnormal = \"hertz\"\nnormal_damping = \"tsuji\"\ntangential = \"mindlin\"\n\
-         wear = [\"archard\", \"finnie\"]\n\n{}{}{}\
-         [[pair]]\nmaterials = [\"ball\", \"wall\"]\nfriction = 0.5\nrestitution = 0.5\n\
-         archard_coefficient = 1e-3\nhardness = 1e9\nflow_stress = 1e9\n\n\
-         [[wall]]\nname = \"drum\"\nkind = \"mesh\"\nmaterial = \"wall\"\nfile = \"{file}\"\n\
-         rotation = {{ rpm = 60, axis = [0, 0, 1], axis_point = [0, 0, 0] }}\n\n\
-         [[particles]]\nmaterial = \"ball\"\ncount = 150\nradius = 0.003\n\
-         region = {{ kind = \"cylinder\", centre = [0, 0, 0], axis = [0, 0, 1], radius = 0.035, length = 0.022 }}\n\n\
-         [liner_loads]\n\n\
-         [wear_campaign]\nintervals = 3\ninterval = 0.05\nfrom = 0.1\nacceleration = {acceleration:e}\n\n\
-         [output]\ncheckpoint_every = 2000\nshell_walls = [\"drum\"]\n",
-        material("ball", 5e6, 0.3, 2500.0),
-        material("wall", 5e7, 0.3, 1000.0),
-        pair("ball", "ball", 0.5, 0.5),
-    )
-}
-
 fn run(s: &tumble::scene::Scene, out: &Path, options: &tumble::run::RunOptions<'_>) {
     tumble::run::campaign::run_campaign(s, out, options, |_, _| {}).unwrap();
 }

@@ -1258,13 +1258,17 @@ fn outputs_line(out: &std::path::Path) -> String {
 
 /// What the run's checkpoints cost, for its last line ("" when it wrote none).
 fn checkpoint_cost(summary: &tumble::run::RunSummary) -> String {
+    let share = 100.0 * summary.checkpoint_seconds / summary.wall_seconds.max(1e-9);
     match summary.checkpoints_written {
         0 => String::new(),
         n => format!(
-            "; {n} checkpoint{} in {:.3} s ({:.2}% of the run)",
+            "; {n} checkpoint{} in {:.3} s ({share:.2}% of the run{})",
             if n == 1 { "" } else { "s" },
             summary.checkpoint_seconds,
-            100.0 * summary.checkpoint_seconds / summary.wall_seconds.max(1e-9)
+            match share > 100.0 * tumble::output::cadence::Cadence::MAX_COST {
+                true => ": a longer checkpoint_every would cost less",
+                false => "",
+            }
         ),
     }
 }

@@ -299,3 +299,34 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
     assert!(output.status.success(), "{said}");
     assert!(said.contains("resuming at step 4000"), "{said}");
 }
+
+#[test]
+fn a_finished_campaign_names_its_worn_liners_and_table() {
+    let dir = scratch("campaign");
+    let case = dir.join("campaign.toml");
+    std::fs::write(&case, common::campaign_case(&dir, 1e4)).unwrap();
+    let out = dir.join("out");
+    let (output, said) = run(&case, "--out", &out, None);
+    assert!(output.status.success(), "{said}");
+    // "done: 3 intervals of the wear campaign (from interval 0); the worn liners are in
+    // OUT/interval-*/worn, the table in OUT/campaign.csv"
+    let worn = format!("{}/interval-*/worn", out.display());
+    let table = out.join("campaign.csv");
+    let expected = format!(
+        "the worn liners are in {worn}, the table in {}",
+        table.display()
+    );
+    assert!(said.contains("done: 3 intervals"), "{said}");
+    assert!(said.contains(&expected), "{said}");
+    for k in 0..3 {
+        let stl = out.join(format!("interval-{k}/worn/drum.stl"));
+        assert!(stl.exists(), "{}", stl.display());
+    }
+    let rows = std::fs::read_to_string(&table).unwrap();
+    let intervals: Vec<&str> = rows
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(intervals, ["0", "1", "2"], "a row per interval: {rows}");
+}
