@@ -44,8 +44,9 @@ impl Cadence {
         if let Ok(steps) = t.parse::<u64>() {
             return Ok(Self::steps(steps));
         }
-        let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
-        let (number, unit) = (t[..split].trim(), t[split..].trim());
+        // The unit is the trailing letters ("1e3 s": the number may hold an exponent).
+        let number = t.trim_end_matches(|c: char| c.is_ascii_alphabetic());
+        let (number, unit) = (number.trim(), &t[number.len()..]);
         let scale = match unit {
             "s" => 1.0,
             "min" => 60.0,
@@ -173,6 +174,7 @@ mod tests {
             ("10 min", Cadence::Wall(600.0)),
             ("1.5h", Cadence::Wall(5400.0)),
             (" 0.25 s ", Cadence::Wall(0.25)),
+            ("1e3 s", Cadence::Wall(1000.0)),
         ] {
             assert_eq!(Cadence::parse(text), Ok(cadence), "{text:?}");
         }
@@ -180,6 +182,8 @@ mod tests {
             "",
             "ten min",
             "10 minutes",
+            "10 m in",
+            "1 e s",
             "-5 s",
             "0 s",
             "inf s",
