@@ -18,6 +18,7 @@
 # medians over repetitions of the ratios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$PWD
 reps=${1:-3}
 beads=${2:-100000}
 steps=${3:-500}
@@ -51,8 +52,9 @@ liggghts() {
     [[ "${WITH_LIGGGHTS:-0}" == 1 ]] || return 0
     local np
     for np in 1 2; do
-        OMP_NUM_THREADS=1 "${mpirun[@]}" -np $np liggghts -in bench/liggghts/drum-scaling.in \
-            $(cat "$work/lig/scaling-$beads.vars") -var steps "$steps" -log "$work/log.lig" > "$work/screen.lig" 2>&1 \
+        # From the scratch folder: LIGGGHTS writes restart_forced_liggghts_*.data where it runs.
+        (cd "$work" && OMP_NUM_THREADS=1 "${mpirun[@]}" -np $np liggghts -in "$root/bench/liggghts/drum-scaling.in" \
+            $(cat "$work/lig/scaling-$beads.vars") -var steps "$steps" -log "$work/log.lig" > "$work/screen.lig" 2>&1) \
             || { echo "ranks-scaling: LIGGGHTS failed"; tail -5 "$work/screen.lig"; exit 1; }
         awk -v rep="$1" -v np=$np '/^Loop time of/ { printf "%s\tliggghts-%s\t%s\n", rep, np, $12 * $9 / $4 }' "$work/log.lig" >> "$results"
     done
