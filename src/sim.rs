@@ -227,11 +227,6 @@ impl Simulation {
         self.time
     }
 
-    /// Steps taken since t = 0.
-    pub fn steps_taken(&self) -> u64 {
-        self.step
-    }
-
     pub fn steps(&self) -> u64 {
         self.step
     }

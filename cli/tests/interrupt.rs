@@ -5,7 +5,7 @@
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
-use common::{assert_whole, outputs};
+use common::{assert_whole, outputs, step_of};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -181,15 +181,6 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         "the kills came too early to test resuming"
     );
     let _ = std::fs::remove_dir_all(&root);
-}
-
-/// The step a checkpoint file is named for (`step-N.tck`).
-fn step_of(path: &Path) -> Option<u64> {
-    path.file_stem()?
-        .to_str()?
-        .strip_prefix("step-")?
-        .parse()
-        .ok()
 }
 
 /// Waits until `dir/timeseries.csv` has `rows` data rows (or 60 s).

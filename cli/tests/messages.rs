@@ -5,7 +5,7 @@
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
-use common::outputs;
+use common::{outputs, step_of};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -63,13 +63,6 @@ fn run_offered(command: &str) -> (Output, String) {
     run_args(&args)
 }
 
-/// The step a checkpoint file is named for.
-fn step_of(path: &Path) -> u64 {
-    path.file_stem()
-        .and_then(|s| s.to_str()?.strip_prefix("step-")?.parse().ok())
-        .unwrap_or_else(|| panic!("{} is not named step-N.tck", path.display()))
-}
-
 #[test]
 fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     let dir = scratch("normal");
@@ -100,7 +93,7 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     assert_eq!(listed.split(", ").collect::<Vec<_>>(), entries, "{said}");
     let newest = PathBuf::from(between(&said, "the newest checkpoint is ", " ("));
     // 5000 steps, a checkpoint every 1500 (the last two kept): 4500 is the newest.
-    assert_eq!(step_of(&newest), 4500);
+    assert_eq!(step_of(&newest), Some(4500));
     let checkpoint = tumble::output::checkpoint::read(&newest).unwrap();
     assert_eq!(checkpoint.simulation.step, 4500);
     // Raising the duration and resuming, as it says, is the longer run.

@@ -15,7 +15,7 @@
 
 #[path = "../../tests/common/mod.rs"]
 mod common;
-use common::{assert_whole, outputs};
+use common::{assert_whole, outputs, step_of};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
@@ -165,11 +165,7 @@ fn soak(s: &Soak) -> Vec<Kill> {
         child.wait().unwrap();
         assert_whole(&dir);
         let newest = checkpoints.list().pop();
-        let checkpoint_step = newest.as_ref().map(|p| {
-            p.file_stem()
-                .and_then(|n| n.to_str()?.strip_prefix("step-")?.parse().ok())
-                .unwrap()
-        });
+        let checkpoint_step = newest.as_ref().map(|p| step_of(p).unwrap());
         let saved = newest
             .as_ref()
             .map(|p| std::fs::metadata(p).unwrap().modified().unwrap());

@@ -552,7 +552,7 @@ impl<C: Communicator> Layout<C> {
         self.refresh(sim)?;
         let mut rebuild = [sim.needs_rebuild() as i64];
         self.reduce(&mut rebuild);
-        let sort = self.order == Order::Morton && sim.steps_taken().is_multiple_of(self.sort_every);
+        let sort = self.order == Order::Morton && sim.steps().is_multiple_of(self.sort_every);
         if rebuild[0] > 0 || sort {
             self.rebalance_if_needed(sim);
             let owned = self.owned.clone();

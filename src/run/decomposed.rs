@@ -101,7 +101,7 @@ pub fn run_decomposed<C: Communicator>(
         // Decided on rank 0 (the observers' needs, its clock's checkpoints) or on any rank (a
         // signal), agreed by all.
         let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-        let now = options.seconds_since(clock);
+        let now = options.cadence_seconds(clock.elapsed().as_secs_f64());
         let due = root.is_some() && timer.due(step, now, step - first_step, steps - step);
         let records = root
             .as_ref()
@@ -145,12 +145,15 @@ pub fn run_decomposed<C: Communicator>(
             }
         }
         if checkpoint && failure.is_none() {
-            let began = options.seconds_since(clock);
+            let began = options.cadence_seconds(clock.elapsed().as_secs_f64());
             match save(&d, root.as_mut(), &checkpoints, step) {
                 Ok(path) => stopped = path.filter(|_| stop),
                 Err(e) => failure = Some(e),
             }
-            timer.wrote(began, options.seconds_since(clock));
+            timer.wrote(
+                began,
+                options.cadence_seconds(clock.elapsed().as_secs_f64()),
+            );
         }
         if stop {
             break; // on every rank at once: the flag was agreed

@@ -111,12 +111,9 @@ impl std::fmt::Debug for Clock<'_> {
 }
 
 impl RunOptions<'_> {
-    /// Seconds since `start` on the cadence's clock.
-    pub(crate) fn seconds_since(&self, start: Instant) -> f64 {
-        match self.clock {
-            Some(c) => (c.0)(),
-            None => start.elapsed().as_secs_f64(),
-        }
+    /// Seconds since the run began on the cadence's clock, given `elapsed` wall-clock ones.
+    pub(crate) fn cadence_seconds(&self, elapsed: f64) -> f64 {
+        self.clock.map_or(elapsed, |c| (c.0)())
     }
 }
 
@@ -315,7 +312,7 @@ pub fn run_observed(
     let roles = scene.roles();
     let start = Instant::now();
     let mut stopped = None;
-    let mut clock = CheckpointClock::new(scene.checkpoint);
+    let mut timer = CheckpointClock::new(scene.checkpoint);
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
             sim.set_contact_records(observers.iter().any(|o| o.needs_contacts(step)));
@@ -338,8 +335,8 @@ pub fn run_observed(
                 flow.apply(sim, step, output)?;
             }
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-            let now = options.seconds_since(start);
-            let due = clock.due(step, now, step - first_step, steps - step);
+            let now = options.cadence_seconds(elapsed);
+            let due = timer.due(step, now, step - first_step, steps - step);
             let last = options.final_checkpoint && step == steps;
             if due || last || (stop && step < steps) {
                 sim.check_health()?;
@@ -358,7 +355,7 @@ pub fn run_observed(
                     flow.write(out)
                         .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
                 }
-                clock.wrote(now, options.seconds_since(start));
+                timer.wrote(now, options.cadence_seconds(start.elapsed().as_secs_f64()));
                 if stop {
                     stopped = Some(path);
                     break;
@@ -383,7 +380,7 @@ pub fn run_observed(
         particles,
         times,
         resumed,
-        (stopped, &clock),
+        (stopped, &timer),
         flow.report(),
     ))
 }
@@ -403,7 +400,7 @@ pub(crate) fn summary(
     particles: usize,
     (first_step, wall_seconds): (u64, f64),
     resumed: Option<Resumed>,
-    (stopped, clock): (Option<std::path::PathBuf>, &CheckpointClock),
+    (stopped, timer): (Option<std::path::PathBuf>, &CheckpointClock),
     flow: Vec<String>,
 ) -> RunSummary {
     RunSummary {
@@ -418,8 +415,8 @@ pub(crate) fn summary(
         resumed_from: resumed.map(|r| r.0),
         stopped,
         flow,
-        checkpoints_written: clock.written,
-        checkpoint_seconds: clock.seconds,
+        checkpoints_written: timer.written,
+        checkpoint_seconds: timer.seconds,
     }
 }
 

@@ -361,3 +361,12 @@ pub fn campaign_case(dir: &Path, acceleration: f64) -> String {
         pair("ball", "ball", 0.5, 0.5),
     )
 }
+
+/// The step a checkpoint file is named for (`step-N.tck`).
+pub fn step_of(path: &Path) -> Option<u64> {
+    path.file_stem()?
+        .to_str()?
+        .strip_prefix("step-")?
+        .parse()
+        .ok()
+}
