@@ -1,14 +1,28 @@
 #!/usr/bin/env bash
 # Runs every shipped case (shortened) and a set of model variants of the quickstart with one
-# tumble binary and writes the SHA-256 of each run's final.csv and timeseries.csv, so that two
-# builds can be compared bit for bit:
+# tumble binary and writes the SHA-256 of every output file of each run (final.csv,
+# timeseries.csv, the VTK snapshots, liner loads, spectra, flow files; not the checkpoints,
+# whose container format may change between versions, nor case.toml and case_path.txt), so
+# that two builds can be compared bit for bit:
 #
 #   bench/bitwise-cases.sh OLD_TUMBLE work/old > old.sha
 #   bench/bitwise-cases.sh NEW_TUMBLE work/new > new.sha
 #   diff old.sha new.sha          # no output: identical
 #
 # Each case is copied next to the original (so that its relative paths still resolve) with a
-# shorter [simulation] duration, run on 2 threads, and the copy removed.
+# shorter [simulation] duration, run, and the copy removed.
+#
+# Environment:
+#   THREADS=N   threads of each run (default 2);
+#   LAUNCH="mpirun --allow-run-as-root --oversubscribe -np 3"   a launcher for a binary built
+#               with --features mpi (runs across ranks);
+#   RESUME=1    also checks each run's checkpoints: the run is repeated with a checkpoint
+#               every third of its steps (tumble keeps the last two), then resumed from the
+#               one two thirds in (the newer one is deleted: tumble resumes from the newest), and
+#               every output of the resumed run must be the uninterrupted run's bytes
+#               ("RESUME DIFFERS" lines otherwise);
+#   FROM=BIN    with RESUME=1, the checkpoints are written by the binary BIN (an older tumble)
+#               and resumed by this one: its checkpoints must still resume to the same bytes.
 set -euo pipefail
 tumble=$(realpath "$1")
 work=$(realpath -m "$2")
@@ -36,6 +50,52 @@ particles() {
   if head -1 "$1" | grep -q '^id,tag,material,'; then cut -d, -f3 --complement "$1"; else cat "$1"; fi
 }
 
+threads=${THREADS:-2}
+read -r -a launch <<< "${LAUNCH:-}"
+from=${FROM:+$(realpath "$FROM")}
+
+# The SHA-256 of every output of run folder $1, named $2/FILE, in name order.
+hashes() { # dir name
+  (cd "$1" && find . -type f ! -path './checkpoints/*' ! -name case.toml ! -name case_path.txt \
+    | sed 's|^\./||' | LC_ALL=C sort | while read -r f; do
+      if [ "$f" = final.csv ]; then h=$(particles final.csv | sha256sum | cut -d' ' -f1)
+      else h=$(sha256sum "$f" | cut -d' ' -f1); fi
+      echo "$h  $2/$f"
+    done)
+}
+
+# Runs the copy $1 into $2 with the binary $3 and any further arguments.
+run_into() { # copy dir binary args...
+  local copy=$1 dir=$2 bin=$3
+  shift 3
+  "${launch[@]}" "$bin" run "$copy" --out "$dir" --overwrite --quiet --threads "$threads" "$@"
+}
+
+# RESUME=1: the run again with a checkpoint every third of its steps, resumed from the one
+# two thirds in; every output must be the uninterrupted run's.
+check_resume() { # copy name steps
+  local copy=$1 name=$2 steps=$3 every
+  every=$(( steps / 3 ))
+  [ "$every" -gt 0 ] || return 0
+  local dir="$work/$name-resume"
+  rm -rf "$dir"
+  if ! run_into "$copy" "$dir" "${from:-$tumble}" --checkpoint-every "$every" > "$work/$name-resume.log" 2>&1; then
+    echo "RESUME FAILED  $name (writing checkpoints; see $work/$name-resume.log)"; return
+  fi
+  # Keep the checkpoints up to two thirds in; tumble resumes from the newest.
+  local middle=$(( 2 * every ))
+  for f in "$dir"/checkpoints/step-*.tck; do
+    local s=${f##*/step-}; s=$((10#${s%.tck}))
+    if [ "$s" -gt "$middle" ]; then rm -f "$f"; fi
+  done
+  if ! "${launch[@]}" "$tumble" run "$copy" --resume "$dir" --quiet --threads "$threads" >> "$work/$name-resume.log" 2>&1; then
+    echo "RESUME FAILED  $name (resuming; see $work/$name-resume.log)"; return
+  fi
+  if ! diff <(hashes "$work/$name" "$name") <(hashes "$dir" "$name") > /dev/null; then
+    echo "RESUME DIFFERS  $name (compare $work/$name and $dir)"
+  fi
+}
+
 run_case() { # file duration name [sed-expr]
   local file=$1 duration=$2 name=$3 edit=${4:-}
   local copy
@@ -43,9 +103,13 @@ run_case() { # file duration name [sed-expr]
   sed -E "s/^duration *=.*/duration = $duration/" "$file" > "$copy"
   if [ -n "$edit" ]; then sed -i -E "$edit" "$copy"; fi
   rm -rf "$work/$name"
-  if "$tumble" run "$copy" --out "$work/$name" --quiet --threads 2 > "$work/$name.log" 2>&1; then
-    (cd "$work/$name" && echo "$(particles final.csv | sha256sum | cut -d' ' -f1)  $name/final.csv" \
-      && sha256sum timeseries.csv | sed "s|  |  $name/|")
+  if run_into "$copy" "$work/$name" "$tumble" --checkpoint-every 0 > "$work/$name.log" 2>&1; then
+    hashes "$work/$name" "$name"
+    if [ -n "${RESUME:-}" ]; then
+      local dt
+      dt=$(sed -nE 's/^dt *= *([^ #]+).*/\1/p' "$copy" | head -1)
+      check_resume "$copy" "$name" "$(awk -v d="$duration" -v t="$dt" 'BEGIN { printf "%d", d / t + 0.5 }')"
+    fi
   else
     echo "FAILED  $name (see $work/$name.log)"
   fi

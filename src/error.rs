@@ -61,6 +61,8 @@ pub enum RunError {
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
     Resume(#[from] StateMismatch),
+    #[error(transparent)]
+    State(#[from] StateError),
     #[error("cannot build the force laws: {0}")]
     Model(#[from] crate::contact::select::BuildError),
     #[error("the wear campaign cannot go on: {0}")]
@@ -115,10 +117,41 @@ impl RunError {
     pub fn is_from_reading_a_checkpoint(&self) -> bool {
         match self {
             RunError::Checkpoint(CheckpointError::Io { action, .. }) => *action == "read",
-            RunError::Checkpoint(_) | RunError::Resume(_) => true,
+            RunError::Checkpoint(_) | RunError::Resume(_) | RunError::State(_) => true,
             _ => false,
         }
     }
+}
+
+/// Why a plug-in's state cannot be saved or read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StateError {
+    #[error(
+        "two plug-ins of this run save their state under the name `{0}`. Fix: give one of them \
+         another name (Observer::name / Modifier::name)"
+    )]
+    Duplicate(String),
+    #[error(
+        "the checkpoint holds the state of `{name}` in layout version {found}, and this tumble's \
+         `{name}` reads version {reads}. Fix: resume it with the tumble version that wrote it"
+    )]
+    Version {
+        name: String,
+        found: u32,
+        reads: u32,
+    },
+    #[error(
+        "the checkpoint's state of `{name}` cannot be decoded ({detail}): it was written by \
+         another version of tumble, or the file is damaged. Fix: resume it with the tumble \
+         version that wrote it, or from the checkpoint before"
+    )]
+    Decode { name: String, detail: String },
+    #[error(
+        "the checkpoint holds the state of {names}, which this run does not have: it was written \
+         for another case (with that feature), or by a tumble build that has it. Fix: resume it \
+         with the case and the tumble that wrote it"
+    )]
+    Unknown { names: String },
 }
 
 /// A checkpoint that does not belong to the simulation it is restored into.

@@ -6,7 +6,8 @@
 //!
 //! Data flows one way: case file ([`config`]) -> validated [`scene::Scene`] ->
 //! [`sim::Simulation`] (particles, walls, neighbour list, a force kernel chosen once per scene)
-//! -> observers ([`observe`]) -> outputs ([`output`]).
+//! -> plug-ins ([`run::Plugins`]: observers, which read the state, and modifiers, which change
+//! it at named points of a step) -> outputs ([`output`]).
 
 pub mod analysis;
 pub mod config;

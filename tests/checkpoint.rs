@@ -206,10 +206,14 @@ struct SteppedClock<'a> {
 }
 
 impl tumble::run::observer::Observer for SteppedClock<'_> {
+    fn name(&self) -> &'static str {
+        "stepped_clock"
+    }
+
     fn begin(
         &mut self,
         _: &tumble::sim::Simulation,
-        _: Option<&tumble::output::checkpoint::OutputState>,
+        _: Option<&tumble::output::checkpoint::SavedState>,
     ) -> Result<(), tumble::error::RunError> {
         Ok(())
     }

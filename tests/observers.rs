@@ -6,7 +6,7 @@ use common::*;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use tumble::error::RunError;
-use tumble::output::checkpoint::OutputState;
+use tumble::output::checkpoint::SavedState;
 use tumble::run::{Observer, RunOptions, StepInfo, default_observers, run_observed};
 use tumble::sim::Simulation;
 
@@ -22,7 +22,11 @@ struct Seen {
 struct Recorder(Arc<Mutex<Seen>>);
 
 impl Observer for Recorder {
-    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+    fn name(&self) -> &'static str {
+        "recorder"
+    }
+
+    fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
         assert!(resumed.is_none());
         self.0.lock().unwrap().begun += 1;
         Ok(())
@@ -35,7 +39,7 @@ impl Observer for Recorder {
         Ok(())
     }
 
-    fn save(&mut self, _: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, _: &mut SavedState) -> Result<(), RunError> {
         self.0.lock().unwrap().saves += 1;
         Ok(())
     }

@@ -251,10 +251,14 @@ struct StopAt<'a> {
 }
 
 impl tumble::run::Observer for StopAt<'_> {
+    fn name(&self) -> &'static str {
+        "stop_at"
+    }
+
     fn begin(
         &mut self,
         _: &tumble::sim::Simulation,
-        _: Option<&tumble::output::checkpoint::OutputState>,
+        _: Option<&tumble::output::checkpoint::SavedState>,
     ) -> Result<(), tumble::error::RunError> {
         Ok(())
     }

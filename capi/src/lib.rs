@@ -25,7 +25,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use tumble::coupling::ExternalLoads;
 use tumble::material::sphere_volume;
-use tumble::output::checkpoint::{self, Checkpoint, OutputState};
+use tumble::output::checkpoint::{self, Checkpoint, SavedState};
 
 mod engine;
 
@@ -548,8 +548,7 @@ pub unsafe extern "C" fn tumble_write_checkpoint(
         };
         let checkpoint = Checkpoint {
             simulation,
-            outputs: OutputState::default(),
-            flow: Default::default(),
+            plugins: SavedState::default(),
         };
         checkpoint::write(Path::new(path), &checkpoint).map_err(checkpoint_error)
     })

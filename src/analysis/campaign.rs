@@ -4,12 +4,13 @@
 
 use super::AnalysisError;
 use super::drum::Drum;
-use super::liner::plot_error;
 use super::outline::{Stroke, square_view};
+use super::plot_error;
+use super::run_scene::worn_wall;
 use crate::Vec3;
 use crate::kinematics::Pose;
 use crate::plot::{COLOURS, Entry, Figure, Series, Style, Swatch, render};
-use crate::run::campaign::{interval_dir, read_worn, worn_stl};
+use crate::run::campaign::{interval_dir, worn_stl};
 use crate::wall::{Shape, Wall};
 use plotters::prelude::*;
 use std::path::Path;
@@ -99,17 +100,6 @@ pub fn plots(out: &Path, dir: &Path, walls: &[Wall], drum: &Drum) -> Result<(), 
     Ok(())
 }
 
-/// `wall` as the worn STL at `path` left it ([`read_worn`]), for the analyses.
-pub(crate) fn worn_wall(wall: &Wall, path: &Path) -> Result<Wall, AnalysisError> {
-    read_worn(wall, path).map_err(|e| {
-        let problem = match e {
-            crate::error::RunError::Campaign(m) => m,
-            other => other.to_string(),
-        };
-        AnalysisError::io(path, std::io::Error::other(problem))
-    })
-}
-
 /// `tumble analyze` of a campaign's folder: the plots in `dir/plots`, with the case read from
 /// the first interval's folder (or `case`); returns the table as Markdown.
 pub fn analyze(dir: &Path, case: Option<&Path>) -> Result<String, AnalysisError> {
@@ -120,7 +110,7 @@ pub fn analyze(dir: &Path, case: Option<&Path>) -> Result<String, AnalysisError>
             problem: "not a wear campaign's folder".into(),
         });
     };
-    let scene = super::summary::load_scene(&interval_dir(dir, 0), case)?;
+    let scene = super::run_scene::load_scene(&interval_dir(dir, 0), case)?;
     let drum = Drum::of(&scene)?;
     let out = dir.join("plots");
     std::fs::create_dir_all(&out).map_err(|e| AnalysisError::io(&out, e))?;

@@ -5,6 +5,7 @@
 use super::AnalysisError;
 use super::drum::Drum;
 use super::outline::{Stroke, square_view};
+use super::plot_error;
 use crate::Vec3;
 use crate::kinematics::Pose;
 use crate::plot::{Entry, Figure, Series as Line, Style, Swatch, render};
@@ -188,13 +189,6 @@ pub fn plots(out: &Path, dir: &Path, walls: &[Wall], drum: &Drum) -> Result<(), 
         }
     }
     Ok(())
-}
-
-pub(crate) fn plot_error(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
-    AnalysisError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    }
 }
 
 /// A colour for `x` in `[0, 1]`: dark blue through green to yellow (the ends of viridis).

@@ -11,6 +11,7 @@ pub mod outline;
 pub mod plots;
 pub mod repose;
 pub mod rtd;
+pub mod run_scene;
 pub mod series;
 pub mod snapshot;
 pub mod spectra;
@@ -113,6 +114,11 @@ impl AnalysisError {
             source,
         }
     }
+}
+
+/// A figure that could not be drawn or written to `path`.
+pub(crate) fn plot_error(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
+    AnalysisError::io(path, std::io::Error::other(e.to_string()))
 }
 
 #[cfg(test)]

@@ -107,7 +107,7 @@ pub(crate) fn square_view(
     // A square plotting area (the view is square in metres).
     let (size, strip) = (760, crate::plot::legend_height(legend, 760));
     let root = BitMapBackend::new(path, (size, size + strip)).into_drawing_area();
-    let e = |x: &dyn std::fmt::Display| super::liner::plot_error(path, x);
+    let e = |x: &dyn std::fmt::Display| super::plot_error(path, x);
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (upper, lower) = root.split_vertically(size);
     let mut chart = ChartBuilder::on(&upper)

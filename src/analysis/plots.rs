@@ -5,6 +5,7 @@
 
 use super::AnalysisError;
 use super::drum::Drum;
+use super::plot_error;
 use super::repose::SurfaceFit;
 use super::series::Series;
 use super::snapshot::Snapshot;
@@ -14,13 +15,6 @@ use crate::plot::{
 };
 use plotters::prelude::*;
 use std::path::Path;
-
-fn plot_error(path: &Path, e: impl std::fmt::Display) -> AnalysisError {
-    AnalysisError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    }
-}
 
 /// A readable name for a `timeseries.csv` column, for legends and box labels.
 pub fn describe(column: &str) -> String {

@@ -142,7 +142,7 @@ pub fn plots(out: &Path, dir: &Path) -> Result<(), AnalysisError> {
         for s in lines {
             figure = figure.with(s);
         }
-        render(&figure, out).map_err(|e| super::liner::plot_error(out, e))?;
+        render(&figure, out).map_err(|e| super::plot_error(out, e))?;
     }
     Ok(())
 }

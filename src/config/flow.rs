@@ -1,9 +1,10 @@
 //! `[[factory]]` and `[[outlet]]`: the scene's inflow and outflow ([`crate::flow`]).
 
 use super::KeySeg;
+use super::problems::{Materials, Problems};
+use super::regions::fill_region;
 use super::schema::{CaseFile, FactoryEntry, OutletEntry};
 use super::sizes::size_distribution;
-use super::validate::{Materials, Problems, fill_region};
 use crate::Vec3;
 use crate::flow::{Factory, Flow, Outlet, Rate};
 use crate::insert::Region;

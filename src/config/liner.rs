@@ -3,8 +3,8 @@
 //! ([`crate::spectra`]).
 
 use super::KeySeg;
+use super::problems::Problems;
 use super::schema::CaseFile;
-use super::validate::Problems;
 use crate::contact::part::ErrorKey;
 use crate::contact::select::PairUse;
 use crate::liner::LinerSpec;

@@ -19,6 +19,8 @@ fn child(base: &[KeySeg], name: &str) -> Vec<KeySeg> {
 
 mod flow;
 mod liner;
+mod problems;
+mod regions;
 mod schema;
 mod sizes;
 mod validate;

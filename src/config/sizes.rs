@@ -1,8 +1,8 @@
 //! A fill's or a factory's radii: `radius`, `radius_range` or `radius_distribution`.
 
 use super::KeySeg;
+use super::problems::Problems;
 use super::schema::{BasisEntry, DistributionEntry, DistributionKind};
-use super::validate::Problems;
 use crate::psd::{Basis, SizeDistribution};
 
 /// The sizes one of `radius`, `radius_range` or `radius_distribution` asks for, at the key

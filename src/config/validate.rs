@@ -1,12 +1,14 @@
 //! From a parsed [`CaseFile`] to a [`Scene`]: every value and cross-reference checked.
 
+use super::problems::{Materials, Problems};
+use super::regions::fill_region;
 use super::schema::*;
-use super::{CaseError, CaseProblem, KeySeg, key_string, locate};
+use super::{CaseError, CaseProblem, KeySeg};
 use crate::Vec3;
 use crate::contact::axes::Elastic;
 use crate::contact::part::{self, Axis, ErrorKey, Given, Values};
 use crate::contact::select::{self, BuiltLaws, ModelSpec, PairUse, PartNames, build_laws};
-use crate::insert::{self, Fill, FillMethod, Region, TagRule};
+use crate::insert::{self, Fill, FillMethod, TagRule};
 use crate::kinematics::{Motion, Rotation};
 use crate::material::{
     Material, PairTable, effective_mass, effective_radius, rayleigh_time, sphere_inertia,
@@ -35,110 +37,6 @@ pub const MAX_DT_FRACTION_OF_CRITICAL: f64 = 0.3;
 /// smallest radius (tunnelling through thin walls).
 pub const MAX_TRAVEL_PER_STEP: f64 = 0.1;
 
-impl From<&str> for KeySeg {
-    fn from(s: &str) -> Self {
-        KeySeg::Key(s.to_string())
-    }
-}
-
-impl From<usize> for KeySeg {
-    fn from(i: usize) -> Self {
-        KeySeg::Index(i)
-    }
-}
-
-/// Collects problems with their lines, and notes for the user.
-pub(super) struct Problems<'a> {
-    text: &'a str,
-    list: Vec<CaseProblem>,
-    /// What the user should know but is not wrong (a layered fill's solid fraction).
-    pub(super) notes: Vec<String>,
-}
-
-impl Problems<'_> {
-    pub(super) fn add(
-        &mut self,
-        path: Vec<KeySeg>,
-        message: impl Into<String>,
-        fix: Option<String>,
-    ) {
-        self.list.push(CaseProblem {
-            key: key_string(&path),
-            line: locate(self.text, &path),
-            message: message.into(),
-            fix,
-        });
-    }
-
-    pub(super) fn fix(
-        &mut self,
-        path: Vec<KeySeg>,
-        message: impl Into<String>,
-        fix: impl Into<String>,
-    ) {
-        self.add(path, message, Some(fix.into()));
-    }
-
-    /// Requires `v > 0` and finite.
-    pub(super) fn positive(&mut self, path: Vec<KeySeg>, v: f64, what: &str) -> bool {
-        if v.is_finite() && v > 0.0 {
-            true
-        } else {
-            self.fix(
-                path,
-                format!("{what} must be a positive number, got {v}"),
-                format!("give {what} a value > 0"),
-            );
-            false
-        }
-    }
-
-    /// Requires a finite vector of non-zero length; returns it normalised.
-    pub(super) fn direction(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
-        let d = Vec3::from_array(v);
-        if d.is_finite() && d.length() > 0.0 {
-            Some(d.normalize())
-        } else {
-            self.fix(
-                path,
-                format!("a direction must be finite and non-zero, got {v:?}"),
-                "give a vector such as [0, 0, 1]",
-            );
-            None
-        }
-    }
-
-    pub(super) fn finite_point(&mut self, path: Vec<KeySeg>, v: [f64; 3]) -> Option<Vec3> {
-        let p = Vec3::from_array(v);
-        if p.is_finite() {
-            Some(p)
-        } else {
-            self.fix(
-                path,
-                format!("coordinates must be finite, got {v:?}"),
-                "give three finite numbers",
-            );
-            None
-        }
-    }
-
-    pub(super) fn required<T: Copy>(
-        &mut self,
-        path: Vec<KeySeg>,
-        v: Option<T>,
-        what: &str,
-    ) -> Option<T> {
-        if v.is_none() {
-            self.fix(
-                path,
-                format!("missing key: {what}"),
-                format!("add `{}`", what.split(' ').next().unwrap_or(what)),
-            );
-        }
-        v
-    }
-}
-
 /// The most steps a run may have: 1e12 steps is years of CPU time for one particle.
 const MAX_STEPS: f64 = 1e12;
 
@@ -146,11 +44,7 @@ const MAX_STEPS: f64 = 1e12;
 /// numbers), `file` its path (for messages and relative paths). The stages run in order; a
 /// stage that later ones build on stops the validation with every problem found so far.
 pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
-    let mut pr = Problems {
-        text,
-        list: Vec::new(),
-        notes: Vec::new(),
-    };
+    let mut pr = Problems::new(text);
     let fail = |list: Vec<CaseProblem>| CaseError {
         file: file.to_path_buf(),
         problems: list,
@@ -335,93 +229,6 @@ fn simulation_values(pr: &mut Problems, sim: &SimulationSection) -> (Vec3, f64) 
     }
 
     (gravity, max_overlap_ratio)
-}
-
-/// The materials, by name.
-pub(super) struct Materials<'a> {
-    pub(super) list: Vec<Material>,
-    index: HashMap<&'a str, u16>,
-    names: Vec<&'a str>,
-}
-
-impl<'a> Materials<'a> {
-    /// `[[material]]`: each checked, names unique.
-    fn check(pr: &mut Problems, case: &'a CaseFile) -> Self {
-        let mut materials = Vec::new();
-        let mut material_index: HashMap<&str, u16> = HashMap::new();
-        if case.materials.is_empty() {
-            pr.fix(
-                k!["material"],
-                "no [[material]] is defined",
-                "add [[material]] with name, youngs_modulus, poisson and density",
-            );
-        }
-        for (i, m) in case.materials.iter().enumerate() {
-            if material_index.insert(m.name.as_str(), i as u16).is_some() {
-                pr.fix(
-                    k!["material", i, "name"],
-                    format!("material name \"{}\" is used twice", m.name),
-                    "give each [[material]] its own name",
-                );
-            }
-            if !(m.poisson > -1.0 && m.poisson < 0.5) {
-                pr.fix(
-                    k!["material", i, "poisson"],
-                    format!("poisson must lie in (-1, 0.5), got {}", m.poisson),
-                    "glass is about 0.25, steel 0.3",
-                );
-            }
-            match (m.youngs_modulus, m.rigid) {
-                (Some(_), true) => pr.fix(
-                    k!["material", i, "rigid"],
-                    format!(
-                        "material \"{}\" is rigid and also has a youngs_modulus",
-                        m.name
-                    ),
-                    "remove one of the two",
-                ),
-                (None, false) => pr.fix(
-                    k!["material", i, "name"],
-                    format!("material \"{}\" has no youngs_modulus", m.name),
-                    "add youngs_modulus (Pa), or rigid = true for a wall material",
-                ),
-                (Some(e), false) => {
-                    pr.positive(k!["material", i, "youngs_modulus"], e, "youngs_modulus");
-                }
-                (None, true) => {}
-            }
-            if let Some(d) = m.density {
-                pr.positive(k!["material", i, "density"], d, "density");
-            }
-            materials.push(Material {
-                name: m.name.clone(),
-                youngs_modulus: m.youngs_modulus,
-                poisson: m.poisson,
-                density: m.density,
-            });
-        }
-        Self {
-            list: materials,
-            index: material_index,
-            names: case.materials.iter().map(|m| m.name.as_str()).collect(),
-        }
-    }
-
-    /// The id of material `name`, or a problem at `path`.
-    pub(super) fn lookup(&self, pr: &mut Problems, path: Vec<KeySeg>, name: &str) -> Option<u16> {
-        let found = self.index.get(name).copied();
-        if found.is_none() {
-            pr.fix(
-                path,
-                format!("unknown material \"{name}\""),
-                format!(
-                    "use one of {:?}, or add a [[material]] named \"{name}\"",
-                    self.names
-                ),
-            );
-        }
-        found
-    }
 }
 
 /// `[[pair]]`: each pair's entry index and the selected parts' keys, by material pair.
@@ -1662,131 +1469,6 @@ fn tag_rule(pr: &mut Problems, g: usize, split: &SplitEntry, tag: u32) -> TagRul
                 "add point = [x, y, z], or balanced = true for equal halves",
             );
             TagRule::Fixed(tag)
-        }
-    }
-}
-
-/// A region at the key path `base` (`particles[0].region`). `inlet` is the largest radius of
-/// a factory, which may also use the thin inlet kinds (a disc, a rectangle): they are
-/// thickened to one sphere so that centres lie in their plane. `None` for a fill.
-pub(super) fn fill_region(
-    pr: &mut Problems,
-    base: Vec<KeySeg>,
-    r: &RegionEntry,
-    (walls, wall_index, case): (&[Wall], &HashMap<&str, usize>, &CaseFile),
-    inlet: Option<f64>,
-) -> Option<Region> {
-    let key = |name: &str| super::child(&base, name);
-    let thin = matches!(r.kind, RegionKind::Disc | RegionKind::Rectangle);
-    let Some(r_max) = inlet.or((!thin).then_some(0.0)) else {
-        pr.fix(
-            key("kind"),
-            "a disc or rectangle is an inlet for a [[factory]]; fills and outlets need a volume",
-            "fill a \"box\", a \"cylinder\" or \"inside_wall\"",
-        );
-        return None;
-    };
-    match r.kind {
-        RegionKind::Disc => {
-            let centre = pr.required(key("centre"), r.centre, "centre")?;
-            let normal = pr.required(key("normal"), r.normal, "normal")?;
-            let normal = pr.direction(key("normal"), normal)?;
-            let radius = pr.required(key("radius"), r.radius, "radius")?;
-            if !pr.positive(key("radius"), radius, "radius") {
-                return None;
-            }
-            Some(Region::Cylinder {
-                centre: Vec3::from_array(centre),
-                axis: normal,
-                radius,
-                half_length: r_max,
-            })
-        }
-        RegionKind::Rectangle => {
-            let min = Vec3::from_array(pr.required(key("min"), r.min, "min (corner)")?);
-            let max = Vec3::from_array(pr.required(key("max"), r.max, "max (corner)")?);
-            let flat = (0..3).filter(|&a| min[a] == max[a]).count();
-            let ordered = (0..3).all(|a| min[a] <= max[a]);
-            if flat != 1 || !ordered || !(min.is_finite() && max.is_finite()) {
-                pr.fix(
-                    key("max"),
-                    "a rectangle's min and max must agree on exactly one axis (its normal) and \
-                     exceed each other on the two others",
-                    "region = { kind = \"rectangle\", min = [0, -0.05, -0.05], max = [0, 0.05, 0.05] }",
-                );
-                return None;
-            }
-            let thick = Vec3::from_array(std::array::from_fn(|a| {
-                if min[a] == max[a] { r_max } else { 0.0 }
-            }));
-            Some(Region::Box {
-                min: min - thick,
-                max: max + thick,
-            })
-        }
-        RegionKind::Box => {
-            let min = pr.required(key("min"), r.min, "min (box corner)")?;
-            let max = pr.required(key("max"), r.max, "max (box corner)")?;
-            let (min, max) = (Vec3::from_array(min), Vec3::from_array(max));
-            if !(min.cmplt(max).all() && min.is_finite() && max.is_finite()) {
-                pr.fix(
-                    key("max"),
-                    "a box's max must exceed its min on every axis",
-                    "region = { kind = \"box\", min = [...], max = [...] }",
-                );
-                return None;
-            }
-            Some(Region::Box { min, max })
-        }
-        RegionKind::Cylinder => {
-            let centre = pr.required(key("centre"), r.centre, "centre")?;
-            let axis = pr.required(key("axis"), r.axis, "axis")?;
-            let axis = pr.direction(key("axis"), axis)?;
-            let radius = pr.required(key("radius"), r.radius, "radius")?;
-            let length = pr.required(key("length"), r.length, "length")?;
-            if !(pr.positive(key("radius"), radius, "radius")
-                && pr.positive(key("length"), length, "length"))
-            {
-                return None;
-            }
-            Some(Region::Cylinder {
-                centre: Vec3::from_array(centre),
-                axis,
-                radius,
-                half_length: 0.5 * length,
-            })
-        }
-        RegionKind::InsideWall => {
-            let name = pr.required(
-                key("wall"),
-                r.wall.as_deref(),
-                "wall (name of a cylinder wall)",
-            )?;
-            let Some(&w) = wall_index.get(name) else {
-                let names: Vec<&str> = case.walls.iter().map(|w| w.name.as_str()).collect();
-                pr.fix(
-                    key("wall"),
-                    format!("no wall is named \"{name}\""),
-                    format!("use one of {names:?}"),
-                );
-                return None;
-            };
-            match walls.get(w).map(|w| &w.shape) {
-                Some(Shape::Cylinder(c)) => Some(Region::Cylinder {
-                    centre: c.centre,
-                    axis: c.axis,
-                    radius: c.radius,
-                    half_length: c.half_length,
-                }),
-                _ => {
-                    pr.fix(
-                        key("wall"),
-                        format!("wall \"{name}\" is not a cylinder"),
-                        "inside_wall fills the interior of a cylinder wall",
-                    );
-                    None
-                }
-            }
         }
     }
 }

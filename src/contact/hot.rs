@@ -8,19 +8,11 @@
 //! combination here costs compile time and binary size; list only what the speed of real cases
 //! needs.
 
+pub use super::kernel::KernelSetup;
 use super::kernel::{ForceKernel, Kernel};
 use super::parts::*;
 use super::{Laws, NormalLaw};
 use crate::material::PairTable;
-
-/// What a kernel is told besides its laws.
-#[derive(Clone, Debug, PartialEq)]
-pub struct KernelSetup {
-    /// Whether any pair that can meet produces torques (rotation is integrated).
-    pub rotation: bool,
-    /// `normal + tangential + history ...`, for reports and checkpoints.
-    pub description: String,
-}
 
 /// `l` as the concrete combination `(E, D, T, H, R, A)`, if each of its parts is of that type.
 fn concrete<E, D, T, H, R, A>(l: &AnyLaws) -> Option<Laws<E, D, T, H, R, A>>

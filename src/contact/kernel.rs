@@ -6,7 +6,6 @@
 //! builds each contact's [`Contact`] data, calls the law, and applies the [`super::Loads`] it
 //! returns: it knows no part and composes no force.
 
-use super::hot::KernelSetup;
 use super::{Contact, ContactLaw};
 use crate::Vec3;
 use crate::material::{PairTable, effective_mass, effective_radius};
@@ -15,6 +14,15 @@ use crate::parallel::ExactLoad;
 use crate::particles::Particles;
 use crate::wall::{NearTriangles, Shape, Wall, WallHit, WallLoad, WallScratch};
 use rayon::prelude::*;
+
+/// What a kernel is told besides its laws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelSetup {
+    /// Whether any pair that can meet produces torques (rotation is integrated).
+    pub rotation: bool,
+    /// `normal + tangential + history ...`, for reports and checkpoints.
+    pub description: String,
+}
 
 /// Counts of one force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -309,6 +309,41 @@ pub trait Part: Copy + Send + Sync + std::fmt::Debug + 'static {
     const INFO: PartInfo;
 }
 
+/// The parts a scene selects, by case-file name (each a registered part's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PartNames {
+    pub elastic: &'static str,
+    pub damping: &'static str,
+    pub tangential: &'static str,
+    pub history: &'static str,
+    pub rolling: &'static str,
+    pub adhesion: &'static str,
+}
+
+impl PartNames {
+    pub fn get(&self, axis: Axis) -> &'static str {
+        match axis {
+            Axis::Elastic => self.elastic,
+            Axis::Damping => self.damping,
+            Axis::Tangential => self.tangential,
+            Axis::History => self.history,
+            Axis::Rolling => self.rolling,
+            Axis::Adhesion => self.adhesion,
+        }
+    }
+
+    pub(crate) fn slot(&mut self, axis: Axis) -> &mut &'static str {
+        match axis {
+            Axis::Elastic => &mut self.elastic,
+            Axis::Damping => &mut self.damping,
+            Axis::Tangential => &mut self.tangential,
+            Axis::History => &mut self.history,
+            Axis::Rolling => &mut self.rolling,
+            Axis::Adhesion => &mut self.adhesion,
+        }
+    }
+}
+
 /// A validated key value.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Value {

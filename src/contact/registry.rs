@@ -116,7 +116,7 @@ macro_rules! register_parts {
         /// The parts selected by name for one material pair, built from its keys; `None` for a
         /// name no part of that axis has.
         pub fn build(
-            names: &crate::contact::select::PartNames,
+            names: &crate::contact::part::PartNames,
             inputs: &Inputs,
         ) -> Option<Result<AnyLaws, ModelError>> {
             fn pick<T>(

@@ -5,46 +5,14 @@ use super::axes::{Damping, Elastic, Tangential};
 use super::calibrate;
 use super::hot::{self, KernelSetup};
 use super::kernel::ForceKernel;
+pub use super::part::PartNames;
 use super::part::{Axis, Inputs, Key, ModelError, PartInfo, RESTITUTION, Values};
 use super::parts::{self, AnyHistory, AnyLaws, AnyTangential, Frictionless, NoHistory};
 use super::{ContactLaw, Laws, NormalLaw, StepLimits};
 use crate::integrate::Integrator;
 use crate::material::{Material, PairTable};
 
-/// The parts a scene selects, by case-file name (each a registered part's).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PartNames {
-    pub elastic: &'static str,
-    pub damping: &'static str,
-    pub tangential: &'static str,
-    pub history: &'static str,
-    pub rolling: &'static str,
-    pub adhesion: &'static str,
-}
-
 impl PartNames {
-    pub fn get(&self, axis: Axis) -> &'static str {
-        match axis {
-            Axis::Elastic => self.elastic,
-            Axis::Damping => self.damping,
-            Axis::Tangential => self.tangential,
-            Axis::History => self.history,
-            Axis::Rolling => self.rolling,
-            Axis::Adhesion => self.adhesion,
-        }
-    }
-
-    fn slot(&mut self, axis: Axis) -> &mut &'static str {
-        match axis {
-            Axis::Elastic => &mut self.elastic,
-            Axis::Damping => &mut self.damping,
-            Axis::Tangential => &mut self.tangential,
-            Axis::History => &mut self.history,
-            Axis::Rolling => &mut self.rolling,
-            Axis::Adhesion => &mut self.adhesion,
-        }
-    }
-
     /// The declaration of the selected part of `axis`.
     pub fn info(&self, axis: Axis) -> PartInfo {
         let name = self.get(axis);

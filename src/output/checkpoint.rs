@@ -3,17 +3,23 @@
 //!
 //! File layout: the magic bytes `TUMBLECK`, the format version (u32, little-endian), the
 //! payload's length (u64) and its FNV-1a 64 checksum (u64), then the payload: a
-//! [`Checkpoint`] in postcard. A file is written to a temporary name in the same folder,
-//! flushed to disk and renamed, so a crash leaves either the old checkpoint or the new one,
-//! never half of one. [`CheckpointDir`] keeps the last two.
+//! [`Checkpoint`] in postcard: the simulation's state, then each plug-in's own state
+//! ([`SavedState`]: a versioned blob per plug-in name, which only that plug-in reads). A file
+//! is written to a temporary name in the same folder, flushed to disk and renamed, so a crash
+//! leaves either the old checkpoint or the new one, never half of one. [`CheckpointDir`]
+//! keeps the last two. This module names no plug-in: a new one adds no field here.
 
-pub use crate::error::CheckpointError;
+pub use crate::error::{CheckpointError, StateError};
 use crate::sim::SimulationState;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Bumped whenever the payload's layout changes; older files are refused with a clear error.
-pub const FORMAT_VERSION: u32 = 5;
+/// Bumped whenever the container's layout changes; older files are refused with a clear
+/// error. (A plug-in's own layout has its own version: [`SavedState::put`].)
+pub const FORMAT_VERSION: u32 = 6;
 const MAGIC: &[u8; 8] = b"TUMBLECK";
 const HEADER: usize = 8 + 4 + 8 + 8;
 
@@ -21,28 +27,88 @@ const HEADER: usize = 8 + 4 + 8 + 8;
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Checkpoint {
     pub simulation: SimulationState,
-    /// The outputs' state at the checkpoint.
-    pub outputs: OutputState,
-    /// The factories' and outlets' state ([`crate::flow`]; version 2 on).
-    pub flow: crate::flow::FlowState,
+    /// Each plug-in's state (observers, modifiers), by its name.
+    pub plugins: SavedState,
 }
 
-/// Where the outputs stood: a resumed run cuts them back to this and appends.
-#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
-pub struct OutputState {
-    /// Bytes of `timeseries.csv` (whole rows only: rows are written and flushed one by one).
-    pub timeseries_bytes: u64,
-    /// The VTK series' index entries `(time, part, file)` and snapshot count.
-    pub snapshots: Vec<(f64, usize, String)>,
-    pub snapshot_count: usize,
-    /// The energy watch's reference (start energy, releasable energy), when it runs.
-    pub energy_reference: Option<(f64, f64)>,
-    /// The contact network series' index entries (version 3 on).
-    pub contact_network: Vec<(f64, usize, String)>,
-    /// The liner loads' sums and window (version 4 on).
-    pub liner: Option<(crate::liner::LinerState, u64)>,
-    /// The collision-energy spectra so far (version 5 on).
-    pub spectra: Option<crate::spectra::SpectraState>,
+/// One plug-in's state: the layout version it wrote, and its bytes (postcard).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Blob {
+    pub version: u32,
+    pub bytes: Vec<u8>,
+}
+
+/// The plug-ins' states of a checkpoint, by plug-in name (LAMMPS keeps each fix's blob in a
+/// restart file the same way): each plug-in writes and reads its own, and the checkpoint code
+/// knows none of them.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SavedState {
+    blobs: BTreeMap<String, Blob>,
+}
+
+impl SavedState {
+    /// Keeps `value` as plug-in `name`'s state, in its layout `version` (bump it whenever the
+    /// type's layout changes, so that an older state is refused by name instead of misread).
+    pub fn put<T: Serialize>(
+        &mut self,
+        name: &str,
+        version: u32,
+        value: &T,
+    ) -> Result<(), StateError> {
+        if self.blobs.contains_key(name) {
+            return Err(StateError::Duplicate(name.to_string()));
+        }
+        // Serialising numbers, strings and vectors into memory cannot fail.
+        let bytes = postcard::to_stdvec(value).unwrap_or_default();
+        self.blobs.insert(name.to_string(), Blob { version, bytes });
+        Ok(())
+    }
+
+    /// Plug-in `name`'s state, read as layout `version`; `None` when the checkpoint holds none.
+    pub fn get<T: DeserializeOwned>(
+        &self,
+        name: &str,
+        version: u32,
+    ) -> Result<Option<T>, StateError> {
+        let Some(blob) = self.blobs.get(name) else {
+            return Ok(None);
+        };
+        if blob.version != version {
+            return Err(StateError::Version {
+                name: name.to_string(),
+                found: blob.version,
+                reads: version,
+            });
+        }
+        postcard::from_bytes(&blob.bytes)
+            .map(Some)
+            .map_err(|e| StateError::Decode {
+                name: name.to_string(),
+                detail: e.to_string(),
+            })
+    }
+
+    /// The names of the plug-ins whose state it holds, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.blobs.keys().map(String::as_str)
+    }
+
+    /// Refuses a state that holds a plug-in not among `known` (the run's plug-ins): resuming
+    /// without it would silently drop what it had done.
+    pub fn check_known<'a>(&self, known: impl Iterator<Item = &'a str>) -> Result<(), StateError> {
+        let known: Vec<&str> = known.collect();
+        let unknown: Vec<String> = self
+            .names()
+            .filter(|n| !known.contains(n))
+            .map(|n| format!("`{n}`"))
+            .collect();
+        match unknown.is_empty() {
+            true => Ok(()),
+            false => Err(StateError::Unknown {
+                names: unknown.join(", "),
+            }),
+        }
+    }
 }
 
 /// FNV-1a, 64 bits: detects torn or flipped bytes (not an adversary).

@@ -6,11 +6,12 @@
 //! they all make the same calls in the same order.
 
 use super::observer::{Observer, StepInfo};
-use super::{Resumed, RunOptions, RunSummary, copy_case, summary};
+use super::plugins::Plugins;
+use super::{RunOptions, RunSummary, copy_case, summary};
 use crate::error::RunError;
 use crate::observe;
 use crate::output::cadence::CheckpointClock;
-use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
+use crate::output::checkpoint::{CheckpointDir, SavedState};
 use crate::parallel::{Communicator, DecompError, Decomposed};
 use crate::scene::Scene;
 use crate::sim::Simulation;
@@ -24,9 +25,9 @@ impl From<DecompError> for RunError {
     }
 }
 
-/// Rank 0's side: the observers and the mirror they read.
+/// Rank 0's side: the plug-ins and the mirror they read.
 struct Root<'o> {
-    observers: Vec<Box<dyn Observer + Send + 'o>>,
+    plugins: Plugins<'o>,
     mirror: Simulation,
 }
 
@@ -36,9 +37,9 @@ struct Root<'o> {
 /// any number. A case that sorts nothing (`[neighbor] sort_interval = 0`, or fewer than 1024
 /// particles by default) gives those of one undivided run; a larger one orders its particles
 /// along a Morton curve at each rebuild (docs/parallel.md), so its bits differ from the
-/// undivided run's, which sorts differently. Factories and
-/// outlets (`[[factory]]`, `[[outlet]]`) are refused: they add and remove particles, which a
-/// split run does not do yet.
+/// undivided run's, which sorts differently. A modifier that does not run across ranks
+/// ([`super::Ranks::Undivided`]: the factories and outlets, `[[factory]]`, `[[outlet]]`) is
+/// refused, with its reason.
 pub fn run_decomposed<C: Communicator>(
     scene: &Scene,
     out: &Path,
@@ -46,50 +47,13 @@ pub fn run_decomposed<C: Communicator>(
     comm: C,
     observers: Vec<Box<dyn Observer + Send + '_>>,
 ) -> Result<RunSummary, RunError> {
-    if !scene.flow.is_empty() {
-        return Err(RunError::Ranks(
-            "the case inserts or removes particles ([[factory]] or [[outlet]]), which a run \
-             across ranks does not do yet. Fix: run it on one rank"
-                .into(),
-        ));
-    }
-    let root = comm.rank() == 0;
-    let mut sim = scene.simulation()?;
-    sim.set_threads(options.threads)
-        .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
+    let plugins = Plugins {
+        observers,
+        modifiers: super::default_modifiers(scene, out),
+    };
+    plugins.check_ranks()?;
     let checkpoints = CheckpointDir::new(out);
-    let (start, resumed) = starting_state(&comm, &checkpoints, options)?;
-    // Once there is a state to start from: a failed resume writes nothing.
-    let prepared = match root {
-        true => std::fs::create_dir_all(out)
-            .map_err(|e| RunError::io(out, e))
-            .and_then(|_| copy_case(scene, out)),
-        false => Ok(()),
-    };
-    let [failed] = agree(&comm, [prepared.is_err()]);
-    prepared?;
-    if failed {
-        return Err(RunError::Ranks(
-            "rank 0 could not write into the output folder".into(),
-        ));
-    }
-    if let Some(state) = start {
-        sim.restore_state(state)?;
-    }
-    let mut d = Decomposed::new(sim, comm)?;
-    let mut root = match root {
-        true => Some(Root {
-            observers,
-            mirror: scene.simulation()?,
-        }),
-        false => None,
-    };
-    mirror(&d, root.as_mut(), false)?;
-    if let Some(r) = root.as_mut() {
-        for o in r.observers.iter_mut() {
-            o.begin(&r.mirror, resumed.as_ref().map(|r| &r.1))?;
-        }
-    }
+    let (mut d, mut root, resumed) = prepare(scene, out, options, comm, plugins, &checkpoints)?;
     let steps = scene.steps();
     let first_step = d.simulation().steps();
     let roles = scene.roles();
@@ -105,10 +69,8 @@ pub fn run_decomposed<C: Communicator>(
         let due = root.is_some() && timer.due(step, now, step - first_step, steps - step);
         let records = root
             .as_ref()
-            .is_some_and(|r| r.observers.iter().any(|o| o.needs_contacts(step)));
-        let state = root
-            .as_ref()
-            .is_some_and(|r| r.observers.iter().any(|o| o.needs_state(step)));
+            .is_some_and(|r| r.plugins.needs_contacts(step));
+        let state = root.as_ref().is_some_and(|r| r.plugins.needs_state(step));
         let [records, state, stop, due, failed] = agree(
             d.communicator(),
             [records, state, stop, due, failure.is_some()],
@@ -136,11 +98,7 @@ pub fn run_decomposed<C: Communicator>(
                 elapsed: clock.elapsed().as_secs_f64(),
                 sample: info_sample.as_ref(),
             };
-            if let Err(e) = r
-                .observers
-                .iter_mut()
-                .try_for_each(|o| o.after_step(&r.mirror, &info))
-            {
+            if let Err(e) = r.plugins.after_step(&mut r.mirror, &info) {
                 failure = Some(e);
             }
         }
@@ -163,9 +121,7 @@ pub fn run_decomposed<C: Communicator>(
     let wall_seconds = clock.elapsed().as_secs_f64();
     mirror(&d, root.as_mut(), false)?;
     if let Some(r) = root.as_mut() {
-        for o in r.observers.iter_mut() {
-            o.end(&r.mirror)?;
-        }
+        r.plugins.end(&r.mirror)?;
     }
     if let Some(e) = failure {
         return Err(e);
@@ -175,18 +131,86 @@ pub fn run_decomposed<C: Communicator>(
             "rank 0 stopped the run (its message says why)".into(),
         ));
     }
-    let sim = d.simulation();
-    let local = sim.particles().len();
-    let particles = root.as_ref().map_or(local, |r| r.mirror.particles().len());
     let times = (first_step, wall_seconds);
-    Ok(summary(
-        sim,
-        particles,
+    Ok(finished(
+        &d,
+        root.as_ref(),
         times,
         resumed,
         (stopped, &timer),
-        Vec::new(),
     ))
+}
+
+/// The summary of a split run that went from step `first_step` for `wall_seconds`.
+fn finished<C: Communicator>(
+    d: &Decomposed<C>,
+    root: Option<&Root<'_>>,
+    (first_step, wall_seconds): (u64, f64),
+    resumed: Option<ResumedHere>,
+    stopped: (Option<std::path::PathBuf>, &CheckpointClock),
+) -> RunSummary {
+    let sim = d.simulation();
+    let local = sim.particles().len();
+    let particles = root.map_or(local, |r| r.mirror.particles().len());
+    let reports = root.map_or(Vec::new(), |r| r.plugins.reports());
+    let resumed = resumed.map(|(path, skipped, _)| (path, skipped));
+    let times = (first_step, wall_seconds);
+    summary(sim, particles, times, resumed, stopped, reports)
+}
+
+/// What a split run starts with: every rank's part of the state it starts from, rank 0's
+/// plug-ins begun on the mirror, and on rank 0 where a resume continued from.
+type Prepared<'o, C> = (Decomposed<C>, Option<Root<'o>>, Option<ResumedHere>);
+
+/// Reads the state to start from, prepares the output folder (rank 0), splits the simulation
+/// across the ranks and begins rank 0's plug-ins: a collective call.
+fn prepare<'o, C: Communicator>(
+    scene: &Scene,
+    out: &Path,
+    options: &RunOptions<'_>,
+    comm: C,
+    plugins: Plugins<'o>,
+    checkpoints: &CheckpointDir,
+) -> Result<Prepared<'o, C>, RunError> {
+    let root = comm.rank() == 0;
+    let mut sim = scene.simulation()?;
+    sim.set_threads(options.threads)
+        .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
+    let (start, resumed) = starting_state(&comm, checkpoints, options)?;
+    // Once there is a state to start from: a failed resume writes nothing.
+    let prepared = match root {
+        true => std::fs::create_dir_all(out)
+            .map_err(|e| RunError::io(out, e))
+            .and_then(|_| copy_case(scene, out)),
+        false => Ok(()),
+    };
+    let [failed] = agree(&comm, [prepared.is_err()]);
+    prepared?;
+    if failed {
+        return Err(RunError::Ranks(
+            "rank 0 could not write into the output folder".into(),
+        ));
+    }
+    if let Some(state) = start {
+        sim.restore_state(state)?;
+    }
+    let d = Decomposed::new(sim, comm)?;
+    let mut root = match root {
+        true => Some(Root {
+            plugins,
+            mirror: scene.simulation()?,
+        }),
+        false => None,
+    };
+    mirror(&d, root.as_mut(), false)?;
+    if let Some(r) = root.as_mut() {
+        let saved = resumed.as_ref().map(|r| &r.2);
+        if let Some(s) = saved {
+            s.check_known(r.plugins.names())?;
+        }
+        r.plugins.begin(&r.mirror, saved, saved)?;
+    }
+    Ok((d, root, resumed))
 }
 
 /// Each flag set on any rank, on every rank.
@@ -196,13 +220,21 @@ fn agree<const N: usize>(comm: &dyn Communicator, flags: [bool; N]) -> [bool; N]
     counts.map(|c| c > 0)
 }
 
+/// Where a resumed run continued from, why a newer checkpoint was skipped, and the
+/// plug-ins' states there (rank 0's).
+type ResumedHere = (
+    std::path::PathBuf,
+    Option<crate::output::checkpoint::CheckpointError>,
+    SavedState,
+);
+
 /// The state to start from (`--resume`: the newest readable checkpoint; `start`: that file's),
 /// read by rank 0 and sent to every rank, and, on rank 0, where the outputs stood.
 fn starting_state(
     comm: &dyn Communicator,
     checkpoints: &CheckpointDir,
     options: &RunOptions<'_>,
-) -> Result<(Option<crate::sim::SimulationState>, Option<Resumed>), RunError> {
+) -> Result<(Option<crate::sim::SimulationState>, Option<ResumedHere>), RunError> {
     if !(options.resume || options.start.is_some()) {
         return Ok((None, None));
     }
@@ -213,7 +245,7 @@ fn starting_state(
         let read = if options.resume {
             checkpoints.latest().map(|(path, c, skipped)| {
                 let state = c.simulation.clone();
-                resumed = Some((path, c.outputs, skipped));
+                resumed = Some((path, skipped, c.plugins));
                 state
             })
         } else {
@@ -272,14 +304,8 @@ fn save<C: Communicator>(
         return Err(RunError::Ranks("rank 0 holds no checkpoint".into()));
     };
     r.mirror.check_health()?;
-    let mut outputs = OutputState::default();
-    for o in r.observers.iter_mut() {
-        o.save(&mut outputs)?;
-    }
-    let checkpoint = Checkpoint {
-        simulation,
-        outputs,
-        flow: Default::default(),
-    };
-    Ok(Some(checkpoints.save(step, &checkpoint)?))
+    let checkpoint = r.plugins.checkpoint(simulation)?;
+    let path = checkpoints.save(step, &checkpoint)?;
+    r.plugins.checkpointed()?;
+    Ok(Some(path))
 }

@@ -5,7 +5,7 @@
 use super::observer::{Observer, StepInfo, in_window};
 use crate::error::RunError;
 use crate::liner::{LinerLoads, LinerSpec};
-use crate::output::checkpoint::OutputState;
+use crate::output::checkpoint::SavedState;
 use crate::sim::Simulation;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -67,15 +67,26 @@ impl Liner {
     }
 }
 
+/// The layout of the liner loads' saved state: the sums, and the window being summed.
+const LINER_STATE: u32 = 1;
+
 impl Observer for Liner {
+    fn name(&self) -> &'static str {
+        "liner_loads"
+    }
+
     fn needs_state(&self, step: u64) -> bool {
         self.counts(step)
     }
 
-    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
-        if let Some((state, window)) = resumed.and_then(|o| o.liner.as_ref()) {
-            self.window = *window;
-            let restored = self.lock().restore(state);
+    fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
+        let saved: Option<(crate::liner::LinerState, u64)> = match resumed {
+            Some(s) => s.get(self.name(), LINER_STATE)?,
+            None => None,
+        };
+        if let Some((state, window)) = saved {
+            self.window = window;
+            let restored = self.lock().restore(&state);
             restored.map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
         }
         Ok(())
@@ -102,12 +113,12 @@ impl Observer for Liner {
         Ok(())
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         let loads = self.lock();
         if loads.steps > 0 {
             self.write(&loads)?;
         }
-        state.liner = Some((loads.state(), self.window));
+        state.put(self.name(), LINER_STATE, &(loads.state(), self.window))?;
         Ok(())
     }
 

@@ -1,21 +1,28 @@
 //! Running a scene to completion with its outputs: the job behind `tumble run`. The loop
-//! steps the simulation and calls its [`Observer`]s ([`observer`]); the outputs of every run
-//! are observers too ([`outputs`]).
+//! steps the simulation and calls its plug-ins ([`Plugins`]): the [`Observer`]s, which read
+//! the state (the outputs of every run are observers too, [`outputs`]), and the
+//! [`Modifier`]s, which change it at named points of the step (factories and outlets,
+//! [`flow`]). It names none of them.
 
 pub mod campaign;
 pub mod decomposed;
+pub mod flow;
 pub mod folder;
 pub mod liner;
+pub mod modifier;
 pub mod observer;
 pub mod outputs;
+pub mod plugins;
 pub mod spectra;
 
+pub use modifier::{Modifier, Points, Ranks};
 pub use observer::{Observer, StepInfo};
+pub use plugins::Plugins;
 
 use crate::error::RunError;
 use crate::observe::{self, Sample};
 use crate::output::cadence::CheckpointClock;
-use crate::output::checkpoint::{Checkpoint, CheckpointDir, OutputState};
+use crate::output::checkpoint::{CheckpointDir, SavedState};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -63,7 +70,7 @@ pub struct RunSummary {
     pub skipped_checkpoint: Option<String>,
     /// The checkpoint written when the run was stopped early (see [`RunOptions::stop`]).
     pub stopped: Option<PathBuf>,
-    /// What the factories could not do ([`crate::flow::Flow::report`]).
+    /// What the modifiers report ([`Modifier::report`]: a factory that fell behind its rate).
     pub flow: Vec<String>,
     /// Checkpoints this invocation wrote.
     pub checkpoints_written: u64,
@@ -273,53 +280,99 @@ pub fn default_observers<'a>(
     list
 }
 
+/// The modifiers of every run, in the order the loop calls them: the factories and outlets
+/// (with `[[factory]]` or `[[outlet]]`).
+pub fn default_modifiers<'a>(scene: &Scene, out: &Path) -> Vec<Box<dyn Modifier + Send + 'a>> {
+    let mut list: Vec<Box<dyn Modifier + Send + 'a>> = Vec::new();
+    if !scene.flow.is_empty() {
+        list.push(Box::new(flow::FlowModifier::new(scene.flow.clone(), out)));
+    }
+    list
+}
+
 /// [`run_with`] with these observers (for instance [`default_observers`] and the caller's
-/// own): each gets every step, its part of each checkpoint, and the end of the run however it
-/// ends.
+/// own) and the scene's [`default_modifiers`]: each gets every step, its part of each
+/// checkpoint, and the end of the run however it ends.
 pub fn run_observed(
     scene: &Scene,
     out: &Path,
     options: &RunOptions<'_>,
-    mut observers: Vec<Box<dyn Observer + Send + '_>>,
+    observers: Vec<Box<dyn Observer + Send + '_>>,
+) -> Result<RunSummary, RunError> {
+    let plugins = Plugins {
+        observers,
+        modifiers: default_modifiers(scene, out),
+    };
+    run_plugged(scene, out, options, plugins)
+}
+
+/// Where a run starts: the plug-ins' saved states (of the checkpoint it resumes or starts
+/// from), and for a resume where it continued from.
+struct Start {
+    saved: Option<SavedState>,
+    resumed: Option<(PathBuf, Option<crate::output::checkpoint::CheckpointError>)>,
+}
+
+/// Restores `sim` from the newest readable checkpoint (`options.resume`) or from
+/// `options.start`'s, if asked.
+fn starting_point(
+    sim: &mut crate::sim::Simulation,
+    checkpoints: &CheckpointDir,
+    options: &RunOptions<'_>,
+) -> Result<Start, RunError> {
+    if options.resume {
+        let (path, checkpoint, skipped) = checkpoints.latest()?;
+        sim.restore_state(checkpoint.simulation)?;
+        return Ok(Start {
+            saved: Some(checkpoint.plugins),
+            resumed: Some((path, skipped)),
+        });
+    }
+    let mut saved = None;
+    if let Some(path) = options.start {
+        let checkpoint = crate::output::checkpoint::read(path)?;
+        sim.restore_state(checkpoint.simulation)?;
+        saved = Some(checkpoint.plugins);
+    }
+    Ok(Start {
+        saved,
+        resumed: None,
+    })
+}
+
+/// [`run_with`] with these plug-ins.
+pub fn run_plugged(
+    scene: &Scene,
+    out: &Path,
+    options: &RunOptions<'_>,
+    mut plugins: Plugins<'_>,
 ) -> Result<RunSummary, RunError> {
     let mut sim = scene.simulation()?;
     sim.set_threads(options.threads)
         .map_err(|e| RunError::io(out, std::io::Error::other(e.to_string())))?;
     let checkpoints = CheckpointDir::new(out);
-    // Resuming: the newest readable checkpoint's state, and where its outputs stood.
-    let mut flow = scene.flow.clone();
-    let resumed = if options.resume {
-        let (path, checkpoint, skipped) = checkpoints.latest()?;
-        sim.restore_state(checkpoint.simulation)?;
-        flow.state = checkpoint.flow;
-        Some((path, checkpoint.outputs, skipped))
-    } else {
-        if let Some(path) = options.start {
-            let checkpoint = crate::output::checkpoint::read(path)?;
-            sim.restore_state(checkpoint.simulation)?;
-            flow.state = checkpoint.flow;
-        }
-        None
-    };
+    let start = starting_point(&mut sim, &checkpoints, options)?;
+    if let Some(saved) = &start.saved {
+        saved.check_known(plugins.names())?;
+    }
     // Once there is a state to start from: a failed resume writes nothing.
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
     copy_case(scene, out)?;
-    for o in observers.iter_mut() {
-        o.begin(&sim, resumed.as_ref().map(|r| &r.1))?;
-    }
+    let resumed = start.resumed.as_ref().and(start.saved.as_ref());
+    plugins.begin(&sim, start.saved.as_ref(), resumed)?;
     let steps = scene.steps();
     let first_step = sim.steps();
     let roles = scene.roles();
-    let start = Instant::now();
+    let clock = Instant::now();
     let mut stopped = None;
     let mut timer = CheckpointClock::new(scene.checkpoint);
     let result = sim.with_threads(|sim| -> Result<(), RunError> {
         for step in first_step + 1..=steps {
-            sim.set_contact_records(observers.iter().any(|o| o.needs_contacts(step)));
-            sim.step();
+            sim.set_contact_records(plugins.needs_contacts(step));
+            plugins.step(sim);
             let output = step % scene.output_every == 0 || step == steps;
             let sample = output.then(|| observe::sample(sim, &roles));
-            let elapsed = start.elapsed().as_secs_f64();
+            let elapsed = clock.elapsed().as_secs_f64();
             let info = StepInfo {
                 step,
                 steps,
@@ -327,35 +380,16 @@ pub fn run_observed(
                 elapsed,
                 sample: sample.as_ref(),
             };
-            for o in observers.iter_mut() {
-                o.after_step(sim, &info)?;
-            }
-            // After the observers, which see the state the step made (with its contacts).
-            if !flow.is_empty() {
-                flow.apply(sim, step, output)?;
-            }
+            plugins.after_step(sim, &info)?;
             let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
             let now = options.cadence_seconds(elapsed);
             let due = timer.due(step, now, step - first_step, steps - step);
             let last = options.final_checkpoint && step == steps;
             if due || last || (stop && step < steps) {
                 sim.check_health()?;
-                let mut outputs = OutputState::default();
-                for o in observers.iter_mut() {
-                    o.save(&mut outputs)?;
-                }
-                let checkpoint = Checkpoint {
-                    simulation: sim.save_state(),
-                    outputs,
-                    flow: flow.state.clone(),
-                };
-                let path = checkpoints.save(step, &checkpoint)?;
-                if !flow.is_empty() {
-                    // So far, for a look at a long run (rewritten from the state on resume).
-                    flow.write(out)
-                        .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
-                }
-                timer.wrote(now, options.cadence_seconds(start.elapsed().as_secs_f64()));
+                let path = checkpoints.save(step, &plugins.checkpoint(sim.save_state())?)?;
+                plugins.checkpointed()?;
+                timer.wrote(now, options.cadence_seconds(clock.elapsed().as_secs_f64()));
                 if stop {
                     stopped = Some(path);
                     break;
@@ -364,14 +398,8 @@ pub fn run_observed(
         }
         Ok(())
     });
-    let wall_seconds = start.elapsed().as_secs_f64();
-    if !flow.is_empty() {
-        flow.write(out)
-            .map_err(|e| RunError::io(out.join("residence.csv"), e))?;
-    }
-    for o in observers.iter_mut() {
-        o.end(&sim)?;
-    }
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    plugins.end(&sim)?;
     result?;
     let particles = sim.particles().len();
     let times = (first_step, wall_seconds);
@@ -379,17 +407,15 @@ pub fn run_observed(
         &sim,
         particles,
         times,
-        resumed,
+        start.resumed,
         (stopped, &timer),
-        flow.report(),
+        plugins.reports(),
     ))
 }
 
-/// Where a resumed run continued from, where its outputs stood, and why a newer checkpoint
-/// was skipped, if one was.
+/// Where a resumed run continued from, and why a newer checkpoint was skipped, if one was.
 pub(crate) type Resumed = (
     std::path::PathBuf,
-    OutputState,
     Option<crate::output::checkpoint::CheckpointError>,
 );
 
@@ -411,7 +437,7 @@ pub(crate) fn summary(
         model: sim.model_description(),
         skipped_checkpoint: resumed
             .as_ref()
-            .and_then(|r| r.2.as_ref().map(|e| e.to_string())),
+            .and_then(|r| r.1.as_ref().map(|e| e.to_string())),
         resumed_from: resumed.map(|r| r.0),
         stopped,
         flow,

@@ -1,11 +1,12 @@
-//! What the run loop calls as the simulation advances: observers. An output, a watch or an
-//! analysis is one [`Observer`]; the loop steps the simulation, hands every observer each step
-//! and owns nothing else, so a new output (liner loads, impact spectra) is a new observer and
-//! no change to the loop.
+//! What the run loop calls as the simulation advances: observers (LAMMPS' computes). An
+//! output, a watch or an analysis is one [`Observer`]; the loop steps the simulation, hands
+//! every observer each step and owns nothing else, so a new output (liner loads, impact
+//! spectra) is a new observer and no change to the loop. An observer reads the state; what
+//! changes it is a [`super::Modifier`].
 
 use crate::error::RunError;
 use crate::observe::Sample;
-use crate::output::checkpoint::OutputState;
+use crate::output::checkpoint::SavedState;
 use crate::sim::Simulation;
 
 /// One step as the observers see it.
@@ -40,9 +41,13 @@ impl StepInfo<'_> {
 
 /// Something the run loop calls as the simulation advances.
 pub trait Observer {
-    /// Before the first step of this invocation. `resumed` is where the outputs stood at the
-    /// checkpoint the run continues from (`None` for a fresh run).
-    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError>;
+    /// Its name: the key of its state in a checkpoint ([`SavedState`]), unique in a run.
+    fn name(&self) -> &'static str;
+
+    /// Before the first step of this invocation. `resumed` holds the plug-ins' states at the
+    /// checkpoint the run continues from (`None` for a fresh run): this observer reads its own
+    /// ([`SavedState::get`] under its name), where its outputs stood.
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError>;
 
     /// After every step.
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError>;
@@ -62,8 +67,8 @@ pub trait Observer {
         true
     }
 
-    /// Its part of a checkpoint, written into `state`.
-    fn save(&mut self, _state: &mut OutputState) -> Result<(), RunError> {
+    /// Its part of a checkpoint, written into `state` under its name ([`SavedState::put`]).
+    fn save(&mut self, _state: &mut SavedState) -> Result<(), RunError> {
         Ok(())
     }
 

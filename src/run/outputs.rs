@@ -3,7 +3,7 @@
 
 use super::observer::{Observer, StepInfo};
 use crate::error::RunError;
-use crate::output::checkpoint::OutputState;
+use crate::output::checkpoint::SavedState;
 use crate::output::contacts::{ContactLine, ParticleContacts};
 use crate::output::csv::{TimeseriesWriter, write_particles};
 use crate::output::vtk::{CellArray, NetworkSeries, SnapshotSeries};
@@ -25,14 +25,24 @@ impl Timeseries {
     }
 }
 
+/// The layout of the time series' saved state: the file's length in bytes.
+const TIMESERIES_STATE: u32 = 1;
+
 impl Observer for Timeseries {
+    fn name(&self) -> &'static str {
+        "timeseries"
+    }
+
     fn needs_state(&self, _: u64) -> bool {
         false // the output steps' sample, or the end
     }
 
-    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
         let writer = match resumed {
-            Some(o) => TimeseriesWriter::resume(&self.out, o.timeseries_bytes),
+            Some(saved) => {
+                let bytes: Option<u64> = saved.get(self.name(), TIMESERIES_STATE)?;
+                TimeseriesWriter::resume(&self.out, bytes.unwrap_or(0))
+            }
             None => TimeseriesWriter::create(&self.out, sim.walls()),
         }
         .map_err(|e| RunError::io(self.out.join("timeseries.csv"), e))?;
@@ -47,9 +57,10 @@ impl Observer for Timeseries {
         Ok(())
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         if let Some(w) = self.writer.as_mut() {
-            state.timeseries_bytes = w.bytes().map_err(|e| RunError::io(w.path(), e))?;
+            let bytes = w.bytes().map_err(|e| RunError::io(w.path(), e))?;
+            state.put(self.name(), TIMESERIES_STATE, &bytes)?;
         }
         Ok(())
     }
@@ -95,14 +106,28 @@ impl Snapshots {
     }
 }
 
+/// An index of a VTK series: `(time, part, file)` per entry.
+type SeriesIndex = Vec<(f64, usize, String)>;
+
+/// The layout of the snapshots' saved state: the series' index entries and snapshot count.
+const SNAPSHOTS_STATE: u32 = 1;
+
 impl Observer for Snapshots {
+    fn name(&self) -> &'static str {
+        "snapshots"
+    }
+
     fn needs_state(&self, step: u64) -> bool {
         step.is_multiple_of(self.every)
     }
 
-    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
         let series = match resumed {
-            Some(o) => SnapshotSeries::resume(&self.out, o.snapshots.clone(), o.snapshot_count),
+            Some(saved) => {
+                let (entries, count): (SeriesIndex, usize) =
+                    saved.get(self.name(), SNAPSHOTS_STATE)?.unwrap_or_default();
+                SnapshotSeries::resume(&self.out, entries, count)
+            }
             None => SnapshotSeries::create(&self.out),
         };
         self.series = Some(series.map_err(|e| RunError::io(self.out.join("vtk"), e))?);
@@ -124,9 +149,9 @@ impl Observer for Snapshots {
         step.is_multiple_of(self.every)
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         if let Some(s) = &self.series {
-            (state.snapshots, state.snapshot_count) = s.state();
+            state.put(self.name(), SNAPSHOTS_STATE, &s.state())?;
         }
         Ok(())
     }
@@ -154,15 +179,23 @@ impl ContactNetwork {
     }
 }
 
+/// The layout of the contact network's saved state: its series' index entries.
+const NETWORK_STATE: u32 = 1;
+
 impl Observer for ContactNetwork {
+    fn name(&self) -> &'static str {
+        "contact_network"
+    }
+
     fn needs_state(&self, step: u64) -> bool {
         step.is_multiple_of(self.every)
     }
 
-    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
-        let entries = resumed
-            .map(|o| o.contact_network.clone())
-            .unwrap_or_default();
+    fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
+        let entries: SeriesIndex = match resumed {
+            Some(saved) => saved.get(self.name(), NETWORK_STATE)?.unwrap_or_default(),
+            None => Vec::new(),
+        };
         let series = NetworkSeries::new(&self.out, entries)
             .map_err(|e| RunError::io(self.out.join("contacts.pvd"), e))?;
         self.series = Some(series);
@@ -190,9 +223,9 @@ impl Observer for ContactNetwork {
         step.is_multiple_of(self.every)
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         if let Some(s) = &self.series {
-            state.contact_network = s.entries().to_vec();
+            state.put(self.name(), NETWORK_STATE, &s.entries())?;
         }
         Ok(())
     }
@@ -216,11 +249,15 @@ impl FinalState {
 }
 
 impl Observer for FinalState {
+    fn name(&self) -> &'static str {
+        "final_state"
+    }
+
     fn needs_state(&self, _: u64) -> bool {
         false // the output steps' sample, or the end
     }
 
-    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, _: &Simulation, _: Option<&SavedState>) -> Result<(), RunError> {
         Ok(())
     }
 
@@ -247,11 +284,15 @@ impl OverlapGuard {
 }
 
 impl Observer for OverlapGuard {
+    fn name(&self) -> &'static str {
+        "overlap_guard"
+    }
+
     fn needs_state(&self, _: u64) -> bool {
         false // the contact counts: a split run gathers when an overlap passes the limit
     }
 
-    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, _: &Simulation, _: Option<&SavedState>) -> Result<(), RunError> {
         Ok(())
     }
 
@@ -281,15 +322,24 @@ impl Watch {
     }
 }
 
+/// The layout of the watch's saved state: the energy reference (start energy, releasable
+/// energy), when it runs.
+const WATCH_STATE: u32 = 1;
+
 impl Observer for Watch {
+    fn name(&self) -> &'static str {
+        "energy_watch"
+    }
+
     fn needs_state(&self, _: u64) -> bool {
         false // the output steps' sample, or the end
     }
 
-    fn begin(&mut self, sim: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, sim: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
         self.energy = match resumed {
-            Some(o) => o
-                .energy_reference
+            Some(saved) => saved
+                .get::<Option<(f64, f64)>>(self.name(), WATCH_STATE)?
+                .flatten()
                 .map(|(start, scale)| super::EnergyWatch { start, scale }),
             None if self.closed => super::EnergyWatch::new(sim),
             None => None,
@@ -307,8 +357,9 @@ impl Observer for Watch {
         Ok(())
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
-        state.energy_reference = self.energy.as_ref().map(|w| (w.start, w.scale));
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
+        let reference = self.energy.as_ref().map(|w| (w.start, w.scale));
+        state.put(self.name(), WATCH_STATE, &reference)?;
         Ok(())
     }
 }
@@ -326,11 +377,15 @@ impl<F> ProgressReport<F> {
 }
 
 impl<F: FnMut(&super::Progress<'_>)> Observer for ProgressReport<F> {
+    fn name(&self) -> &'static str {
+        "progress"
+    }
+
     fn needs_state(&self, _: u64) -> bool {
         false // the output steps' sample, or the end
     }
 
-    fn begin(&mut self, _: &Simulation, _: Option<&OutputState>) -> Result<(), RunError> {
+    fn begin(&mut self, _: &Simulation, _: Option<&SavedState>) -> Result<(), RunError> {
         Ok(())
     }
 

@@ -5,7 +5,7 @@
 
 use super::observer::{Observer, StepInfo, in_window};
 use crate::error::RunError;
-use crate::output::checkpoint::OutputState;
+use crate::output::checkpoint::SavedState;
 use crate::sim::Simulation;
 use crate::spectra::{Spectra, SpectraSpec};
 use std::path::{Path, PathBuf};
@@ -46,14 +46,25 @@ impl ImpactSpectra {
     }
 }
 
+/// The layout of the spectra's saved state.
+const SPECTRA_STATE: u32 = 1;
+
 impl Observer for ImpactSpectra {
+    fn name(&self) -> &'static str {
+        "impact_spectra"
+    }
+
     fn needs_state(&self, step: u64) -> bool {
         self.counts(step)
     }
 
-    fn begin(&mut self, _: &Simulation, resumed: Option<&OutputState>) -> Result<(), RunError> {
-        if let Some(state) = resumed.and_then(|o| o.spectra.as_ref()) {
-            self.spectra.restore(state);
+    fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
+        let saved: Option<crate::spectra::SpectraState> = match resumed {
+            Some(s) => s.get(self.name(), SPECTRA_STATE)?,
+            None => None,
+        };
+        if let Some(state) = saved {
+            self.spectra.restore(&state);
         }
         Ok(())
     }
@@ -76,11 +87,11 @@ impl Observer for ImpactSpectra {
         Ok(())
     }
 
-    fn save(&mut self, state: &mut OutputState) -> Result<(), RunError> {
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         if self.spectra.steps > 0 {
             self.write()?;
         }
-        state.spectra = Some(self.spectra.state());
+        state.put(self.name(), SPECTRA_STATE, &self.spectra.state())?;
         Ok(())
     }
 
