@@ -328,6 +328,19 @@ pub struct Column {
 }
 
 impl LinerLoads {
+    /// The tracked wall (index into `facets`) that scene wall `w` is, if it is tracked.
+    pub fn tracked(&self, w: usize) -> Option<usize> {
+        self.slot.get(w).copied().flatten()
+    }
+
+    /// Column `name` of [`LinerLoads::columns`] of tracked wall `k`, if it has one.
+    pub fn column(&self, k: usize, name: &str) -> Option<Vec<f64>> {
+        self.columns(k)
+            .into_iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values)
+    }
+
     /// The per-triangle means and totals of tracked wall `k` over the window so far: mean
     /// normal and shear force, pressure and shear stress, contacts begun and their rate,
     /// impact energy, sliding work, contact time and its fraction of the window, and the mean

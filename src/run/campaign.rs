@@ -10,7 +10,8 @@
 //! from the first interval not done: from inside it if its folder has a checkpoint, else from
 //! the interval before's end. Its results are bit for bit those of a campaign run through.
 
-use super::{Progress, RunOptions, default_observers, run_observed};
+use super::liner::SharedLoads;
+use super::{Progress, RunOptions, default_observers_sharing, run_observed};
 use crate::Vec3;
 use crate::error::RunError;
 use crate::liner::LinerSpec;
@@ -95,7 +96,7 @@ pub fn run_campaign(
             final_checkpoint: true,
             clock: options.clock,
         };
-        let observers = default_observers(&scene_k, &dir, |p| on_progress(k, p));
+        let (observers, loads) = default_observers_sharing(&scene_k, &dir, |p| on_progress(k, p));
         let summary = run_observed(&scene_k, &dir, &run_options, observers)?;
         if summary.stopped.is_some() {
             return Ok(CampaignSummary {
@@ -104,7 +105,9 @@ pub fn run_campaign(
                 stopped: summary.stopped,
             });
         }
-        walls = wear_interval(&scene_k, spec, k, out, &walls)?;
+        let loads =
+            loads.ok_or_else(|| RunError::Campaign("the case has no [liner_loads]".into()))?;
+        walls = wear_interval(&scene_k, (spec, &loads), k, out, &walls)?;
         write_table(out, k)?;
     }
     Ok(CampaignSummary {
@@ -191,11 +194,12 @@ fn rebuilt(
     }
 }
 
-/// Wears the walls of interval `k` by its liner loads, writes the worn STLs and the
-/// interval's `wear.csv`, and returns the walls for the next interval.
+/// Wears the walls of interval `k` by its liner loads (`loads`, as the interval's run summed
+/// them, in memory), writes the worn STLs and the interval's `wear.csv`, and returns the walls
+/// for the next interval.
 fn wear_interval(
     scene: &Scene,
-    spec: &CampaignSpec,
+    (spec, loads): (&CampaignSpec, &SharedLoads),
     k: u32,
     out: &Path,
     walls: &[Wall],
@@ -214,12 +218,17 @@ fn wear_interval(
         let Shape::Mesh(mesh) = &wall.shape else {
             continue;
         };
-        let path = dir.join("liner").join(format!("{}_0.csv", wall.name));
-        let table = crate::analysis::liner::read(&path, &wall.name, 0)
-            .map_err(|e| RunError::Campaign(e.to_string()))?;
+        let loads = loads.lock().unwrap_or_else(|e| e.into_inner());
+        let table = loads.tracked(w).map(|t| (t, &loads.facets[t]));
+        let Some((t, facets)) = table else {
+            return Err(RunError::Campaign(format!(
+                "wall {} is not among the liner loads' walls",
+                wall.name
+            )));
+        };
         let column = |name: &str| {
-            table.columns.get(name).cloned().ok_or_else(|| {
-                RunError::Campaign(format!("{} has no {name} column", path.display()))
+            loads.column(t, name).ok_or_else(|| {
+                RunError::Campaign(format!("the liner loads of {} have no {name}", wall.name))
             })
         };
         let depth = column("wear_depth")?;
@@ -227,7 +236,7 @@ fn wear_interval(
         // The triangles' winding normals point into the wall where the particles push along
         // them: the sign of the total normal load.
         let push: f64 = (0..depth.len())
-            .map(|t| Vec3::new(fx[t], fy[t], fz[t]).dot(table.normal[t]) * table.area[t])
+            .map(|t| Vec3::new(fx[t], fy[t], fz[t]).dot(facets.normal[t]) * facets.area[t])
             .sum();
         let into = if push >= 0.0 { 1.0 } else { -1.0 };
         let (v, idx) = (mesh.vertices(), mesh.indices());
@@ -258,7 +267,7 @@ fn wear_interval(
             .max(accelerated.iter().copied().fold(0.0, f64::max));
         row.volume += accelerated
             .iter()
-            .zip(&table.area)
+            .zip(&facets.area)
             .map(|(d, a)| d * a)
             .sum::<f64>();
         row.max_move = row

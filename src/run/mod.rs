@@ -236,6 +236,19 @@ pub fn default_observers<'a>(
     out: &Path,
     on_progress: impl FnMut(&Progress<'_>) + Send + 'a,
 ) -> Vec<Box<dyn Observer + Send + 'a>> {
+    default_observers_sharing(scene, out, on_progress).0
+}
+
+/// [`default_observers`], and the liner loads they sum (with `[liner_loads]`), for a caller
+/// that reads them in memory after the run (a wear campaign's interval).
+pub fn default_observers_sharing<'a>(
+    scene: &Scene,
+    out: &Path,
+    on_progress: impl FnMut(&Progress<'_>) + Send + 'a,
+) -> (
+    Vec<Box<dyn Observer + Send + 'a>>,
+    Option<liner::SharedLoads>,
+) {
     let mut list: Vec<Box<dyn Observer + Send + 'a>> = vec![
         Box::new(outputs::OverlapGuard::new(scene.max_overlap_ratio)),
         Box::new(outputs::Timeseries::new(out)),
@@ -268,7 +281,7 @@ pub fn default_observers<'a>(
         list.push(Box::new(outputs::Snapshots::new(
             out,
             scene.vtk_every,
-            liner,
+            liner.clone(),
         )));
     }
     if scene.contact_network_every > 0 {
@@ -277,7 +290,7 @@ pub fn default_observers<'a>(
     }
     let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
     list.push(Box::new(outputs::FinalState::new(out, materials)));
-    list
+    (list, liner)
 }
 
 /// The modifiers of every run, in the order the loop calls them: the factories and outlets
