@@ -147,9 +147,9 @@ pub enum StateError {
     )]
     Decode { name: String, detail: String },
     #[error(
-        "the checkpoint holds the state of {names}, which this run does not have: it was written \
-         for another case (with that feature), or by a tumble build that has it. Fix: resume it \
-         with the case and the tumble that wrote it"
+        "the checkpoint holds the state of {names}, which changes the simulation and which this \
+         run does not have: it was written for another case (with that feature), or by a tumble \
+         build that has it. Fix: resume it with the case and the tumble that wrote it"
     )]
     Unknown { names: String },
 }

@@ -244,24 +244,23 @@ fn a_modifier_keeps_its_state_through_a_resume_and_unknown_states_are_refused() 
         2,
         "checkpoints at steps 400 and 800"
     );
-    // Resumed without the observer that saved `extra`: refused, naming it, and nothing runs.
+    // Resumed without the modifier that saved `push`: refused, naming it, and nothing runs.
     let resume = RunOptions {
         resume: true,
         ..RunOptions::default()
     };
-    let again = Arc::new(Mutex::new(Calls::default()));
-    let without = plugins(&s, &out, vec![Box::new(push(&again))]);
-    let e = run_plugged(&s, &out, &resume, without).unwrap_err();
+    let e = run_plugged(&s, &out, &resume, plugins(&s, &out, vec![])).unwrap_err();
     let message = e.to_string();
     assert!(
-        message.contains("`extra`") && message.contains("Fix:"),
+        message.contains("`push`") && message.contains("Fix:"),
         "{message}"
     );
+    assert!(!message.contains("`extra`"), "{message}");
     assert!(e.is_from_reading_a_checkpoint(), "{message}");
-    assert!(again.lock().unwrap().end.is_empty());
-    // With it, the modifier finds its own state: 800 steps ended by the newest checkpoint.
-    let mut with = plugins(&s, &out, vec![Box::new(push(&again))]);
-    with.observers.push(Box::new(Extra("extra")));
+    // Without the observer that saved `extra` (an output no longer asked for), it goes on,
+    // and the modifier finds its own state: 800 steps ended by the newest checkpoint.
+    let again = Arc::new(Mutex::new(Calls::default()));
+    let with = plugins(&s, &out, vec![Box::new(push(&again))]);
     run_plugged(&s, &out, &resume, with).unwrap();
     let c = again.lock().unwrap();
     assert_eq!(c.begun_with, Some(800));
@@ -290,6 +289,9 @@ fn saved_states_are_versioned_and_named() {
         e.contains("two plug-ins") && e.contains("`liner_loads`"),
         "{e}"
     );
+    // An observer's state the run does not read is left; a modifier's is required.
+    assert!(s.check_known(["timeseries"].into_iter()).is_ok());
+    s.mark_state("liner_loads");
     assert!(
         s.check_known(["timeseries", "liner_loads"].into_iter())
             .is_ok()

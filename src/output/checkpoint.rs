@@ -44,6 +44,9 @@ pub struct Blob {
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SavedState {
     blobs: BTreeMap<String, Blob>,
+    /// The plug-ins whose blob is part of the simulation's state (modifiers, [`SavedState::
+    /// mark_state`]): a run without one of them must not go on from this state.
+    state: Vec<String>,
 }
 
 impl SavedState {
@@ -93,13 +96,24 @@ impl SavedState {
         self.blobs.keys().map(String::as_str)
     }
 
-    /// Refuses a state that holds a plug-in not among `known` (the run's plug-ins): resuming
-    /// without it would silently drop what it had done.
+    /// Marks plug-in `name`'s blob as part of the simulation's state (a modifier's: what it
+    /// inserted, removed or changed goes on with it), as [`SavedState::check_known`] reads.
+    pub fn mark_state(&mut self, name: &str) {
+        if !self.state.iter().any(|n| n == name) {
+            self.state.push(name.to_string());
+        }
+    }
+
+    /// Refuses a state that holds a plug-in of the simulation's state ([`SavedState::
+    /// mark_state`]) not among `known` (the run's plug-ins): going on without it would
+    /// silently drop what it had done. An observer's blob the run does not read (an output no
+    /// longer asked for, as a resume may change the output settings) is left.
     pub fn check_known<'a>(&self, known: impl Iterator<Item = &'a str>) -> Result<(), StateError> {
         let known: Vec<&str> = known.collect();
         let unknown: Vec<String> = self
-            .names()
-            .filter(|n| !known.contains(n))
+            .state
+            .iter()
+            .filter(|n| !known.contains(&n.as_str()))
             .map(|n| format!("`{n}`"))
             .collect();
         match unknown.is_empty() {

@@ -121,6 +121,7 @@ impl<'a> Plugins<'a> {
         }
         for m in self.modifiers.iter_mut() {
             m.save(&mut plugins)?;
+            plugins.mark_state(m.name());
         }
         Ok(Checkpoint {
             simulation,
