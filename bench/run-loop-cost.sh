@@ -11,6 +11,7 @@ old=$(realpath "$1"); new=$(realpath "$2"); rounds=$3; threads=${4:-1}
 cd "$(dirname "$0")/.."
 cases=(cases/bench/xu2010-20rpm-settled.toml cases/bench/xu2010-mesh-20rpm-settled.toml)
 work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 out="$work/times"
 for r in $(seq 1 "$rounds"); do
   if [ $((r % 2)) -eq 1 ]; then order=("$old" "$new"); else order=("$new" "$old"); fi
@@ -20,7 +21,7 @@ for r in $(seq 1 "$rounds"); do
       start=$(date +%s.%N)
       "$b" run "$c" --out "$work/run" --overwrite --quiet --threads "$threads" --checkpoint-every 0 > /dev/null
       end=$(date +%s.%N)
-      echo "$r $tag $c $(echo "$end - $start" | bc)" | tee -a "$out"
+      echo "$r $tag $c $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }')" | tee -a "$out"
     done
   done
 done
@@ -35,4 +36,3 @@ for case in sorted({c for c, _ in runs}):
     print(f"{case}: new/old median {statistics.median(ratios):.3f} "
           f"(range {min(ratios):.3f}-{max(ratios):.3f}, {len(ratios)} rounds)")
 PY
-rm -rf "$work"

@@ -323,7 +323,7 @@ pub fn run_observed(
 /// from), and for a resume where it continued from.
 struct Start {
     saved: Option<SavedState>,
-    resumed: Option<(PathBuf, Option<crate::output::checkpoint::CheckpointError>)>,
+    resumed: Option<Resumed>,
 }
 
 /// Restores `sim` from the newest readable checkpoint (`options.resume`) or from

@@ -100,11 +100,7 @@ impl<'a> Plugins<'a> {
     }
 
     /// The modifiers due at the end of step `info.step`.
-    pub fn end_of_step(
-        &mut self,
-        sim: &mut Simulation,
-        info: &StepInfo<'_>,
-    ) -> Result<(), RunError> {
+    fn end_of_step(&mut self, sim: &mut Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
         for m in self.modifiers.iter_mut() {
             if m.points().end_of_step && info.step.is_multiple_of(m.every().max(1)) {
                 m.end_of_step(sim, info)?;
