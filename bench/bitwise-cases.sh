@@ -22,7 +22,8 @@
 #               every output of the resumed run must be the uninterrupted run's bytes
 #               ("RESUME DIFFERS" lines otherwise);
 #   FROM=BIN    with RESUME=1, the checkpoints are written by the binary BIN (an older tumble)
-#               and resumed by this one: its checkpoints must still resume to the same bytes.
+#               and resumed by this one: its checkpoints must still resume to the same bytes;
+#   ONLY=GLOB   only the runs whose names match GLOB (`ONLY='lifter-drum*'`).
 set -euo pipefail
 tumble=$(realpath "$1")
 work=$(realpath -m "$2")
@@ -98,6 +99,8 @@ check_resume() { # copy name steps
 
 run_case() { # file duration name [sed-expr]
   local file=$1 duration=$2 name=$3 edit=${4:-}
+  # shellcheck disable=SC2053
+  if [ -n "${ONLY:-}" ] && [[ $name != $ONLY ]]; then return 0; fi
   local copy
   copy="$(dirname "$file")/.bitwise-$name.toml"
   sed -E "s/^duration *=.*/duration = $duration/" "$file" > "$copy"
@@ -120,6 +123,9 @@ for entry in "${cases[@]}"; do
   read -r file duration <<< "$entry"
   run_case "$file" "$duration" "$(basename "$file" .toml)"
 done
+
+# The lifter drum with its liner-loads and spectra windows inside the shortened run.
+run_case cases/lifter-drum.toml 0.1 lifter-drum-windows 's/^from = 2.5/from = 0.02/; s/^every = 0.5/every = 0.04/'
 
 # Model variants of the quickstart (1 s): every normal, tangential and history law, and a
 # frictionless scene.

@@ -14,6 +14,7 @@ pub mod config;
 pub mod contact;
 pub mod coupling;
 pub mod error;
+pub mod features;
 pub mod flow;
 pub mod geometry;
 pub mod insert;

@@ -77,8 +77,9 @@ pub struct Scene {
     pub wear: Option<crate::wear::WearTable>,
     /// A wear campaign (`[wear_campaign]`).
     pub campaign: Option<crate::wear::campaign::CampaignSpec>,
-    /// Collision-energy spectra (`[impact_spectra]`).
-    pub spectra: Option<crate::spectra::SpectraSpec>,
+    /// The plug-ins the case file asks for by their sections ([`crate::features`]), in the
+    /// order of the registration list.
+    pub plugins: Vec<std::sync::Arc<dyn crate::features::plugin::Configured>>,
     pub seed: u64,
     pub model: ModelSpec,
     pub materials: Vec<Material>,

@@ -224,7 +224,7 @@ fn the_spectra_window_and_bins_are_checked() {
     }
     // Starting after the run's end: a note, no spectra.
     let s = scene(&base.replace("bins_per_decade = 5", "from = 1.0"));
-    assert!(s.spectra.is_none());
+    assert!(s.plugins.is_empty());
     assert!(
         s.notes.iter().any(|n| n.contains("[impact_spectra]")),
         "{:?}",

@@ -36,6 +36,9 @@ enum Command {
     /// List the contact parts a case file can select ([model] normal, normal_damping,
     /// tangential, history, rolling, adhesion) and the keys each reads, as Markdown.
     Models,
+    /// List the plug-in sections a case file can hold (observers and modifiers such as
+    /// [impact_spectra]) and the keys each reads, as Markdown.
+    Plugins,
     /// Run the verification suite (Chung & Ooi benchmarks, convergence, hard cases) and write
     /// its report with plots. Exits 1 if any check fails.
     Verify(VerifyArgs),
@@ -1355,6 +1358,10 @@ fn main() -> ExitCode {
         Command::Verify(args) => verify_command(args),
         Command::Models => {
             print!("{}", tumble::contact::catalog::markdown());
+            ExitCode::SUCCESS
+        }
+        Command::Plugins => {
+            print!("{}", tumble::features::markdown());
             ExitCode::SUCCESS
         }
         Command::Check { case } => match tumble::config::load(&case) {

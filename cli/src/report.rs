@@ -343,12 +343,8 @@ fn liner_lines(scene: &Scene) -> String {
             c.interval * c.acceleration
         );
     }
-    if let Some(sp) = &scene.spectra {
-        let _ = writeln!(
-            s,
-            "collision spectra: t in ({}, {}] s, {} bins per decade",
-            sp.from, sp.to, sp.bins_per_decade
-        );
+    for p in &scene.plugins {
+        let _ = writeln!(s, "{}", p.describe());
     }
     s
 }

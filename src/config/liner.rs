@@ -1,6 +1,5 @@
 //! `[liner_loads]`: which mesh walls get per-triangle loads, and over which windows
-//! ([`crate::liner`]); `[impact_spectra]`: the window of the collision-energy spectra
-//! ([`crate::spectra`]).
+//! ([`crate::liner`]).
 
 use super::KeySeg;
 use super::problems::Problems;
@@ -9,7 +8,6 @@ use crate::contact::part::ErrorKey;
 use crate::contact::select::PairUse;
 use crate::liner::LinerSpec;
 use crate::material::PairTable;
-use crate::spectra::SpectraSpec;
 use crate::wall::{Shape, Wall};
 use crate::wear::campaign::CampaignSpec;
 use crate::wear::{AnyWear, WearTable};
@@ -77,26 +75,6 @@ pub(super) fn build_liner(
         from,
         to,
         every: entry.every,
-    })
-}
-
-/// The collision-energy spectra the case asks for, if any.
-pub(super) fn build_spectra(pr: &mut Problems, case: &CaseFile) -> Option<SpectraSpec> {
-    let entry = case.impact_spectra.as_ref()?;
-    let window = (entry.from, entry.to);
-    let (from, to) = window_of(pr, "impact_spectra", window, case.simulation.duration)?;
-    let bins = entry.bins_per_decade.unwrap_or(5);
-    if !(1..=100).contains(&bins) {
-        pr.fix(
-            k!["impact_spectra", "bins_per_decade"],
-            format!("{bins} bins per decade"),
-            "give a whole number from 1 to 100 (5 is usual)",
-        );
-    }
-    Some(SpectraSpec {
-        from,
-        to,
-        bins_per_decade: bins.clamp(1, 100) as u32,
     })
 }
 

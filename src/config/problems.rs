@@ -1,8 +1,8 @@
 //! What every section's validation shares: the list of problems with their lines
 //! ([`Problems`]) and the materials by name ([`Materials`]), which the sections refer to.
 
+use super::errors::{CaseProblem, KeySeg, key_string, locate};
 use super::schema::CaseFile;
-use super::{CaseProblem, KeySeg, key_string, locate};
 use crate::Vec3;
 use crate::material::Material;
 use std::collections::HashMap;

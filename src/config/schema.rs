@@ -31,8 +31,6 @@ pub struct CaseFile {
     pub output: OutputSection,
     /// Per-triangle loads on mesh walls.
     pub liner_loads: Option<LinerLoadsEntry>,
-    /// Collision-energy spectra.
-    pub impact_spectra: Option<ImpactSpectraEntry>,
     /// A wear campaign: the run in intervals, the liner's profile worn after each.
     pub wear_campaign: Option<WearCampaignEntry>,
 }
@@ -49,18 +47,6 @@ pub struct WearCampaignEntry {
     pub acceleration: f64,
     /// When the first interval's wear starts counting, s (default 0).
     pub from: Option<f64>,
-}
-
-/// `[impact_spectra]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImpactSpectraEntry {
-    /// Start of the counting, s (default 0).
-    pub from: Option<f64>,
-    /// End of the counting, s (default: the run's end).
-    pub to: Option<f64>,
-    /// Logarithmic bins per decade of energy (default 5).
-    pub bins_per_decade: Option<i64>,
 }
 
 /// `[liner_loads]`.

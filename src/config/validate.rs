@@ -122,7 +122,6 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         );
     }
     let liner = super::liner::build_liner(&mut pr, case, &walls, &wall_index);
-    let spectra = super::liner::build_spectra(&mut pr, case);
     let wear = super::liner::build_wear(&mut pr, &wear, liner.as_ref(), &walls, &meeting.uses);
     let campaign =
         super::liner::build_campaign(&mut pr, case, wear.is_some(), liner.as_ref(), &walls);
@@ -132,7 +131,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     }
     Ok(Scene {
         liner,
-        spectra,
+        plugins: Vec::new(),
         wear,
         campaign,
         source: file.to_path_buf(),

@@ -130,10 +130,11 @@ fn interval_scene(scene: &Scene, spec: &CampaignSpec, k: u32, walls: &[Wall]) ->
         to,
         every: None,
     });
-    if let Some(sp) = &mut s.spectra {
-        sp.from = from;
-        sp.to = to;
-    }
+    s.plugins = scene
+        .plugins
+        .iter()
+        .map(|p| p.in_window(from, to).unwrap_or_else(|| p.clone()))
+        .collect();
     s
 }
 

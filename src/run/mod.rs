@@ -13,7 +13,6 @@ pub mod modifier;
 pub mod observer;
 pub mod outputs;
 pub mod plugins;
-pub mod spectra;
 
 pub use modifier::{Modifier, Points, Ranks};
 pub use observer::{Observer, StepInfo};
@@ -268,15 +267,7 @@ pub fn default_observers_sharing<'a>(
             scene.dt,
         )));
     }
-    if let Some(spec) = &scene.spectra {
-        let kinds = crate::spectra::classify(&scene.walls, &scene.shell_walls);
-        let spectra = crate::spectra::Spectra::new(kinds, spec.bins_per_decade, scene.dt);
-        list.push(Box::new(spectra::ImpactSpectra::new(
-            out,
-            spec.clone(),
-            spectra,
-        )));
-    }
+    list.extend(scene.plugins.iter().filter_map(|p| p.observer(out)));
     if scene.vtk_every > 0 {
         list.push(Box::new(outputs::Snapshots::new(
             out,
@@ -300,6 +291,7 @@ pub fn default_modifiers<'a>(scene: &Scene, out: &Path) -> Vec<Box<dyn Modifier 
     if !scene.flow.is_empty() {
         list.push(Box::new(flow::FlowModifier::new(scene.flow.clone(), out)));
     }
+    list.extend(scene.plugins.iter().filter_map(|p| p.modifier(out)));
     list
 }
 

@@ -1,0 +1,119 @@
+//! The features as plug-ins: observers and modifiers that a case file asks for by a section
+//! of their own. A kind is its file here plus its line in [`KINDS`]: it declares its section
+//! ([`SectionInfo`]: keys, units, conditions, docs), reads it from the validated scene into a
+//! [`Configured`] plug-in that the scene holds, and makes its observer or modifier for each
+//! run. The case-file parser, `tumble check` and the plug-in tables of `docs/case-file.md`
+//! follow from the declarations; the kernel, the run loop and the checkpoint code name no
+//! kind. See `docs/extending.md`.
+
+pub mod plugin;
+pub mod zones;
+
+pub use plugin::Configured;
+
+use crate::config::errors::{CaseError, KeySeg, locate};
+use crate::config::section::{Section, SectionInfo};
+use crate::scene::Scene;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A kind of plug-in: its section and how it reads it.
+pub struct Kind {
+    pub section: SectionInfo,
+    /// Reads one section (or one entry of a `[[section]]` array) against the scene; `None`
+    /// when something is wrong, with the problems in `section` (or when nothing is to be
+    /// done, with a note).
+    pub read: fn(&mut Section<'_>, &Scene) -> Option<Arc<dyn Configured>>,
+}
+
+/// Declares each kind's module (its file here, which defines `KIND`) and lists the kinds in
+/// [`KINDS`], in the order their plug-ins run.
+macro_rules! register_kinds {
+    ($($module:ident),* $(,)?) => {
+        $(pub mod $module;)*
+
+        /// The registered kinds, in the order their plug-ins run.
+        pub const KINDS: &[&Kind] = &[$(&$module::KIND),*];
+    };
+}
+
+// The registration list: one line per kind.
+register_kinds! {
+    spectra,
+}
+
+/// Whether `name` is a registered plug-in's section (the case-file schema leaves those to
+/// [`read_sections`]).
+pub fn is_section(name: &str) -> bool {
+    KINDS.iter().any(|k| k.section.name == name)
+}
+
+/// The sections of every kind, for the docs.
+pub fn sections() -> Vec<&'static SectionInfo> {
+    KINDS.iter().map(|k| &k.section).collect()
+}
+
+/// Reads the plug-in sections of the case text `text` into `scene.plugins`, after the rest of
+/// the scene is built: each section is checked against its kind's declaration and read by its
+/// kind. Every problem of every section is reported at once.
+pub fn read_sections(mut scene: Scene, text: &str, file: &Path) -> Result<Scene, CaseError> {
+    let doc: toml::Table = toml::from_str(text)
+        .map_err(|e| CaseError::single(file, format!("cannot read the case file: {e}")))?;
+    let mut problems = Vec::new();
+    for kind in KINDS {
+        let name = kind.section.name;
+        let Some(value) = doc.get(name) else { continue };
+        let entries: Vec<(Vec<KeySeg>, &toml::Table)> = match (kind.section.many, value) {
+            (false, toml::Value::Table(t)) => vec![(vec![KeySeg::Key(name.into())], t)],
+            (true, toml::Value::Array(a)) if a.iter().all(|v| v.is_table()) => a
+                .iter()
+                .enumerate()
+                .filter_map(|(i, v)| {
+                    let path = vec![KeySeg::Key(name.into()), KeySeg::Index(i)];
+                    v.as_table().map(|t| (path, t))
+                })
+                .collect(),
+            _ => {
+                let (want, form) = if kind.section.many {
+                    ("an array of tables", format!("[[{name}]]"))
+                } else {
+                    ("a table", format!("[{name}]"))
+                };
+                let mut one = CaseError::single(file, format!("`{name}` must be {want}"));
+                if let Some(p) = one.problems.first_mut() {
+                    p.key = name.into();
+                    p.line = locate(text, &[KeySeg::Key(name.into())]);
+                    p.fix = Some(format!("write the section as {form}"));
+                }
+                problems.extend(one.problems);
+                continue;
+            }
+        };
+        for (path, table) in entries {
+            let mut section = Section::new(&kind.section, path, table, text, scene.duration);
+            let plugin = if section.failed() {
+                None
+            } else {
+                (kind.read)(&mut section, &scene)
+            };
+            let (found, notes) = section.finish();
+            problems.extend(found);
+            scene.notes.extend(notes);
+            scene.plugins.extend(plugin);
+        }
+    }
+    if problems.is_empty() {
+        Ok(scene)
+    } else {
+        Err(CaseError {
+            file: file.to_path_buf(),
+            problems,
+        })
+    }
+}
+
+/// The plug-in sections and their keys as Markdown, for `docs/case-file.md` (a test keeps
+/// them equal).
+pub fn markdown() -> String {
+    crate::config::section::markdown(&sections())
+}

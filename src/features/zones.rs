@@ -1,0 +1,392 @@
+//! Named regions that observers count in (EDEM's selection bins): a box, a sector of a
+//! cylinder (a drum's toe or shoulder), or the cells of a grid, read from a plug-in section's
+//! `regions = [...]` key ([`read`]).
+
+use crate::Vec3;
+use crate::config::errors::KeySeg;
+use crate::config::section::Section;
+
+/// What each entry of a `regions` list is, for the docs.
+pub const WHAT: &str = "regions: `{ name, kind = \"box\", min, max }`; `{ name, kind = \
+    \"sector\", centre, axis, radius = [inner, outer], angle = [from, to], length }` (angles in \
+    degrees about `axis`, counter-clockwise, from `zero`, by default straight down); or `{ name, \
+    kind = \"grid\", min, max, cells = [nx, ny, nz] }` (a box region per cell, named \
+    `name[i][j][k]`)";
+
+/// A named region.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Zone {
+    pub name: String,
+    shape: Shape,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Shape {
+    Box {
+        min: Vec3,
+        max: Vec3,
+    },
+    Sector {
+        centre: Vec3,
+        /// Unit axis, and two unit vectors across it: `zero` (angle 0) and `axis x zero`.
+        axis: Vec3,
+        zero: Vec3,
+        across: Vec3,
+        radius: (f64, f64),
+        /// Start and extent of the angle, radians.
+        from: f64,
+        span: f64,
+        half_length: f64,
+    },
+}
+
+impl Zone {
+    /// Whether the point `x` lies in the region (a point on its boundary does).
+    pub fn contains(&self, x: Vec3) -> bool {
+        match &self.shape {
+            Shape::Box { min, max } => x.cmpge(*min).all() && x.cmple(*max).all(),
+            Shape::Sector {
+                centre,
+                axis,
+                zero,
+                across,
+                radius,
+                from,
+                span,
+                half_length,
+            } => {
+                let d = x - *centre;
+                let along = d.dot(*axis);
+                let (u, v) = (d.dot(*zero), d.dot(*across));
+                let r = u.hypot(v);
+                let turned = (v.atan2(u) - from).rem_euclid(std::f64::consts::TAU);
+                along.abs() <= *half_length
+                    && r >= radius.0
+                    && r <= radius.1
+                    && (turned <= *span || *span >= std::f64::consts::TAU)
+            }
+        }
+    }
+
+    /// Its volume, m^3.
+    pub fn volume(&self) -> f64 {
+        match &self.shape {
+            Shape::Box { min, max } => (*max - *min).element_product(),
+            Shape::Sector {
+                radius,
+                span,
+                half_length,
+                ..
+            } => 0.5 * span * (radius.1 * radius.1 - radius.0 * radius.0) * 2.0 * half_length,
+        }
+    }
+}
+
+/// One entry of the list, with where it is for messages.
+struct Entry<'s, 'a> {
+    section: &'s mut Section<'a>,
+    table: &'a toml::Table,
+    path: Vec<KeySeg>,
+}
+
+impl Entry<'_, '_> {
+    fn problem(&mut self, key: &str, message: String, fix: &str) {
+        let mut path = self.path.clone();
+        path.push(KeySeg::Key(key.into()));
+        self.section.problem(&path, message, fix);
+    }
+
+    fn number(&mut self, key: &str) -> Option<f64> {
+        match self.table.get(key) {
+            Some(toml::Value::Float(x)) if x.is_finite() => Some(*x),
+            Some(toml::Value::Integer(i)) => Some(*i as f64),
+            _ => {
+                self.problem(key, format!("`{key}` must be a number"), "give it in m");
+                None
+            }
+        }
+    }
+
+    /// `N` numbers.
+    fn numbers<const N: usize>(&mut self, key: &str, fix: &str) -> Option<[f64; N]> {
+        let list = self.table.get(key).and_then(|v| v.as_array());
+        let got: Option<Vec<f64>> = list.map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+                .filter(|x| x.is_finite())
+                .collect()
+        });
+        match got.and_then(|v| <[f64; N]>::try_from(v).ok()) {
+            Some(a) if list.is_some_and(|l| l.len() == N) => Some(a),
+            _ => {
+                self.problem(key, format!("`{key}` must be a list of {N} numbers"), fix);
+                None
+            }
+        }
+    }
+
+    fn vector(&mut self, key: &str) -> Option<Vec3> {
+        self.numbers::<3>(key, "give [x, y, z]")
+            .map(Vec3::from_array)
+    }
+
+    /// Every key of the entry is one of `known`.
+    fn only(&mut self, known: &[&str]) -> bool {
+        let table = self.table;
+        let mut ok = true;
+        for key in table.keys().filter(|k| !known.contains(&k.as_str())) {
+            let kind = table.get("kind").and_then(|v| v.as_str()).unwrap_or("");
+            self.problem(
+                key,
+                format!("a {kind} region has no key `{key}`"),
+                &format!("use the keys {known:?}"),
+            );
+            ok = false;
+        }
+        ok
+    }
+}
+
+/// The regions under `key` of `section` (a list of tables, as [`WHAT`] says); `gravity` gives
+/// a sector's default zero angle (straight down). `None`, with the problems in `section`,
+/// when any is wrong.
+pub fn read(section: &mut Section<'_>, key: &str, gravity: Vec3) -> Option<Vec<Zone>> {
+    let tables = section.tables(key)?;
+    let mut zones: Vec<Zone> = Vec::new();
+    let mut ok = true;
+    for (i, table) in tables.into_iter().enumerate() {
+        let mut entry = Entry {
+            section,
+            table,
+            path: vec![KeySeg::Key(key.into()), KeySeg::Index(i)],
+        };
+        match one(&mut entry, gravity) {
+            Some(z) => zones.extend(z),
+            None => ok = false,
+        }
+    }
+    for (i, z) in zones.iter().enumerate() {
+        if zones[..i].iter().any(|o| o.name == z.name) {
+            section.problem(
+                &[KeySeg::Key(key.into())],
+                format!("two regions are named \"{}\"", z.name),
+                "give each region its own name",
+            );
+            ok = false;
+        }
+    }
+    if zones.is_empty() && ok {
+        section.problem(
+            &[KeySeg::Key(key.into())],
+            "the list of regions is empty",
+            "add a region",
+        );
+        ok = false;
+    }
+    ok.then_some(zones)
+}
+
+/// The regions of one entry (one, or a grid's cells).
+fn one(e: &mut Entry<'_, '_>, gravity: Vec3) -> Option<Vec<Zone>> {
+    let name = match e.table.get("name").and_then(|v| v.as_str()) {
+        Some(n) if !n.is_empty() => n.to_string(),
+        _ => {
+            e.problem(
+                "name",
+                "a region needs a name".into(),
+                "add `name = \"toe\"`",
+            );
+            return None;
+        }
+    };
+    match e.table.get("kind").and_then(|v| v.as_str()) {
+        Some("box") => {
+            let ok = e.only(&["name", "kind", "min", "max"]);
+            let (min, max) = corners(e)?;
+            ok.then(|| {
+                vec![Zone {
+                    name,
+                    shape: Shape::Box { min, max },
+                }]
+            })
+        }
+        Some("grid") => grid(e, name),
+        Some("sector") => sector(e, name, gravity).map(|z| vec![z]),
+        other => {
+            let got = other.map_or("nothing".to_string(), |k| format!("\"{k}\""));
+            e.problem(
+                "kind",
+                format!("a region's kind must be \"box\", \"sector\" or \"grid\", got {got}"),
+                "give `kind = \"box\"` (or \"sector\", \"grid\")",
+            );
+            None
+        }
+    }
+}
+
+/// A box's `min` and `max`, `max` above `min` on every axis.
+fn corners(e: &mut Entry<'_, '_>) -> Option<(Vec3, Vec3)> {
+    let (min, max) = (e.vector("min"), e.vector("max"));
+    let (min, max) = (min?, max?);
+    if !min.cmplt(max).all() {
+        e.problem(
+            "max",
+            format!("max {max} must exceed min {min} on every axis"),
+            "swap or correct the corners",
+        );
+        return None;
+    }
+    Some((min, max))
+}
+
+/// A grid's cells, named `name[i][j][k]`.
+fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
+    let ok = e.only(&["name", "kind", "min", "max", "cells"]);
+    let corners = corners(e);
+    let cells = e.numbers::<3>("cells", "give [nx, ny, nz], whole numbers >= 1");
+    let (min, max) = corners?;
+    let cells = cells?;
+    if !cells
+        .iter()
+        .all(|&c| c >= 1.0 && c.fract() == 0.0 && c <= 1000.0)
+    {
+        e.problem(
+            "cells",
+            format!("cells must be whole numbers from 1 to 1000, got {cells:?}"),
+            "give [nx, ny, nz]",
+        );
+        return None;
+    }
+    let n = cells.map(|c| c as usize);
+    let size = (max - min) / Vec3::from_array(cells);
+    let mut zones = Vec::new();
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                let lo = min + size * Vec3::new(i as f64, j as f64, k as f64);
+                zones.push(Zone {
+                    name: format!("{name}[{i}][{j}][{k}]"),
+                    shape: Shape::Box {
+                        min: lo,
+                        max: lo + size,
+                    },
+                });
+            }
+        }
+    }
+    ok.then_some(zones)
+}
+
+/// A sector of a cylinder.
+fn sector(e: &mut Entry<'_, '_>, name: String, gravity: Vec3) -> Option<Zone> {
+    let known = [
+        "name", "kind", "centre", "axis", "radius", "angle", "length", "zero",
+    ];
+    let ok = e.only(&known);
+    let centre = e.vector("centre");
+    let axis = e.vector("axis").and_then(|a| {
+        let unit = a.normalize_or_zero();
+        if unit == Vec3::ZERO {
+            e.problem("axis", "the axis has no length".into(), "give a direction");
+        }
+        (unit != Vec3::ZERO).then_some(unit)
+    });
+    let radius = e.numbers::<2>("radius", "give [inner, outer] in m, 0 <= inner < outer");
+    let angle = e.numbers::<2>("angle", "give [from, to] in degrees, to after from");
+    let length = e.number("length");
+    let axis = axis?;
+    let down = match e.table.get("zero") {
+        Some(_) => e.vector("zero")?,
+        None => gravity,
+    };
+    let zero = (down - axis * down.dot(axis)).normalize_or_zero();
+    if zero == Vec3::ZERO {
+        e.problem(
+            "zero",
+            "no direction across the axis gives the zero angle (gravity is along the axis or \
+             zero)"
+                .into(),
+            "give `zero = [x, y, z]`, a direction across the axis",
+        );
+        return None;
+    }
+    let ([r0, r1], [a0, a1], length, centre) = (radius?, angle?, length?, centre?);
+    if !(0.0 <= r0 && r0 < r1) {
+        let message = format!("radius [{r0}, {r1}] must be [inner, outer], 0 <= inner < outer");
+        e.problem("radius", message, "give [inner, outer] in m");
+        return None;
+    }
+    if !(a0 < a1 && a1 - a0 <= 360.0) {
+        let message = format!("angle [{a0}, {a1}] must run forward, by at most 360 degrees");
+        e.problem("angle", message, "give [from, to] in degrees, from < to");
+        return None;
+    }
+    if length <= 0.0 {
+        let message = format!("length must be > 0, got {length}");
+        e.problem(
+            "length",
+            message,
+            "give the sector's length along the axis, m",
+        );
+        return None;
+    }
+    ok.then(|| Zone {
+        name,
+        shape: Shape::Sector {
+            centre,
+            axis,
+            zero,
+            across: axis.cross(zero),
+            radius: (r0, r1),
+            from: a0.to_radians(),
+            span: (a1 - a0).to_radians(),
+            half_length: 0.5 * length,
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sector(from: f64, to: f64) -> Zone {
+        Zone {
+            name: "s".into(),
+            shape: Shape::Sector {
+                centre: Vec3::ZERO,
+                axis: Vec3::Z,
+                zero: -Vec3::Y,
+                across: Vec3::Z.cross(-Vec3::Y),
+                radius: (0.5, 1.0),
+                from: f64::to_radians(from),
+                span: f64::to_radians(to - from),
+                half_length: 0.1,
+            },
+        }
+    }
+
+    #[test]
+    fn a_sector_holds_the_points_of_its_angles_radii_and_length() {
+        // Zero straight down (-y), counter-clockwise about +z: 90 degrees is +x.
+        let s = sector(45.0, 135.0);
+        assert!(s.contains(Vec3::new(0.75, 0.0, 0.0)));
+        assert!(!s.contains(Vec3::new(-0.75, 0.0, 0.0)));
+        assert!(!s.contains(Vec3::new(0.0, -0.75, 0.0)));
+        assert!(
+            !s.contains(Vec3::new(0.3, 0.0, 0.0)),
+            "inside the inner radius"
+        );
+        assert!(!s.contains(Vec3::new(0.75, 0.0, 0.2)), "past the length");
+        // Across angle 0: from 300 to 400 degrees holds 330 and 20.
+        let wrap = sector(300.0, 400.0);
+        let at = |deg: f64| {
+            let a = f64::to_radians(deg);
+            Vec3::new(0.75 * a.sin(), -0.75 * a.cos(), 0.0)
+        };
+        assert!(wrap.contains(at(330.0)) && wrap.contains(at(20.0)));
+        assert!(!wrap.contains(at(180.0)) && !wrap.contains(at(60.0)));
+        // Volume: a quarter of the annulus times the length.
+        let v = 0.25 * std::f64::consts::PI * (1.0 - 0.25) * 0.2;
+        assert!((s.volume() - v).abs() < 1e-15 * v);
+    }
+}
