@@ -40,6 +40,8 @@ macro_rules! register_kinds {
 // The registration list: one line per kind.
 register_kinds! {
     spectra,
+    region_stats,
+    residence,
 }
 
 /// Whether `name` is a registered plug-in's section (the case-file schema leaves those to

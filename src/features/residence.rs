@@ -1,0 +1,284 @@
+//! `[residence_time]`: the time each particle spends in each region of the case
+//! ([`super::zones`]) over a window, summed over its visits, and its histogram per region and
+//! material. `regions/residence.csv` holds the histograms, `regions/residence_particles.csv`
+//! each particle's times (a particle removed by an outlet keeps its row), and
+//! `regions/residence.png` plots the histograms.
+
+use super::zones::{self, Zone};
+use super::{Configured, Kind};
+use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::contact::part::{Fallback, Range};
+use crate::error::RunError;
+use crate::output::checkpoint::SavedState;
+use crate::run::observer::{Observer, StepInfo, in_window};
+use crate::scene::Scene;
+use crate::sim::Simulation;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The kind: `[residence_time]`.
+pub const KIND: Kind = Kind {
+    section: SectionInfo {
+        name: "residence_time",
+        many: false,
+        summary: "The time each particle spends in each region over a window, summed over its \
+                  visits (a step counts when the particle's centre is in the region at its end), \
+                  as a histogram per region and material: `regions/residence.csv`, \
+                  `regions/residence_particles.csv` and `regions/residence.png`.",
+        keys: &[
+            SectionKey {
+                name: "regions",
+                kind: KeyType::Tables {
+                    default: Fallback::Required,
+                    what: zones::WHAT,
+                },
+                unit: "m, degrees",
+                doc: "the regions (a particle is in one when its centre is)",
+            },
+            SectionKey {
+                name: "from",
+                kind: KeyType::Number {
+                    default: Fallback::Value(0.0),
+                    range: Range::NonNegative,
+                },
+                unit: "s",
+                doc: "start of the window",
+            },
+            SectionKey {
+                name: "to",
+                kind: KeyType::Number {
+                    default: Fallback::Derived("the run's end"),
+                    range: Range::Positive,
+                },
+                unit: "s",
+                doc: "end of the window",
+            },
+            SectionKey {
+                name: "bins",
+                kind: KeyType::Whole {
+                    default: Fallback::Value(20.0),
+                    min: 1,
+                    max: 10000,
+                },
+                unit: "-",
+                doc: "bins of the histograms, equal, from 0 to the window's length",
+            },
+        ],
+    },
+    read,
+};
+
+#[derive(Clone, Debug)]
+struct Asked {
+    zones: Vec<Zone>,
+    window: (f64, f64),
+    bins: usize,
+    dt: f64,
+    materials: Vec<String>,
+}
+
+fn read(section: &mut Section<'_>, scene: &Scene) -> Option<Arc<dyn Configured>> {
+    let zones = zones::read(section, "regions", scene.gravity);
+    let bins = section.whole("bins");
+    let window = section.window()?;
+    Some(Arc::new(Asked {
+        zones: zones?,
+        window,
+        bins: usize::try_from(bins?).ok()?,
+        dt: scene.dt,
+        materials: scene.materials.iter().map(|m| m.name.clone()).collect(),
+    }))
+}
+
+impl Configured for Asked {
+    fn kind(&self) -> &'static str {
+        KIND.section.name
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "residence time: {} region{}, t in ({}, {}] s, {} bins",
+            self.zones.len(),
+            if self.zones.len() == 1 { "" } else { "s" },
+            self.window.0,
+            self.window.1,
+            self.bins
+        )
+    }
+
+    fn observer(&self, out: &Path) -> Option<Box<dyn Observer + Send>> {
+        Some(Box::new(Residence {
+            asked: self.clone(),
+            dir: out.join("regions"),
+            particles: BTreeMap::new(),
+        }))
+    }
+}
+
+/// One particle's record: its material and its steps in each region.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Visits {
+    material: u16,
+    steps: Vec<u64>,
+}
+
+struct Residence {
+    asked: Asked,
+    dir: PathBuf,
+    /// By particle id.
+    particles: BTreeMap<u64, Visits>,
+}
+
+/// The layout of its saved state.
+const STATE: u32 = 1;
+
+impl Residence {
+    fn counts(&self, step: u64) -> bool {
+        in_window(step, self.asked.dt, self.asked.window)
+    }
+
+    fn add_step(&mut self, sim: &Simulation) {
+        let p = sim.particles();
+        let regions = self.asked.zones.len();
+        for k in 0..p.len() {
+            let x = p.position[k];
+            for (z, zone) in self.asked.zones.iter().enumerate() {
+                if zone.contains(x) {
+                    let visits = self.particles.entry(p.id[k]).or_insert_with(|| Visits {
+                        material: p.material[k],
+                        steps: vec![0; regions],
+                    });
+                    visits.steps[z] += 1;
+                }
+            }
+        }
+    }
+
+    /// Edge `b` of the histograms' bins, s.
+    fn edge(&self, b: usize) -> f64 {
+        let (from, to) = self.asked.window;
+        b as f64 * (to - from) / self.asked.bins as f64
+    }
+
+    /// `(region, material) -> particles per bin` of the particles that entered the region.
+    fn histograms(&self) -> BTreeMap<(usize, u16), Vec<u64>> {
+        let (from, to) = self.asked.window;
+        let bins = self.asked.bins;
+        let mut h: BTreeMap<(usize, u16), Vec<u64>> = BTreeMap::new();
+        for v in self.particles.values() {
+            for (z, &steps) in v.steps.iter().enumerate().filter(|(_, s)| **s > 0) {
+                let time = steps as f64 * self.asked.dt;
+                let bin = ((time * bins as f64 / (to - from)) as usize).min(bins - 1);
+                h.entry((z, v.material)).or_insert_with(|| vec![0; bins])[bin] += 1;
+            }
+        }
+        h
+    }
+
+    fn files(&self) -> [(&'static str, String); 2] {
+        let h = self.histograms();
+        let material = |m: u16| self.asked.materials[m as usize].as_str();
+        let mut hist = String::from("region,material,from,to,particles\n");
+        for ((z, m), counts) in &h {
+            let name = &self.asked.zones[*z].name;
+            for (b, n) in counts.iter().enumerate() {
+                let (lo, hi) = (self.edge(b), self.edge(b + 1));
+                hist.push_str(&format!("\"{name}\",{},{lo},{hi},{n}\n", material(*m)));
+            }
+        }
+        let mut each = String::from("id,material");
+        for z in &self.asked.zones {
+            each.push_str(&format!(",\"{}\"", z.name));
+        }
+        each.push('\n');
+        for (id, v) in &self.particles {
+            each.push_str(&format!("{id},{}", material(v.material)));
+            for &s in &v.steps {
+                each.push_str(&format!(",{}", s as f64 * self.asked.dt));
+            }
+            each.push('\n');
+        }
+        [("residence.csv", hist), ("residence_particles.csv", each)]
+    }
+
+    fn write(&self) -> Result<(), RunError> {
+        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
+        for (name, text) in self.files() {
+            let path = self.dir.join(name);
+            crate::output::write_atomic(&path, text.as_bytes())
+                .map_err(|e| RunError::io(&path, e))?;
+        }
+        if let Some(figure) = self.figure() {
+            crate::plot::render(&figure, &self.dir)
+                .map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
+        }
+        Ok(())
+    }
+
+    /// The histograms as the fraction of each region's particles of a material per bin.
+    fn figure(&self) -> Option<crate::plot::Figure> {
+        use crate::plot::{Figure, Series, Style};
+        let h = self.histograms();
+        let mut f = Figure::new(
+            "residence",
+            "Residence time by region and material",
+            "time in the region (s)",
+            "fraction of the particles that entered",
+        );
+        for ((z, m), counts) in h.iter().take(12) {
+            let total: u64 = counts.iter().sum();
+            // A staircase: each bin's fraction across its width.
+            let points = counts
+                .iter()
+                .enumerate()
+                .flat_map(|(b, &n)| {
+                    let f = n as f64 / total as f64;
+                    [(self.edge(b), f), (self.edge(b + 1), f)]
+                })
+                .collect();
+            let label = format!(
+                "{}, {}",
+                self.asked.zones[*z].name, self.asked.materials[*m as usize]
+            );
+            f = f.with(Series::new(label, points, Style::Line));
+        }
+        if h.len() > 12 {
+            f = f.note(format!("the first 12 of {}; all in residence.csv", h.len()));
+        }
+        (!h.is_empty()).then_some(f)
+    }
+}
+
+impl Observer for Residence {
+    fn name(&self) -> &'static str {
+        KIND.section.name
+    }
+
+    fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
+        if let Some(saved) = resumed.map(|s| s.get(self.name(), STATE)).transpose()? {
+            self.particles = saved.unwrap_or_default();
+        }
+        Ok(())
+    }
+
+    fn needs_state(&self, step: u64) -> bool {
+        self.counts(step)
+    }
+
+    fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if self.counts(info.step) {
+            self.add_step(sim);
+        }
+        Ok(())
+    }
+
+    fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
+        state.put(self.name(), STATE, &self.particles)?;
+        Ok(())
+    }
+
+    fn end(&mut self, _: &Simulation) -> Result<(), RunError> {
+        self.write()
+    }
+}
