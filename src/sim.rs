@@ -428,6 +428,19 @@ impl Simulation {
         self.kernel.pair_impacts(&mut f)
     }
 
+    /// Calls `f` with every particle-particle contact of the last force evaluation as its law
+    /// saw it (normal, overlap, contact-point velocity, force); false when there is none to
+    /// report (as for [`Simulation::contacts`], and in a split run's gathered state).
+    pub fn pair_contacts(
+        &self,
+        mut f: impl FnMut(&crate::contact::kernel::PairContactRecord),
+    ) -> bool {
+        if self.gathered.is_some() {
+            return false;
+        }
+        self.kernel.pair_contacts(&mut f)
+    }
+
     /// The tangential displacement of every live contact.
     pub fn stored_displacements(&self) -> Vec<StoredDisplacement> {
         self.kernel.stored_displacements(&self.neighbors)

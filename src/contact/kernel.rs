@@ -133,6 +133,22 @@ pub struct PairImpact {
     pub normal_speed: f64,
 }
 
+/// A particle-particle contact of the last force evaluation as its law saw it, for outputs
+/// and modifiers (the wear of grinding media).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PairContactRecord {
+    /// Storage indices of the pair's two particles.
+    pub particle: usize,
+    pub partner: usize,
+    /// Unit normal from `particle` to `partner`, and the overlap.
+    pub normal: Vec3,
+    pub overlap: f64,
+    /// Velocity of `particle`'s contact point relative to `partner`'s (SPEC section 2).
+    pub velocity: Vec3,
+    /// Force on `particle` (the partner gets the opposite).
+    pub force: Vec3,
+}
+
 /// A force kernel chosen once per scene.
 pub trait ForceKernel: Send + Sync {
     /// Sets every particle's force and torque to the sum of its contact loads in the current
@@ -165,6 +181,9 @@ pub trait ForceKernel: Send + Sync {
     /// Calls `f` with every particle-particle contact that began at the last force evaluation,
     /// in neighbour-list order; false (calling nothing) as for [`ForceKernel::wall_contacts`].
     fn pair_impacts(&self, f: &mut dyn FnMut(&PairImpact)) -> bool;
+    /// Calls `f` with every particle-particle contact of the last force evaluation, in
+    /// neighbour-list order; false (calling nothing) as for [`ForceKernel::wall_contacts`].
+    fn pair_contacts(&self, f: &mut dyn FnMut(&PairContactRecord)) -> bool;
     /// Drops every particle's triangle caches (the meshes' vertices moved); the next
     /// evaluation fills them again.
     fn forget_triangle_caches(&mut self);
@@ -490,6 +509,8 @@ pub struct Kernel<M: ContactLaw> {
     touching_before: Vec<u8>,
     /// The particle-particle contacts that began at the last evaluation, when it kept records.
     impacts: Vec<PairImpact>,
+    /// The particle-particle contacts of the last evaluation, when it kept records.
+    pair_records: Vec<PairContactRecord>,
     /// Per particle: 1 if its pass 2 was done in pass 1 at the last force evaluation.
     gathered: Vec<u8>,
     wall_chunks: Vec<WallChunk<M::State>>,
@@ -899,6 +920,7 @@ impl<M: ContactLaw> Kernel<M> {
             touching: Vec::new(),
             touching_before: Vec::new(),
             impacts: Vec::new(),
+            pair_records: Vec::new(),
             gathered: Vec::new(),
             wall_chunks: Vec::new(),
             exact_wall_loads: false,
@@ -990,6 +1012,51 @@ impl<M: ContactLaw> Kernel<M> {
                 normal: n,
                 normal_speed: (p.velocity[i] - p.velocity[j]).dot(n),
             });
+        }
+    }
+
+    /// Keeps every particle-particle contact of the evaluation just done as its law saw it:
+    /// out of the hot loop, on the steps whose plug-ins read contacts only, while the
+    /// positions and velocities are still the evaluation's.
+    #[cold]
+    #[inline(never)]
+    fn record_pairs(&mut self, neighbors: &NeighborList, p: &Particles) {
+        self.pair_records.clear();
+        if self.touching.len() != neighbors.len() {
+            return;
+        }
+        for i in 0..neighbors.rows() {
+            let (first, row) = neighbors.row(i);
+            for (k, &j) in row.iter().enumerate() {
+                let j = j as usize;
+                if self.touching[first + k] == 0 {
+                    continue;
+                }
+                let delta = p.position[j] - p.position[i];
+                let dist = delta.length();
+                let overlap = p.radius[i] + p.radius[j] - dist;
+                if overlap <= 0.0 {
+                    continue; // a flag kept for a history, not a contact
+                }
+                let n = delta / dist;
+                let (a_i, a_j) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
+                let pair = self
+                    .pairs
+                    .get(p.material[i] as usize, p.material[j] as usize);
+                let mut velocity = p.velocity[i] - p.velocity[j];
+                if M::TORQUES && pair.spins() {
+                    velocity +=
+                        (a_i * p.angular_velocity[i] + a_j * p.angular_velocity[j]).cross(n);
+                }
+                self.pair_records.push(PairContactRecord {
+                    particle: i,
+                    partner: j,
+                    normal: n,
+                    overlap,
+                    velocity,
+                    force: self.slots[first + k].force,
+                });
+            }
         }
     }
 
@@ -1295,6 +1362,7 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
         let pp = self.particle_particle(&mut input);
         if self.record {
             self.record_impacts(input.neighbors, input.particles);
+            self.record_pairs(input.neighbors, input.particles);
         }
         let middle = start.map(|s| (s.elapsed(), std::time::Instant::now()));
         let pw = self.particle_wall(&mut input);
@@ -1476,6 +1544,14 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
         for r in self.wall_chunks.iter().flat_map(|c| c.records.iter()) {
             f(r);
         }
+        true
+    }
+
+    fn pair_contacts(&self, f: &mut dyn FnMut(&PairContactRecord)) -> bool {
+        if !(self.evaluated && self.recorded) {
+            return false;
+        }
+        self.pair_records.iter().for_each(f);
         true
     }
 

@@ -61,6 +61,13 @@ pub trait Modifier {
         1
     }
 
+    /// Whether it reads the contacts of step `step` ([`Simulation::pair_contacts`],
+    /// [`Simulation::wall_contacts`]) at its end: the loop then has that step keep their
+    /// records.
+    fn needs_contacts(&self, _step: u64) -> bool {
+        false
+    }
+
     /// Before the first step of this invocation. `saved` holds the plug-ins' states of the
     /// checkpoint the run continues from, or starts from (a wear campaign's next interval):
     /// a modifier's state is the simulation's, so it goes on in both cases.

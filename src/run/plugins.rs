@@ -53,9 +53,10 @@ impl<'a> Plugins<'a> {
         Ok(())
     }
 
-    /// Whether an observer reads the contacts after step `step`.
+    /// Whether an observer or a modifier reads the contacts of step `step`.
     pub fn needs_contacts(&self, step: u64) -> bool {
         self.observers.iter().any(|o| o.needs_contacts(step))
+            || self.modifiers.iter().any(|m| m.needs_contacts(step))
     }
 
     /// Whether an observer reads the particles after step `step` (a split run gathers them).
