@@ -42,6 +42,7 @@ register_kinds! {
     spectra,
     region_stats,
     residence,
+    media_wear,
 }
 
 /// Whether `name` is a registered plug-in's section (the case-file schema leaves those to
