@@ -1,23 +1,22 @@
-//! The run loop of a run split across ranks (issue 26, docs/parallel.md): every rank steps
-//! its slab of the run ([`Decomposed`]); rank 0 gathers the whole run into a mirror, a
-//! simulation of the scene, at the steps its observers read, calls them, and writes the
-//! checkpoints. The other ranks have no observers. Every decision that changes what the ranks
-//! do next (contact records, a gather, a stop, an error) is agreed by a collective call, so
-//! they all make the same calls in the same order.
+//! A run split across ranks (issue 26, docs/parallel.md): every rank steps its slab of the run
+//! ([`Decomposed`]); rank 0 gathers the whole run into a mirror, a simulation of the scene, at
+//! the steps its plug-ins read, calls them, and writes the checkpoints. The other ranks have no
+//! plug-ins. The loop is the undivided run's (`run_loop` of `run/stepping.rs`) over this rank's
+//! `Split`; every decision that changes what the ranks do next (contact records, a gather, a
+//! stop, an error) is agreed by a collective call, so they all make the same calls in the same
+//! order.
 
-use super::observer::{Observer, StepInfo};
+use super::observer::Observer;
 use super::plugins::Plugins;
+use super::stepping::{Stepping, run_loop};
 use super::{RunOptions, RunSummary, copy_case, summary};
 use crate::error::RunError;
-use crate::observe;
 use crate::output::cadence::CheckpointClock;
 use crate::output::checkpoint::{CheckpointDir, SavedState};
 use crate::parallel::{Communicator, DecompError, Decomposed};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use std::path::Path;
-use std::sync::atomic::Ordering;
-use std::time::Instant;
 
 impl From<DecompError> for RunError {
     fn from(e: DecompError) -> Self {
@@ -25,10 +24,59 @@ impl From<DecompError> for RunError {
     }
 }
 
-/// Rank 0's side: the plug-ins and the mirror they read.
-struct Root<'o> {
-    plugins: Plugins<'o>,
-    mirror: Simulation,
+/// This rank's part of the split run and, on rank 0, the mirror its plug-ins read.
+struct Split<C: Communicator> {
+    d: Decomposed<C>,
+    mirror: Option<Simulation>,
+}
+
+impl<C: Communicator> Stepping for Split<C> {
+    fn agree<const N: usize>(&self, flags: [bool; N]) -> [bool; N] {
+        agree(self.d.communicator(), flags)
+    }
+
+    fn steps(&self) -> u64 {
+        self.d.simulation().steps()
+    }
+
+    fn set_contact_records(&mut self, on: bool) {
+        self.d.set_contact_records(on);
+    }
+
+    /// The modifiers that would act inside the step are refused before the run
+    /// ([`Plugins::check_ranks`]).
+    fn step(&mut self, _plugins: Option<&mut Plugins<'_>>) -> Result<(), RunError> {
+        Ok(self.d.step()?)
+    }
+
+    fn max_overlap_ratio(&self) -> f64 {
+        self.d.simulation().contact_stats().max_overlap_ratio
+    }
+
+    fn sync(&mut self, needed: bool, records: bool) -> Result<(), RunError> {
+        if needed {
+            mirror(&self.d, self.mirror.as_mut(), records)?;
+        } else if let Some(m) = self.mirror.as_mut() {
+            m.set_clock_from(self.d.simulation());
+        }
+        Ok(())
+    }
+
+    fn view(&mut self) -> Option<&mut Simulation> {
+        self.mirror.as_mut()
+    }
+
+    fn checkpoint_state(&mut self) -> Result<Option<crate::sim::SimulationState>, RunError> {
+        let Some(m) = self.mirror.as_mut() else {
+            self.d.checkpoint(None)?;
+            return Ok(None);
+        };
+        let Some(state) = self.d.checkpoint(Some(m))? else {
+            return Err(RunError::Ranks("rank 0 holds no checkpoint".into()));
+        };
+        m.check_health()?;
+        Ok(Some(state))
+    }
 }
 
 /// Runs `scene` split across the ranks of `comm` (the same call on every rank), writing into
@@ -53,77 +101,15 @@ pub fn run_decomposed<C: Communicator>(
     };
     plugins.check_ranks()?;
     let checkpoints = CheckpointDir::new(out);
-    let (mut d, mut root, resumed) = prepare(scene, out, options, comm, plugins, &checkpoints)?;
-    let steps = scene.steps();
-    let first_step = d.simulation().steps();
-    let roles = scene.roles();
-    let clock = Instant::now();
-    let mut stopped = None;
-    let mut failure: Option<RunError> = None;
-    let mut timer = CheckpointClock::new(scene.checkpoint);
-    for step in first_step + 1..=steps {
-        // Decided on rank 0 (the observers' needs, its clock's checkpoints) or on any rank (a
-        // signal), agreed by all.
-        let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-        let now = options.cadence_seconds(clock.elapsed().as_secs_f64());
-        let due = root.is_some() && timer.due(step, now, step - first_step, steps - step);
-        let records = root
-            .as_ref()
-            .is_some_and(|r| r.plugins.needs_contacts(step));
-        let state = root.as_ref().is_some_and(|r| r.plugins.needs_state(step));
-        let [records, state, stop, due, failed] = agree(
-            d.communicator(),
-            [records, state, stop, due, failure.is_some()],
-        );
-        if failed {
-            break;
-        }
-        d.set_contact_records(records);
-        d.step()?;
-        let output = step % scene.output_every == 0 || step == steps;
-        let checkpoint = due || (options.final_checkpoint && step == steps) || stop;
-        let overlap = d.simulation().contact_stats().max_overlap_ratio > scene.max_overlap_ratio;
-        let [overlap] = agree(d.communicator(), [overlap]);
-        if records || state || output || checkpoint || overlap || step == steps {
-            mirror(&d, root.as_mut(), records)?;
-        } else if let Some(r) = root.as_mut() {
-            r.mirror.set_clock_from(d.simulation());
-        }
-        if let Some(r) = root.as_mut() {
-            let info_sample = output.then(|| observe::sample(&r.mirror, &roles));
-            let info = StepInfo {
-                step,
-                steps,
-                first_step,
-                elapsed: clock.elapsed().as_secs_f64(),
-                sample: info_sample.as_ref(),
-            };
-            if let Err(e) = r.plugins.after_step(&mut r.mirror, &info) {
-                failure = Some(e);
-            }
-        }
-        if checkpoint && failure.is_none() {
-            let began = options.cadence_seconds(clock.elapsed().as_secs_f64());
-            match save(&d, root.as_mut(), &checkpoints, step) {
-                Ok(path) => stopped = path.filter(|_| stop),
-                Err(e) => failure = Some(e),
-            }
-            timer.wrote(
-                began,
-                options.cadence_seconds(clock.elapsed().as_secs_f64()),
-            );
-        }
-        if stop {
-            break; // on every rank at once: the flag was agreed
-        }
+    let (mut split, mut plugins, resumed) =
+        prepare(scene, out, options, comm, plugins, &checkpoints)?;
+    let outcome = run_loop(&mut split, scene, options, plugins.as_mut(), &checkpoints)?;
+    let [failed] = agree(split.d.communicator(), [outcome.failure.is_some()]);
+    mirror(&split.d, split.mirror.as_mut(), false)?;
+    if let (Some(p), Some(m)) = (plugins.as_mut(), split.mirror.as_ref()) {
+        p.end(m)?;
     }
-    let [failed] = agree(d.communicator(), [failure.is_some()]);
-    let wall_seconds = clock.elapsed().as_secs_f64();
-    mirror(&d, root.as_mut(), false)?;
-    if let Some(r) = root.as_mut() {
-        r.plugins.end(&r.mirror)?;
-    }
-    if let Some(e) = failure {
+    if let Some(e) = outcome.failure {
         return Err(e);
     }
     if failed {
@@ -131,36 +117,36 @@ pub fn run_decomposed<C: Communicator>(
             "rank 0 stopped the run (its message says why)".into(),
         ));
     }
-    let times = (first_step, wall_seconds);
+    let times = (outcome.first_step, outcome.wall_seconds);
     Ok(finished(
-        &d,
-        root.as_ref(),
+        &split,
+        plugins.as_ref(),
         times,
         resumed,
-        (stopped, &timer),
+        (outcome.stopped, &outcome.timer),
     ))
 }
 
 /// The summary of a split run that went from step `first_step` for `wall_seconds`.
 fn finished<C: Communicator>(
-    d: &Decomposed<C>,
-    root: Option<&Root<'_>>,
+    split: &Split<C>,
+    plugins: Option<&Plugins<'_>>,
     (first_step, wall_seconds): (u64, f64),
     resumed: Option<ResumedHere>,
     stopped: (Option<std::path::PathBuf>, &CheckpointClock),
 ) -> RunSummary {
-    let sim = d.simulation();
+    let sim = split.d.simulation();
     let local = sim.particles().len();
-    let particles = root.map_or(local, |r| r.mirror.particles().len());
-    let reports = root.map_or(Vec::new(), |r| r.plugins.reports());
+    let particles = split.mirror.as_ref().map_or(local, |m| m.particles().len());
+    let reports = plugins.map_or(Vec::new(), |p| p.reports());
     let resumed = resumed.map(|(path, skipped, _)| (path, skipped));
     let times = (first_step, wall_seconds);
     summary(sim, particles, times, resumed, stopped, reports)
 }
 
-/// What a split run starts with: every rank's part of the state it starts from, rank 0's
-/// plug-ins begun on the mirror, and on rank 0 where a resume continued from.
-type Prepared<'o, C> = (Decomposed<C>, Option<Root<'o>>, Option<ResumedHere>);
+/// What a split run starts with: every rank's part of the state it starts from with rank 0's
+/// mirror, rank 0's plug-ins begun on it, and on rank 0 where a resume continued from.
+type Prepared<'o, C> = (Split<C>, Option<Plugins<'o>>, Option<ResumedHere>);
 
 /// Reads the state to start from, prepares the output folder (rank 0), splits the simulation
 /// across the ranks and begins rank 0's plug-ins: a collective call.
@@ -195,22 +181,25 @@ fn prepare<'o, C: Communicator>(
         sim.restore_state(state)?;
     }
     let d = Decomposed::new(sim, comm)?;
-    let mut root = match root {
-        true => Some(Root {
-            plugins,
-            mirror: scene.simulation()?,
-        }),
-        false => None,
+    let mirror_sim = if root {
+        Some(scene.simulation()?)
+    } else {
+        None
     };
-    mirror(&d, root.as_mut(), false)?;
-    if let Some(r) = root.as_mut() {
+    let mut split = Split {
+        d,
+        mirror: mirror_sim,
+    };
+    mirror(&split.d, split.mirror.as_mut(), false)?;
+    let mut plugins = root.then_some(plugins);
+    if let (Some(p), Some(m)) = (plugins.as_mut(), split.mirror.as_ref()) {
         let saved = resumed.as_ref().map(|r| &r.2);
         if let Some(s) = saved {
-            s.check_known(r.plugins.names())?;
+            s.check_known(p.names())?;
         }
-        r.plugins.begin(&r.mirror, saved, saved)?;
+        p.begin(m, saved, saved)?;
     }
-    Ok((d, root, resumed))
+    Ok((split, plugins, resumed))
 }
 
 /// Each flag set on any rank, on every rank.
@@ -275,37 +264,12 @@ fn starting_state(
 /// Gathers the run into rank 0's mirror (a collective call).
 fn mirror<C: Communicator>(
     d: &Decomposed<C>,
-    root: Option<&mut Root<'_>>,
+    mirror: Option<&mut Simulation>,
     records: bool,
 ) -> Result<(), RunError> {
     let gathered = d.gather(records)?;
-    if let (Some(r), Some(g)) = (root, gathered) {
-        r.mirror
-            .mirror(g.particles, g.stats, d.simulation(), g.contacts);
+    if let (Some(m), Some(g)) = (mirror, gathered) {
+        m.mirror(g.particles, g.stats, d.simulation(), g.contacts);
     }
     Ok(())
-}
-
-/// Writes a checkpoint from rank 0 (a collective call): the whole run's state and the
-/// observers' parts. Returns its path on rank 0.
-fn save<C: Communicator>(
-    d: &Decomposed<C>,
-    root: Option<&mut Root<'_>>,
-    checkpoints: &CheckpointDir,
-    step: u64,
-) -> Result<Option<std::path::PathBuf>, RunError> {
-    // The collective gather first, so that a problem on rank 0 cannot leave the others
-    // waiting in it; it installs the whole run into the mirror.
-    let Some(r) = root else {
-        d.checkpoint(None)?;
-        return Ok(None);
-    };
-    let Some(simulation) = d.checkpoint(Some(&mut r.mirror))? else {
-        return Err(RunError::Ranks("rank 0 holds no checkpoint".into()));
-    };
-    r.mirror.check_health()?;
-    let checkpoint = r.plugins.checkpoint(simulation)?;
-    let path = checkpoints.save(step, &checkpoint)?;
-    r.plugins.checkpointed()?;
-    Ok(Some(path))
 }

@@ -13,19 +13,19 @@ pub mod modifier;
 pub mod observer;
 pub mod outputs;
 pub mod plugins;
+mod stepping;
 
 pub use modifier::{Modifier, Points, Ranks};
 pub use observer::{Observer, StepInfo};
 pub use plugins::Plugins;
 
 use crate::error::RunError;
-use crate::observe::{self, Sample};
+use crate::observe::Sample;
 use crate::output::cadence::CheckpointClock;
 use crate::output::checkpoint::{CheckpointDir, SavedState};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
 /// Where a run stands, reported after every sample.
 #[derive(Clone, Debug)]
@@ -365,55 +365,23 @@ pub fn run_plugged(
     copy_case(scene, out)?;
     let resumed = start.resumed.as_ref().and(start.saved.as_ref());
     plugins.begin(&sim, start.saved.as_ref(), resumed)?;
-    let steps = scene.steps();
-    let first_step = sim.steps();
-    let roles = scene.roles();
-    let clock = Instant::now();
-    let mut stopped = None;
-    let mut timer = CheckpointClock::new(scene.checkpoint);
-    let result = sim.with_threads(|sim| -> Result<(), RunError> {
-        for step in first_step + 1..=steps {
-            sim.set_contact_records(plugins.needs_contacts(step));
-            plugins.step(sim);
-            let output = step % scene.output_every == 0 || step == steps;
-            let sample = output.then(|| observe::sample(sim, &roles));
-            let elapsed = clock.elapsed().as_secs_f64();
-            let info = StepInfo {
-                step,
-                steps,
-                first_step,
-                elapsed,
-                sample: sample.as_ref(),
-            };
-            plugins.after_step(sim, &info)?;
-            let stop = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-            let now = options.cadence_seconds(elapsed);
-            let due = timer.due(step, now, step - first_step, steps - step);
-            let last = options.final_checkpoint && step == steps;
-            if due || last || (stop && step < steps) {
-                sim.check_health()?;
-                let path = checkpoints.save(step, &plugins.checkpoint(sim.save_state())?)?;
-                plugins.checkpointed()?;
-                timer.wrote(now, options.cadence_seconds(clock.elapsed().as_secs_f64()));
-                if stop {
-                    stopped = Some(path);
-                    break;
-                }
-            }
-        }
-        Ok(())
+    let outcome = sim.with_threads(|sim| {
+        let mut whole = stepping::Whole(sim);
+        stepping::run_loop(&mut whole, scene, options, Some(&mut plugins), &checkpoints)
     });
-    let wall_seconds = clock.elapsed().as_secs_f64();
     plugins.end(&sim)?;
-    result?;
+    let outcome = outcome?;
+    if let Some(e) = outcome.failure {
+        return Err(e);
+    }
     let particles = sim.particles().len();
-    let times = (first_step, wall_seconds);
+    let times = (outcome.first_step, outcome.wall_seconds);
     Ok(summary(
         &sim,
         particles,
         times,
         start.resumed,
-        (stopped, &timer),
+        (outcome.stopped, &outcome.timer),
         plugins.reports(),
     ))
 }
