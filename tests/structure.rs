@@ -33,27 +33,22 @@ const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
         "not split yet (issue 39, item 6)",
     ),
     (
-        "config/validate.rs",
-        "build_scene",
-        "not split yet: the case builder is to be split by section (issue 39, item 6)",
-    ),
-    (
         "config/regions.rs",
         "fill_region",
         "not split yet (issue 39, item 6)",
     ),
     (
-        "config/validate.rs",
+        "config/walls.rs",
         "mesh_shape",
         "not split yet: wall shapes are to become plug-ins (issue 39, item 1)",
     ),
     (
-        "config/validate.rs",
+        "config/model.rs",
         "pair_uses",
         "not split yet (issue 39, item 6)",
     ),
     (
-        "config/validate.rs",
+        "config/walls.rs",
         "wall_shape",
         "not split yet: wall shapes are to become plug-ins (issue 39, item 1)",
     ),

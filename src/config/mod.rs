@@ -17,19 +17,29 @@ fn child(base: &[KeySeg], name: &str) -> Vec<KeySeg> {
     k
 }
 
+mod domain;
 pub(crate) mod errors;
 mod flow;
 mod liner;
+mod model;
+mod outputs;
+mod particles;
 mod problems;
 mod regions;
 mod schema;
 pub mod section;
 mod sizes;
+mod steps;
 mod validate;
+mod walls;
 
 pub use errors::{CaseError, CaseProblem, KeySeg, key_string, locate, path_at, toml_type_message};
 pub use schema::*;
-pub use validate::{MAX_DT_FRACTION_OF_RAYLEIGH, MIN_STEPS_PER_CONTACT, build_scene};
+pub use steps::{
+    MAX_DT_FRACTION_OF_CRITICAL, MAX_DT_FRACTION_OF_RAYLEIGH, MAX_TRAVEL_PER_STEP,
+    MIN_STEPS_PER_CONTACT,
+};
+pub use validate::build_scene;
 
 use std::path::Path;
 
