@@ -33,26 +33,6 @@ const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
         "not split yet (issue 39, item 6)",
     ),
     (
-        "config/regions.rs",
-        "fill_region",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
-        "config/walls.rs",
-        "mesh_shape",
-        "not split yet: wall shapes are to become plug-ins (issue 39, item 1)",
-    ),
-    (
-        "config/model.rs",
-        "pair_uses",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
-        "config/walls.rs",
-        "wall_shape",
-        "not split yet: wall shapes are to become plug-ins (issue 39, item 1)",
-    ),
-    (
         "contact/kernel.rs",
         "particle_wall",
         "the wall pass, not split yet: the kernel is to be split into its passes (issue 39, item 4)",

@@ -84,41 +84,94 @@ pub(super) fn pair_uses(
     particles: &[ParticleInit],
     walls: &[Wall],
 ) -> Meeting {
-    let n_mat = materials.len();
-    let mut count_of = vec![0usize; n_mat];
-    let mut radius_sum = vec![0.0; n_mat];
-    let mut radius_min = vec![f64::INFINITY; n_mat];
-    for p in particles {
-        count_of[p.material as usize] += 1;
-        radius_sum[p.material as usize] += p.radius;
-        radius_min[p.material as usize] = radius_min[p.material as usize].min(p.radius);
-    }
+    let sizes = Sizes::of(particles, materials);
     let mut wall_materials: Vec<usize> = walls.iter().map(|w| w.material as usize).collect();
     wall_materials.sort_unstable();
     wall_materials.dedup();
-    let mut uses: PairTable<Option<PairUse>> = PairTable::new(n_mat, None);
-    let mut min_sizes: Vec<SmallestPair> = Vec::new();
-    let nominal = |a: usize| -> (f64, f64) {
-        let r = radius_sum[a] / count_of[a] as f64;
-        (r, sphere_mass(materials[a].density.unwrap_or(f64::NAN), r))
+    let mut met = Met {
+        uses: PairTable::new(materials.len(), None),
+        min_sizes: Vec::new(),
     };
-    let smallest = |a: usize| -> (f64, f64) {
-        let r = radius_min[a];
-        (r, sphere_mass(materials[a].density.unwrap_or(f64::NAN), r))
-    };
-    let missing = |pr: &mut Problems, a: usize, b: usize, what: &str| {
+    particle_pairs(pr, pairs, &sizes, &mut met);
+    wall_pairs(pr, pairs, &sizes, &wall_materials, &mut met);
+    Meeting {
+        uses: met.uses,
+        min_sizes: met.min_sizes,
+        count_of: sizes.count_of,
+        radius_min: sizes.radius_min,
+    }
+}
+
+/// Per particle material: its count, the sum of its radii and the smallest.
+struct Sizes<'a> {
+    materials: &'a [Material],
+    count_of: Vec<usize>,
+    radius_sum: Vec<f64>,
+    radius_min: Vec<f64>,
+}
+
+impl<'a> Sizes<'a> {
+    fn of(particles: &[ParticleInit], materials: &'a [Material]) -> Self {
+        let n_mat = materials.len();
+        let mut s = Sizes {
+            materials,
+            count_of: vec![0usize; n_mat],
+            radius_sum: vec![0.0; n_mat],
+            radius_min: vec![f64::INFINITY; n_mat],
+        };
+        for p in particles {
+            let m = p.material as usize;
+            s.count_of[m] += 1;
+            s.radius_sum[m] += p.radius;
+            s.radius_min[m] = s.radius_min[m].min(p.radius);
+        }
+        s
+    }
+
+    /// The mean radius of material `a`'s spheres and the mass of one of that radius.
+    fn nominal(&self, a: usize) -> (f64, f64) {
+        let r = self.radius_sum[a] / self.count_of[a] as f64;
+        (
+            r,
+            sphere_mass(self.materials[a].density.unwrap_or(f64::NAN), r),
+        )
+    }
+
+    /// The smallest radius of material `a`'s spheres and its mass.
+    fn smallest(&self, a: usize) -> (f64, f64) {
+        let r = self.radius_min[a];
+        (
+            r,
+            sphere_mass(self.materials[a].density.unwrap_or(f64::NAN), r),
+        )
+    }
+
+    /// A problem: materials `a` and `b` meet (`what`) and have no `[[pair]]`.
+    fn missing(&self, pr: &mut Problems, a: usize, b: usize, what: &str) {
+        let (a, b) = (&self.materials[a].name, &self.materials[b].name);
         pr.fix(
             k!["pair"],
-            format!(
-                "no [[pair]] for materials \"{}\" and \"{}\", which meet ({what})",
-                materials[a].name, materials[b].name
-            ),
-            format!(
-                "add [[pair]] materials = [\"{}\", \"{}\"] with friction and restitution",
-                materials[a].name, materials[b].name
-            ),
+            format!("no [[pair]] for materials \"{a}\" and \"{b}\", which meet ({what})"),
+            format!("add [[pair]] materials = [\"{a}\", \"{b}\"] with friction and restitution"),
         );
-    };
+    }
+}
+
+/// The pairs found to meet so far.
+struct Met {
+    uses: PairTable<Option<PairUse>>,
+    min_sizes: Vec<SmallestPair>,
+}
+
+/// The particle-particle pairs that meet.
+fn particle_pairs(
+    pr: &mut Problems,
+    pairs: &PairTable<Option<(usize, Values)>>,
+    sizes: &Sizes<'_>,
+    met: &mut Met,
+) {
+    let n_mat = sizes.materials.len();
+    let count_of = &sizes.count_of;
     for a in 0..n_mat {
         for b in a..n_mat {
             let meet = if a == b {
@@ -130,11 +183,11 @@ pub(super) fn pair_uses(
                 continue;
             }
             let Some((entry, keys)) = pairs.get(a, b).clone() else {
-                missing(pr, a, b, "particle-particle");
+                sizes.missing(pr, a, b, "particle-particle");
                 continue;
             };
-            let ((ra, ma), (rb, mb)) = (nominal(a), nominal(b));
-            uses.set(
+            let ((ra, ma), (rb, mb)) = (sizes.nominal(a), sizes.nominal(b));
+            met.uses.set(
                 a,
                 b,
                 Some(PairUse {
@@ -148,8 +201,8 @@ pub(super) fn pair_uses(
                     entry,
                 }),
             );
-            let ((ra, ma), (rb, mb)) = (smallest(a), smallest(b));
-            min_sizes.push(SmallestPair {
+            let ((ra, ma), (rb, mb)) = (sizes.smallest(a), sizes.smallest(b));
+            met.min_sizes.push(SmallestPair {
                 materials: (a, b),
                 r_eff: effective_radius(ra, rb),
                 m_eff: effective_mass(ma, mb),
@@ -157,19 +210,29 @@ pub(super) fn pair_uses(
             });
         }
     }
-    for a in (0..n_mat).filter(|&a| count_of[a] > 0) {
-        for &w in &wall_materials {
+}
+
+/// The particle-wall pairs that meet.
+fn wall_pairs(
+    pr: &mut Problems,
+    pairs: &PairTable<Option<(usize, Values)>>,
+    sizes: &Sizes<'_>,
+    wall_materials: &[usize],
+    met: &mut Met,
+) {
+    for a in (0..sizes.materials.len()).filter(|&a| sizes.count_of[a] > 0) {
+        for &w in wall_materials {
             // A pair already in use (an earlier wall, or particles of the wall's own material)
             // keeps its entry: one law per material pair.
-            if uses.get(a, w).is_some() {
+            if met.uses.get(a, w).is_some() {
                 continue;
             }
             let Some((entry, keys)) = pairs.get(a, w).clone() else {
-                missing(pr, a, w, "particle-wall");
+                sizes.missing(pr, a, w, "particle-wall");
                 continue;
             };
-            let (ra, ma) = nominal(a);
-            uses.set(
+            let (ra, ma) = sizes.nominal(a);
+            met.uses.set(
                 a,
                 w,
                 Some(PairUse {
@@ -180,20 +243,14 @@ pub(super) fn pair_uses(
                     entry,
                 }),
             );
-            let (ra, ma) = smallest(a);
-            min_sizes.push(SmallestPair {
+            let (ra, ma) = sizes.smallest(a);
+            met.min_sizes.push(SmallestPair {
                 materials: (a, w),
                 r_eff: ra,
                 m_eff: ma,
                 inertia: inertia_about_contact(ra, ma),
             });
         }
-    }
-    Meeting {
-        uses,
-        min_sizes,
-        count_of,
-        radius_min,
     }
 }
 

@@ -45,28 +45,7 @@ pub(super) fn fill_region(
                 half_length: r_max,
             })
         }
-        RegionKind::Rectangle => {
-            let min = Vec3::from_array(pr.required(key("min"), r.min, "min (corner)")?);
-            let max = Vec3::from_array(pr.required(key("max"), r.max, "max (corner)")?);
-            let flat = (0..3).filter(|&a| min[a] == max[a]).count();
-            let ordered = (0..3).all(|a| min[a] <= max[a]);
-            if flat != 1 || !ordered || !(min.is_finite() && max.is_finite()) {
-                pr.fix(
-                    key("max"),
-                    "a rectangle's min and max must agree on exactly one axis (its normal) and \
-                     exceed each other on the two others",
-                    "region = { kind = \"rectangle\", min = [0, -0.05, -0.05], max = [0, 0.05, 0.05] }",
-                );
-                return None;
-            }
-            let thick = Vec3::from_array(std::array::from_fn(|a| {
-                if min[a] == max[a] { r_max } else { 0.0 }
-            }));
-            Some(Region::Box {
-                min: min - thick,
-                max: max + thick,
-            })
-        }
+        RegionKind::Rectangle => rectangle(pr, &base, r, r_max),
         RegionKind::Box => {
             let min = pr.required(key("min"), r.min, "min (box corner)")?;
             let max = pr.required(key("max"), r.max, "max (box corner)")?;
@@ -99,37 +78,71 @@ pub(super) fn fill_region(
                 half_length: 0.5 * length,
             })
         }
-        RegionKind::InsideWall => {
-            let name = pr.required(
+        RegionKind::InsideWall => inside_wall(pr, &base, r, (walls, wall_index, case)),
+    }
+}
+
+/// An inlet rectangle, thickened by `r_max` across its plane.
+fn rectangle(pr: &mut Problems, base: &[KeySeg], r: &RegionEntry, r_max: f64) -> Option<Region> {
+    let key = |name: &str| super::child(base, name);
+    let min = Vec3::from_array(pr.required(key("min"), r.min, "min (corner)")?);
+    let max = Vec3::from_array(pr.required(key("max"), r.max, "max (corner)")?);
+    let flat = (0..3).filter(|&a| min[a] == max[a]).count();
+    let ordered = (0..3).all(|a| min[a] <= max[a]);
+    if flat != 1 || !ordered || !(min.is_finite() && max.is_finite()) {
+        pr.fix(
+            key("max"),
+            "a rectangle's min and max must agree on exactly one axis (its normal) and \
+                 exceed each other on the two others",
+            "region = { kind = \"rectangle\", min = [0, -0.05, -0.05], max = [0, 0.05, 0.05] }",
+        );
+        return None;
+    }
+    let thick = Vec3::from_array(std::array::from_fn(|a| {
+        if min[a] == max[a] { r_max } else { 0.0 }
+    }));
+    Some(Region::Box {
+        min: min - thick,
+        max: max + thick,
+    })
+}
+
+/// The interior of a cylinder wall.
+fn inside_wall(
+    pr: &mut Problems,
+    base: &[KeySeg],
+    r: &RegionEntry,
+    (walls, wall_index, case): (&[Wall], &HashMap<&str, usize>, &CaseFile),
+) -> Option<Region> {
+    let key = |name: &str| super::child(base, name);
+    let name = pr.required(
+        key("wall"),
+        r.wall.as_deref(),
+        "wall (name of a cylinder wall)",
+    )?;
+    let Some(&w) = wall_index.get(name) else {
+        let names: Vec<&str> = case.walls.iter().map(|w| w.name.as_str()).collect();
+        pr.fix(
+            key("wall"),
+            format!("no wall is named \"{name}\""),
+            format!("use one of {names:?}"),
+        );
+        return None;
+    };
+    match walls.get(w).map(|w| &w.shape) {
+        Some(Shape::Cylinder(c)) => Some(Region::Cylinder {
+            centre: c.centre,
+            axis: c.axis,
+            radius: c.radius,
+            half_length: c.half_length,
+        }),
+        _ => {
+            pr.fix(
                 key("wall"),
-                r.wall.as_deref(),
-                "wall (name of a cylinder wall)",
-            )?;
-            let Some(&w) = wall_index.get(name) else {
-                let names: Vec<&str> = case.walls.iter().map(|w| w.name.as_str()).collect();
-                pr.fix(
-                    key("wall"),
-                    format!("no wall is named \"{name}\""),
-                    format!("use one of {names:?}"),
-                );
-                return None;
-            };
-            match walls.get(w).map(|w| &w.shape) {
-                Some(Shape::Cylinder(c)) => Some(Region::Cylinder {
-                    centre: c.centre,
-                    axis: c.axis,
-                    radius: c.radius,
-                    half_length: c.half_length,
-                }),
-                _ => {
-                    pr.fix(
-                        key("wall"),
-                        format!("wall \"{name}\" is not a cylinder"),
-                        "inside_wall fills the interior of a cylinder wall",
-                    );
-                    None
-                }
-            }
+                format!("wall \"{name}\" is not a cylinder"),
+                "inside_wall fills the interior of a cylinder wall",
+            );
+            None
         }
     }
 }

@@ -107,13 +107,50 @@ pub(super) fn wall_keys(kind: WallKind) -> &'static [&'static str] {
     }
 }
 
-pub(super) fn wall_shape(
-    pr: &mut Problems,
+/// The keys of wall `i` of kind `w.kind`, for the messages of its shape's reader.
+struct WallKeys {
     i: usize,
-    w: &WallEntry,
-    case_file: &Path,
-    warnings: &mut Vec<String>,
-) -> Option<Shape> {
+    kind_name: &'static str,
+    allowed: &'static [&'static str],
+}
+
+impl WallKeys {
+    /// A required vector.
+    fn need(&self, pr: &mut Problems, v: Option<[f64; 3]>, key: &str) -> Option<[f64; 3]> {
+        let (kind_name, allowed) = (self.kind_name, self.allowed);
+        pr.required(
+            k!["wall", self.i, key],
+            v,
+            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
+        )
+    }
+
+    /// A required point, finite.
+    fn point(&self, pr: &mut Problems, v: Option<[f64; 3]>, key: &str) -> Option<Vec3> {
+        self.need(pr, v, key)
+            .and_then(|p| pr.finite_point(k!["wall", self.i, key], p))
+    }
+
+    /// A required direction, normalised.
+    fn direction(&self, pr: &mut Problems, v: Option<[f64; 3]>, key: &str) -> Option<Vec3> {
+        self.need(pr, v, key)
+            .and_then(|n| pr.direction(k!["wall", self.i, key], n))
+    }
+
+    /// A required length, positive.
+    fn length(&self, pr: &mut Problems, v: Option<f64>, key: &str) -> Option<f64> {
+        let (kind_name, allowed) = (self.kind_name, self.allowed);
+        let v = pr.required(
+            k!["wall", self.i, key],
+            v,
+            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
+        )?;
+        pr.positive(k!["wall", self.i, key], v, key).then_some(v)
+    }
+}
+
+/// Whether wall `i` gives only keys of its kind (each other one is a problem).
+fn only_its_keys(pr: &mut Problems, i: usize, w: &WallEntry, keys: &WallKeys) -> bool {
     let present: [(&str, bool); 13] = [
         ("point", w.point.is_some()),
         ("normal", w.normal.is_some()),
@@ -129,13 +166,7 @@ pub(super) fn wall_shape(
         ("coplanar_degrees", w.coplanar_degrees.is_some()),
         ("allow_unusual_scale", w.allow_unusual_scale),
     ];
-    let allowed = wall_keys(w.kind);
-    let kind_name = match w.kind {
-        WallKind::Plane => "plane",
-        WallKind::Cylinder => "cylinder",
-        WallKind::Disc => "disc",
-        WallKind::Mesh => "mesh",
-    };
+    let (kind_name, allowed) = (keys.kind_name, keys.allowed);
     let mut ok = true;
     for (key, is) in present {
         if is && !allowed.contains(&key) {
@@ -147,39 +178,43 @@ pub(super) fn wall_shape(
             ok = false;
         }
     }
-    let need = |pr: &mut Problems, v: Option<[f64; 3]>, key: &str| -> Option<[f64; 3]> {
-        pr.required(
-            k!["wall", i, key],
-            v,
-            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
-        )
+    ok
+}
+
+/// The shape of wall `i`, its keys checked against its kind.
+pub(super) fn wall_shape(
+    pr: &mut Problems,
+    i: usize,
+    w: &WallEntry,
+    case_file: &Path,
+    warnings: &mut Vec<String>,
+) -> Option<Shape> {
+    let kind_name = match w.kind {
+        WallKind::Plane => "plane",
+        WallKind::Cylinder => "cylinder",
+        WallKind::Disc => "disc",
+        WallKind::Mesh => "mesh",
     };
-    let need_len = |pr: &mut Problems, v: Option<f64>, key: &str| -> Option<f64> {
-        let v = pr.required(
-            k!["wall", i, key],
-            v,
-            &format!("{key} (a {kind_name} wall takes {allowed:?})"),
-        )?;
-        pr.positive(k!["wall", i, key], v, key).then_some(v)
+    let keys = WallKeys {
+        i,
+        kind_name,
+        allowed: wall_keys(w.kind),
     };
+    let ok = only_its_keys(pr, i, w, &keys);
     let shape = match w.kind {
         WallKind::Plane => {
-            let point =
-                need(pr, w.point, "point").and_then(|p| pr.finite_point(k!["wall", i, "point"], p));
-            let normal =
-                need(pr, w.normal, "normal").and_then(|n| pr.direction(k!["wall", i, "normal"], n));
+            let point = keys.point(pr, w.point, "point");
+            let normal = keys.direction(pr, w.normal, "normal");
             Some(Shape::Plane(Plane {
                 point: point?,
                 normal: normal?,
             }))
         }
         WallKind::Cylinder => {
-            let centre = need(pr, w.centre, "centre")
-                .and_then(|p| pr.finite_point(k!["wall", i, "centre"], p));
-            let axis =
-                need(pr, w.axis, "axis").and_then(|n| pr.direction(k!["wall", i, "axis"], n));
-            let radius = need_len(pr, w.radius, "radius");
-            let length = need_len(pr, w.length, "length");
+            let centre = keys.point(pr, w.centre, "centre");
+            let axis = keys.direction(pr, w.axis, "axis");
+            let radius = keys.length(pr, w.radius, "radius");
+            let length = keys.length(pr, w.length, "length");
             Some(Shape::Cylinder(CylinderShell {
                 centre: centre?,
                 axis: axis?,
@@ -187,34 +222,35 @@ pub(super) fn wall_shape(
                 half_length: 0.5 * length?,
             }))
         }
-        WallKind::Disc => {
-            let centre = need(pr, w.centre, "centre")
-                .and_then(|p| pr.finite_point(k!["wall", i, "centre"], p));
-            let normal =
-                need(pr, w.normal, "normal").and_then(|n| pr.direction(k!["wall", i, "normal"], n));
-            let radius = need_len(pr, w.radius, "radius");
-            let inner = w.inner_radius.unwrap_or(0.0);
-            if let Some(r) = radius
-                && !(inner >= 0.0 && inner < r)
-            {
-                pr.fix(
-                    k!["wall", i, "inner_radius"],
-                    format!("inner_radius must lie in [0, radius), got {inner}"),
-                    "leave it out for a full disc",
-                );
-            }
-            Some(Shape::Disc(Disc {
-                centre: centre?,
-                normal: normal?,
-                radius: radius?,
-                inner_radius: inner,
-            }))
-        }
+        WallKind::Disc => disc_shape(pr, w, &keys).map(Shape::Disc),
         WallKind::Mesh => {
             mesh_shape(pr, i, w, case_file, warnings).map(|m| Shape::Mesh(Box::new(m)))
         }
     };
     if ok { shape } else { None }
+}
+
+/// A disc wall, full or a ring.
+fn disc_shape(pr: &mut Problems, w: &WallEntry, keys: &WallKeys) -> Option<Disc> {
+    let centre = keys.point(pr, w.centre, "centre");
+    let normal = keys.direction(pr, w.normal, "normal");
+    let radius = keys.length(pr, w.radius, "radius");
+    let inner = w.inner_radius.unwrap_or(0.0);
+    if let Some(r) = radius
+        && !(inner >= 0.0 && inner < r)
+    {
+        pr.fix(
+            k!["wall", keys.i, "inner_radius"],
+            format!("inner_radius must lie in [0, radius), got {inner}"),
+            "leave it out for a full disc",
+        );
+    }
+    Some(Disc {
+        centre: centre?,
+        normal: normal?,
+        radius: radius?,
+        inner_radius: inner,
+    })
 }
 
 /// Loads, transforms and checks a mesh wall's STL.
@@ -289,8 +325,13 @@ pub(super) fn mesh_shape(
             return None;
         }
     };
+    mesh_warnings(&w.name, &path, &mesh, warnings);
+    Some(mesh)
+}
+
+/// What the user should fix in the mesh of wall `wall`, read from `path`, though it runs.
+fn mesh_warnings(wall: &str, path: &Path, mesh: &MeshShape, warnings: &mut Vec<String>) {
     let info = mesh.info();
-    let wall = &w.name;
     let file = path.display();
     if info.removed_degenerate > 0 {
         warnings.push(format!(
@@ -329,7 +370,6 @@ pub(super) fn mesh_shape(
             info.inconsistent_edges
         ));
     }
-    Some(mesh)
 }
 
 pub(super) fn wall_motion(pr: &mut Problems, i: usize, w: &WallEntry, shape: &Shape) -> Motion {
