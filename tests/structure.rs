@@ -23,16 +23,6 @@ const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
         "not split yet (issue 39, item 6)",
     ),
     (
-        "analysis/summary.rs",
-        "analyze_scene",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
-        "analysis/summary.rs",
-        "markdown",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
         "contact/kernel.rs",
         "particle_wall",
         "the wall pass, not split yet: the kernel is to be split into its passes (issue 39, item 4)",

@@ -227,39 +227,7 @@ fn analyze_scene(
 
     // Snapshots: surface, centroid, mixing.
     let margin = 2.0 * drum.mean_radius;
-    let mut mixing = Vec::new();
-    let mut results = Vec::new();
-    let diameter = 2.0 * drum.mean_radius;
-    let mut layer = LayerAccumulator::new(LayerOptions {
-        bin: diameter,
-        half_width: 2.0 * diameter,
-    });
-    for (ts, file) in snapshot::list(dir)? {
-        let snap = snapshot::read(&file, ts)?;
-        let whole = drum.section(&snap, f64::NEG_INFINITY);
-        if let Some(m) = lacey_index(&whole.h, &whole.v, &snap.tag, 4.0 * drum.mean_radius) {
-            mixing.push((ts, m));
-        }
-        if ts < from || ts > end {
-            continue;
-        }
-        let (mut weight, mut sum) = (0.0, Vec3::ZERO);
-        for (x, r) in snap.position.iter().zip(&snap.radius) {
-            weight += r.powi(3);
-            sum += r.powi(3) * *x;
-        }
-        let fit = fit_surface(&drum.section(&snap, margin), &options.surface);
-        if let Some(f) = &fit {
-            layer.add(&drum.flow(&snap, margin), f);
-        }
-        results.push(SnapshotResult {
-            t: ts,
-            fit,
-            fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
-            centroid: sum / weight,
-            co_rotation: drum.co_rotation(&snap),
-        });
-    }
+    let (mixing, results, layer) = snapshots(dir, &drum, options, (from, end))?;
     write_surface(dir, &results)?;
     let layer = (!results.is_empty()).then(|| layer.profile());
     if let Some(p) = &layer {
@@ -274,42 +242,9 @@ fn analyze_scene(
         -margin,
         central,
     );
-    let torque_check = series.column("torque").and_then(|torque| {
-        if results.is_empty() {
-            return None;
-        }
-        let measured = mean_std(&in_window.iter().map(|&k| torque[k]).collect::<Vec<_>>()).0;
-        let centroid = results.iter().map(|r| r.centroid).sum::<Vec3>() / results.len() as f64;
-        let predicted = drum.gravity_torque(centroid);
-        let (e_h, e_v) = drum.section_axes();
-        let d = centroid - drum.centre;
-        Some(TorqueCheck {
-            measured,
-            predicted,
-            relative_difference: (measured - predicted) / predicted.abs(),
-            centroid: [d.dot(e_h), d.dot(e_v)],
-        })
-    });
-    let fits: Vec<&SurfaceFit> = results.iter().filter_map(|r| r.fit.as_ref()).collect();
-    let mean_of = |f: &dyn Fn(&SurfaceFit) -> f64| {
-        fits.iter().map(|s| f(s)).sum::<f64>() / fits.len().max(1) as f64
-    };
-    let co_rotation =
-        results.iter().map(|r| r.co_rotation).sum::<f64>() / results.len().max(1) as f64;
-    let airborne = mean_of(&|s| s.airborne_fraction);
-    let curvature = mean_of(&|s| (s.upper_third_degrees - s.lower_third_degrees).abs());
-    let regime = Regime {
-        froude: drum.froude(),
-        by_froude: regimes_by_froude(drum.froude())
-            .into_iter()
-            .map(String::from)
-            .collect(),
-        by_shape: (!results.is_empty())
-            .then(|| regime_by_shape(co_rotation, airborne, curvature).to_string()),
-        co_rotation,
-        airborne_fraction: airborne,
-        curvature_degrees: curvature,
-    };
+    let torque = series.column("torque");
+    let torque_check = torque.and_then(|t| torque_check(&drum, t, &in_window, &results));
+    let regime = regime(&drum, &results);
     let residence_path = dir.join("residence.csv");
     let residence = if residence_path.exists() {
         super::rtd::analyse(&residence_path)?
@@ -594,6 +529,116 @@ pub fn markdown(s: &Summary) -> String {
         super::stats::BATCHES,
         2 * super::stats::BATCHES
     );
+    repose_lines(&mut m, s);
+    let _ = writeln!(
+        m,
+        "Regime: by Froude number {}; by the bed {} (co-rotation {:.3}, airborne {:.2}%, surface \
+         curvature {:.1} deg).\n",
+        s.regime.by_froude.join("/"),
+        s.regime.by_shape.as_deref().unwrap_or("-"),
+        s.regime.co_rotation,
+        100.0 * s.regime.airborne_fraction,
+        s.regime.curvature_degrees
+    );
+    flow_lines(&mut m, s);
+    m
+}
+
+/// Every snapshot's mixing index, and in the window `(from, end)` each one's surface fit,
+/// centroid and co-rotation, with the flowing layer's accumulated profile.
+fn snapshots(
+    dir: &Path,
+    drum: &Drum,
+    options: &AnalyzeOptions,
+    (from, end): (f64, f64),
+) -> Result<(Vec<(f64, f64)>, Vec<SnapshotResult>, LayerAccumulator), AnalysisError> {
+    let margin = 2.0 * drum.mean_radius;
+    let mut mixing = Vec::new();
+    let mut results = Vec::new();
+    let diameter = 2.0 * drum.mean_radius;
+    let mut layer = LayerAccumulator::new(LayerOptions {
+        bin: diameter,
+        half_width: 2.0 * diameter,
+    });
+    for (ts, file) in snapshot::list(dir)? {
+        let snap = snapshot::read(&file, ts)?;
+        let whole = drum.section(&snap, f64::NEG_INFINITY);
+        if let Some(m) = lacey_index(&whole.h, &whole.v, &snap.tag, 4.0 * drum.mean_radius) {
+            mixing.push((ts, m));
+        }
+        if ts < from || ts > end {
+            continue;
+        }
+        let (mut weight, mut sum) = (0.0, Vec3::ZERO);
+        for (x, r) in snap.position.iter().zip(&snap.radius) {
+            weight += r.powi(3);
+            sum += r.powi(3) * *x;
+        }
+        let fit = fit_surface(&drum.section(&snap, margin), &options.surface);
+        if let Some(f) = &fit {
+            layer.add(&drum.flow(&snap, margin), f);
+        }
+        results.push(SnapshotResult {
+            t: ts,
+            fit,
+            fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
+            centroid: sum / weight,
+            co_rotation: drum.co_rotation(&snap),
+        });
+    }
+    Ok((mixing, results, layer))
+}
+
+/// The drive torque measured over the window against the gravity torque of the charge's mean
+/// centroid.
+fn torque_check(
+    drum: &Drum,
+    torque: &[f64],
+    in_window: &[usize],
+    results: &[SnapshotResult],
+) -> Option<TorqueCheck> {
+    if results.is_empty() {
+        return None;
+    }
+    let measured = mean_std(&in_window.iter().map(|&k| torque[k]).collect::<Vec<_>>()).0;
+    let centroid = results.iter().map(|r| r.centroid).sum::<Vec3>() / results.len() as f64;
+    let predicted = drum.gravity_torque(centroid);
+    let (e_h, e_v) = drum.section_axes();
+    let d = centroid - drum.centre;
+    Some(TorqueCheck {
+        measured,
+        predicted,
+        relative_difference: (measured - predicted) / predicted.abs(),
+        centroid: [d.dot(e_h), d.dot(e_v)],
+    })
+}
+
+/// The flow regime by the Froude number and by the shape of the surface.
+fn regime(drum: &Drum, results: &[SnapshotResult]) -> Regime {
+    let fits: Vec<&SurfaceFit> = results.iter().filter_map(|r| r.fit.as_ref()).collect();
+    let mean_of = |f: &dyn Fn(&SurfaceFit) -> f64| {
+        fits.iter().map(|s| f(s)).sum::<f64>() / fits.len().max(1) as f64
+    };
+    let co_rotation =
+        results.iter().map(|r| r.co_rotation).sum::<f64>() / results.len().max(1) as f64;
+    let airborne = mean_of(&|s| s.airborne_fraction);
+    let curvature = mean_of(&|s| (s.upper_third_degrees - s.lower_third_degrees).abs());
+    Regime {
+        froude: drum.froude(),
+        by_froude: regimes_by_froude(drum.froude())
+            .into_iter()
+            .map(String::from)
+            .collect(),
+        by_shape: (!results.is_empty())
+            .then(|| regime_by_shape(co_rotation, airborne, curvature).to_string()),
+        co_rotation,
+        airborne_fraction: airborne,
+        curvature_degrees: curvature,
+    }
+}
+
+/// The angle of repose's lines of the summary, with the torque check.
+fn repose_lines(m: &mut String, s: &Summary) {
     match &s.repose {
         Some(r) => {
             let _ = writeln!(
@@ -637,16 +682,10 @@ pub fn markdown(s: &Summary) -> String {
             c.centroid[1]
         );
     }
-    let _ = writeln!(
-        m,
-        "Regime: by Froude number {}; by the bed {} (co-rotation {:.3}, airborne {:.2}%, surface \
-         curvature {:.1} deg).\n",
-        s.regime.by_froude.join("/"),
-        s.regime.by_shape.as_deref().unwrap_or("-"),
-        s.regime.co_rotation,
-        100.0 * s.regime.airborne_fraction,
-        s.regime.curvature_degrees
-    );
+}
+
+/// The flowing layer's, the residence times' and the mixing's lines of the summary.
+fn flow_lines(m: &mut String, s: &Summary) {
     if let Some(l) = &s.layer {
         let top = l.depth.iter().position(|&d| d >= 0.0);
         let _ = writeln!(
@@ -681,5 +720,4 @@ pub fn markdown(s: &Summary) -> String {
             first.1, first.0, last.1, last.0
         );
     }
-    m
 }
