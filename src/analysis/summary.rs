@@ -544,6 +544,9 @@ pub fn markdown(s: &Summary) -> String {
     m
 }
 
+/// `(time, Lacey index)` of every snapshot, the window's snapshots, the flowing layer.
+type SnapshotPass = (Vec<(f64, f64)>, Vec<SnapshotResult>, LayerAccumulator);
+
 /// Every snapshot's mixing index, and in the window `(from, end)` each one's surface fit,
 /// centroid and co-rotation, with the flowing layer's accumulated profile.
 fn snapshots(
@@ -551,7 +554,7 @@ fn snapshots(
     drum: &Drum,
     options: &AnalyzeOptions,
     (from, end): (f64, f64),
-) -> Result<(Vec<(f64, f64)>, Vec<SnapshotResult>, LayerAccumulator), AnalysisError> {
+) -> Result<SnapshotPass, AnalysisError> {
     let margin = 2.0 * drum.mean_radius;
     let mut mixing = Vec::new();
     let mut results = Vec::new();
