@@ -13,22 +13,23 @@ use std::path::{Path, PathBuf};
 /// Functions allowed over [`MAX_FUNCTION_LINES`], `(file, function, why)`.
 const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
     (
-        "analysis/plots.rs",
-        "boxplots",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
-        "analysis/plots.rs",
-        "section",
-        "not split yet (issue 39, item 6)",
-    ),
-    (
         "contact/kernel.rs",
         "particle_wall",
         "the wall pass, not split yet: the kernel is to be split into its passes (issue 39, item 4)",
     ),
-    ("neighbor.rs", "build", "not split yet (issue 39, item 6)"),
-    ("plot.rs", "render", "not split yet (issue 39, item 6)"),
+    (
+        "neighbor.rs",
+        "build",
+        "the cell list's build, in the step's hot path: not split until a timing shows the \
+         split costs nothing (issue 39, item 6)",
+    ),
+    (
+        "plot.rs",
+        "render",
+        "the four axis scales (linear or log per axis) are four coordinate types, which share \
+         the drawing through a macro in the body; a generic function over plotters' coordinate \
+         traits would replace it (issue 39, item 6)",
+    ),
 ];
 
 /// Import cycles allowed, each as its files in order, with why.

@@ -146,39 +146,13 @@ pub fn boxplots(
     boxes: &[BoxPlot],
 ) -> Result<(), AnalysisError> {
     crate::plot::register_font();
-    let grey = RGBColor(90, 90, 90);
-    let legend = [
-        (
-            "box: the middle half of the samples (quartiles)",
-            Swatch::Shade(0.3),
-        ),
-        ("line across: the median", Swatch::Line(Style::Line)),
-        (
-            "whiskers: the farthest samples within 1.5 box heights of the box",
-            Swatch::Line(Style::Line),
-        ),
-        ("rings: the samples beyond (outliers)", Swatch::Ring),
-    ]
-    .map(|(label, swatch)| Entry {
-        label: label.into(),
-        colour: grey,
-        swatch,
-    });
+    let legend = box_legend();
     let strip = legend_height(&legend, 900);
     let root = BitMapBackend::new(path, (900, 560 + strip)).into_drawing_area();
     let e = |x: &dyn std::fmt::Display| plot_error(path, x);
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (upper, lower) = root.split_vertically(560);
-    let (lo, hi) = boxes
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
-            let o = b.outliers.iter();
-            (
-                o.clone()
-                    .fold(a.0.min(b.stats.whisker_low), |m, &v| m.min(v)),
-                o.fold(a.1.max(b.stats.whisker_high), |m, &v| m.max(v)),
-            )
-        });
+    let (lo, hi) = value_range(boxes);
     let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
     let (y0, y1) = (lo - pad, hi + pad);
     let n = boxes.len() as f64;
@@ -244,6 +218,42 @@ pub fn boxplots(
     }
     draw_legend(&lower, &legend, 70).map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
+}
+
+/// How to read a box plot, for its legend.
+fn box_legend() -> [Entry; 4] {
+    let grey = RGBColor(90, 90, 90);
+    [
+        (
+            "box: the middle half of the samples (quartiles)",
+            Swatch::Shade(0.3),
+        ),
+        ("line across: the median", Swatch::Line(Style::Line)),
+        (
+            "whiskers: the farthest samples within 1.5 box heights of the box",
+            Swatch::Line(Style::Line),
+        ),
+        ("rings: the samples beyond (outliers)", Swatch::Ring),
+    ]
+    .map(|(label, swatch)| Entry {
+        label: label.into(),
+        colour: grey,
+        swatch,
+    })
+}
+
+/// The lowest and highest values a set of box plots draws (whiskers and outliers).
+fn value_range(boxes: &[BoxPlot]) -> (f64, f64) {
+    boxes
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+            let o = b.outliers.iter();
+            (
+                o.clone()
+                    .fold(a.0.min(b.stats.whisker_low), |m, &v| m.min(v)),
+                o.fold(a.1.max(b.stats.whisker_high), |m, &v| m.max(v)),
+            )
+        })
 }
 
 /// The colour of tag `tag` in the section: the paper's black and green beads, then the
@@ -333,6 +343,21 @@ pub fn section(
             )))
             .map_err(|x| e(&x))?;
     }
+    let legend = section_legend(&counts, fit.is_some());
+    let (_, legend_area) = right.split_vertically(60);
+    draw_legend(&legend_area, &legend, 10).map_err(|x| e(&x))?;
+    legend_area
+        .draw(&Text::new(
+            "all beads, seen along the axis",
+            (10, 12 + 22 * legend.len() as i32),
+            ("sans-serif", 13).into_font(),
+        ))
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))
+}
+
+/// The section's legend: the beads of each tag, the walls, the fitted surface if any.
+fn section_legend(counts: &std::collections::BTreeMap<u32, usize>, fit: bool) -> Vec<Entry> {
     let mut legend: Vec<Entry> = counts
         .iter()
         .map(|(&tag, &n)| Entry {
@@ -346,23 +371,14 @@ pub fn section(
         colour: BLACK,
         swatch: Swatch::Line(Style::Line),
     });
-    if fit.is_some() {
+    if fit {
         legend.push(Entry {
             label: "fitted free surface".into(),
             colour: RGBColor(214, 39, 40),
             swatch: Swatch::Line(Style::Line),
         });
     }
-    let (_, legend_area) = right.split_vertically(60);
-    draw_legend(&legend_area, &legend, 10).map_err(|x| e(&x))?;
-    legend_area
-        .draw(&Text::new(
-            "all beads, seen along the axis",
-            (10, 12 + 22 * legend.len() as i32),
-            ("sans-serif", 13).into_font(),
-        ))
-        .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))
+    legend
 }
 
 /// `dir/flowing-layer.png` (velocity parallel to the surface against height above it, along
