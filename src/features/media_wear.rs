@@ -255,7 +255,6 @@ impl MediaWear {
     }
 
     fn write(&self, sim: &Simulation) -> Result<(), RunError> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
         let p = sim.particles();
         let material: BTreeMap<u64, &str> = (0..p.len())
             .map(|k| (p.id[k], self.asked.materials[p.material[k] as usize].as_str()))
@@ -270,12 +269,7 @@ impl MediaWear {
         for (t, m) in &self.state.mass {
             mass.push_str(&format!("{t},{m}\n"));
         }
-        for (name, text) in [("balls.csv", balls), ("wear.csv", mass)] {
-            let path = self.dir.join(name);
-            crate::output::write_atomic(&path, text.as_bytes())
-                .map_err(|e| RunError::io(&path, e))?;
-        }
-        Ok(())
+        crate::output::write_files(&self.dir, [("balls.csv", balls), ("wear.csv", mass)])
     }
 }
 
@@ -303,8 +297,8 @@ impl Modifier for MediaWear {
     }
 
     fn begin(&mut self, sim: &Simulation, saved: Option<&SavedState>) -> Result<(), RunError> {
-        if let Some(state) = saved.map(|s| s.get(self.name(), STATE)).transpose()? {
-            self.state = state.unwrap_or_default();
+        if let Some(state) = SavedState::of(saved, self.name(), STATE)? {
+            self.state = state;
         }
         if self.state.mass.is_empty() {
             self.state.mass.push((sim.time(), self.media_mass(sim)));

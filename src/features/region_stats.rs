@@ -216,10 +216,7 @@ impl RegionStatistics {
     }
 
     fn write(&self) -> Result<(), RunError> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
-        let path = self.dir.join("statistics.csv");
-        crate::output::write_atomic(&path, self.csv().as_bytes())
-            .map_err(|e| RunError::io(&path, e))?;
+        crate::output::write_files(&self.dir, [("statistics.csv", self.csv())])?;
         for figure in self.figures() {
             crate::plot::render(&figure, &self.dir)
                 .map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
@@ -288,8 +285,8 @@ impl Observer for RegionStatistics {
     }
 
     fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
-        if let Some(rows) = resumed.map(|s| s.get(self.name(), STATE)).transpose()? {
-            self.rows = rows.unwrap_or_default();
+        if let Some(rows) = SavedState::of(resumed, self.name(), STATE)? {
+            self.rows = rows;
         }
         Ok(())
     }

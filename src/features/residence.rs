@@ -203,12 +203,7 @@ impl Residence {
     }
 
     fn write(&self) -> Result<(), RunError> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
-        for (name, text) in self.files() {
-            let path = self.dir.join(name);
-            crate::output::write_atomic(&path, text.as_bytes())
-                .map_err(|e| RunError::io(&path, e))?;
-        }
+        crate::output::write_files(&self.dir, self.files())?;
         if let Some(figure) = self.figure() {
             crate::plot::render(&figure, &self.dir)
                 .map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
@@ -256,8 +251,8 @@ impl Observer for Residence {
     }
 
     fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
-        if let Some(saved) = resumed.map(|s| s.get(self.name(), STATE)).transpose()? {
-            self.particles = saved.unwrap_or_default();
+        if let Some(saved) = SavedState::of(resumed, self.name(), STATE)? {
+            self.particles = saved;
         }
         Ok(())
     }

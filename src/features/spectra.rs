@@ -127,18 +127,12 @@ impl ImpactSpectra {
     }
 
     fn write(&self) -> Result<(), RunError> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| RunError::io(&self.dir, e))?;
         let (from, to) = (self.spec.from, self.spec.to);
         let files = [
             ("impacts.csv", self.spectra.csv(from, to)),
             ("summary.csv", self.spectra.summary()),
         ];
-        for (name, text) in files {
-            let path = self.dir.join(name);
-            crate::output::write_atomic(&path, text.as_bytes())
-                .map_err(|e| RunError::io(&path, e))?;
-        }
-        Ok(())
+        crate::output::write_files(&self.dir, files)
     }
 }
 
@@ -155,10 +149,8 @@ impl Observer for ImpactSpectra {
     }
 
     fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {
-        let saved: Option<crate::spectra::SpectraState> = match resumed {
-            Some(s) => s.get(self.name(), SPECTRA_STATE)?,
-            None => None,
-        };
+        let saved: Option<crate::spectra::SpectraState> =
+            SavedState::of(resumed, self.name(), SPECTRA_STATE)?;
         if let Some(state) = saved {
             self.spectra.restore(&state);
         }

@@ -50,6 +50,15 @@ pub struct SavedState {
 }
 
 impl SavedState {
+    /// [`SavedState::get`] of `saved`, if there is one (a resume), else `None` (a fresh run).
+    pub fn of<T: DeserializeOwned>(
+        saved: Option<&SavedState>,
+        name: &str,
+        version: u32,
+    ) -> Result<Option<T>, StateError> {
+        saved.map_or(Ok(None), |s| s.get(name, version))
+    }
+
     /// Keeps `value` as plug-in `name`'s state, in its layout `version` (bump it whenever the
     /// type's layout changes, so that an older state is refused by name instead of misread).
     pub fn put<T: Serialize>(

@@ -24,3 +24,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     std::fs::rename(&tmp, path)
 }
+
+/// Writes each `(name, text)` into `dir` (made if missing) with [`write_atomic`]; an error
+/// names the file.
+pub fn write_files<N: AsRef<Path>>(
+    dir: &Path,
+    files: impl IntoIterator<Item = (N, String)>,
+) -> Result<(), crate::error::RunError> {
+    use crate::error::RunError;
+    std::fs::create_dir_all(dir).map_err(|e| RunError::io(dir, e))?;
+    for (name, text) in files {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes()).map_err(|e| RunError::io(&path, e))?;
+    }
+    Ok(())
+}
