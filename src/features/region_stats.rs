@@ -1,7 +1,7 @@
 //! `[region_statistics]`: for each region of the case (a box, a cylinder sector, the cells of
 //! a grid: [`super::zones`]), the time series of the particle count, the mass by material,
 //! the mean velocity and the mean coordination, as EDEM Analyst's selection bins give them.
-//! `regions/statistics.csv` holds every sample; `regions/count.png`, `regions/speed.png` and
+//! `regions/statistics.csv` holds every sample (written at each checkpoint too); `regions/count.png`, `regions/speed.png` and
 //! `regions/coordination.png` plot them.
 
 use super::zones::{self, Zone};
@@ -306,9 +306,11 @@ impl Observer for RegionStatistics {
         Ok(())
     }
 
+    /// Its samples so far into the checkpoint, and into `statistics.csv` for a look at a
+    /// long run (the figures come at the end).
     fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         state.put(self.name(), STATE, &self.rows)?;
-        Ok(())
+        crate::output::write_files(&self.dir, [("statistics.csv", self.csv())])
     }
 
     fn end(&mut self, _: &Simulation) -> Result<(), RunError> {

@@ -268,9 +268,11 @@ impl Observer for Residence {
         Ok(())
     }
 
+    /// Its times so far into the checkpoint, and into its CSV files for a look at a long run
+    /// (the figure comes at the end).
     fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         state.put(self.name(), STATE, &self.particles)?;
-        Ok(())
+        crate::output::write_files(&self.dir, self.files())
     }
 
     fn end(&mut self, _: &Simulation) -> Result<(), RunError> {
