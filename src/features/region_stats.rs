@@ -1,8 +1,8 @@
 //! `[region_statistics]`: for each region of the case (a box, a cylinder sector, the cells of
 //! a grid: [`super::zones`]), the time series of the particle count, the mass by material,
 //! the mean velocity and the mean coordination, as EDEM Analyst's selection bins give them.
-//! `regions/statistics.csv` holds every sample (written at each checkpoint too); `regions/count.png`, `regions/speed.png` and
-//! `regions/coordination.png` plot them.
+//! `regions/statistics.csv` holds every sample (written at each checkpoint too);
+//! `regions/count.png`, `regions/speed.png` and `regions/coordination.png` plot them.
 
 use super::zones::{self, Zone};
 use super::{Configured, Kind};
