@@ -11,7 +11,7 @@ pub mod zones;
 
 pub use plugin::Configured;
 
-use crate::config::errors::{CaseError, KeySeg, locate};
+use crate::config::errors::{CaseError, CaseProblem, KeySeg, locate};
 use crate::config::section::{Section, SectionInfo};
 use crate::scene::Scene;
 use std::path::Path;
@@ -82,13 +82,13 @@ pub fn read_sections(mut scene: Scene, text: &str, file: &Path) -> Result<Scene,
                 } else {
                     ("a table", format!("[{name}]"))
                 };
-                let mut one = CaseError::single(file, format!("`{name}` must be {want}"));
-                if let Some(p) = one.problems.first_mut() {
-                    p.key = name.into();
-                    p.line = locate(text, &[KeySeg::Key(name.into())]);
-                    p.fix = Some(format!("write the section as {form}"));
-                }
-                problems.extend(one.problems);
+                let path = [KeySeg::Key(name.into())];
+                problems.push(CaseProblem {
+                    key: name.into(),
+                    line: locate(text, &path),
+                    message: format!("`{name}` must be {want}"),
+                    fix: Some(format!("write the section as {form}")),
+                });
                 continue;
             }
         };
