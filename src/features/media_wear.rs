@@ -131,10 +131,6 @@ fn read(section: &mut Section<'_>, scene: &Scene) -> Option<Arc<dyn Configured>>
 }
 
 impl Configured for Asked {
-    fn kind(&self) -> &'static str {
-        KIND.section.name
-    }
-
     fn describe(&self) -> String {
         let worn: Vec<&str> = (0..self.wears.len())
             .filter(|&m| self.wears[m])

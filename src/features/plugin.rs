@@ -8,9 +8,6 @@ use std::sync::Arc;
 
 /// A plug-in of a scene, read from its section of the case file.
 pub trait Configured: Send + Sync + std::fmt::Debug {
-    /// Its kind's section name (`impact_spectra`).
-    fn kind(&self) -> &'static str;
-
     /// What it will do, one line, for `tumble check`.
     fn describe(&self) -> String;
 

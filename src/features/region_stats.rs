@@ -96,10 +96,6 @@ fn read(section: &mut Section<'_>, scene: &Scene) -> Option<Arc<dyn Configured>>
 }
 
 impl Configured for Asked {
-    fn kind(&self) -> &'static str {
-        KIND.section.name
-    }
-
     fn describe(&self) -> String {
         format!(
             "region statistics: {} region{} every {} steps, t in ({}, {}] s",

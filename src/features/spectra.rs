@@ -79,10 +79,6 @@ fn read(section: &mut Section<'_>, scene: &Scene) -> Option<Arc<dyn Configured>>
 }
 
 impl Configured for Asked {
-    fn kind(&self) -> &'static str {
-        KIND.section.name
-    }
-
     fn describe(&self) -> String {
         format!(
             "collision spectra: t in ({}, {}] s, {} bins per decade",
