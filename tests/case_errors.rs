@@ -217,18 +217,18 @@ fn material_and_pair_values_are_checked() {
 fn wall_geometry_is_checked() {
     rejected(
         &edit("radius = 0.06\nlength", "length"),
-        &["`wall[0].radius`", "missing key: radius"],
+        &["`wall[0]`", "missing key `radius` in the cylinder wall"],
     );
     rejected(
         &edit("axis = [0, 0, 1]\nradius", "axis = [0, 0, 0]\nradius"),
-        &["`wall[0].axis`", "non-zero"],
+        &["`wall[0].axis`", "non-zero length"],
     );
     rejected(
         &edit(
             "normal = [0, 0, 1]\nradius = 0.06",
             "normal = [0, 0, 1]\naxis = [0, 0, 1]\nradius = 0.06",
         ),
-        &["`axis` is not a key of a disc wall"],
+        &["`wall[1].axis`", "unknown key `axis` in the disc wall"],
     );
     rejected(
         &edit(

@@ -122,3 +122,54 @@ fn the_plugin_says_what_it_will_do_and_an_unknown_table_is_still_refused() {
     assert!(e.mentions("impact_spectrum"), "{e}");
     assert!(e.mentions("or a plug-in's: `impact_spectra`"), "{e}");
 }
+
+#[test]
+fn docs_case_file_lists_every_wall_shape_from_its_declaration() {
+    let docs =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/case-file.md")).unwrap();
+    let begin = "<!-- tumble walls: begin -->\n";
+    let end = "<!-- tumble walls: end -->";
+    let (Some(a), Some(b)) = (docs.find(begin), docs.find(end)) else {
+        panic!("docs/case-file.md lacks the `tumble walls` section markers");
+    };
+    assert!(
+        docs[a + begin.len()..b] == tumble::wall::markdown(),
+        "docs/case-file.md is out of date: paste the output of `tumble walls` between its markers"
+    );
+}
+
+/// A wall shape's keys are checked against its kind's declaration (issue 39, item 1): an
+/// unknown kind names the registered ones; a value of the wrong type and a key of another kind
+/// are refused with their key and line.
+#[test]
+fn a_wall_is_checked_against_its_shapes_declaration() {
+    let text = case("").replace("kind = \"plane\"", "kind = \"cone\"");
+    let e = rejection(&text);
+    let p = &e.problems[0];
+    assert_eq!(p.key, "wall[0].kind", "{e}");
+    assert_eq!(p.line, Some(line_of(&text, "kind = \"cone\"")), "{e}");
+    assert!(p.message.contains("unknown wall kind \"cone\""), "{e}");
+    let fix = p.fix.as_deref().unwrap_or("");
+    for kind in ["plane", "cylinder", "disc", "mesh"] {
+        assert!(fix.contains(kind), "{e}");
+    }
+    for (edit, key, says) in [
+        ("normal = [0, 1]", "normal", "three numbers"),
+        ("normal = \"up\"", "normal", "got \"up\""),
+        ("normal = [0, 0, 0]", "normal", "non-zero length"),
+        (
+            "normal = [0, 1, 0]\nradius = 1",
+            "radius",
+            "unknown key `radius` in the plane wall",
+        ),
+    ] {
+        let text = case("").replace("normal = [0, 1, 0]", edit);
+        let e = rejection(&text);
+        let p = &e.problems[0];
+        assert_eq!(p.key, format!("wall[0].{key}"), "{edit}: {e}");
+        let line = edit.lines().find(|l| l.starts_with(key)).unwrap_or(edit);
+        assert_eq!(p.line, Some(line_of(&text, line)), "{edit}: {e}");
+        assert!(p.message.contains(says), "{edit}: {e}");
+        assert_eq!(e.problems.len(), 1, "{edit}: {e}");
+    }
+}

@@ -39,6 +39,9 @@ enum Command {
     /// List the plug-in sections a case file can hold (observers and modifiers such as
     /// [impact_spectra]) and the keys each reads, as Markdown.
     Plugins,
+    /// List the wall shapes a [[wall]] can have (`kind = "plane"`, ...) and the keys each
+    /// reads, as Markdown.
+    Walls,
     /// Run the verification suite (Chung & Ooi benchmarks, convergence, hard cases) and write
     /// its report with plots. Exits 1 if any check fails.
     Verify(VerifyArgs),
@@ -1358,6 +1361,10 @@ fn main() -> ExitCode {
         Command::Verify(args) => verify_command(args),
         Command::Models => {
             print!("{}", tumble::contact::catalog::markdown());
+            ExitCode::SUCCESS
+        }
+        Command::Walls => {
+            print!("{}", tumble::wall::markdown());
             ExitCode::SUCCESS
         }
         Command::Plugins => {

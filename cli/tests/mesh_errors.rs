@@ -189,7 +189,7 @@ fn unit_mix_ups_and_misplaced_meshes_are_errors() {
     // Mesh keys on the wrong kind, and a bad scale.
     rejected_with(
         &case(&p, "scale = -1"),
-        &["scale must be a positive number"],
+        &["scale must be a number > 0, got -1"],
     );
     let plane = case(&p, "").replace(
         "kind = \"mesh\"",

@@ -40,7 +40,9 @@ pub fn section_outline(walls: &[Wall], drum: &Drum, t: f64) -> Vec<Vec<(f64, f64
                     out.push(vec![project(a), project(b)]);
                 }
             }
-            Shape::Disc(_) | Shape::Plane(_) => {}
+            // Discs and planes, which the plane cuts in lines or not at all, and shapes this
+            // figure does not know.
+            _ => {}
         }
     }
     out

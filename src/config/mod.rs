@@ -34,6 +34,7 @@ mod validate;
 mod walls;
 
 pub use errors::{CaseError, CaseProblem, KeySeg, key_string, locate, path_at, toml_type_message};
+pub(crate) use particles::read_fix;
 pub use schema::*;
 pub use steps::{
     MAX_DT_FRACTION_OF_CRITICAL, MAX_DT_FRACTION_OF_RAYLEIGH, MAX_TRAVEL_PER_STEP,

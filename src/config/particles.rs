@@ -424,7 +424,7 @@ pub(super) fn tag_rule(pr: &mut Problems, g: usize, split: &SplitEntry, tag: u32
 
 /// The fix for a file named in the case that cannot be read: a path to check when nothing is
 /// there, else permissions.
-pub(super) fn read_fix(e: &std::io::Error) -> &'static str {
+pub(crate) fn read_fix(e: &std::io::Error) -> &'static str {
     if e.kind() == std::io::ErrorKind::NotFound {
         "no file there: the path is relative to the case file's folder; check the name or give \
          an absolute path"

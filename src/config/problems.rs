@@ -37,6 +37,11 @@ impl<'a> Problems<'a> {
         }
     }
 
+    /// The case text.
+    pub(super) fn text(&self) -> &'a str {
+        self.text
+    }
+
     pub(super) fn add(
         &mut self,
         path: Vec<KeySeg>,

@@ -376,60 +376,18 @@ pub struct SplitEntry {
     pub balanced: bool,
 }
 
-/// `[[wall]]`.
+/// `[[wall]]`: the keys every wall takes, and its shape's (checked by its kind,
+/// [`crate::wall::SHAPES`]).
 #[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct WallEntry {
     pub name: String,
-    pub kind: WallKind,
+    /// The shape's kind (`"plane"`, `"cylinder"`, ...).
+    pub kind: String,
     pub material: String,
-    /// Plane: a point on it.
-    pub point: Option<[f64; 3]>,
-    /// Plane and disc: unit normal towards the particles.
-    pub normal: Option<[f64; 3]>,
-    /// Cylinder and disc: centre.
-    pub centre: Option<[f64; 3]>,
-    /// Cylinder: axis direction.
-    pub axis: Option<[f64; 3]>,
-    /// Cylinder and disc: radius in m.
-    pub radius: Option<f64>,
-    /// Cylinder: length in m.
-    pub length: Option<f64>,
-    /// Disc: inner radius of an annulus (default 0).
-    pub inner_radius: Option<f64>,
-    /// Mesh: STL file, relative to the case file.
-    pub file: Option<String>,
-    /// Mesh: factor from the file's units to metres (0.001 for millimetres).
-    pub scale: Option<f64>,
-    /// Mesh: rotation applied after scaling.
-    pub rotate: Option<RotateEntry>,
-    /// Mesh: translation applied after rotating, m.
-    pub translate: Option<[f64; 3]>,
-    /// Mesh: contacts of one sphere whose normals differ by less than this are one contact
-    /// (default 10 degrees).
-    pub coplanar_degrees: Option<f64>,
-    /// Mesh: accept a mesh whose size is implausible against the particles' (a unit mix-up
-    /// otherwise).
-    #[serde(default)]
-    pub allow_unusual_scale: bool,
     pub rotation: Option<RotationEntry>,
-}
-
-/// `rotate = { axis = [...], degrees = ... }`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RotateEntry {
-    pub axis: [f64; 3],
-    pub degrees: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum WallKind {
-    Plane,
-    Cylinder,
-    Disc,
-    Mesh,
+    /// The other keys, which the shape's kind reads.
+    #[serde(flatten)]
+    pub shape: toml::Table,
 }
 
 /// `rotation = { rpm = ..., start = ..., ramp = ..., axis = [...], axis_point = [...] }`.

@@ -58,30 +58,44 @@ pub enum KeyType {
         default: Fallback,
         what: &'static str,
     },
+    /// Three finite numbers (a point or a direction), `[x, y, z]`.
+    Vector { default: Fallback },
+    /// `true` or `false`.
+    Flag { default: bool },
+    /// One table read by the plug-in; `what` says what it holds, for the docs.
+    Table {
+        default: Fallback,
+        what: &'static str,
+    },
 }
 
 impl SectionKey {
+    /// What the key is when left out (a flag: its value, as 1 or 0).
+    fn fallback(&self) -> Fallback {
+        match self.kind {
+            KeyType::Number { default, .. }
+            | KeyType::Whole { default, .. }
+            | KeyType::Name { default }
+            | KeyType::Names { default }
+            | KeyType::Tables { default, .. }
+            | KeyType::Vector { default }
+            | KeyType::Table { default, .. } => default,
+            KeyType::Flag { default } => Fallback::Value(f64::from(u8::from(default))),
+        }
+    }
+
     /// The default, in words for the docs.
     fn default_text(&self) -> String {
-        let (KeyType::Number { default, .. }
-        | KeyType::Whole { default, .. }
-        | KeyType::Name { default }
-        | KeyType::Names { default }
-        | KeyType::Tables { default, .. }) = self.kind;
-        match default {
-            Fallback::Required => "required".into(),
-            Fallback::Value(v) => format!("{v}"),
-            Fallback::Derived(how) => how.into(),
+        match (self.kind, self.fallback()) {
+            (KeyType::Flag { default }, _) => format!("`{default}`"),
+            (_, Fallback::Required) => "required".into(),
+            (_, Fallback::Value(v)) => format!("{v}"),
+            (_, Fallback::Derived(how)) => how.into(),
         }
     }
 
     fn required(&self) -> bool {
-        let (KeyType::Number { default, .. }
-        | KeyType::Whole { default, .. }
-        | KeyType::Name { default }
-        | KeyType::Names { default }
-        | KeyType::Tables { default, .. }) = self.kind;
-        default == Fallback::Required
+        self.fallback() == Fallback::Required
     }
 
     /// The type and condition in words.
@@ -92,6 +106,9 @@ impl SectionKey {
             KeyType::Name { .. } => "a name in quotes".into(),
             KeyType::Names { .. } => "a list of names in quotes".into(),
             KeyType::Tables { what, .. } => format!("a list of {what}"),
+            KeyType::Vector { .. } => "three numbers `[x, y, z]`".into(),
+            KeyType::Flag { .. } => "`true` or `false`".into(),
+            KeyType::Table { what, .. } => format!("a table {what}"),
         }
     }
 }
@@ -106,6 +123,8 @@ pub struct Section<'a> {
     duration: f64,
     problems: Vec<CaseProblem>,
     notes: Vec<String>,
+    /// Its name in messages, when not its table's ([`Section::titled`]).
+    title: Option<String>,
 }
 
 impl<'a> Section<'a> {
@@ -118,6 +137,29 @@ impl<'a> Section<'a> {
         text: &'a str,
         duration: f64,
     ) -> Self {
+        Self::build(info, base, table, text, duration, None)
+    }
+
+    /// [`Section::new`] for keys that are part of a table named `title` in messages (a wall's
+    /// shape keys: `the disc wall "lid"`), with no window.
+    pub fn part_of(
+        info: &'static SectionInfo,
+        base: Vec<KeySeg>,
+        table: &'a toml::Table,
+        text: &'a str,
+        title: String,
+    ) -> Self {
+        Self::build(info, base, table, text, f64::NAN, Some(title))
+    }
+
+    fn build(
+        info: &'static SectionInfo,
+        base: Vec<KeySeg>,
+        table: &'a toml::Table,
+        text: &'a str,
+        duration: f64,
+        title: Option<String>,
+    ) -> Self {
         let mut s = Self {
             info,
             base,
@@ -126,6 +168,7 @@ impl<'a> Section<'a> {
             duration,
             problems: Vec::new(),
             notes: Vec::new(),
+            title,
         };
         s.check_keys();
         s
@@ -166,6 +209,9 @@ impl<'a> Section<'a> {
 
     /// The section's name in messages: `[impact_spectra]`, `[[region_statistics]] 2`.
     pub fn title(&self) -> String {
+        if let Some(t) = &self.title {
+            return t.clone();
+        }
         match self.base.last() {
             Some(KeySeg::Index(i)) => format!("[[{}]] {}", self.info.name, i + 1),
             _ => format!("[{}]", self.info.name),
@@ -217,6 +263,47 @@ impl<'a> Section<'a> {
             Some(KeyType::Number { default, .. } | KeyType::Whole { default, .. }) => default,
             _ => Fallback::Derived(""),
         }
+    }
+
+    /// The three numbers under `key`, if given and good.
+    pub fn vector(&self, key: &str) -> Option<crate::Vec3> {
+        let v = three(self.table.get(key)?)?;
+        Some(crate::Vec3::from_array(v)).filter(|_| self.good(key))
+    }
+
+    /// The direction under `key`, made a unit vector; a zero one is a problem.
+    pub fn direction(&mut self, key: &str) -> Option<crate::Vec3> {
+        let v = self.vector(key)?;
+        if v.length() > 0.0 {
+            return Some(v.normalize());
+        }
+        self.problem(
+            &[KeySeg::Key(key.into())],
+            format!("{key} must have non-zero length"),
+            format!("give {key} a direction, such as [0, 0, 1]"),
+        );
+        None
+    }
+
+    /// The flag under `key` (given, or its default).
+    pub fn flag(&self, key: &str) -> bool {
+        match self.table.get(key).and_then(|v| v.as_bool()) {
+            Some(b) => b,
+            None => match self.declared(key).map(|k| k.kind) {
+                Some(KeyType::Flag { default }) => default,
+                _ => false,
+            },
+        }
+    }
+
+    /// The table under `key`, if given.
+    pub fn table(&self, key: &str) -> Option<&'a toml::Table> {
+        self.table.get(key).and_then(|v| v.as_table())
+    }
+
+    /// Whether the section gives `key`.
+    pub fn has(&self, key: &str) -> bool {
+        self.table.contains_key(key)
     }
 
     /// The number under `key` (given, or its default); `None` when absent without a default
@@ -322,8 +409,25 @@ fn mismatch(key: &SectionKey, value: &toml::Value) -> Option<String> {
         KeyType::Tables { .. } => value
             .as_array()
             .is_some_and(|a| a.iter().all(|v| v.is_table())),
+        KeyType::Vector { .. } => three(value).is_some(),
+        KeyType::Flag { .. } => value.is_bool(),
+        KeyType::Table { .. } => value.is_table(),
     };
     (!ok).then(|| format!("{} must be {}, got {}", key.name, key.condition(), got()))
+}
+
+/// The three finite numbers of `value`, if it is such a list.
+fn three(value: &toml::Value) -> Option<[f64; 3]> {
+    let a = value.as_array().filter(|a| a.len() == 3)?;
+    let mut v = [0.0; 3];
+    for (x, item) in v.iter_mut().zip(a) {
+        *x = match item {
+            toml::Value::Float(f) => *f,
+            toml::Value::Integer(i) => *i as f64,
+            _ => return None,
+        };
+    }
+    v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
 /// `text` safe inside a Markdown table cell.
@@ -340,23 +444,26 @@ pub fn markdown(infos: &[&SectionInfo]) -> String {
         } else {
             format!("[{}]", info.name)
         };
+        let _ = writeln!(s, "### `{title}`\n\n{}\n", info.summary);
+        s.push_str(&key_table(info.keys));
+        s.push('\n');
+    }
+    s
+}
+
+/// Keys as a Markdown table: name, default, unit, meaning (with the type and condition).
+pub fn key_table(keys: &[SectionKey]) -> String {
+    let mut s = String::from("| key | default | unit | meaning |\n|---|---|---|---|\n");
+    for k in keys {
         let _ = writeln!(
             s,
-            "### `{title}`\n\n{}\n\n| key | default | unit | meaning |\n|---|---|---|---|",
-            info.summary
+            "| `{}` | {} | {} | {} ({}) |",
+            k.name,
+            cell(&k.default_text()),
+            k.unit,
+            cell(k.doc),
+            cell(&k.condition())
         );
-        for k in info.keys {
-            let _ = writeln!(
-                s,
-                "| `{}` | {} | {} | {} ({}) |",
-                k.name,
-                cell(&k.default_text()),
-                k.unit,
-                cell(k.doc),
-                cell(&k.condition())
-            );
-        }
-        s.push('\n');
     }
     s
 }

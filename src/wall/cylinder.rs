@@ -1,7 +1,11 @@
 //! Inner cylinder shell of finite length: the mantle of a drum.
 
-use super::ShapeHit;
+use super::mesh::Candidate;
+use super::shape::{off_axis, round_extent};
+use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
+use crate::config::section::{KeyType, SectionInfo, SectionKey};
+use crate::contact::part::{Fallback, Range};
 
 /// The inside of a cylinder of `radius` about the line through `centre` along unit `axis`,
 /// extending `half_length` either side of `centre`. Spheres whose centres lie beyond the ends
@@ -60,3 +64,87 @@ impl CylinderShell {
         super::parallel(self.axis, axis) && super::on_line(self.centre, pivot, axis, self.radius)
     }
 }
+
+impl Geometry for CylinderShell {
+    #[inline(always)]
+    fn query(&self, centre: Vec3, radius: f64, _: &mut Vec<Candidate>, out: &mut Vec<ShapeHit>) {
+        CylinderShell::query(self, centre, radius, out)
+    }
+    fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+        Some(CylinderShell::gap(self, x, radius))
+    }
+    fn natural_axis(&self) -> (Vec3, Vec3) {
+        (self.centre, self.axis)
+    }
+    fn turns_about_natural_axis(&self) -> bool {
+        true
+    }
+    fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
+        CylinderShell::invariant_under(self, pivot, axis)
+    }
+    fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        let e = round_extent(self.axis, self.radius, self.half_length);
+        Some((self.centre - e, self.centre + e))
+    }
+    fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
+        self.radius + off_axis(self.centre, pivot, axis)
+    }
+}
+
+/// `kind = "cylinder"`.
+pub const KIND: ShapeKind = ShapeKind {
+    keys: SectionInfo {
+        name: "cylinder",
+        many: true,
+        summary: "The inner shell of a drum (the particles are inside), `length` centred on \
+                  `centre`; open at its ends (close them with discs).",
+        keys: &[
+            SectionKey {
+                name: "centre",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "m",
+                doc: "the centre of the shell",
+            },
+            SectionKey {
+                name: "axis",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "-",
+                doc: "the direction of its axis, of any non-zero length",
+            },
+            SectionKey {
+                name: "radius",
+                kind: KeyType::Number {
+                    default: Fallback::Required,
+                    range: Range::Positive,
+                },
+                unit: "m",
+                doc: "the inner radius",
+            },
+            SectionKey {
+                name: "length",
+                kind: KeyType::Number {
+                    default: Fallback::Required,
+                    range: Range::Positive,
+                },
+                unit: "m",
+                doc: "the length along the axis",
+            },
+        ],
+    },
+    read: |s, _| {
+        let centre = s.vector("centre");
+        let axis = s.direction("axis");
+        let radius = s.number("radius");
+        let length = s.number("length");
+        Some(Shape::Cylinder(CylinderShell {
+            centre: centre?,
+            axis: axis?,
+            radius: radius?,
+            half_length: 0.5 * length?,
+        }))
+    },
+};

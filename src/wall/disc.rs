@@ -1,7 +1,12 @@
 //! Flat disc or annulus: the end cap of a drum.
 
-use super::ShapeHit;
+use super::mesh::Candidate;
+use super::shape::{off_axis, round_extent};
+use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
+use crate::config::errors::KeySeg;
+use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::contact::part::{Fallback, Range};
 
 /// A disc (or an annulus when `inner_radius > 0`) centred at `centre` in the plane of unit
 /// `normal`, which points into the particles' side.
@@ -66,4 +71,97 @@ impl Disc {
     pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
         super::parallel(self.normal, axis) && super::on_line(self.centre, pivot, axis, self.radius)
     }
+}
+
+impl Geometry for Disc {
+    #[inline(always)]
+    fn query(&self, centre: Vec3, radius: f64, _: &mut Vec<Candidate>, out: &mut Vec<ShapeHit>) {
+        Disc::query(self, centre, radius, out)
+    }
+    fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+        Some(Disc::gap(self, x, radius))
+    }
+    fn natural_axis(&self) -> (Vec3, Vec3) {
+        (self.centre, self.normal)
+    }
+    fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
+        Disc::invariant_under(self, pivot, axis)
+    }
+    fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        let e = round_extent(self.normal, self.radius, 0.0);
+        Some((self.centre - e, self.centre + e))
+    }
+    fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
+        self.radius + off_axis(self.centre, pivot, axis)
+    }
+}
+
+/// `kind = "disc"`.
+pub const KIND: ShapeKind = ShapeKind {
+    keys: SectionInfo {
+        name: "disc",
+        many: true,
+        summary: "A flat end cap, or an annulus when `inner_radius > 0`.",
+        keys: &[
+            SectionKey {
+                name: "centre",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "m",
+                doc: "the centre of the disc",
+            },
+            SectionKey {
+                name: "normal",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "-",
+                doc: "the normal towards the particles, of any non-zero length",
+            },
+            SectionKey {
+                name: "radius",
+                kind: KeyType::Number {
+                    default: Fallback::Required,
+                    range: Range::Positive,
+                },
+                unit: "m",
+                doc: "the outer radius",
+            },
+            SectionKey {
+                name: "inner_radius",
+                kind: KeyType::Number {
+                    default: Fallback::Value(0.0),
+                    range: Range::NonNegative,
+                },
+                unit: "m",
+                doc: "the radius of the hole of an annulus, below `radius`",
+            },
+        ],
+    },
+    read,
+};
+
+/// A disc wall, full or a ring.
+fn read(s: &mut Section<'_>, _: &mut super::ShapeInput<'_>) -> Option<Shape> {
+    let centre = s.vector("centre");
+    let normal = s.direction("normal");
+    let radius = s.number("radius");
+    let inner = s.number("inner_radius");
+    if let (Some(r), Some(inner)) = (radius, inner)
+        && inner >= r
+    {
+        s.problem(
+            &[KeySeg::Key("inner_radius".into())],
+            format!("inner_radius must lie in [0, radius), got {inner}"),
+            "leave it out for a full disc",
+        );
+        return None;
+    }
+    Some(Shape::Disc(Disc {
+        centre: centre?,
+        normal: normal?,
+        radius: radius?,
+        inner_radius: inner?,
+    }))
 }

@@ -2,12 +2,15 @@
 //! hierarchy and the closest-point queries, plus the edge and vertex adjacency that the
 //! contact-reduction rules need, so that one physical contact yields one force.
 
-use super::ShapeHit;
+use super::{Geometry, ShapeHit};
 use crate::Vec3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use std::collections::HashMap;
+
+mod read;
+pub use read::KIND;
 
 /// Why a triangle soup cannot become a mesh wall.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -758,6 +761,40 @@ impl MeshShape {
     /// Centre of the bounding box.
     pub fn centre(&self) -> Vec3 {
         0.5 * (self.info.bbox_min + self.info.bbox_max)
+    }
+}
+
+impl Geometry for MeshShape {
+    #[inline(always)]
+    fn query(
+        &self,
+        centre: Vec3,
+        radius: f64,
+        candidates: &mut Vec<Candidate>,
+        out: &mut Vec<ShapeHit>,
+    ) {
+        MeshShape::query(self, centre, radius, candidates, out)
+    }
+    /// None: the kernel's triangle cache prunes a mesh instead.
+    fn gap(&self, _x: Vec3, _radius: f64) -> Option<f64> {
+        None
+    }
+    /// The z axis through the centre of its bounding box.
+    fn natural_axis(&self) -> (Vec3, Vec3) {
+        (self.centre(), Vec3::Z)
+    }
+    /// Never: even a tessellated drum's facets move.
+    fn invariant_under(&self, _pivot: Vec3, _axis: Vec3) -> bool {
+        false
+    }
+    fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        Some((self.info().bbox_min, self.info().bbox_max))
+    }
+    fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
+        self.vertices()
+            .iter()
+            .map(|&v| super::shape::off_axis(v, pivot, axis))
+            .fold(0.0, f64::max)
     }
 }
 

@@ -6,10 +6,7 @@
 //! shapes (at most one) without the kernel knowing which it talks to. Geometry is queried in the
 //! wall's body frame: the sphere is moved into it, never the wall.
 
-pub mod cylinder;
-pub mod disc;
-pub mod mesh;
-pub mod plane;
+pub mod shape;
 pub mod stl;
 pub mod zones;
 
@@ -17,6 +14,7 @@ pub use cylinder::CylinderShell;
 pub use disc::Disc;
 pub use mesh::MeshShape;
 pub use plane::Plane;
+pub use shape::{Geometry, ShapeInput, ShapeKind};
 
 use crate::Vec3;
 use crate::kinematics::{Motion, Pose};
@@ -83,118 +81,115 @@ pub struct WallScratch {
     candidates: Vec<mesh::Candidate>,
 }
 
-/// The geometry of a wall, in its body frame.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    Plane(Plane),
-    Cylinder(CylinderShell),
-    Disc(Disc),
-    Mesh(Box<MeshShape>),
+/// Makes [`Shape`] (one variant per registered shape, each delegating to its [`Geometry`])
+/// and [`SHAPES`] (their case-file kinds, in the order docs and messages list them), and
+/// declares each shape's module.
+macro_rules! register_shapes {
+    ($($variant:ident($ty:ty) in $module:ident),* $(,)?) => {
+        $(pub mod $module;)*
+
+        /// The geometry of a wall, in its body frame: one of the registered shapes.
+        #[derive(Clone, Debug, PartialEq)]
+        pub enum Shape {
+            $($variant($ty)),*
+        }
+
+        /// The registered shape kinds, as case files name them.
+        pub const SHAPES: &[&ShapeKind] = &[$(&$module::KIND),*];
+
+        impl Shape {
+            /// Appends the contacts of a sphere (centre in the body frame).
+            #[inline(always)]
+            pub fn query(
+                &self,
+                centre: Vec3,
+                radius: f64,
+                candidates: &mut Vec<mesh::Candidate>,
+                out: &mut Vec<ShapeHit>,
+            ) {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::query(s, centre, radius, candidates, out)),*
+                }
+            }
+
+            /// [`Geometry::gap`].
+            pub fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::gap(s, x, radius)),*
+                }
+            }
+
+            /// [`Geometry::natural_axis`].
+            pub fn natural_axis(&self) -> (Vec3, Vec3) {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::natural_axis(s)),*
+                }
+            }
+
+            /// [`Geometry::turns_about_natural_axis`].
+            pub fn turns_about_natural_axis(&self) -> bool {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::turns_about_natural_axis(s)),*
+                }
+            }
+
+            /// [`Geometry::invariant_under`].
+            pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::invariant_under(s, pivot, axis)),*
+                }
+            }
+
+            /// [`Geometry::bounds`].
+            pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::bounds(s)),*
+                }
+            }
+
+            /// [`Geometry::reach`].
+            pub fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::reach(s, pivot, axis)),*
+                }
+            }
+
+            /// Kind name as in case files.
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(Shape::$variant(_) => $module::KIND.keys.name),*
+                }
+            }
+        }
+    };
 }
 
-impl Shape {
-    /// Appends the contacts of a sphere (centre in the body frame).
-    #[inline(always)]
-    pub fn query(
-        &self,
-        centre: Vec3,
-        radius: f64,
-        candidates: &mut Vec<mesh::Candidate>,
-        out: &mut Vec<ShapeHit>,
-    ) {
-        match self {
-            Shape::Plane(s) => s.query(centre, radius, out),
-            Shape::Cylinder(s) => s.query(centre, radius, out),
-            Shape::Disc(s) => s.query(centre, radius, out),
-            Shape::Mesh(s) => s.query(centre, radius, candidates, out),
-        }
-    }
+// The registration list: one line per wall shape, `Variant(type) in module`.
+register_shapes! {
+    Plane(Plane) in plane,
+    Cylinder(CylinderShell) in cylinder,
+    Disc(Disc) in disc,
+    Mesh(Box<MeshShape>) in mesh,
+}
 
-    /// A lower bound of how far the centre `x` of a sphere of `radius` must move before the
-    /// sphere can touch the shape: at most zero while it touches. Each bound is a maximum of
-    /// distances to sets that contain the touching centres, so it changes by at most the
-    /// distance `x` moves. `None` for a mesh (its triangle cache prunes it instead).
-    pub fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
-        match self {
-            Shape::Plane(s) => Some(s.gap(x, radius)),
-            Shape::Cylinder(s) => Some(s.gap(x, radius)),
-            Shape::Disc(s) => Some(s.gap(x, radius)),
-            Shape::Mesh(_) => None,
-        }
-    }
+/// The kind named `name` in a case file.
+pub fn shape_kind(name: &str) -> Option<&'static ShapeKind> {
+    SHAPES.iter().copied().find(|k| k.keys.name == name)
+}
 
-    /// The axis a shape naturally turns about: `(point, unit direction)`; for a mesh, the z
-    /// axis through the centre of its bounding box.
-    pub fn natural_axis(&self) -> (Vec3, Vec3) {
-        match self {
-            Shape::Plane(s) => (s.point, s.normal),
-            Shape::Cylinder(s) => (s.centre, s.axis),
-            Shape::Disc(s) => (s.centre, s.normal),
-            Shape::Mesh(s) => (s.centre(), Vec3::Z),
-        }
+/// The shape kinds and their keys as Markdown, for `docs/case-file.md` (a test keeps them
+/// equal).
+pub fn markdown() -> String {
+    let mut s = String::new();
+    for kind in SHAPES {
+        s.push_str(&format!(
+            "### `kind = \"{}\"`\n\n{}\n\n",
+            kind.keys.name, kind.keys.summary
+        ));
+        s.push_str(&crate::config::section::key_table(kind.keys.keys));
+        s.push('\n');
     }
-
-    /// Whether a rotation about this axis leaves the shape where it is (so it can be queried
-    /// in world coordinates). A mesh never is: even a tessellated drum's facets move.
-    pub fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
-        match self {
-            Shape::Plane(s) => s.invariant_under(pivot, axis),
-            Shape::Cylinder(s) => s.invariant_under(pivot, axis),
-            Shape::Disc(s) => s.invariant_under(pivot, axis),
-            Shape::Mesh(_) => false,
-        }
-    }
-
-    /// Axis-aligned bounds in the body frame (`None` for an infinite plane).
-    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        // A cylinder of radius r and half length h about unit axis a reaches, along world axis
-        // k, h |a_k| + r sqrt(1 - a_k^2) from its centre.
-        let extent = |axis: Vec3, r: f64, half: f64| {
-            let e = |a: f64| half * a.abs() + r * (1.0 - a * a).max(0.0).sqrt();
-            Vec3::new(e(axis.x), e(axis.y), e(axis.z))
-        };
-        match self {
-            Shape::Plane(_) => None,
-            Shape::Cylinder(c) => {
-                let e = extent(c.axis, c.radius, c.half_length);
-                Some((c.centre - e, c.centre + e))
-            }
-            Shape::Disc(d) => {
-                let e = extent(d.normal, d.radius, 0.0);
-                Some((d.centre - e, d.centre + e))
-            }
-            Shape::Mesh(m) => Some((m.info().bbox_min, m.info().bbox_max)),
-        }
-    }
-
-    /// Largest distance of the shape from the line through `pivot` along unit `axis` (0 for a
-    /// plane).
-    pub fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
-        let off_axis = |x: Vec3| {
-            let rel = x - pivot;
-            (rel - rel.dot(axis) * axis).length()
-        };
-        match self {
-            Shape::Plane(_) => 0.0,
-            Shape::Cylinder(c) => c.radius + off_axis(c.centre),
-            Shape::Disc(d) => d.radius + off_axis(d.centre),
-            Shape::Mesh(m) => m
-                .vertices()
-                .iter()
-                .map(|&v| off_axis(v))
-                .fold(0.0, f64::max),
-        }
-    }
-
-    /// Kind name as in case files.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Shape::Plane(_) => "plane",
-            Shape::Cylinder(_) => "cylinder",
-            Shape::Disc(_) => "disc",
-            Shape::Mesh(_) => "mesh",
-        }
-    }
+    s
 }
 
 /// Whether two unit vectors are parallel or anti-parallel to round-off.

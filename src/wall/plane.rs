@@ -1,7 +1,10 @@
 //! Infinite plane wall: a half-space boundary.
 
-use super::ShapeHit;
+use super::mesh::Candidate;
+use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
+use crate::config::section::{KeyType, SectionInfo, SectionKey};
+use crate::contact::part::Fallback;
 
 /// The plane through `point` with unit `normal` pointing into the particles' side. Everything
 /// behind it is solid, so a sphere whose centre has crossed still feels the plane.
@@ -36,3 +39,60 @@ impl Plane {
         super::parallel(self.normal, axis)
     }
 }
+
+impl Geometry for Plane {
+    #[inline(always)]
+    fn query(&self, centre: Vec3, radius: f64, _: &mut Vec<Candidate>, out: &mut Vec<ShapeHit>) {
+        Plane::query(self, centre, radius, out)
+    }
+    fn gap(&self, x: Vec3, radius: f64) -> Option<f64> {
+        Some(Plane::gap(self, x, radius))
+    }
+    fn natural_axis(&self) -> (Vec3, Vec3) {
+        (self.point, self.normal)
+    }
+    fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool {
+        Plane::invariant_under(self, pivot, axis)
+    }
+    fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        None
+    }
+    fn reach(&self, _pivot: Vec3, _axis: Vec3) -> f64 {
+        0.0
+    }
+}
+
+/// `kind = "plane"`.
+pub const KIND: ShapeKind = ShapeKind {
+    keys: SectionInfo {
+        name: "plane",
+        many: true,
+        summary: "An infinite plane: everything behind it is solid.",
+        keys: &[
+            SectionKey {
+                name: "point",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "m",
+                doc: "a point on the plane",
+            },
+            SectionKey {
+                name: "normal",
+                kind: KeyType::Vector {
+                    default: Fallback::Required,
+                },
+                unit: "-",
+                doc: "the normal towards the particles, of any non-zero length",
+            },
+        ],
+    },
+    read: |s, _| {
+        let point = s.vector("point");
+        let normal = s.direction("normal");
+        Some(Shape::Plane(Plane {
+            point: point?,
+            normal: normal?,
+        }))
+    },
+};
