@@ -13,11 +13,6 @@ use std::path::{Path, PathBuf};
 /// Functions allowed over [`MAX_FUNCTION_LINES`], `(file, function, why)`.
 const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
     (
-        "contact/kernel.rs",
-        "particle_wall",
-        "the wall pass, not split yet: the kernel is to be split into its passes (issue 39, item 4)",
-    ),
-    (
         "neighbor.rs",
         "build",
         "the cell list's build, in the step's hot path: not split until a timing shows the \
@@ -273,11 +268,9 @@ fn cycles(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<Vec<Strin
 fn no_import_cycle_between_the_files_of_src() {
     let graph = imports(Path::new("src"));
     assert!(graph.len() > 50, "{} files read", graph.len());
-    // The checker sees imports: the kernel names the particles' file.
-    assert!(
-        graph[&vec!["contact".to_string(), "kernel".to_string()]]
-            .contains(&vec!["particles".to_string()])
-    );
+    // The checker sees imports: the kernel's events name the particles' file.
+    let events: Vec<String> = ["contact", "kernel", "events"].map(String::from).to_vec();
+    assert!(graph[&events].contains(&vec!["particles".to_string()]));
     let found = cycles(&graph);
     let allowed: Vec<Vec<String>> = CYCLES
         .iter()
