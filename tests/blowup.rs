@@ -51,3 +51,53 @@ fn an_excessive_overlap_names_the_contact() {
     assert!(text.contains("between particle 0 and wall floor"), "{text}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Two beads at rest that start overlapping by a tenth of their radius, which the case allows,
+/// in a closed scene with nothing moving (issue 39's notes): the elastic energy of the
+/// starting overlap is released as motion. The energy watch counts it instead of stopping the
+/// run with a diagnosis of the time step; energy conservation bounds what is released by the
+/// Hertz energy stored at the start, `U = (8/15) E* sqrt(R*) dn^(5/2)`.
+#[test]
+fn a_starting_overlap_the_case_allows_is_not_blamed_on_the_time_step() {
+    let (e_mod, nu, rho, r) = (1e7, 0.3, 2500.0, 0.005);
+    let dn = 0.1 * r;
+    let text = two_sphere_case_gap(
+        "ttin",
+        "velocity_verlet",
+        "exact",
+        true,
+        (e_mod, nu, rho),
+        r,
+        0.0,
+        0.9,
+        0.3,
+        1e-6,
+        "",
+        -dn,
+    )
+    .replace(
+        "gravity = [0, 0, 0]\n",
+        "gravity = [0, 0, 0]\nallow_initial_overlap = true\nduration = 0.002\noutput_every = 100\n",
+    )
+    .replace("duration = 1.0\n", "")
+    .replace("impact_velocity = 0\n", "impact_velocity = 0.1\n");
+    let out = fresh_path("starting-overlap");
+    let summary = tumble::run::run(&scene(&text), &out, 1, |_| {});
+    assert!(summary.is_ok(), "{}", summary.unwrap_err());
+    let _ = std::fs::remove_dir_all(&out);
+    // What the overlap released, against what it stored.
+    let e_star = e_mod / (2.0 * (1.0 - nu * nu));
+    let stored = 8.0 / 15.0 * e_star * (0.5 * r).sqrt() * dn.powf(2.5);
+    let sim = run(&text, 2000, |_| {});
+    let kinetic = sim.particles().kinetic_energy();
+    // Velocity Verlet's energy error over the release is far below 1e-3 of it at a step of
+    // a few thousandths of the contact time; the damping only takes energy away.
+    assert!(
+        kinetic < stored * (1.0 + 1e-3),
+        "{kinetic:e} J released of {stored:e} J stored"
+    );
+    assert!(
+        kinetic > 0.1 * stored,
+        "{kinetic:e} J released of {stored:e} J stored"
+    );
+}

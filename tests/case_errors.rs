@@ -427,3 +427,39 @@ fn type_errors_name_the_key_and_the_toml_types() {
         ],
     );
 }
+
+/// Starting overlaps that the case allows but that exceed the overlap guard's limit are an
+/// input error naming both keys, not a run stopped at its first step with the stiffness or the
+/// time step blamed (issue 39's notes).
+#[test]
+fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
+    let text = two_sphere_case_gap(
+        "ttin",
+        "velocity_verlet",
+        "exact",
+        true,
+        (1e7, 0.3, 2500.0),
+        0.005,
+        1.0,
+        0.9,
+        0.3,
+        1e-6,
+        "",
+        -0.002,
+    )
+    .replace(
+        "gravity = [0, 0, 0]\n",
+        "gravity = [0, 0, 0]\nallow_initial_overlap = true\n",
+    );
+    let e = rejection(&text).to_string();
+    for says in [
+        "a starting overlap exceeds [simulation] max_overlap_ratio = 0.3",
+        "0.400 of the smaller radius",
+        "raise [simulation] max_overlap_ratio",
+    ] {
+        assert!(e.contains(says), "{e}");
+    }
+    assert!(!e.contains("dt"), "{e}");
+    // Within the limit it runs.
+    scene(&text.replace("[simulation]\n", "[simulation]\nmax_overlap_ratio = 0.5\n"));
+}

@@ -492,30 +492,31 @@ pub(super) fn particles_from_file(
     }
 }
 
-pub(super) fn initial_overlaps(
-    pr: &mut Problems,
-    particles: &[ParticleInit],
-    group_of: &[usize],
-    walls: &[Wall],
-) {
+/// One overlap of the starting state: the particle, the body it overlaps (a wall's index, or
+/// the other sphere's), the overlap and its ratio to the smaller radius (as the overlap guard
+/// measures it).
+struct StartingOverlap {
+    particle: usize,
+    with: Result<usize, usize>,
+    overlap: f64,
+    ratio: f64,
+}
+
+/// Every overlap of the starting state, the walls' first.
+fn starting_overlaps(particles: &[ParticleInit], walls: &[Wall]) -> Vec<StartingOverlap> {
     let (mut scratch, mut hits): (WallScratch, Vec<WallHit>) = (WallScratch::default(), Vec::new());
-    let mut reported = 0;
+    let mut out = Vec::new();
     for (i, p) in particles.iter().enumerate() {
-        for w in walls {
+        for (w, wall) in walls.iter().enumerate() {
             hits.clear();
-            w.contacts(p.position, p.radius, &mut scratch, &mut hits);
+            wall.contacts(p.position, p.radius, &mut scratch, &mut hits);
             if let Some(h) = hits.first() {
-                if reported < 5 {
-                    pr.fix(
-                        k!["particles", group_of[i]],
-                        format!(
-                            "a sphere at {:?} (radius {}) starts overlapping wall \"{}\" by {:.3e} m ({:.1}% of its radius)",
-                            p.position.to_array(), p.radius, w.name, h.overlap, 100.0 * h.overlap / p.radius
-                        ),
-                        "move it clear of the wall, or set [simulation] allow_initial_overlap = true",
-                    );
-                }
-                reported += 1;
+                out.push(StartingOverlap {
+                    particle: i,
+                    with: Ok(w),
+                    overlap: h.overlap,
+                    ratio: h.overlap / p.radius,
+                });
             }
         }
     }
@@ -527,25 +528,98 @@ pub(super) fn initial_overlaps(
         let (_, row) = list.row(i);
         for &j in row {
             let j = j as usize;
-            if reported < 5 {
-                pr.fix(
-                    k!["particles", group_of[i]],
-                    format!(
-                        "spheres at {:?} and {:?} start overlapping",
-                        positions[i].to_array(),
-                        positions[j].to_array()
-                    ),
-                    "move them apart, or set [simulation] allow_initial_overlap = true",
-                );
-            }
-            reported += 1;
+            let overlap = radii[i] + radii[j] - (positions[j] - positions[i]).length();
+            out.push(StartingOverlap {
+                particle: i,
+                with: Err(j),
+                overlap,
+                ratio: overlap / radii[i].min(radii[j]),
+            });
         }
     }
-    if reported > 5 {
+    out
+}
+
+/// The starting overlaps, which the case does not allow: the first five, and how many more.
+pub(super) fn initial_overlaps(
+    pr: &mut Problems,
+    particles: &[ParticleInit],
+    group_of: &[usize],
+    walls: &[Wall],
+) {
+    let found = starting_overlaps(particles, walls);
+    for o in found.iter().take(5) {
+        let p = &particles[o.particle];
+        let (message, fix) = match o.with {
+            Ok(w) => (
+                format!(
+                    "a sphere at {:?} (radius {}) starts overlapping wall \"{}\" by {:.3e} m ({:.1}% of its radius)",
+                    p.position.to_array(),
+                    p.radius,
+                    walls[w].name,
+                    o.overlap,
+                    100.0 * o.overlap / p.radius
+                ),
+                "move it clear of the wall, or set [simulation] allow_initial_overlap = true",
+            ),
+            Err(j) => (
+                format!(
+                    "spheres at {:?} and {:?} start overlapping",
+                    p.position.to_array(),
+                    particles[j].position.to_array()
+                ),
+                "move them apart, or set [simulation] allow_initial_overlap = true",
+            ),
+        };
+        pr.fix(k!["particles", group_of[o.particle]], message, fix);
+    }
+    if found.len() > 5 {
         pr.add(
             k!["particles"],
-            format!("... and {} more initial overlaps", reported - 5),
+            format!("... and {} more initial overlaps", found.len() - 5),
             None,
         );
     }
+}
+
+/// The starting overlaps that a case allows but the overlap guard would stop the run for at
+/// its first step (a ratio over `limit`, `[simulation] max_overlap_ratio`): the run would
+/// blame the stiffness or the time step for what the input set up.
+pub(super) fn overlaps_beyond_the_guard(
+    pr: &mut Problems,
+    particles: &[ParticleInit],
+    group_of: &[usize],
+    walls: &[Wall],
+    limit: f64,
+) {
+    let found: Vec<StartingOverlap> = starting_overlaps(particles, walls)
+        .into_iter()
+        .filter(|o| o.ratio > limit)
+        .collect();
+    let Some(worst) = found.iter().max_by(|a, b| a.ratio.total_cmp(&b.ratio)) else {
+        return;
+    };
+    let p = &particles[worst.particle];
+    let with = match worst.with {
+        Ok(w) => format!("wall \"{}\"", walls[w].name),
+        Err(j) => format!("the sphere at {:?}", particles[j].position.to_array()),
+    };
+    pr.fix(
+        k!["particles", group_of[worst.particle]],
+        format!(
+            "{} [simulation] max_overlap_ratio = {limit}, which stops the run at its first \
+             step: the worst, a sphere at {:?} (radius {}) with {with}, by {:.3e} m ({:.3} of the \
+             smaller radius)",
+            match found.len() {
+                1 => "a starting overlap exceeds".to_string(),
+                n => format!("{n} starting overlaps exceed"),
+            },
+            p.position.to_array(),
+            p.radius,
+            worst.overlap,
+            worst.ratio
+        ),
+        "move the spheres apart (a fill places them clear), or raise [simulation] \
+         max_overlap_ratio above the starting overlaps",
+    );
 }

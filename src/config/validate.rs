@@ -87,6 +87,9 @@ fn placement(
     let sim = &case.simulation;
     if !sim.allow_initial_overlap {
         initial_overlaps(pr, &b.particles, &b.group_of, &b.walls);
+    } else {
+        let limit = b.max_overlap_ratio;
+        overlaps_beyond_the_guard(pr, &b.particles, &b.group_of, &b.walls, limit);
     }
     let domain = domain(pr, sim, &b.walls, &b.particles, &b.group_of);
     inlets_in_domain(pr, &b.flow, domain.as_ref());

@@ -139,8 +139,9 @@ pub fn run(
 }
 
 /// Watches a system without work input (no moving wall) for energy it cannot have: its
-/// kinetic plus gravitational potential energy may only fall below the start's, give or take
-/// the elastic energy of the contacts (not counted). A rise of more than
+/// kinetic plus gravitational potential energy may only fall below the start's plus the
+/// elastic energy stored in the starting overlaps ([`EnergyWatch::count_stored`]), give or
+/// take the elastic energy of the contacts (not counted). A rise of more than
 /// [`EnergyWatch::TOLERANCE`] of what the particles could release (their kinetic energy plus
 /// the potential energy of their centroid above their lowest point, at the start, and at least
 /// one radius of fall) is an integrator or time-step blow-up.
@@ -177,6 +178,35 @@ impl EnergyWatch {
             start,
             scale: p.kinetic_energy() + m * g.length() * fall,
         })
+    }
+
+    /// Adds to the start's energy, and to what the particles could release, the elastic
+    /// energy stored in the contacts of the first step (a case that allows starting overlaps
+    /// releases it as motion), estimated as the sum of
+    /// `|F . n| dn` over the contacts: at least the stored energy `int_0^dn f(s) ds` of an
+    /// elastic law whose force grows with the overlap (Hertz stores `F dn / 2.5`, a linear
+    /// spring `F dn / 2`). Zero when nothing overlaps; nothing is added when the step kept no
+    /// contacts.
+    fn count_stored(&mut self, sim: &crate::sim::Simulation) {
+        use crate::contact::kernel::Partner;
+        let Some(contacts) = sim.contacts() else {
+            return;
+        };
+        let x = &sim.particles().position;
+        let r = &sim.particles().radius;
+        let stored: f64 = contacts
+            .iter()
+            .map(|c| {
+                let i = c.particle;
+                let (to, overlap) = match c.partner {
+                    Partner::Particle(j) => (x[j] - x[i], r[i] + r[j] - (x[j] - x[i]).length()),
+                    Partner::Wall { point, .. } => (point - x[i], r[i] - (point - x[i]).length()),
+                };
+                c.force.dot(to.normalize_or_zero()).abs() * overlap.max(0.0)
+            })
+            .sum();
+        self.start += stored;
+        self.scale += stored;
     }
 
     fn energy(sim: &crate::sim::Simulation) -> f64 {

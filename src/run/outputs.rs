@@ -310,6 +310,9 @@ pub struct Watch {
     energy: Option<super::EnergyWatch>,
     /// No factory or outlet: the energy balance applies.
     closed: bool,
+    /// The balance has yet to count the energy stored in the first step's contacts (a run
+    /// that starts; a resumed one counted it before).
+    stored_pending: bool,
 }
 
 impl Watch {
@@ -318,6 +321,7 @@ impl Watch {
         Self {
             energy: None,
             closed,
+            stored_pending: false,
         }
     }
 }
@@ -344,10 +348,20 @@ impl Observer for Watch {
             None if self.closed => super::EnergyWatch::new(sim),
             None => None,
         };
+        self.stored_pending = resumed.is_none() && self.energy.is_some();
         Ok(())
     }
 
+    fn needs_contacts(&self, _step: u64) -> bool {
+        self.stored_pending
+    }
+
     fn after_step(&mut self, sim: &Simulation, info: &StepInfo<'_>) -> Result<(), RunError> {
+        if std::mem::take(&mut self.stored_pending)
+            && let Some(w) = &mut self.energy
+        {
+            w.count_stored(sim);
+        }
         if info.sample.is_some() {
             sim.check_health()?;
             if let Some(w) = &self.energy {
