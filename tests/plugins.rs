@@ -97,11 +97,7 @@ fn a_section_in_the_wrong_form_is_refused_with_the_form_to_write() {
 #[test]
 fn every_registered_section_is_read_by_its_kind_alone() {
     for info in tumble::features::sections() {
-        let section = if info.many {
-            format!("[[{}]]\n", info.name)
-        } else {
-            format!("[{}]\n", info.name)
-        };
+        let section = format!("[{}]\n", info.name);
         if let Err(e) = tumble::config::load_str(&case(&section), "tests/inline.toml".as_ref()) {
             for p in &e.problems {
                 assert!(p.key.starts_with(info.name), "{}: {e}", info.name);

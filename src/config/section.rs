@@ -1,4 +1,4 @@
-//! A plug-in's case-file section (`[impact_spectra]`, `[[region_statistics]]`): the keys it
+//! A plug-in's case-file section (`[impact_spectra]`, `[region_statistics]`): the keys it
 //! declares, typed, with units, conditions and documentation, as contact parts declare
 //! theirs ([`crate::contact::part::Key`]), and the reader that checks a section of a case file
 //! against them.
@@ -18,8 +18,6 @@ use std::fmt::Write;
 pub struct SectionInfo {
     /// The table's name.
     pub name: &'static str,
-    /// Whether it is an array of tables (`[[name]]`, each entry one plug-in) or one table.
-    pub many: bool,
     /// What the plug-in does, one line, for the docs.
     pub summary: &'static str,
     /// Every key it reads.
@@ -207,14 +205,12 @@ impl<'a> Section<'a> {
         self.notes.push(text.into());
     }
 
-    /// The section's name in messages: `[impact_spectra]`, `[[region_statistics]] 2`.
+    /// The section's name in messages: `[impact_spectra]`, or the title it was given
+    /// ([`Section::part_of`]).
     pub fn title(&self) -> String {
-        if let Some(t) = &self.title {
-            return t.clone();
-        }
-        match self.base.last() {
-            Some(KeySeg::Index(i)) => format!("[[{}]] {}", self.info.name, i + 1),
-            _ => format!("[{}]", self.info.name),
+        match &self.title {
+            Some(t) => t.clone(),
+            None => format!("[{}]", self.info.name),
         }
     }
 
@@ -439,12 +435,7 @@ fn cell(text: &str) -> String {
 pub fn markdown(infos: &[&SectionInfo]) -> String {
     let mut s = String::new();
     for info in infos {
-        let title = if info.many {
-            format!("[[{}]]", info.name)
-        } else {
-            format!("[{}]", info.name)
-        };
-        let _ = writeln!(s, "### `{title}`\n\n{}\n", info.summary);
+        let _ = writeln!(s, "### `[{}]`\n\n{}\n", info.name, info.summary);
         s.push_str(&key_table(info.keys));
         s.push('\n');
     }

@@ -29,7 +29,6 @@ use std::sync::Arc;
 pub const KIND: Kind = Kind {
     section: SectionInfo {
         name: "media_wear",
-        many: false,
         summary: "Grinding media wear: each ball of `materials` shrinks by the Archard volume \
                   A k F_n \\|v_t\\| dt / H of each of its contacts every step, its mass and \
                   inertia with it: `media/balls.csv` (each worn ball at the end) and \

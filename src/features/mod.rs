@@ -20,9 +20,8 @@ use std::sync::Arc;
 /// A kind of plug-in: its section and how it reads it.
 pub struct Kind {
     pub section: SectionInfo,
-    /// Reads one section (or one entry of a `[[section]]` array) against the scene; `None`
-    /// when something is wrong, with the problems in `section` (or when nothing is to be
-    /// done, with a note).
+    /// Reads its section against the scene; `None` when something is wrong, with the
+    /// problems in `section` (or when nothing is to be done, with a note).
     pub read: fn(&mut Section<'_>, &Scene) -> Option<Arc<dyn Configured>>,
 }
 
@@ -66,44 +65,27 @@ pub fn read_sections(mut scene: Scene, text: &str, file: &Path) -> Result<Scene,
     for kind in KINDS {
         let name = kind.section.name;
         let Some(value) = doc.get(name) else { continue };
-        let entries: Vec<(Vec<KeySeg>, &toml::Table)> = match (kind.section.many, value) {
-            (false, toml::Value::Table(t)) => vec![(vec![KeySeg::Key(name.into())], t)],
-            (true, toml::Value::Array(a)) if a.iter().all(|v| v.is_table()) => a
-                .iter()
-                .enumerate()
-                .filter_map(|(i, v)| {
-                    let path = vec![KeySeg::Key(name.into()), KeySeg::Index(i)];
-                    v.as_table().map(|t| (path, t))
-                })
-                .collect(),
-            _ => {
-                let (want, form) = if kind.section.many {
-                    ("an array of tables", format!("[[{name}]]"))
-                } else {
-                    ("a table", format!("[{name}]"))
-                };
-                let path = [KeySeg::Key(name.into())];
-                problems.push(CaseProblem {
-                    key: name.into(),
-                    line: locate(text, &path),
-                    message: format!("`{name}` must be {want}"),
-                    fix: Some(format!("write the section as {form}")),
-                });
-                continue;
-            }
+        let Some(table) = value.as_table() else {
+            let path = [KeySeg::Key(name.into())];
+            problems.push(CaseProblem {
+                key: name.into(),
+                line: locate(text, &path),
+                message: format!("`{name}` must be a table"),
+                fix: Some(format!("write the section as [{name}]")),
+            });
+            continue;
         };
-        for (path, table) in entries {
-            let mut section = Section::new(&kind.section, path, table, text, scene.duration);
-            let plugin = if section.failed() {
-                None
-            } else {
-                (kind.read)(&mut section, &scene)
-            };
-            let (found, notes) = section.finish();
-            problems.extend(found);
-            scene.notes.extend(notes);
-            scene.plugins.extend(plugin);
-        }
+        let path = vec![KeySeg::Key(name.into())];
+        let mut section = Section::new(&kind.section, path, table, text, scene.duration);
+        let plugin = if section.failed() {
+            None
+        } else {
+            (kind.read)(&mut section, &scene)
+        };
+        let (found, notes) = section.finish();
+        problems.extend(found);
+        scene.notes.extend(notes);
+        scene.plugins.extend(plugin);
     }
     if problems.is_empty() {
         Ok(scene)

@@ -4,7 +4,7 @@
 //! `regions/statistics.csv` holds every sample (written at each checkpoint too);
 //! `regions/count.png`, `regions/speed.png` and `regions/coordination.png` plot them.
 
-use super::zones::{self, Zone};
+use super::zones::{self, Zones};
 use super::{Configured, Kind};
 use crate::Vec3;
 use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
@@ -22,7 +22,6 @@ use std::sync::Arc;
 pub const KIND: Kind = Kind {
     section: SectionInfo {
         name: "region_statistics",
-        many: false,
         summary: "Per region, the time series of the particle count, the mass by material, the \
                   mass-weighted mean velocity and the mean coordination (contacts with particles \
                   and walls per particle): `regions/statistics.csv`, and `regions/count.png`, \
@@ -72,7 +71,7 @@ pub const KIND: Kind = Kind {
 /// What the case asks for.
 #[derive(Clone, Debug)]
 struct Asked {
-    zones: Vec<Zone>,
+    zones: Zones,
     /// Steps between samples.
     stride: u64,
     window: (f64, f64),
@@ -157,31 +156,37 @@ impl RegionStatistics {
             }
         });
         let materials = self.asked.materials.len();
-        for (z, zone) in self.asked.zones.iter().enumerate() {
-            let mut row = Row {
+        let mut rows: Vec<Row> = (0..self.asked.zones.len())
+            .map(|z| Row {
                 time: sim.time(),
                 region: z as u32,
                 count: 0,
                 mass: vec![0.0; materials],
                 velocity: [f64::NAN; 3],
                 coordination: f64::NAN,
-            };
-            let (mut momentum, mut total, mut touching) = (Vec3::ZERO, 0.0, 0u64);
-            for k in (0..p.len()).filter(|&k| zone.contains(p.position[k])) {
+            })
+            .collect();
+        // Per region, its momentum, mass and contacts, summed in particle order.
+        let mut sums = vec![(Vec3::ZERO, 0.0, 0u64); rows.len()];
+        for (k, &touches) in contacts.iter().enumerate() {
+            self.asked.zones.each_holding(p.position[k], |z| {
+                let (row, (momentum, total, touching)) = (&mut rows[z], &mut sums[z]);
                 row.count += 1;
                 row.mass[p.material[k] as usize] += p.mass[k];
-                momentum += p.mass[k] * p.velocity[k];
-                total += p.mass[k];
-                touching += u64::from(contacts[k]);
-            }
+                *momentum += p.mass[k] * p.velocity[k];
+                *total += p.mass[k];
+                *touching += u64::from(touches);
+            });
+        }
+        for (row, (momentum, total, touching)) in rows.iter_mut().zip(sums) {
             if row.count > 0 {
                 row.velocity = (momentum / total).to_array();
                 if counted.is_some() {
                     row.coordination = touching as f64 / row.count as f64;
                 }
             }
-            self.rows.push(row);
         }
+        self.rows.extend(rows);
     }
 
     fn csv(&self) -> String {

@@ -4,7 +4,7 @@
 //! each particle's times (a particle removed by an outlet keeps its row), and
 //! `regions/residence.png` plots the histograms.
 
-use super::zones::{self, Zone};
+use super::zones::{self, Zones};
 use super::{Configured, Kind};
 use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::contact::part::{Fallback, Range};
@@ -21,7 +21,6 @@ use std::sync::Arc;
 pub const KIND: Kind = Kind {
     section: SectionInfo {
         name: "residence_time",
-        many: false,
         summary: "The time each particle spends in each region over a window, summed over its \
                   visits (a step counts when the particle's centre is in the region at its end), \
                   as a histogram per region and material: `regions/residence.csv`, \
@@ -71,7 +70,7 @@ pub const KIND: Kind = Kind {
 
 #[derive(Clone, Debug)]
 struct Asked {
-    zones: Vec<Zone>,
+    zones: Zones,
     window: (f64, f64),
     bins: usize,
     dt: f64,
@@ -138,16 +137,13 @@ impl Residence {
         let p = sim.particles();
         let regions = self.asked.zones.len();
         for k in 0..p.len() {
-            let x = p.position[k];
-            for (z, zone) in self.asked.zones.iter().enumerate() {
-                if zone.contains(x) {
-                    let visits = self.particles.entry(p.id[k]).or_insert_with(|| Visits {
-                        material: p.material[k],
-                        steps: vec![0; regions],
-                    });
-                    visits.steps[z] += 1;
-                }
-            }
+            self.asked.zones.each_holding(p.position[k], |z| {
+                let visits = self.particles.entry(p.id[k]).or_insert_with(|| Visits {
+                    material: p.material[k],
+                    steps: vec![0; regions],
+                });
+                visits.steps[z] += 1;
+            });
         }
     }
 
@@ -184,7 +180,7 @@ impl Residence {
             }
         }
         let mut each = String::from("id,material");
-        for z in &self.asked.zones {
+        for z in self.asked.zones.iter() {
             each.push_str(&format!(",\"{}\"", z.name));
         }
         each.push('\n');

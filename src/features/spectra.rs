@@ -19,7 +19,6 @@ use std::sync::Arc;
 pub const KIND: Kind = Kind {
     section: SectionInfo {
         name: "impact_spectra",
-        many: false,
         summary: "Collision-energy spectra ([`liners.md`](liners.md#collision-energy-spectra) \
                   defines them): `spectra/impacts.csv` and `spectra/summary.csv`.",
         keys: &[

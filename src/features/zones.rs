@@ -18,6 +18,92 @@ pub const WHAT: &str = "regions: `{ name, kind = \"box\", min, max }`; `{ name, 
 pub struct Zone {
     pub name: String,
     shape: Shape,
+    /// For a cell of a grid: its indices `[i, j, k]` and the grid's cell counts.
+    cell: Option<([usize; 3], [usize; 3])>,
+}
+
+/// The regions of a section, in their order, with an index that finds the cells of a grid
+/// that hold a point without testing every cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Zones {
+    list: Vec<Zone>,
+    /// The regions that are not grid cells.
+    singles: Vec<usize>,
+    grids: Vec<Grid>,
+}
+
+/// A grid's cells in a [`Zones`] list: the first's index, the grid's corner, cell size and
+/// counts.
+#[derive(Clone, Debug, PartialEq)]
+struct Grid {
+    first: usize,
+    min: Vec3,
+    size: Vec3,
+    n: [usize; 3],
+}
+
+impl std::ops::Deref for Zones {
+    type Target = [Zone];
+    fn deref(&self) -> &[Zone] {
+        &self.list
+    }
+}
+
+impl Zones {
+    fn new(list: Vec<Zone>) -> Self {
+        let mut singles = Vec::new();
+        let mut grids = Vec::new();
+        for (z, zone) in list.iter().enumerate() {
+            match (&zone.cell, &zone.shape) {
+                (None, _) => singles.push(z),
+                (Some(([0, 0, 0], n)), Shape::Box { min, max }) => grids.push(Grid {
+                    first: z,
+                    min: *min,
+                    size: *max - *min,
+                    n: *n,
+                }),
+                _ => {}
+            }
+        }
+        Self {
+            list,
+            singles,
+            grids,
+        }
+    }
+
+    /// Calls `f` with the index of every region that holds `x` ([`Zone::contains`]): each
+    /// region that is not a grid's is tested, and of a grid only the cells next to the one the
+    /// point's coordinates fall in (a point on a face is in the cells on both sides, as each
+    /// cell's own test says).
+    pub fn each_holding(&self, x: Vec3, mut f: impl FnMut(usize)) {
+        for &z in &self.singles {
+            if self.list[z].contains(x) {
+                f(z);
+            }
+        }
+        for g in &self.grids {
+            let near = |axis: usize| {
+                let c = ((x[axis] - g.min[axis]) / g.size[axis]).floor();
+                let (lo, hi) = ((c - 1.0).max(0.0), (c + 2.0).min(g.n[axis] as f64));
+                if c.is_finite() && hi > lo {
+                    lo as usize..hi as usize
+                } else {
+                    0..0
+                }
+            };
+            for i in near(0) {
+                for j in near(1) {
+                    for k in near(2) {
+                        let z = g.first + (i * g.n[1] + j) * g.n[2] + k;
+                        if self.list[z].contains(x) {
+                            f(z);
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -150,7 +236,7 @@ impl Entry<'_, '_> {
 /// The regions under `key` of `section` (a list of tables, as [`WHAT`] says); `gravity` gives
 /// a sector's default zero angle (straight down). `None`, with the problems in `section`,
 /// when any is wrong.
-pub fn read(section: &mut Section<'_>, key: &str, gravity: Vec3) -> Option<Vec<Zone>> {
+pub fn read(section: &mut Section<'_>, key: &str, gravity: Vec3) -> Option<Zones> {
     let tables = section.tables(key)?;
     let mut zones: Vec<Zone> = Vec::new();
     let mut ok = true;
@@ -165,8 +251,9 @@ pub fn read(section: &mut Section<'_>, key: &str, gravity: Vec3) -> Option<Vec<Z
             None => ok = false,
         }
     }
-    for (i, z) in zones.iter().enumerate() {
-        if zones[..i].iter().any(|o| o.name == z.name) {
+    let mut names = std::collections::HashSet::new();
+    for z in &zones {
+        if !names.insert(z.name.as_str()) {
             section.problem(
                 &[KeySeg::Key(key.into())],
                 format!("two regions are named \"{}\"", z.name),
@@ -183,7 +270,7 @@ pub fn read(section: &mut Section<'_>, key: &str, gravity: Vec3) -> Option<Vec<Z
         );
         ok = false;
     }
-    ok.then_some(zones)
+    ok.then(|| Zones::new(zones))
 }
 
 /// The regions of one entry (one, or a grid's cells).
@@ -207,6 +294,7 @@ fn one(e: &mut Entry<'_, '_>, gravity: Vec3) -> Option<Vec<Zone>> {
                 vec![Zone {
                     name,
                     shape: Shape::Box { min, max },
+                    cell: None,
                 }]
             })
         }
@@ -239,6 +327,9 @@ fn corners(e: &mut Entry<'_, '_>) -> Option<(Vec3, Vec3)> {
     Some((min, max))
 }
 
+/// The most cells a grid may have.
+const MAX_CELLS: usize = 100_000;
+
 /// A grid's cells, named `name[i][j][k]`.
 fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
     let ok = e.only(&["name", "kind", "min", "max", "cells"]);
@@ -258,6 +349,18 @@ fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
         return None;
     }
     let n = cells.map(|c| c as usize);
+    if n.iter().product::<usize>() > MAX_CELLS {
+        e.problem(
+            "cells",
+            format!(
+                "a grid of {} cells: at most {MAX_CELLS} (each cell is a region with its own rows \
+                 and histograms)",
+                n.iter().product::<usize>()
+            ),
+            "use fewer, larger cells",
+        );
+        return None;
+    }
     let size = (max - min) / Vec3::from_array(cells);
     let mut zones = Vec::new();
     for i in 0..n[0] {
@@ -270,6 +373,7 @@ fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
                         min: lo,
                         max: lo + size,
                     },
+                    cell: Some(([i, j, k], n)),
                 });
             }
         }
@@ -342,6 +446,7 @@ fn sector(e: &mut Entry<'_, '_>, name: String, gravity: Vec3) -> Option<Zone> {
             span: (a1 - a0).to_radians(),
             half_length: 0.5 * length,
         },
+        cell: None,
     })
 }
 
@@ -362,6 +467,7 @@ mod tests {
                 span: f64::to_radians(to - from),
                 half_length: 0.1,
             },
+            cell: None,
         }
     }
 
@@ -388,5 +494,70 @@ mod tests {
         // Volume: a quarter of the annulus times the length.
         let v = 0.25 * std::f64::consts::PI * (1.0 - 0.25) * 0.2;
         assert!((s.volume() - v).abs() < 1e-15 * v);
+    }
+
+    /// The cells of a grid as `grid` makes them.
+    fn cells(min: Vec3, size: Vec3, n: [usize; 3]) -> Vec<Zone> {
+        let mut out = Vec::new();
+        for i in 0..n[0] {
+            for j in 0..n[1] {
+                for k in 0..n[2] {
+                    let lo = min + size * Vec3::new(i as f64, j as f64, k as f64);
+                    out.push(Zone {
+                        name: format!("g[{i}][{j}][{k}]"),
+                        shape: Shape::Box {
+                            min: lo,
+                            max: lo + size,
+                        },
+                        cell: Some(([i, j, k], n)),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_index_finds_the_regions_that_testing_each_finds() {
+        // Two grids (one of a single layer) around a sector, on points of a lattice of half
+        // cells that covers every face, edge and corner of the cells and the points outside;
+        // the second implementation is the test of every region.
+        let mut list = vec![sector(0.0, 270.0)];
+        list.extend(cells(
+            Vec3::new(-0.3, -0.2, -0.1),
+            Vec3::new(0.1, 0.2, 0.3),
+            [4, 3, 2],
+        ));
+        let second = cells(
+            Vec3::new(0.05, 0.0, 0.0),
+            Vec3::new(0.25, 0.25, 1.0),
+            [3, 2, 1],
+        );
+        list.extend(second.into_iter().map(|mut z| {
+            z.name.insert(0, 'h');
+            z
+        }));
+        let zones = Zones::new(list.clone());
+        let mut checked = 0;
+        for a in -4..=14 {
+            for b in -4..=10 {
+                for c in -3..=8 {
+                    let x = Vec3::new(
+                        -0.3 + 0.05 * a as f64,
+                        -0.2 + 0.1 * b as f64,
+                        -0.1 + 0.15 * c as f64,
+                    );
+                    let mut found = Vec::new();
+                    zones.each_holding(x, |z| found.push(z));
+                    found.sort_unstable();
+                    let all: Vec<usize> =
+                        (0..list.len()).filter(|&z| list[z].contains(x)).collect();
+                    assert_eq!(found, all, "at {x}");
+                    checked += all.len();
+                }
+            }
+        }
+        // Points on faces are in two cells or more: the lattice reaches them.
+        assert!(checked > 1000, "{checked}");
     }
 }

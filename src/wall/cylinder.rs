@@ -95,7 +95,6 @@ impl Geometry for CylinderShell {
 pub const KIND: ShapeKind = ShapeKind {
     keys: SectionInfo {
         name: "cylinder",
-        many: true,
         summary: "The inner shell of a drum (the particles are inside), `length` centred on \
                   `centre`; open at its ends (close them with discs).",
         keys: &[

@@ -100,7 +100,6 @@ impl Geometry for Disc {
 pub const KIND: ShapeKind = ShapeKind {
     keys: SectionInfo {
         name: "disc",
-        many: true,
         summary: "A flat end cap, or an annulus when `inner_radius > 0`.",
         keys: &[
             SectionKey {

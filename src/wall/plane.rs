@@ -66,7 +66,6 @@ impl Geometry for Plane {
 pub const KIND: ShapeKind = ShapeKind {
     keys: SectionInfo {
         name: "plane",
-        many: true,
         summary: "An infinite plane: everything behind it is solid.",
         keys: &[
             SectionKey {

@@ -246,13 +246,13 @@ impl<M: ContactLaw> ForceKernel for Kernel<M> {
 mod tests {
     use super::*;
     use crate::Vec3;
-    use crate::particles::Particles;
     use crate::contact::parts::{
         LinearSpring, LinearTangential, NoAdhesion, NoRolling, VectorCorrection, ViscousDashpot,
     };
     use crate::contact::{Laws, NormalLaw};
     use crate::neighbor::NeighborSettings;
     use crate::particles::ParticleInit;
+    use crate::particles::Particles;
 
     /// 4000 spheres of radius about 1 mm, moving and spinning, on a jittered 40 x 20 x 5
     /// lattice of pitch `spacing` diameters: below 1 most pairs touch and rows have several

@@ -13,7 +13,6 @@ use std::path::Path;
 pub const KIND: ShapeKind = ShapeKind {
     keys: SectionInfo {
         name: "mesh",
-        many: true,
         summary: "A triangle mesh from an STL file (ASCII or binary): a liner with lifters, a \
                   whole drum. Scaled, then rotated, then translated.",
         keys: &[
