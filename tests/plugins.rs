@@ -139,12 +139,12 @@ fn docs_case_file_lists_every_wall_shape_from_its_declaration() {
 /// are refused with their key and line.
 #[test]
 fn a_wall_is_checked_against_its_shapes_declaration() {
-    let text = case("").replace("kind = \"plane\"", "kind = \"cone\"");
+    let text = case("").replace("kind = \"plane\"", "kind = \"torus\"");
     let e = rejection(&text);
     let p = &e.problems[0];
     assert_eq!(p.key, "wall[0].kind", "{e}");
-    assert_eq!(p.line, Some(line_of(&text, "kind = \"cone\"")), "{e}");
-    assert!(p.message.contains("unknown wall kind \"cone\""), "{e}");
+    assert_eq!(p.line, Some(line_of(&text, "kind = \"torus\"")), "{e}");
+    assert!(p.message.contains("unknown wall kind \"torus\""), "{e}");
     let fix = p.fix.as_deref().unwrap_or("");
     for kind in ["plane", "cylinder", "disc", "mesh"] {
         assert!(fix.contains(kind), "{e}");

@@ -170,6 +170,7 @@ register_shapes! {
     Cylinder(CylinderShell) in cylinder,
     Disc(Disc) in disc,
     Mesh(Box<MeshShape>) in mesh,
+    Cone(cone::ConeShell) in cone,
 }
 
 /// The kind named `name` in a case file.
