@@ -195,5 +195,5 @@ fn unit_mix_ups_and_misplaced_meshes_are_errors() {
         "kind = \"mesh\"",
         "kind = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]",
     );
-    rejected_with(&plane, &["`file` is not a key of a plane wall"]);
+    rejected_with(&plane, &["unknown key `file` in the plane wall"]);
 }
