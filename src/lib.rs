@@ -8,8 +8,11 @@
 //! [`sim::Simulation`] (particles, walls, neighbour list, a force kernel chosen once per scene)
 //! -> plug-ins ([`run::Plugins`]: observers, which read the state, and modifiers, which change
 //! it at named points of a step) -> outputs ([`output`]).
+//!
+//! [`api`] is the public API that the C ABI, the Python module and embedding programs use.
 
 pub mod analysis;
+pub mod api;
 pub mod config;
 pub mod contact;
 pub mod coupling;

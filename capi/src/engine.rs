@@ -4,8 +4,8 @@
 #[cfg(feature = "mpi")]
 use crate::invalid;
 use crate::{Failure, TumbleStatus};
-use tumble::coupling::Coupled;
-use tumble::sim::Simulation;
+use tumble::api::Coupled;
+use tumble::api::Simulation;
 
 pub(crate) enum Engine {
     Whole(Box<Simulation>),
@@ -16,10 +16,10 @@ pub(crate) enum Engine {
 /// This rank's part of a split simulation.
 #[cfg(feature = "mpi")]
 pub(crate) struct Split {
-    pub ranks: tumble::parallel::Decomposed<tumble::parallel::MpiRanks>,
+    pub ranks: tumble::api::Decomposed<tumble::api::MpiRanks>,
     /// The scene, to rebuild the simulation from a checkpoint, and (rank 0) a simulation to
     /// gather checkpoints into.
-    pub scene: tumble::scene::Scene,
+    pub scene: tumble::api::Scene,
     pub template: Option<Simulation>,
 }
 
@@ -80,7 +80,7 @@ impl Engine {
 
     /// The complete state, for a checkpoint (collective on a split simulation: `None` on the
     /// ranks other than 0, which write nothing).
-    pub fn save_state(&mut self) -> Result<Option<tumble::sim::SimulationState>, Failure> {
+    pub fn save_state(&mut self) -> Result<Option<tumble::api::SimulationState>, Failure> {
         match self {
             Engine::Whole(s) => Ok(Some(s.save_state())),
             #[cfg(feature = "mpi")]
@@ -92,7 +92,7 @@ impl Engine {
     }
 
     /// Continues from `state` (collective on a split simulation).
-    pub fn restore_state(&mut self, state: tumble::sim::SimulationState) -> Result<(), Failure> {
+    pub fn restore_state(&mut self, state: tumble::api::SimulationState) -> Result<(), Failure> {
         let case = |e: &dyn std::fmt::Display| (TumbleStatus::Case, e.to_string());
         match self {
             Engine::Whole(s) => s.restore_state(state).map_err(|e| case(&e)),
@@ -102,9 +102,8 @@ impl Engine {
                 sim.set_threads(s.ranks.simulation().threads())
                     .map_err(|e| (TumbleStatus::Run, e.to_string()))?;
                 sim.restore_state(state).map_err(|e| case(&e))?;
-                let comm =
-                    tumble::parallel::MpiRanks::duplicate(s.ranks.communicator().communicator());
-                s.ranks = tumble::parallel::Decomposed::new(sim, comm)
+                let comm = tumble::api::MpiRanks::duplicate(s.ranks.communicator().communicator());
+                s.ranks = tumble::api::Decomposed::new(sim, comm)
                     .map_err(|e| (TumbleStatus::Run, e.to_string()))?;
                 Ok(())
             }
@@ -117,7 +116,7 @@ impl Engine {
             Engine::Whole(s) => s.set_threads(threads).map_err(|e| run(&e)),
             #[cfg(feature = "mpi")]
             Engine::Split(s) => {
-                if threads > 1 && !tumble::parallel::mpi::threads_allowed() {
+                if threads > 1 && !tumble::api::threads_allowed() {
                     return Err(invalid(
                         "MPI was initialised below MPI_THREAD_SERIALIZED, so each rank steps \
                          on one thread. Fix: MPI_Init_thread(..., MPI_THREAD_SERIALIZED, ...)",

@@ -3,7 +3,7 @@
 //! particles, deposit their solid fraction on a grid, read the wall loads, write its state and
 //! snapshots, write and restore checkpoints, set its threads, free it.
 //!
-//! Contract (the same as [`tumble::coupling`]; `docs/coupling.md` has it in full):
+//! Contract (the same as [`tumble::api::Coupled`]; `docs/coupling.md` has it in full):
 //! - Every per-particle array is in ascending particle id (`tumble_ids`); vectors are
 //!   interleaved `x0 y0 z0 x1 y1 z1 ...`, SI units, world frame.
 //! - The caller owns every array it passes and must size it for `tumble_particle_count`
@@ -23,9 +23,9 @@ use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
-use tumble::coupling::ExternalLoads;
-use tumble::material::sphere_volume;
-use tumble::output::checkpoint::{self, Checkpoint, SavedState};
+use tumble::api::ExternalLoads;
+use tumble::api::sphere_volume;
+use tumble::api::{Checkpoint, SavedState, checkpoint};
 
 mod engine;
 
@@ -57,9 +57,9 @@ pub struct TumbleSimulation {
     /// Material names, case-file order (the state file names each particle's).
     materials: Vec<String>,
     /// The drum walls of the time series' shell and end columns.
-    roles: tumble::observe::Roles,
+    roles: tumble::api::Roles,
     /// The time series `tumble_open_timeseries` opened.
-    series: Option<tumble::coupling::series::Series>,
+    series: Option<tumble::api::Series>,
 }
 
 thread_local! {
@@ -178,7 +178,7 @@ enum Placement {
 }
 
 fn create(
-    scene: Result<tumble::scene::Scene, tumble::config::CaseError>,
+    scene: Result<tumble::api::Scene, tumble::api::CaseError>,
     out: *mut *mut TumbleSimulation,
     placement: Placement,
 ) -> Result<(), Failure> {
@@ -209,14 +209,14 @@ fn create(
 /// `handle` (collective): ids kept in order (no spatial sort), one thread per rank unless MPI
 /// allows more.
 #[cfg(feature = "mpi")]
-fn split(scene: &mut tumble::scene::Scene, handle: i32) -> Result<Engine, Failure> {
-    use tumble::parallel::{Communicator, Decomposed, MpiRanks};
+fn split(scene: &mut tumble::api::Scene, handle: i32) -> Result<Engine, Failure> {
+    use tumble::api::{Communicator, Decomposed, MpiRanks};
     let case = |e: &dyn std::fmt::Display| (TumbleStatus::Case, e.to_string());
     // SAFETY: the caller passes a valid handle (header).
     let comm = unsafe { MpiRanks::from_fortran(handle) }.map_err(invalid)?;
     scene.neighbor.sort_interval = Some(0);
     let mut sim = scene.simulation().map_err(|e| case(&e))?;
-    if !tumble::parallel::mpi::threads_allowed() {
+    if !tumble::api::threads_allowed() {
         sim.set_threads(1)
             .map_err(|e| (TumbleStatus::Run, e.to_string()))?;
     }
@@ -241,7 +241,7 @@ pub unsafe extern "C" fn tumble_create_from_file(
 ) -> TumbleStatus {
     guard(|| {
         let path = unsafe { c_str(path, "path") }?;
-        create(tumble::config::load(Path::new(path)), out, Placement::Whole)
+        create(tumble::api::load(Path::new(path)), out, Placement::Whole)
     })
 }
 
@@ -257,7 +257,7 @@ pub unsafe extern "C" fn tumble_create_from_string(
         let text = unsafe { c_str(text, "text") }?;
         let name = unsafe { c_str(name, "name") }?;
         create(
-            tumble::config::load_str(text, Path::new(name)),
+            tumble::api::load_str(text, Path::new(name)),
             out,
             Placement::Whole,
         )
@@ -283,7 +283,7 @@ pub unsafe extern "C" fn tumble_create_from_file_mpi(
     guard(|| {
         let path = unsafe { c_str(path, "path") }?;
         create(
-            tumble::config::load(Path::new(path)),
+            tumble::api::load(Path::new(path)),
             out,
             Placement::Split(comm),
         )
@@ -303,7 +303,7 @@ pub unsafe extern "C" fn tumble_create_from_string_mpi(
     guard(|| {
         let text = unsafe { c_str(text, "text") }?;
         let name = unsafe { c_str(name, "name") }?;
-        let scene = tumble::config::load_str(text, Path::new(name));
+        let scene = tumble::api::load_str(text, Path::new(name));
         create(scene, out, Placement::Split(comm))
     })
 }
@@ -478,7 +478,7 @@ pub unsafe extern "C" fn tumble_step(
             .coupled_mut()
             .step_with_external_forces(&ExternalLoads { force, torque }, dt_coupling)
             .map_err(|e| {
-                use tumble::coupling::CouplingError as E;
+                use tumble::api::CouplingError as E;
                 let status = match e {
                     E::WrongLength { .. }
                     | E::NonFinite { .. }
@@ -614,8 +614,8 @@ pub unsafe extern "C" fn tumble_add_particles(
             or_rest(velocities, "velocities")?,
             or_rest(angular_velocities, "angular_velocities")?,
         );
-        let new: Vec<tumble::coupling::NewParticle> = (0..n)
-            .map(|k| tumble::coupling::NewParticle {
+        let new: Vec<tumble::api::NewParticle> = (0..n)
+            .map(|k| tumble::api::NewParticle {
                 position: x[k],
                 velocity: v[k],
                 angular_velocity: w[k],
@@ -672,7 +672,7 @@ pub unsafe extern "C" fn tumble_solid_fraction(
         let origin = unsafe { slice(origin, 3, "origin") }?;
         let cell = unsafe { slice(cell, 3, "cell") }?;
         let dims = unsafe { slice(dims, 3, "dims") }?;
-        let grid = tumble::coupling::grid::Grid::new(
+        let grid = tumble::api::Grid::new(
             [origin[0], origin[1], origin[2]],
             [cell[0], cell[1], cell[2]],
             [dims[0], dims[1], dims[2]],
@@ -720,7 +720,7 @@ pub unsafe extern "C" fn tumble_write_state(
         let sim = unsafe { simulation(sim) }?;
         let path = unsafe { c_str(path, "path") }?;
         let whole = sim.engine.whole("tumble_write_state")?;
-        tumble::output::csv::write_particles(Path::new(path), whole.particles(), &sim.materials)
+        tumble::api::write_particles(Path::new(path), whole.particles(), &sim.materials)
             .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
     })
 }
@@ -737,9 +737,8 @@ pub unsafe extern "C" fn tumble_open_timeseries(
         let sim = unsafe { simulation_mut(sim) }?;
         let dir = unsafe { c_str(dir, "dir") }?;
         let whole = sim.engine.whole("tumble_open_timeseries")?;
-        let series =
-            tumble::coupling::series::Series::create(Path::new(dir), whole, sim.roles.clone())
-                .map_err(|e| (TumbleStatus::Io, e.to_string()))?;
+        let series = tumble::api::Series::create(Path::new(dir), whole, sim.roles.clone())
+            .map_err(|e| (TumbleStatus::Io, e.to_string()))?;
         sim.series = Some(series);
         Ok(())
     })
@@ -775,9 +774,8 @@ pub unsafe extern "C" fn tumble_write_vtp(
         let path = unsafe { c_str(path, "path") }?;
         let whole = sim.engine.whole("tumble_write_vtp")?;
         let p = whole.particles();
-        let contacts =
-            tumble::output::contacts::ParticleContacts::new(p, whole.contacts().as_deref());
-        tumble::output::vtk::write_vtp(Path::new(path), p, &contacts)
+        let contacts = tumble::api::ParticleContacts::new(p, whole.contacts().as_deref());
+        tumble::api::write_vtp(Path::new(path), p, &contacts)
             .map_err(|e| (TumbleStatus::Io, format!("{path}: {e}")))
     })
 }

@@ -1,5 +1,5 @@
 //! The Python module `tumble._tumble` (re-exported by the package `tumble`): a [`Simulation`]
-//! driven from Python through the coupling interface of the library (`tumble::coupling`).
+//! driven from Python through the coupling interface of the library (`tumble::api`).
 //!
 //! Arrays cross the boundary as numpy arrays of float64 (vectors as `(N, 3)`), in ascending
 //! particle id, the order of `ids` (the coupling interface's order). tumble stores particles in
@@ -14,8 +14,8 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
-use tumble::coupling::grid::Grid;
-use tumble::coupling::{Coupled, ExternalLoads, NewParticle};
+use tumble::api::Grid;
+use tumble::api::{Coupled, ExternalLoads, NewParticle};
 
 create_exception!(
     _tumble,
@@ -31,20 +31,20 @@ fn error(e: impl std::fmt::Display) -> PyErr {
 /// A DEM simulation built from a case file.
 #[pyclass(module = "tumble")]
 struct Simulation {
-    sim: tumble::sim::Simulation,
+    sim: tumble::api::Simulation,
     /// Material names, case-file order, for the state file.
     materials: Vec<String>,
     /// The drum walls of the time series' shell and end columns.
-    roles: tumble::observe::Roles,
+    roles: tumble::api::Roles,
     /// The time series `open_timeseries` opened.
-    series: Option<tumble::coupling::series::Series>,
+    series: Option<tumble::api::Series>,
 }
 
 /// The `(N, 3)` float64 array of one vector field of the particles, gathered into id order.
 fn gathered<'py>(
     py: Python<'py>,
-    sim: &tumble::sim::Simulation,
-    field: impl Fn(&tumble::particles::Particles) -> &[tumble::Vec3],
+    sim: &tumble::api::Simulation,
+    field: impl Fn(&tumble::api::Particles) -> &[tumble::api::Vec3],
 ) -> Bound<'py, PyArray2<f64>> {
     let p = sim.particles();
     let v = field(p);
@@ -61,8 +61,8 @@ fn gathered<'py>(
 /// One scalar field of the particles, gathered into id order.
 fn gathered_scalars<'py, T: numpy::Element + Copy>(
     py: Python<'py>,
-    sim: &tumble::sim::Simulation,
-    field: impl Fn(&tumble::particles::Particles) -> &[T],
+    sim: &tumble::api::Simulation,
+    field: impl Fn(&tumble::api::Particles) -> &[T],
 ) -> Bound<'py, PyArray1<T>> {
     let p = sim.particles();
     let v = field(p);
@@ -86,7 +86,7 @@ fn rows(what: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector3<f64>>
 }
 
 impl Simulation {
-    fn of(scene: &tumble::scene::Scene) -> PyResult<Self> {
+    fn of(scene: &tumble::api::Scene) -> PyResult<Self> {
         Ok(Self {
             sim: scene.simulation().map_err(error)?,
             materials: scene.materials.iter().map(|m| m.name.clone()).collect(),
@@ -107,7 +107,7 @@ impl Simulation {
     /// folder).
     #[staticmethod]
     fn from_case(path: PathBuf) -> PyResult<Self> {
-        Self::of(&tumble::config::load(&path).map_err(error)?)
+        Self::of(&tumble::api::load(&path).map_err(error)?)
     }
 
     /// The simulation of case-file text; relative paths in it resolve against `base_dir`
@@ -116,13 +116,13 @@ impl Simulation {
     #[pyo3(signature = (text, base_dir = None))]
     fn from_toml(text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let file = base_dir.unwrap_or_default().join("inline.toml");
-        Self::of(&tumble::config::load_str(text, &file).map_err(error)?)
+        Self::of(&tumble::api::load_str(text, &file).map_err(error)?)
     }
 
     /// Writes the particles' state as `tumble run` writes `final.csv` (one row per particle;
     /// a `[[particles]] file` group of a case file starts from it).
     fn write_state(&self, path: PathBuf) -> PyResult<()> {
-        tumble::output::csv::write_particles(&path, self.sim.particles(), &self.materials)
+        tumble::api::write_particles(&path, self.sim.particles(), &self.materials)
             .map_err(|e| io_error(&path, e))
     }
 
@@ -130,8 +130,8 @@ impl Simulation {
     /// series of a `tumble run` (SPEC section 9 observables and each wall's load), for rows
     /// that `write_timeseries` appends. `dir` must exist.
     fn open_timeseries(&mut self, dir: PathBuf) -> PyResult<()> {
-        let series = tumble::coupling::series::Series::create(&dir, &self.sim, self.roles.clone())
-            .map_err(error)?;
+        let series =
+            tumble::api::Series::create(&dir, &self.sim, self.roles.clone()).map_err(error)?;
         self.series = Some(series);
         Ok(())
     }
@@ -150,11 +150,11 @@ impl Simulation {
     /// Writes a VTK PolyData snapshot of the particles (`.vtp`, as the run's `vtk/` series:
     /// radius, velocity, material, resultant contact force, coordination number).
     fn write_vtp(&self, path: PathBuf) -> PyResult<()> {
-        let contacts = tumble::output::contacts::ParticleContacts::new(
+        let contacts = tumble::api::ParticleContacts::new(
             self.sim.particles(),
             self.sim.contacts().as_deref(),
         );
-        tumble::output::vtk::write_vtp(&path, self.sim.particles(), &contacts)
+        tumble::api::write_vtp(&path, self.sim.particles(), &contacts)
             .map_err(|e| io_error(&path, e))
     }
 
@@ -362,8 +362,8 @@ fn run(
     threads: usize,
     overwrite: bool,
 ) -> PyResult<Bound<'_, PyDict>> {
-    let scene = tumble::config::load(&case).map_err(error)?;
-    use tumble::run::folder::{self, Prepared};
+    let scene = tumble::api::load(&case).map_err(error)?;
+    use tumble::api::folder::{self, Prepared};
     if let Prepared::Occupied(contents) =
         folder::prepare(&out, overwrite).map_err(|e| io_error(&out, e))?
     {
@@ -374,7 +374,7 @@ fn run(
         )));
     }
     let summary = py
-        .detach(|| tumble::run::run(&scene, &out, threads, |_| {}))
+        .detach(|| tumble::api::run(&scene, &out, threads, |_| {}))
         .map_err(error)?;
     let d = PyDict::new(py);
     d.set_item("steps", summary.steps)?;
@@ -389,8 +389,8 @@ fn run(
 /// dict.
 #[pyfunction]
 fn analyze(py: Python<'_>, run_dir: PathBuf) -> PyResult<Bound<'_, PyAny>> {
-    let options = tumble::analysis::summary::AnalyzeOptions::default();
-    let summary = tumble::analysis::summary::analyze(&run_dir, &options).map_err(error)?;
+    let options = tumble::api::AnalyzeOptions::default();
+    let summary = tumble::api::analyze(&run_dir, &options).map_err(error)?;
     let text = serde_json::to_string(&summary).map_err(error)?;
     py.import("json")?.call_method1("loads", (text,))
 }
