@@ -68,6 +68,36 @@ pub enum KeyType {
 }
 
 impl SectionKey {
+    /// A required vector.
+    pub const fn vector(name: &'static str, unit: &'static str, doc: &'static str) -> Self {
+        Self {
+            name,
+            kind: KeyType::Vector {
+                default: Fallback::Required,
+            },
+            unit,
+            doc,
+        }
+    }
+
+    /// A required number in `range`.
+    pub const fn number(
+        name: &'static str,
+        range: Range,
+        unit: &'static str,
+        doc: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            kind: KeyType::Number {
+                default: Fallback::Required,
+                range,
+            },
+            unit,
+            doc,
+        }
+    }
+
     /// What the key is when left out (a flag: its value, as 1 or 0).
     fn fallback(&self) -> Fallback {
         match self.kind {

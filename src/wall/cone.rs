@@ -11,8 +11,8 @@ use super::shape::off_axis;
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
 use crate::config::errors::KeySeg;
-use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::contact::part::{Fallback, Range};
+use crate::config::section::{Section, SectionInfo, SectionKey};
+use crate::contact::part::Range;
 
 /// The inside of a truncated cone about the line through `centre` along unit `axis`: radius
 /// `start_radius` at `centre - half_length axis` and `end_radius` at `centre + half_length
@@ -138,49 +138,21 @@ pub const KIND: ShapeKind = ShapeKind {
                   centre reaches the axis would touch it along a ring, which one contact does not \
                   model: keep the narrow radius above the particles'.",
         keys: &[
-            SectionKey {
-                name: "centre",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "m",
-                doc: "the centre of the shell, half way along it",
-            },
-            SectionKey {
-                name: "axis",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "-",
-                doc: "the direction of its axis, of any non-zero length",
-            },
-            SectionKey {
-                name: "start_radius",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::NonNegative,
-                },
-                unit: "m",
-                doc: "the inner radius at `centre - length/2` along the axis",
-            },
-            SectionKey {
-                name: "end_radius",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::NonNegative,
-                },
-                unit: "m",
-                doc: "the inner radius at `centre + length/2` along the axis (not both zero)",
-            },
-            SectionKey {
-                name: "length",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::Positive,
-                },
-                unit: "m",
-                doc: "the length along the axis",
-            },
+            SectionKey::vector("centre", "m", "the centre of the shell, half way along it"),
+            SectionKey::vector("axis", "-", "the direction of its axis, of any non-zero length"),
+            SectionKey::number(
+                "start_radius",
+                Range::NonNegative,
+                "m",
+                "the inner radius at `centre - length/2` along the axis",
+            ),
+            SectionKey::number(
+                "end_radius",
+                Range::NonNegative,
+                "m",
+                "the inner radius at `centre + length/2` along the axis (not both zero)",
+            ),
+            SectionKey::number("length", Range::Positive, "m", "the length along the axis"),
         ],
     },
     read,

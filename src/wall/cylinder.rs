@@ -4,8 +4,8 @@ use super::mesh::Candidate;
 use super::shape::{off_axis, round_extent};
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
-use crate::config::section::{KeyType, SectionInfo, SectionKey};
-use crate::contact::part::{Fallback, Range};
+use crate::config::section::{SectionInfo, SectionKey};
+use crate::contact::part::Range;
 
 /// The inside of a cylinder of `radius` about the line through `centre` along unit `axis`,
 /// extending `half_length` either side of `centre`. Spheres whose centres lie beyond the ends
@@ -98,40 +98,10 @@ pub const KIND: ShapeKind = ShapeKind {
         summary: "The inner shell of a drum (the particles are inside), `length` centred on \
                   `centre`; open at its ends (close them with discs).",
         keys: &[
-            SectionKey {
-                name: "centre",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "m",
-                doc: "the centre of the shell",
-            },
-            SectionKey {
-                name: "axis",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "-",
-                doc: "the direction of its axis, of any non-zero length",
-            },
-            SectionKey {
-                name: "radius",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::Positive,
-                },
-                unit: "m",
-                doc: "the inner radius",
-            },
-            SectionKey {
-                name: "length",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::Positive,
-                },
-                unit: "m",
-                doc: "the length along the axis",
-            },
+            SectionKey::vector("centre", "m", "the centre of the shell"),
+            SectionKey::vector("axis", "-", "the direction of its axis, of any non-zero length"),
+            SectionKey::number("radius", Range::Positive, "m", "the inner radius"),
+            SectionKey::number("length", Range::Positive, "m", "the length along the axis"),
         ],
     },
     read: |s, _| {

@@ -102,31 +102,13 @@ pub const KIND: ShapeKind = ShapeKind {
         name: "disc",
         summary: "A flat end cap, or an annulus when `inner_radius > 0`.",
         keys: &[
-            SectionKey {
-                name: "centre",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "m",
-                doc: "the centre of the disc",
-            },
-            SectionKey {
-                name: "normal",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "-",
-                doc: "the normal towards the particles, of any non-zero length",
-            },
-            SectionKey {
-                name: "radius",
-                kind: KeyType::Number {
-                    default: Fallback::Required,
-                    range: Range::Positive,
-                },
-                unit: "m",
-                doc: "the outer radius",
-            },
+            SectionKey::vector("centre", "m", "the centre of the disc"),
+            SectionKey::vector(
+                "normal",
+                "-",
+                "the normal towards the particles, of any non-zero length",
+            ),
+            SectionKey::number("radius", Range::Positive, "m", "the outer radius"),
             SectionKey {
                 name: "inner_radius",
                 kind: KeyType::Number {

@@ -108,7 +108,9 @@ macro_rules! register_shapes {
                 out: &mut Vec<ShapeHit>,
             ) {
                 match self {
-                    $(Shape::$variant(s) => <$ty as Geometry>::query(s, centre, radius, candidates, out)),*
+                    $(Shape::$variant(s) => {
+                        <$ty as Geometry>::query(s, centre, radius, candidates, out)
+                    }),*
                 }
             }
 

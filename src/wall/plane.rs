@@ -3,8 +3,7 @@
 use super::mesh::Candidate;
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
-use crate::config::section::{KeyType, SectionInfo, SectionKey};
-use crate::contact::part::Fallback;
+use crate::config::section::{SectionInfo, SectionKey};
 
 /// The plane through `point` with unit `normal` pointing into the particles' side. Everything
 /// behind it is solid, so a sphere whose centre has crossed still feels the plane.
@@ -68,22 +67,12 @@ pub const KIND: ShapeKind = ShapeKind {
         name: "plane",
         summary: "An infinite plane: everything behind it is solid.",
         keys: &[
-            SectionKey {
-                name: "point",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "m",
-                doc: "a point on the plane",
-            },
-            SectionKey {
-                name: "normal",
-                kind: KeyType::Vector {
-                    default: Fallback::Required,
-                },
-                unit: "-",
-                doc: "the normal towards the particles, of any non-zero length",
-            },
+            SectionKey::vector("point", "m", "a point on the plane"),
+            SectionKey::vector(
+                "normal",
+                "-",
+                "the normal towards the particles, of any non-zero length",
+            ),
         ],
     },
     read: |s, _| {
