@@ -443,7 +443,7 @@ fn mismatch(key: &SectionKey, value: &toml::Value) -> Option<String> {
 }
 
 /// The three finite numbers of `value`, if it is such a list.
-fn three(value: &toml::Value) -> Option<[f64; 3]> {
+pub(crate) fn three(value: &toml::Value) -> Option<[f64; 3]> {
     let a = value.as_array().filter(|a| a.len() == 3)?;
     let mut v = [0.0; 3];
     for (x, item) in v.iter_mut().zip(a) {

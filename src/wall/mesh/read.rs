@@ -3,7 +3,7 @@
 
 use super::MeshShape;
 use crate::config::errors::KeySeg;
-use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::config::section::{KeyType, Section, SectionInfo, SectionKey, three};
 use crate::contact::part::{Fallback, Range};
 use crate::wall::{Shape, ShapeInput, ShapeKind, stl};
 use crate::{Quat, Vec3};
@@ -141,7 +141,7 @@ fn rotation(s: &mut Section<'_>) -> Option<Quat> {
         );
         ok = false;
     }
-    let axis = match table.get("axis").map(number_list) {
+    let axis = match table.get("axis").map(three) {
         Some(Some(a)) if Vec3::from_array(a).length() > 0.0 => {
             Some(Vec3::from_array(a).normalize())
         }
@@ -170,18 +170,6 @@ fn rotation(s: &mut Section<'_>) -> Option<Quat> {
         return None;
     }
     Some(Quat::from_axis_angle(axis?, degrees?.to_radians()))
-}
-
-/// Three finite numbers, if `v` is such a list.
-fn number_list(v: &toml::Value) -> Option<[f64; 3]> {
-    let a = v.as_array().filter(|a| a.len() == 3)?;
-    let mut out = [0.0; 3];
-    for (x, item) in out.iter_mut().zip(a) {
-        *x = item
-            .as_float()
-            .or_else(|| item.as_integer().map(|i| i as f64))?;
-    }
-    out.iter().all(|x| x.is_finite()).then_some(out)
 }
 
 /// What the user should fix in the mesh of wall `wall`, read from `path`, though it runs.
