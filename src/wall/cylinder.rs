@@ -86,8 +86,16 @@ impl Geometry for CylinderShell {
         let e = round_extent(self.axis, self.radius, self.half_length);
         Some((self.centre - e, self.centre + e))
     }
+    /// About a line parallel to its axis, its radius beyond the centre's distance; about a
+    /// tilted one, the farther end circle's (the distance from a line is convex along the
+    /// shell's length: the centre's alone would miss the ends' offset).
     fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
-        self.radius + off_axis(self.centre, pivot, axis)
+        if super::parallel(self.axis, axis) {
+            return self.radius + off_axis(self.centre, pivot, axis);
+        }
+        let h = self.half_length * self.axis;
+        let end = |c: Vec3| self.radius + off_axis(c, pivot, axis);
+        end(self.centre - h).max(end(self.centre + h))
     }
 }
 
@@ -117,3 +125,50 @@ pub const KIND: ShapeKind = ShapeKind {
         }))
     },
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The largest distance of the shell's points from the line through `pivot` along `axis`,
+    /// sampled every degree on 201 circles.
+    fn widest(c: &CylinderShell, pivot: Vec3, axis: Vec3) -> f64 {
+        let (u, v) = c.axis.any_orthonormal_pair();
+        let mut out: f64 = 0.0;
+        for a in 0..=200 {
+            let z = c.half_length * (a as f64 / 100.0 - 1.0);
+            for b in 0..360 {
+                let phi = f64::from(b).to_radians();
+                let p = c.centre + z * c.axis + c.radius * (phi.cos() * u + phi.sin() * v);
+                out = out.max(off_axis(p, pivot, axis));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn its_reach_holds_the_shell_about_a_parallel_and_a_tilted_line() {
+        let c = CylinderShell {
+            centre: Vec3::new(0.02, -0.01, 0.0),
+            axis: Vec3::Z,
+            radius: 0.1,
+            half_length: 0.2,
+        };
+        // About a parallel line the reach is the farthest point's distance (the sampled
+        // circle misses it by at most 1 - cos(0.5 degree) of the radius).
+        let (pivot, z) = (Vec3::new(-0.03, 0.0, 0.0), Vec3::Z);
+        let (reach, far) = (Geometry::reach(&c, pivot, z), widest(&c, pivot, z));
+        assert!(far <= reach + 1e-15 && far > reach - 4e-5 * c.radius, "{far} {reach}");
+        // About a line through the centre tilted 30 degrees, the point (-0.1, 0, 0.2) of an end
+        // lies sqrt(0.05 - (0.2 cos 30 - 0.05)^2) = 0.187 from it, where the centre's distance
+        // plus the radius gives 0.1.
+        let tilted = Vec3::new(0.5, 0.0, 0.75f64.sqrt());
+        let (reach, far) = (
+            Geometry::reach(&c, c.centre, tilted),
+            widest(&c, c.centre, tilted),
+        );
+        let point = (0.05f64 - (0.2 * 0.75f64.sqrt() - 0.05).powi(2)).sqrt();
+        assert!((far - point).abs() < 1e-3 * point, "{far} {point}");
+        assert!(far <= reach + 1e-15, "{far} {reach}");
+    }
+}
