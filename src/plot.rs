@@ -317,6 +317,71 @@ fn entries(figure: &Figure) -> Vec<Entry> {
         .collect()
 }
 
+/// The axes, the band and the series of `figure` on `chart`, whatever its axes' scales
+/// (linear or logarithmic, each a coordinate type of its own); `bounds` are the axes'
+/// `(x0, x1, y0, y1)` and `e` names the file in an error.
+fn draw_chart<X, Y>(
+    mut chart: ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
+    figure: &Figure,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    e: &dyn Fn(&dyn std::fmt::Display) -> String,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(figure.x_label.as_str())
+        .y_desc(figure.y_label.as_str())
+        .x_label_formatter(&|v| tick(*v, figure.log_x, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, figure.log_y, y1 - y0))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(|x| e(&x))?;
+    if let Some(b) = &figure.band {
+        let (lo, hi) = (b.from.max(x0), b.to.min(x1));
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(lo, y0), (hi, y1)],
+                BAND.mix(0.18).filled(),
+            )))
+            .map_err(|x| e(&x))?;
+    }
+    for (k, s) in figure.series.iter().enumerate() {
+        let colour = COLOURS[s.colour.unwrap_or(k) % COLOURS.len()];
+        let points: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .filter(|p| (!figure.log_x || p.0 > 0.0) && (!figure.log_y || p.1 > 0.0))
+            .collect();
+        let drawn = match s.style {
+            Style::Line => chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map(|_| ()),
+            Style::Thin => chart
+                .draw_series(LineSeries::new(points, colour.mix(0.35).stroke_width(1)))
+                .map(|_| ()),
+            Style::Dashed => chart
+                .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2)))
+                .map(|_| ()),
+            Style::Points => chart
+                .draw_series(
+                    points
+                        .into_iter()
+                        .map(|p| Circle::new(p, 4, colour.filled())),
+                )
+                .map(|_| ()),
+        };
+        drawn.map_err(|x| e(&x))?;
+    }
+    Ok(())
+}
+
 /// Writes the figure as `dir/<name>.png`: the chart, and its legend in a strip below it.
 pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
     register_font();
@@ -336,93 +401,24 @@ pub fn render(figure: &Figure, dir: &Path) -> Result<(), String> {
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70);
-    macro_rules! draw {
-        ($chart:expr) => {{
-            let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(figure.x_label.as_str())
-                .y_desc(figure.y_label.as_str())
-                .x_label_formatter(&|v| tick(*v, figure.log_x, x1 - x0))
-                .y_label_formatter(&|v| tick(*v, figure.log_y, y1 - y0))
-                .label_style(("sans-serif", 14))
-                .axis_desc_style(("sans-serif", 15))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(|x| e(&x))?;
-            if let Some(b) = &figure.band {
-                let (lo, hi) = (b.from.max(x0), b.to.min(x1));
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(lo, y0), (hi, y1)],
-                        BAND.mix(0.18).filled(),
-                    )))
-                    .map_err(|x| e(&x))?;
-            }
-            for (k, s) in figure.series.iter().enumerate() {
-                let colour = COLOURS[s.colour.unwrap_or(k) % COLOURS.len()];
-                let points: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|p| p.0.is_finite() && p.1.is_finite())
-                    .filter(|p| (!figure.log_x || p.0 > 0.0) && (!figure.log_y || p.1 > 0.0))
-                    .collect();
-                match s.style {
-                    Style::Line => {
-                        chart
-                            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                            .map_err(|x| e(&x))?;
-                    }
-                    Style::Thin => {
-                        chart
-                            .draw_series(LineSeries::new(points, colour.mix(0.35).stroke_width(1)))
-                            .map_err(|x| e(&x))?;
-                    }
-                    Style::Dashed => {
-                        chart
-                            .draw_series(DashedLineSeries::new(
-                                points,
-                                8,
-                                5,
-                                colour.stroke_width(2),
-                            ))
-                            .map_err(|x| e(&x))?;
-                    }
-                    Style::Points => {
-                        chart
-                            .draw_series(
-                                points
-                                    .into_iter()
-                                    .map(|p| Circle::new(p, 4, colour.filled())),
-                            )
-                            .map_err(|x| e(&x))?;
-                    }
-                }
-            }
-        }};
-    }
+    let bounds = (x0, x1, y0, y1);
     match (figure.log_x, figure.log_y) {
-        (false, false) => draw!(
-            builder
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|x| e(&x))?
-        ),
-        (true, true) => draw!(
-            builder
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(|x| e(&x))?
-        ),
-        (true, false) => draw!(
-            builder
-                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                .map_err(|x| e(&x))?
-        ),
-        (false, true) => draw!(
-            builder
-                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                .map_err(|x| e(&x))?
-        ),
+        (false, false) => {
+            let chart = builder.build_cartesian_2d(x0..x1, y0..y1);
+            draw_chart(chart.map_err(|x| e(&x))?, figure, bounds, &e)?
+        }
+        (true, true) => {
+            let chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale());
+            draw_chart(chart.map_err(|x| e(&x))?, figure, bounds, &e)?
+        }
+        (true, false) => {
+            let chart = builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1);
+            draw_chart(chart.map_err(|x| e(&x))?, figure, bounds, &e)?
+        }
+        (false, true) => {
+            let chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale());
+            draw_chart(chart.map_err(|x| e(&x))?, figure, bounds, &e)?
+        }
     }
     draw_legend(&lower, &legend, 70).map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))?;

@@ -11,21 +11,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Functions allowed over [`MAX_FUNCTION_LINES`], `(file, function, why)`.
-const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[
-    (
-        "neighbor.rs",
-        "build",
-        "the cell list's build, in the step's hot path: not split until a timing shows the \
+const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[(
+    "neighbor.rs",
+    "build",
+    "the cell list's build, in the step's hot path: not split until a timing shows the \
          split costs nothing (issue 39, item 6)",
-    ),
-    (
-        "plot.rs",
-        "render",
-        "the four axis scales (linear or log per axis) are four coordinate types, which share \
-         the drawing through a macro in the body; a generic function over plotters' coordinate \
-         traits would replace it (issue 39, item 6)",
-    ),
-];
+)];
 
 /// Import cycles allowed, each as its files in order, with why.
 const CYCLES: &[(&[&str], &str)] = &[];
