@@ -238,52 +238,10 @@ impl NeighborList {
             return;
         }
         let skin = self.settings.skin;
-        let r_max = radius.iter().copied().fold(0.0, f64::max);
-        let mut cell = self
-            .settings
-            .cell_size
-            .unwrap_or(0.0)
-            .max(2.0 * r_max + skin);
-        let (mut lo, mut hi) = (position[0], position[0]);
-        for x in position {
-            lo = lo.min(*x);
-            hi = hi.max(*x);
-        }
-        // Keep the grid at most a few cells per sphere, whatever the extent (a stray sphere far
-        // away coarsens the grid instead of exhausting memory).
-        let max_cells = (8 * n + 64) as f64;
-        // Counted in f64 first: a tiny cell over a wide extent must coarsen, not overflow. An
-        // extent that is not finite (a particle at 1e308 or NaN, which the health check stops
-        // next) gets a single cell rather than an endless loop.
-        let cells_along = |cell: f64| ((hi - lo) / cell).floor() + Vec3::ONE;
-        while {
-            let d = cells_along(cell);
-            d.x * d.y * d.z > max_cells && d.is_finite() && cell.is_finite()
-        } {
-            cell *= 1.5;
-        }
-        if !(cells_along(cell).is_finite() && cell.is_finite()) {
-            cell = f64::INFINITY;
-        }
-        let dims = |cell: f64| -> [usize; 3] {
-            if cell.is_infinite() {
-                return [1, 1, 1];
-            }
-            let d = cells_along(cell);
-            [d.x as usize, d.y as usize, d.z as usize]
-        };
-        let d = dims(cell);
-        let n_cells = d[0] * d[1] * d[2];
-        let inv = 1.0 / cell;
-        let coord = |x: Vec3| -> [usize; 3] {
-            let c = (x - lo) * inv;
-            [
-                (c.x as usize).min(d[0] - 1),
-                (c.y as usize).min(d[1] - 1),
-                (c.z as usize).min(d[2] - 1),
-            ]
-        };
-        let index = |c: [usize; 3]| c[0] + d[0] * (c[1] + d[1] * c[2]);
+        let grid = Grid::fit(position, radius, &self.settings);
+        let (d, n_cells) = (grid.dims, grid.dims[0] * grid.dims[1] * grid.dims[2]);
+        let coord = |x: Vec3| grid.coord(x);
+        let index = |c: [usize; 3]| grid.index(c);
         // Counting sort of spheres into cells.
         self.cell_of.clear();
         self.cell_of
@@ -349,6 +307,12 @@ impl NeighborList {
                 self.row_start.push(self.partner.len() as u32);
             }
         }
+        self.transpose(n);
+    }
+
+    /// The list's transpose ([`NeighborList::incoming`]) and its mean reach, after a build
+    /// of `n` rows.
+    fn transpose(&mut self, n: usize) {
         // The transpose, by counting sort on the partner; slots are visited in ascending
         // order, so each sphere's incoming slots are in ascending order of their owner.
         bucket(
@@ -455,6 +419,78 @@ impl NeighborList {
         } else {
             carry(0..n, 0, new);
         }
+    }
+}
+
+/// The cell grid of a build: its corner, the inverse of its cell size and its cells along
+/// each axis.
+#[derive(Clone, Copy)]
+struct Grid {
+    lo: Vec3,
+    inv: f64,
+    dims: [usize; 3],
+}
+
+impl Grid {
+    /// Cells of at least `2 r_max + skin` (or `settings.cell_size`) over the spheres' extent,
+    /// coarsened until there are at most a few cells per sphere.
+    fn fit(position: &[Vec3], radius: &[f64], settings: &NeighborSettings) -> Self {
+        let n = position.len();
+        let r_max = radius.iter().copied().fold(0.0, f64::max);
+        let mut cell = settings
+            .cell_size
+            .unwrap_or(0.0)
+            .max(2.0 * r_max + settings.skin);
+        let (mut lo, mut hi) = (position[0], position[0]);
+        for x in position {
+            lo = lo.min(*x);
+            hi = hi.max(*x);
+        }
+        // Keep the grid at most a few cells per sphere, whatever the extent (a stray sphere far
+        // away coarsens the grid instead of exhausting memory).
+        let max_cells = (8 * n + 64) as f64;
+        // Counted in f64 first: a tiny cell over a wide extent must coarsen, not overflow. An
+        // extent that is not finite (a particle at 1e308 or NaN, which the health check stops
+        // next) gets a single cell rather than an endless loop.
+        let cells_along = |cell: f64| ((hi - lo) / cell).floor() + Vec3::ONE;
+        while {
+            let d = cells_along(cell);
+            d.x * d.y * d.z > max_cells && d.is_finite() && cell.is_finite()
+        } {
+            cell *= 1.5;
+        }
+        if !(cells_along(cell).is_finite() && cell.is_finite()) {
+            cell = f64::INFINITY;
+        }
+        let dims = if cell.is_infinite() {
+            [1, 1, 1]
+        } else {
+            let d = cells_along(cell);
+            [d.x as usize, d.y as usize, d.z as usize]
+        };
+        Self {
+            lo,
+            inv: 1.0 / cell,
+            dims,
+        }
+    }
+
+    /// The cell of point `x` (clamped to the grid).
+    #[inline(always)]
+    fn coord(&self, x: Vec3) -> [usize; 3] {
+        let (c, d) = ((x - self.lo) * self.inv, self.dims);
+        [
+            (c.x as usize).min(d[0] - 1),
+            (c.y as usize).min(d[1] - 1),
+            (c.z as usize).min(d[2] - 1),
+        ]
+    }
+
+    /// The index of cell `c`.
+    #[inline(always)]
+    fn index(&self, c: [usize; 3]) -> usize {
+        let d = self.dims;
+        c[0] + d[0] * (c[1] + d[1] * c[2])
     }
 }
 

@@ -11,12 +11,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Functions allowed over [`MAX_FUNCTION_LINES`], `(file, function, why)`.
-const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[(
-    "neighbor.rs",
-    "build",
-    "the cell list's build, in the step's hot path: not split until a timing shows the \
-         split costs nothing (issue 39, item 6)",
-)];
+const LONG_FUNCTIONS: &[(&str, &str, &str)] = &[];
 
 /// Import cycles allowed, each as its files in order, with why.
 const CYCLES: &[(&[&str], &str)] = &[];
