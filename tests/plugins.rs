@@ -150,7 +150,11 @@ fn a_wall_is_checked_against_its_shapes_declaration() {
         assert!(fix.contains(kind), "{e}");
     }
     for (edit, key, says) in [
-        ("normal = [0, 1]", "normal", "three numbers"),
+        (
+            "normal = [0, 1]",
+            "normal",
+            "three numbers `[x, y, z]`, got a list of 2",
+        ),
         ("normal = \"up\"", "normal", "got \"up\""),
         ("normal = [0, 0, 0]", "normal", "non-zero length"),
         (

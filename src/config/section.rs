@@ -415,7 +415,7 @@ fn mismatch(key: &SectionKey, value: &toml::Value) -> Option<String> {
         toml::Value::Integer(i) => format!("{i}"),
         toml::Value::Float(x) => format!("{x}"),
         toml::Value::Boolean(b) => format!("{b}"),
-        toml::Value::Array(_) => "a list".into(),
+        toml::Value::Array(a) => format!("a list of {}", a.len()),
         toml::Value::Table(_) => "a table".into(),
         toml::Value::Datetime(_) => "a date".into(),
     };
