@@ -122,12 +122,31 @@ fn named_paths(code: &str, here: &[String]) -> Vec<Vec<String>> {
     paths
 }
 
+/// The items of a `{...}` group, each as its segments (`self` and `*` dropped).
+fn group_items(inner: &str) -> Vec<Vec<String>> {
+    inner
+        .split(',')
+        .map(|item| {
+            item.split("::")
+                .map(|x| x.split_whitespace().next().unwrap_or("").to_string())
+                .filter(|x| !x.is_empty() && x != "self" && x != "*")
+                .collect::<Vec<String>>()
+        })
+        .collect()
+}
+
 /// Reads `a::b::{c, d::e}` from `k`: the segments before a group, the group's items' segments,
 /// and where it ended.
 fn read_path(s: &[char], mut k: usize) -> (Vec<String>, Vec<Vec<String>>, usize) {
     let ident = |c: char| c.is_alphanumeric() || c == '_';
     let mut segs = Vec::new();
     loop {
+        // A group right after the root or a `::` (`super::{a, b}`).
+        if k < s.len() && s[k] == '{' {
+            let close = (k..s.len()).find(|&j| s[j] == '}').unwrap_or(s.len());
+            let inner: String = s[k + 1..close].iter().collect();
+            return (segs, group_items(&inner), close + 1);
+        }
         let start = k;
         while k < s.len() && ident(s[k]) {
             k += 1;
@@ -137,20 +156,6 @@ fn read_path(s: &[char], mut k: usize) -> (Vec<String>, Vec<Vec<String>>, usize)
         }
         if s[k..].iter().take(2).collect::<String>() == "::" {
             k += 2;
-            if k < s.len() && s[k] == '{' {
-                let close = (k..s.len()).find(|&j| s[j] == '}').unwrap_or(s.len());
-                let inner: String = s[k + 1..close].iter().collect();
-                let groups = inner
-                    .split(',')
-                    .map(|item| {
-                        item.split("::")
-                            .map(|x| x.split_whitespace().next().unwrap_or("").to_string())
-                            .filter(|x| !x.is_empty() && x != "self" && x != "*")
-                            .collect::<Vec<String>>()
-                    })
-                    .collect();
-                return (segs, groups, close + 1);
-            }
             continue;
         }
         return (segs, Vec::new(), k);
@@ -257,6 +262,11 @@ fn no_import_cycle_between_the_files_of_src() {
     // The checker sees imports: the kernel's events name the particles' file.
     let events: Vec<String> = ["contact", "kernel", "events"].map(String::from).to_vec();
     assert!(graph[&events].contains(&vec!["particles".to_string()]));
+    // And a group right after the root (`use super::{Shape, ShapeHit}`, `crate::{a, b}`).
+    let path = |p: &str| p.split('/').map(String::from).collect::<Vec<String>>();
+    assert!(graph[&path("wall/plane")].contains(&path("wall")));
+    let grouped = named_paths("use super::{a, b::c};", &path("x/y"));
+    assert_eq!(grouped, vec![path("x/a"), path("x/b/c")]);
     let found = cycles(&graph);
     let allowed: Vec<Vec<String>> = CYCLES
         .iter()

@@ -6,7 +6,7 @@
 //! `s` from the generatrix's line (positive on the axis's side) gives the overlap `R - s`, as a
 //! cylinder's does (`s = R_c - r` when both radii are equal).
 
-use super::mesh::Candidate;
+use super::mesh::candidate::Candidate;
 use super::shape::off_axis;
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;

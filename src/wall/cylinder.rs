@@ -1,6 +1,6 @@
 //! Inner cylinder shell of finite length: the mantle of a drum.
 
-use super::mesh::Candidate;
+use super::mesh::candidate::Candidate;
 use super::shape::{off_axis, round_extent};
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;

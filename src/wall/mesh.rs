@@ -9,7 +9,10 @@ use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use std::collections::HashMap;
 
+pub mod candidate;
 mod read;
+pub use candidate::Candidate;
+use candidate::Feature;
 pub use read::KIND;
 
 /// Why a triangle soup cannot become a mesh wall.
@@ -69,22 +72,6 @@ impl MeshInfo {
     }
 }
 
-/// Feature of a triangle on which a closest point lies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Feature {
-    Face(u32),
-    Edge(u32),
-    Vertex(u32),
-}
-
-/// A triangle within reach of a sphere, before reduction.
-#[derive(Clone, Copy, Debug)]
-pub struct Candidate {
-    triangle: u32,
-    feature: Feature,
-    point: Vec3,
-    distance: f64,
-}
 
 /// A triangle mesh wall in its body frame.
 #[derive(Clone)]

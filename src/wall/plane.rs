@@ -1,6 +1,6 @@
 //! Infinite plane wall: a half-space boundary.
 
-use super::mesh::Candidate;
+use super::mesh::candidate::Candidate;
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
 use crate::config::section::{SectionInfo, SectionKey};

@@ -5,7 +5,8 @@
 //! makes [`super::Shape`] (an enum, so that the kernel's queries stay statically dispatched)
 //! and [`super::SHAPES`].
 
-use super::{Shape, ShapeHit, mesh};
+use super::mesh::candidate::Candidate;
+use super::{Shape, ShapeHit};
 use crate::Vec3;
 use crate::config::section::{Section, SectionInfo};
 use std::path::Path;
@@ -18,7 +19,7 @@ pub trait Geometry {
         &self,
         centre: Vec3,
         radius: f64,
-        candidates: &mut Vec<mesh::Candidate>,
+        candidates: &mut Vec<Candidate>,
         out: &mut Vec<ShapeHit>,
     );
 
@@ -57,7 +58,7 @@ impl<T: Geometry> Geometry for Box<T> {
         &self,
         centre: Vec3,
         radius: f64,
-        candidates: &mut Vec<mesh::Candidate>,
+        candidates: &mut Vec<Candidate>,
         out: &mut Vec<ShapeHit>,
     ) {
         T::query(self, centre, radius, candidates, out)
