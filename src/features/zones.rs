@@ -362,7 +362,13 @@ fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
         return None;
     }
     let size = (max - min) / Vec3::from_array(cells);
-    let mut zones = Vec::new();
+    ok.then(|| grid_cells(&name, min, size, n))
+}
+
+/// The cells of a grid named `name` from corner `min`, of `size`, `n` along each axis, in the
+/// order [`Zones`] indexes them (`k` fastest).
+fn grid_cells(name: &str, min: Vec3, size: Vec3, n: [usize; 3]) -> Vec<Zone> {
+    let mut zones = Vec::with_capacity(n[0] * n[1] * n[2]);
     for i in 0..n[0] {
         for j in 0..n[1] {
             for k in 0..n[2] {
@@ -378,7 +384,7 @@ fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
             }
         }
     }
-    ok.then_some(zones)
+    zones
 }
 
 /// A sector of a cylinder.
@@ -496,47 +502,16 @@ mod tests {
         assert!((s.volume() - v).abs() < 1e-15 * v);
     }
 
-    /// The cells of a grid as `grid` makes them.
-    fn cells(min: Vec3, size: Vec3, n: [usize; 3]) -> Vec<Zone> {
-        let mut out = Vec::new();
-        for i in 0..n[0] {
-            for j in 0..n[1] {
-                for k in 0..n[2] {
-                    let lo = min + size * Vec3::new(i as f64, j as f64, k as f64);
-                    out.push(Zone {
-                        name: format!("g[{i}][{j}][{k}]"),
-                        shape: Shape::Box {
-                            min: lo,
-                            max: lo + size,
-                        },
-                        cell: Some(([i, j, k], n)),
-                    });
-                }
-            }
-        }
-        out
-    }
-
     #[test]
     fn the_index_finds_the_regions_that_testing_each_finds() {
         // Two grids (one of a single layer) around a sector, on points of a lattice of half
         // cells that covers every face, edge and corner of the cells and the points outside;
         // the second implementation is the test of every region.
         let mut list = vec![sector(0.0, 270.0)];
-        list.extend(cells(
-            Vec3::new(-0.3, -0.2, -0.1),
-            Vec3::new(0.1, 0.2, 0.3),
-            [4, 3, 2],
-        ));
-        let second = cells(
-            Vec3::new(0.05, 0.0, 0.0),
-            Vec3::new(0.25, 0.25, 1.0),
-            [3, 2, 1],
-        );
-        list.extend(second.into_iter().map(|mut z| {
-            z.name.insert(0, 'h');
-            z
-        }));
+        let (a, b) = (Vec3::new(-0.3, -0.2, -0.1), Vec3::new(0.1, 0.2, 0.3));
+        list.extend(grid_cells("g", a, b, [4, 3, 2]));
+        let (a, b) = (Vec3::new(0.05, 0.0, 0.0), Vec3::new(0.25, 0.25, 1.0));
+        list.extend(grid_cells("h", a, b, [3, 2, 1]));
         let zones = Zones::new(list.clone());
         let mut checked = 0;
         for a in -4..=14 {
