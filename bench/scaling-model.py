@@ -76,7 +76,7 @@ for name in ("cp", "ghost_depth", "density", "exchange_cost"):
 
 cp = a.cp * 1e-9
 h, rho = a.ghost_depth, a.density
-DIGITS = 68  # src/parallel/exact.rs
+DIGITS = 68  # src/base/exact.rs
 
 
 def allreduce(nbytes, P):

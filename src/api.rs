@@ -22,34 +22,35 @@ pub use crate::{Quat, Vec3};
 
 /// Case files: read, validated, into a scene; a rejected one lists every problem with its
 /// line, key and fix.
-pub use crate::config::{CaseError, CaseProblem, load, load_str};
-pub use crate::scene::Scene;
+pub use crate::io::config::{CaseError, CaseProblem, load, load_str};
+pub use crate::io::scene::Scene;
 
 /// The simulation and its state.
-pub use crate::material::sphere_volume;
-pub use crate::particles::Particles;
-pub use crate::sim::{Simulation, SimulationState};
+pub use crate::engine::material::sphere_volume;
+pub use crate::engine::particles::Particles;
+pub use crate::engine::sim::{Simulation, SimulationState};
 
 /// Whole runs: to the end, with checkpoints, resumable; the run folder's preparation.
-pub use crate::error::RunError;
+pub use crate::engine::error::RunError;
 pub use crate::run::{Progress, RunOptions, RunSummary, folder, run, run_with};
 
 /// Coupling with another code.
-pub use crate::coupling::grid::Grid;
-pub use crate::coupling::series::Series;
-pub use crate::coupling::{Coupled, CouplingError, ExternalLoads, NewParticle};
+pub use crate::run::coupling::grid::Grid;
+pub use crate::run::coupling::series::Series;
+pub use crate::run::coupling::{Coupled, CouplingError, ExternalLoads, NewParticle};
 
 /// Outputs a coupled code writes itself, and checkpoints.
-pub use crate::observe::Roles;
-pub use crate::output::checkpoint::{self, Checkpoint, SavedState};
-pub use crate::output::contacts::ParticleContacts;
-pub use crate::output::csv::write_particles;
-pub use crate::output::vtk::write_vtp;
+pub use crate::base::saved::SavedState;
+pub use crate::features::observe::Roles;
+pub use crate::io::output::checkpoint::{self, Checkpoint};
+pub use crate::io::output::contacts::ParticleContacts;
+pub use crate::io::output::csv::write_particles;
+pub use crate::io::output::vtk::write_vtp;
 
 /// Runs split across ranks (MPI with the `mpi` feature).
-pub use crate::parallel::{Communicator, Decomposed};
+pub use crate::engine::parallel::{Communicator, Decomposed};
 #[cfg(feature = "mpi")]
-pub use crate::parallel::{MpiRanks, mpi::threads_allowed};
+pub use crate::engine::parallel::{MpiRanks, mpi::threads_allowed};
 
 /// The summary of a finished run's folder.
-pub use crate::analysis::summary::{AnalyzeOptions, analyze};
+pub use crate::run::analysis::summary::{AnalyzeOptions, analyze};

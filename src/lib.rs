@@ -11,34 +11,15 @@
 //!
 //! [`api`] is the public API that the C ABI, the Python module and embedding programs use.
 
-pub mod analysis;
-pub mod api;
-pub mod config;
-pub mod contact;
-pub mod coupling;
-pub mod error;
+// The layers, each using only those above it in this list (checked by tests/structure.rs,
+// which names the few exceptions and why).
+pub mod base;
+pub mod engine;
 pub mod features;
-pub mod flow;
-pub mod geometry;
-pub mod insert;
-pub mod integrate;
-pub mod kinematics;
-pub mod liner;
-pub mod material;
-pub mod neighbor;
-pub mod observe;
-pub mod output;
-pub mod parallel;
-pub mod particles;
-pub mod plot;
-pub mod psd;
-pub mod rng;
+pub mod io;
 pub mod run;
-pub mod scene;
-pub mod sim;
-pub mod spectra;
-pub mod wall;
-pub mod wear;
+
+pub mod api;
 
 /// The vector type used throughout: glam's `DVec3` (the same type `parry3d-f64` uses).
 pub type Vec3 = glam::DVec3;

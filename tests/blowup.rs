@@ -3,10 +3,10 @@
 
 mod common;
 use common::*;
-use tumble::error::RunError;
+use tumble::engine::error::RunError;
 
 /// A glass bead dropped 2 cm onto a floor, bouncing for 0.6 s, nothing moving but the bead.
-fn bouncing(integrator: &str) -> tumble::scene::Scene {
+fn bouncing(integrator: &str) -> tumble::io::scene::Scene {
     let sim =
         format!("dt = 2e-5\nduration = 0.6\nintegrator = \"{integrator}\"\noutput_every = 50");
     bead_on_floor(&sim, 5e7, 0.9, 0.025)

@@ -12,7 +12,7 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch("campaign", name)
 }
 
-fn run(s: &tumble::scene::Scene, out: &Path, options: &tumble::run::RunOptions<'_>) {
+fn run(s: &tumble::io::scene::Scene, out: &Path, options: &tumble::run::RunOptions<'_>) {
     tumble::run::campaign::run_campaign(s, out, options, |_, _| {}).unwrap();
 }
 
@@ -60,7 +60,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     // Interval 0's worn liner against the vertex rule of docs/liners.md, computed here from
     // its own table: d_v = sum A d / sum A over the vertex's triangles, n_v their
     // area-weighted normal into the wall, v' = v + f d_v n_v, stored in single precision.
-    let tumble::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
+    let tumble::engine::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
         panic!("a mesh")
     };
     let text = std::fs::read_to_string(whole.join("interval-0/liner/drum_0.csv")).unwrap();
@@ -88,7 +88,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
             sum_n[k as usize] += r[area] * into * normal(r);
         }
     }
-    let worn = tumble::wall::stl::read(&whole.join("interval-0/worn/drum.stl")).unwrap();
+    let worn = tumble::engine::wall::stl::read(&whole.join("interval-0/worn/drum.stl")).unwrap();
     let mut moved = 0;
     let mut largest: f64 = 0.0;
     let mut outwards = 0;
@@ -142,8 +142,8 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     assert!((first - 0.15).abs() < 1e-12, "{first}");
 
     // tumble analyze of interval 1 sees the liner it ran on: interval 0's worn one.
-    let s1 = tumble::analysis::summary::load_scene(&whole.join("interval-1"), None).unwrap();
-    let tumble::wall::Shape::Mesh(m1) = &s1.walls[0].shape else {
+    let s1 = tumble::run::analysis::summary::load_scene(&whole.join("interval-1"), None).unwrap();
+    let tumble::engine::wall::Shape::Mesh(m1) = &s1.walls[0].shape else {
         panic!("a mesh")
     };
     for (t, ids) in m1.indices().iter().enumerate() {
@@ -153,7 +153,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     }
 
     // tumble analyze of the campaign's folder: the table and both figures.
-    let md = tumble::analysis::campaign::analyze(&whole, None).unwrap();
+    let md = tumble::run::analysis::campaign::analyze(&whole, None).unwrap();
     assert_eq!(
         md.lines()
             .filter(|l| l.starts_with("| ") && !l.starts_with("| interval"))

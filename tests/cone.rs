@@ -1,5 +1,5 @@
 //! The cone wall (`kind = "cone"`), added through the wall-shape registry alone (issue 39,
-//! item 1): its file `src/wall/cone.rs`, its line in `register_shapes!`, these tests and the
+//! item 1): its file `src/engine/wall/cone.rs`, its line in `register_shapes!`, these tests and the
 //! generated docs.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Coupling under a decomposition (issue 26, item 5; src/parallel/coupled.rs): a solver that
+//! Coupling under a decomposition (issue 26, item 5; src/engine/parallel/coupled.rs): a solver that
 //! loads each rank's own particles drives the same run, bit for bit, on 1, 2 and 3 ranks as
 //! one undivided simulation driven through the same `Coupled` calls. Ranks are threads here
 //! (`ThreadRanks`); `examples/c/coupled_mpi.c` does the same under mpirun.
@@ -11,9 +11,9 @@
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::Path;
-use tumble::coupling::{Coupled, CouplingReport, ExternalLoads, NewParticle, ParticleState};
-use tumble::parallel::{Communicator, Decomposed, ThreadRanks};
-use tumble::scene::Scene;
+use tumble::engine::parallel::{Communicator, Decomposed, ThreadRanks};
+use tumble::io::scene::Scene;
+use tumble::run::coupling::{Coupled, CouplingReport, ExternalLoads, NewParticle, ParticleState};
 
 /// Coupling steps of the run, DEM steps in each, the step after which particles are added and
 /// the one after which some are removed.
@@ -26,7 +26,7 @@ const OMEGA: f64 = 12.0;
 const TAU: f64 = 0.02;
 
 fn scene() -> Scene {
-    let mut scene = tumble::config::load(Path::new("cases/quickstart.toml")).unwrap();
+    let mut scene = tumble::io::config::load(Path::new("cases/quickstart.toml")).unwrap();
     scene.neighbor.sort_interval = Some(0);
     scene
 }

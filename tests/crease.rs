@@ -3,7 +3,7 @@
 //! 180 to 18 segments against the analytic cylinder.
 //!
 //! The expected values come from the crease rule written out here again, apart from
-//! `src/wall/zones.rs` and `src/wall/mesh.rs`: a face contact of overlap `dn` presses on a
+//! `src/engine/wall/zones.rs` and `src/engine/wall/mesh.rs`: a face contact of overlap `dn` presses on a
 //! disc of radius `a = sqrt(R dn)` (the Hertz contact radius) about its contact point, and
 //! bears the fraction of its loads that the disc has on its own side of a concave crease line
 //! `u` away: all of it for `u >= a`, otherwise the disc less the circular segment beyond the

@@ -1,11 +1,11 @@
 //! A bead that slides and rolls along a floor across every slab of a 4-rank decomposition
-//! (src/parallel/decomp.rs, issue 26) keeps its wall-contact history at each change of owner:
+//! (src/engine/parallel/decomp.rs, issue 26) keeps its wall-contact history at each change of owner:
 //! its trajectory keeps every bit of the undivided run's. Ranks are threads of this process.
 
 mod common;
 
 use common::*;
-use tumble::parallel::{Decomposed, ThreadRanks};
+use tumble::engine::parallel::{Decomposed, ThreadRanks};
 
 const STEPS: usize = 30_000;
 const SLIDER: u64 = 0;

@@ -95,7 +95,7 @@ fn plug_flow_has_the_transit_time_as_its_residence_time() {
     ids.sort_unstable();
     assert_eq!(ids, (0..200).collect::<Vec<u64>>());
     // The RTD analysis: mean and variance of the plug.
-    let rtd = tumble::analysis::rtd::analyse(&out.join("residence.csv"))
+    let rtd = tumble::run::analysis::rtd::analyse(&out.join("residence.csv"))
         .unwrap()
         .unwrap();
     assert!(

@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::liner::LinerLoads;
+use tumble::features::liner::LinerLoads;
 
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
@@ -19,7 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn mass() -> f64 {
-    tumble::material::sphere_mass(RHO, R)
+    tumble::engine::material::sphere_mass(RHO, R)
 }
 
 /// Hertz static overlap `(m g / k_H)^(2/3)` of a sphere resting on the wall.
@@ -186,17 +186,17 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
         let head = lines.next().unwrap();
         assert!(head.contains("0.1 s summed"), "{head}");
         let triangles = lines.filter(|l| !l.starts_with('#')).count() - 1;
-        let tumble::wall::Shape::Mesh(m) = &s.walls[0].shape else {
+        let tumble::engine::wall::Shape::Mesh(m) = &s.walls[0].shape else {
             panic!("a mesh drum")
         };
         assert_eq!(triangles, m.indices().len());
     }
     assert!(!a.join("liner/drum_2.csv").exists());
     // tumble analyze reads the newest window back and plots it.
-    let latest = tumble::analysis::liner::latest(&a);
+    let latest = tumble::run::analysis::liner::latest(&a);
     assert_eq!(latest.len(), 1);
     assert_eq!((latest[0].0.as_str(), latest[0].1), ("drum", 1));
-    let table = tumble::analysis::liner::read(&latest[0].2, "drum", 1).unwrap();
+    let table = tumble::run::analysis::liner::read(&latest[0].2, "drum", 1).unwrap();
     let written = std::fs::read_to_string(&latest[0].2).unwrap();
     let first_row: Vec<f64> = written
         .lines()
@@ -210,8 +210,8 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
     assert_eq!(table.columns["normal_force"][0], first_row[8]);
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).unwrap();
-    let drum = tumble::analysis::drum::Drum::of(&s).unwrap();
-    tumble::analysis::liner::plots(&plots, &a, &s.walls, &drum).unwrap();
+    let drum = tumble::run::analysis::drum::Drum::of(&s).unwrap();
+    tumble::run::analysis::liner::plots(&plots, &a, &s.walls, &drum).unwrap();
     for name in ["liner-drum-around.png", "liner-drum-section.png"] {
         assert!(
             std::fs::read(plots.join(name))

@@ -82,7 +82,7 @@ fn a_ball_sliding_under_its_weight_loses_volume_as_archard_integrates() {
     assert_eq!(b.len(), 1);
     let (r0, r, lost) = b[0];
     assert_eq!(r0, R);
-    let m_end = tumble::material::sphere_mass(RHO, r);
+    let m_end = tumble::engine::material::sphere_mass(RHO, r);
     let sinking = RATE * V * m_end * f["vy"];
     let expected = v0 * (1.0 - (-alpha * T).exp()) + sinking;
     // What is left: the step sum takes each step's force once where velocity Verlet's

@@ -5,10 +5,11 @@ mod common;
 use common::*;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
-use tumble::error::RunError;
-use tumble::output::checkpoint::SavedState;
-use tumble::run::{Observer, RunOptions, StepInfo, default_observers, run_observed};
-use tumble::sim::Simulation;
+use tumble::base::saved::SavedState;
+use tumble::engine::error::RunError;
+use tumble::engine::sim::Simulation;
+use tumble::features::observer::{Observer, StepInfo};
+use tumble::run::{RunOptions, default_observers, run_observed};
 
 #[derive(Default, Debug)]
 struct Seen {

@@ -5,10 +5,10 @@ mod common;
 use common::*;
 use std::path::PathBuf;
 
-fn bead(checkpoint_every: u64) -> tumble::scene::Scene {
+fn bead(checkpoint_every: u64) -> tumble::io::scene::Scene {
     let sim = "dt = 2e-5\nduration = 0.01\nintegrator = \"velocity_verlet\"\noutput_every = 50";
     let mut s = bead_on_floor(sim, 5e7, 0.5, 0.006);
-    s.checkpoint = tumble::output::cadence::Cadence::steps(checkpoint_every);
+    s.checkpoint = tumble::io::output::cadence::Cadence::steps(checkpoint_every);
     s
 }
 

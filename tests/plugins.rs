@@ -98,7 +98,8 @@ fn a_section_in_the_wrong_form_is_refused_with_the_form_to_write() {
 fn every_registered_section_is_read_by_its_kind_alone() {
     for info in tumble::features::sections() {
         let section = format!("[{}]\n", info.name);
-        if let Err(e) = tumble::config::load_str(&case(&section), "tests/inline.toml".as_ref()) {
+        if let Err(e) = tumble::io::config::load_str(&case(&section), "tests/inline.toml".as_ref())
+        {
             for p in &e.problems {
                 assert!(p.key.starts_with(info.name), "{}: {e}", info.name);
             }
@@ -129,7 +130,7 @@ fn docs_case_file_lists_every_wall_shape_from_its_declaration() {
         panic!("docs/case-file.md lacks the `tumble walls` section markers");
     };
     assert!(
-        docs[a + begin.len()..b] == tumble::wall::markdown(),
+        docs[a + begin.len()..b] == tumble::engine::wall::markdown(),
         "docs/case-file.md is out of date: paste the output of `tumble walls` between its markers"
     );
 }

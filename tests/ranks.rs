@@ -1,4 +1,4 @@
-//! The ranks' collective operations (src/parallel/comm.rs) with ranks as threads: messages
+//! The ranks' collective operations (src/engine/parallel/comm.rs) with ranks as threads: messages
 //! reach the rank they are addressed to, and exact sums reduced over any number of ranks give
 //! the correctly rounded sum of all their terms (fsum, tests/common), whatever the split.
 
@@ -6,7 +6,9 @@ mod common;
 
 use common::fsum;
 use tumble::Vec3;
-use tumble::parallel::{Communicator, ExactLoad, ExactSum, ThreadRanks, sum_exactly, sum_loads};
+use tumble::base::exact::ExactSum;
+use tumble::engine::parallel::{Communicator, ThreadRanks, sum_exactly, sum_loads};
+use tumble::engine::wall::ExactLoad;
 
 /// Runs `f` on each of `n` thread ranks and returns their results by rank.
 fn on_ranks<T: Send>(n: usize, f: impl Fn(ThreadRanks) -> T + Sync) -> Vec<T> {

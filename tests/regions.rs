@@ -127,8 +127,8 @@ fn region_statistics_count_weigh_and_average_what_is_in_each_region() {
             .find(|r| (number(r, "time") - t).abs() < 1e-9 && r["region"] == region)
             .unwrap_or_else(|| panic!("no row at {t} for {region}"))
     };
-    let steel = tumble::material::sphere_mass(7800.0, 0.005);
-    let glass = tumble::material::sphere_mass(2500.0, 0.005);
+    let steel = tumble::engine::material::sphere_mass(7800.0, 0.005);
+    let glass = tumble::engine::material::sphere_mass(2500.0, 0.005);
     let r = at(0.04, "box");
     assert_eq!(r["count"], "2");
     assert!((number(r, "mass_steel") - steel).abs() <= 1e-15 * steel);

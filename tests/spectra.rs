@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::spectra::Kind;
+use tumble::features::spectra::Kind;
 
 const R: f64 = 0.005;
 const RHO: f64 = 2500.0;
@@ -17,7 +17,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn mass() -> f64 {
-    tumble::material::sphere_mass(RHO, R)
+    tumble::engine::material::sphere_mass(RHO, R)
 }
 
 /// Rows `(kind, low, high, collisions, frequency, at_least)` of `spectra/impacts.csv`.
@@ -130,12 +130,12 @@ fn a_known_sequence_of_impacts_fills_the_bins_of_its_energies() {
     assert!(close(pair[2], pp) && close(pair[3], pp / T), "{pair:?}");
     assert_eq!(line("particle-shell")[0], 0.0);
     // tumble analyze reads the table back and draws both figures.
-    let (_, bins) = tumble::analysis::spectra::read(&dir).unwrap().unwrap();
+    let (_, bins) = tumble::run::analysis::spectra::read(&dir).unwrap().unwrap();
     assert_eq!(bins.len(), rows.len());
     assert_eq!(bins[0].collisions, rows[0].3);
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).unwrap();
-    tumble::analysis::spectra::plots(&plots, &dir).unwrap();
+    tumble::run::analysis::spectra::plots(&plots, &dir).unwrap();
     for name in ["impact-spectra.png", "impact-spectra-cumulative.png"] {
         let png = std::fs::read(plots.join(name)).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{name}");
@@ -144,7 +144,7 @@ fn a_known_sequence_of_impacts_fills_the_bins_of_its_energies() {
 
 /// A drum of 100 mm with four lifters at 0, 90, 180 and 270 degrees, meshed with its caps, as
 /// the one shell wall; not turning during the test (it starts at 100 s).
-fn drum(dir: &Path) -> tumble::scene::Scene {
+fn drum(dir: &Path) -> tumble::io::scene::Scene {
     let file = small_lifter_drum(dir);
     // 52.5 degrees: the middle of a shell facet (45 would be a crease between two).
     let (c, d) = (52.5f64.to_radians().cos(), 52.5f64.to_radians().sin());
@@ -171,11 +171,11 @@ fn a_drum_tells_its_shell_its_lifters_and_its_caps_apart() {
     let dir = scratch("drum");
     let s = drum(&dir);
     // The triangles: the caps face along the axis, the shell's vertices are on the radius.
-    let kinds = tumble::spectra::classify(&s.walls, &s.shell_walls);
-    let tumble::spectra::WallKinds::Triangles(t) = &kinds[0] else {
+    let kinds = tumble::features::spectra::classify(&s.walls, &s.shell_walls);
+    let tumble::features::spectra::WallKinds::Triangles(t) = &kinds[0] else {
         panic!("a mesh shell: {kinds:?}")
     };
-    let tumble::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
+    let tumble::engine::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
         panic!("a mesh")
     };
     for (k, tri) in mesh.indices().iter().enumerate() {
@@ -234,7 +234,7 @@ fn the_spectra_window_and_bins_are_checked() {
 
 #[test]
 fn bins_follow_their_edges_exactly() {
-    let spectra = tumble::spectra::Spectra::new(Vec::new(), 5, 1e-5);
+    let spectra = tumble::features::spectra::Spectra::new(Vec::new(), 5, 1e-5);
     for k in -40..10 {
         let e = spectra.edge(k);
         assert_eq!(spectra.bin(e), k, "the edge of bin {k}");
@@ -250,24 +250,24 @@ struct StopAt<'a> {
     stop: &'a std::sync::atomic::AtomicBool,
 }
 
-impl tumble::run::Observer for StopAt<'_> {
+impl tumble::features::observer::Observer for StopAt<'_> {
     fn name(&self) -> &'static str {
         "stop_at"
     }
 
     fn begin(
         &mut self,
-        _: &tumble::sim::Simulation,
-        _: Option<&tumble::output::checkpoint::SavedState>,
-    ) -> Result<(), tumble::error::RunError> {
+        _: &tumble::engine::sim::Simulation,
+        _: Option<&tumble::base::saved::SavedState>,
+    ) -> Result<(), tumble::engine::error::RunError> {
         Ok(())
     }
 
     fn after_step(
         &mut self,
-        _: &tumble::sim::Simulation,
-        info: &tumble::run::StepInfo<'_>,
-    ) -> Result<(), tumble::error::RunError> {
+        _: &tumble::engine::sim::Simulation,
+        info: &tumble::features::observer::StepInfo<'_>,
+    ) -> Result<(), tumble::engine::error::RunError> {
         if info.step == self.at {
             self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }

@@ -4,7 +4,7 @@
 //! Both are read from the source text. An import is any path `crate::a::b::...`,
 //! `super::...` or `self::...` in a file's code (a `use`, or a path written out in the code),
 //! outside its `#[cfg(test)] mod tests`; it is an arrow to the deepest file module the path
-//! names (`crate::wall::mesh::Mesh` is `src/wall/mesh.rs`). A function is counted from its
+//! names (`crate::engine::wall::mesh::Mesh` is `src/engine/wall/mesh.rs`). A function is counted from its
 //! `fn` line to its closing brace, blank and comment lines included.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -260,11 +260,11 @@ fn no_import_cycle_between_the_files_of_src() {
     let graph = imports(Path::new("src"));
     assert!(graph.len() > 50, "{} files read", graph.len());
     // The checker sees imports: the kernel's events name the particles' file.
-    let events: Vec<String> = ["contact", "kernel", "events"].map(String::from).to_vec();
-    assert!(graph[&events].contains(&vec!["particles".to_string()]));
-    // And a group right after the root (`use super::{Shape, ShapeHit}`, `crate::{a, b}`).
     let path = |p: &str| p.split('/').map(String::from).collect::<Vec<String>>();
-    assert!(graph[&path("wall/plane")].contains(&path("wall")));
+    let events = path("engine/contact/kernel/events");
+    assert!(graph[&events].contains(&path("engine/particles")));
+    // And a group right after the root (`use super::{Shape, ShapeHit}`, `crate::{a, b}`).
+    assert!(graph[&path("engine/wall/plane")].contains(&path("engine/wall")));
     let grouped = named_paths("use super::{a, b::c};", &path("x/y"));
     assert_eq!(grouped, vec![path("x/a"), path("x/b/c")]);
     let found = cycles(&graph);
@@ -302,6 +302,97 @@ fn no_import_cycle_between_the_files_of_src() {
         gone.is_empty(),
         "listed cycles that no longer exist (remove them from CYCLES): {gone:?}"
     );
+}
+
+/// The layers of `src/`, lowest first: a file may import from its own layer and those before
+/// it. (`lib.rs` and `api.rs`, above them all, may import from any.)
+const LAYERS: &[&str] = &["base", "engine", "features", "io", "run"];
+
+/// Imports allowed from a layer to one after it, `(importing module, imported module, why)`;
+/// a module stands for itself and everything under it.
+const UPWARD: &[(&str, &str, &str)] = &[
+    (
+        "features",
+        "io::scene",
+        "a plug-in builds itself from the validated scene (features::Kind::read), and the \
+         scene holds every plug-in's settings: it is the one record of a case between the \
+         reader and the run",
+    ),
+    (
+        "engine::contact::catalog",
+        "features::wear",
+        "the part catalogue (`tumble parts`, docs/case-file.md) lists the wear parts beside the \
+         contact parts: one table of every part a case can name",
+    ),
+    (
+        "engine::parallel::coupled",
+        "run::coupling",
+        "the rank-split simulation implements the coupling interface (run::coupling::Coupled) \
+         with its private slabs and loads held across moves, so the impl lives beside them",
+    ),
+];
+
+/// Where `module` sits in [`LAYERS`] (`None` for the crate root and the API).
+fn layer(module: &[String]) -> Option<usize> {
+    let first = module.first()?;
+    LAYERS.iter().position(|l| l == first)
+}
+
+/// Each import from one layer to a later one that [`UPWARD`] does not allow.
+fn upward_imports(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<String> {
+    let under = |m: &[String], prefix: &str| {
+        let p: Vec<&str> = prefix.split("::").collect();
+        m.len() >= p.len() && m.iter().zip(&p).all(|(a, b)| a == b)
+    };
+    let mut out = Vec::new();
+    for (from, tos) in graph {
+        let Some(lf) = layer(from) else { continue };
+        for to in tos {
+            let lt = layer(to).unwrap_or(usize::MAX);
+            let allowed = UPWARD
+                .iter()
+                .any(|(a, b, _)| under(from, a) && under(to, b));
+            if lt > lf && !allowed {
+                out.push(format!("{} -> {}", from.join("::"), to.join("::")));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn each_layer_imports_only_the_layers_below_it() {
+    let graph = imports(Path::new("src"));
+    for l in LAYERS {
+        assert!(
+            Path::new("src").join(l).join("mod.rs").is_file(),
+            "src/{l}/mod.rs: a layer without its folder"
+        );
+    }
+    let found = upward_imports(&graph);
+    assert!(
+        found.is_empty(),
+        "imports from a layer to a later one (order: {}; move what is shared down, or list \
+         the import in UPWARD with its reason):\n{}",
+        LAYERS.join(", "),
+        found.join("\n")
+    );
+    // The check itself sees an upward import: the engine's step naming a feature.
+    let mut probe = BTreeMap::new();
+    let sim: Vec<String> = vec!["engine".into(), "sim".into()];
+    let flow: Vec<String> = vec!["features".into(), "flow".into()];
+    probe.insert(sim, BTreeSet::from([flow]));
+    assert_eq!(upward_imports(&probe), ["engine::sim -> features::flow"]);
+    // Every listed exception is still needed.
+    for (a, b, why) in UPWARD {
+        let used = graph.iter().any(|(from, tos)| {
+            from.join("::").starts_with(a) && tos.iter().any(|t| t.join("::").starts_with(b))
+        });
+        assert!(
+            used,
+            "UPWARD lists {a} -> {b} ({why}), which no file imports any more"
+        );
+    }
 }
 
 /// `(file, function, lines)` of every function of `src/` over `limit` lines.
@@ -388,7 +479,7 @@ fn fn_name(line: &str) -> Option<String> {
 fn no_library_function_over_a_hundred_lines() {
     let found = long_functions(Path::new("src"), MAX_FUNCTION_LINES);
     // The checker measures: some function of the kernel is over 20 lines.
-    assert!(!long_functions(Path::new("src/contact"), 20).is_empty());
+    assert!(!long_functions(Path::new("src/engine/contact"), 20).is_empty());
     let new: Vec<String> = found
         .iter()
         .filter(|(file, name, _)| {
@@ -459,7 +550,7 @@ fn the_c_abi_and_the_python_module_use_the_api_module_only() {
     std::fs::create_dir_all(&probe).unwrap();
     std::fs::write(
         probe.join("x.rs"),
-        "use tumble::sim::Simulation;\nuse tumble::api::Scene;\n",
+        "use tumble::engine::sim::Simulation;\nuse tumble::api::Scene;\n",
     )
     .unwrap();
     assert_eq!(outside_the_api(&probe).len(), 1);

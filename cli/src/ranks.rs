@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
-use tumble::parallel::{Communicator, Decomposed};
+use tumble::engine::parallel::{Communicator, Decomposed};
 
 /// Holds MPI initialised (nothing without the feature).
 pub struct Ranks {
@@ -96,11 +96,11 @@ impl Ranks {
     /// docs/parallel.md), rank 0 writing the outputs; without, undivided.
     pub fn run(
         &self,
-        scene: &tumble::scene::Scene,
+        scene: &tumble::io::scene::Scene,
         out: &Path,
         options: &tumble::run::RunOptions<'_>,
         on_progress: impl FnMut(&tumble::run::Progress<'_>) + Send,
-    ) -> Result<tumble::run::RunSummary, tumble::error::RunError> {
+    ) -> Result<tumble::run::RunSummary, tumble::engine::error::RunError> {
         #[cfg(feature = "mpi")]
         {
             let comm = self.communicator();
@@ -115,15 +115,15 @@ impl Ranks {
     }
 
     #[cfg(feature = "mpi")]
-    fn communicator(&self) -> tumble::parallel::MpiRanks {
-        tumble::parallel::MpiRanks::world()
+    fn communicator(&self) -> tumble::engine::parallel::MpiRanks {
+        tumble::engine::parallel::MpiRanks::world()
     }
 
     /// Runs `scene` for `steps` steps split across the launched ranks and has rank 0 write
     /// every particle's final state to `out` (see [`check_ranks`]).
     pub fn check(
         &self,
-        scene: tumble::scene::Scene,
+        scene: tumble::io::scene::Scene,
         steps: u64,
         threads: usize,
         fixed_cuts: bool,
@@ -132,7 +132,7 @@ impl Ranks {
         #[cfg(feature = "mpi")]
         let comm = self.communicator();
         #[cfg(not(feature = "mpi"))]
-        let comm = tumble::parallel::Single;
+        let comm = tumble::engine::parallel::Single;
         check_ranks(comm, scene, steps, threads, fixed_cuts, out)
     }
 }
@@ -144,7 +144,7 @@ impl Ranks {
 /// ranks and threads (docs/parallel.md).
 pub fn check_ranks<C: Communicator>(
     comm: C,
-    scene: tumble::scene::Scene,
+    scene: tumble::io::scene::Scene,
     steps: u64,
     threads: usize,
     fixed_cuts: bool,

@@ -12,14 +12,14 @@
 //! `media/wear.csv` the media's mass over time.
 
 use super::{Configured, Kind};
-use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::contact::part::{Fallback, Range};
-use crate::error::RunError;
-use crate::output::checkpoint::SavedState;
-use crate::run::modifier::{Modifier, Points, Ranks};
-use crate::run::observer::StepInfo;
-use crate::scene::Scene;
-use crate::sim::Simulation;
+use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::engine::contact::part::{Fallback, Range};
+use crate::engine::error::RunError;
+use crate::base::saved::SavedState;
+use crate::features::modifier::{Modifier, Points, Ranks};
+use crate::features::observer::StepInfo;
+use crate::io::scene::Scene;
+use crate::engine::sim::Simulation;
 use crate::Vec3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -237,7 +237,7 @@ impl MediaWear {
             p.radius[k] = r_new;
             p.mass[k] = m;
             p.inv_mass[k] = 1.0 / m;
-            p.inv_inertia[k] = 1.0 / crate::material::sphere_inertia(m, r_new);
+            p.inv_inertia[k] = 1.0 / crate::engine::material::sphere_inertia(m, r_new);
         }
     }
 
@@ -264,7 +264,7 @@ impl MediaWear {
         for (t, m) in &self.state.mass {
             mass.push_str(&format!("{t},{m}\n"));
         }
-        crate::output::write_files(&self.dir, [("balls.csv", balls), ("wear.csv", mass)])
+        Ok(crate::base::files::write_files(&self.dir, [("balls.csv", balls), ("wear.csv", mass)])?)
     }
 }
 

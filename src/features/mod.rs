@@ -6,14 +6,20 @@
 //! follow from the declarations; the kernel, the run loop and the checkpoint code name no
 //! kind. See `docs/extending.md`.
 
+pub mod flow;
+pub mod liner;
+pub mod modifier;
+pub mod observe;
+pub mod observer;
 pub mod plugin;
+pub mod wear;
 pub mod zones;
 
 pub use plugin::Configured;
 
-use crate::config::errors::{CaseError, CaseProblem, KeySeg, locate};
-use crate::config::section::{Section, SectionInfo};
-use crate::scene::Scene;
+use crate::base::case_errors::{CaseError, CaseProblem, KeySeg, locate};
+use crate::base::section::{Section, SectionInfo};
+use crate::io::scene::Scene;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -100,5 +106,5 @@ pub fn read_sections(mut scene: Scene, text: &str, file: &Path) -> Result<Scene,
 /// The plug-in sections and their keys as Markdown, for `docs/case-file.md` (a test keeps
 /// them equal).
 pub fn markdown() -> String {
-    crate::config::section::markdown(&sections())
+    crate::base::section::markdown(&sections())
 }

@@ -1,8 +1,8 @@
 //! A plug-in as a validated scene holds it: what its case-file section asked for, checked,
 //! and the observer or modifier it makes for a run ([`crate::features`] registers the kinds).
 
-use crate::run::modifier::Modifier;
-use crate::run::observer::Observer;
+use crate::features::modifier::Modifier;
+use crate::features::observer::Observer;
 use std::path::Path;
 use std::sync::Arc;
 

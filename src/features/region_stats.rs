@@ -7,14 +7,14 @@
 use super::zones::{self, Zones};
 use super::{Configured, Kind};
 use crate::Vec3;
-use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::contact::kernel::Partner;
-use crate::contact::part::{Fallback, Range};
-use crate::error::RunError;
-use crate::output::checkpoint::SavedState;
-use crate::run::observer::{Observer, StepInfo, in_window};
-use crate::scene::Scene;
-use crate::sim::Simulation;
+use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::engine::contact::kernel::Partner;
+use crate::engine::contact::part::{Fallback, Range};
+use crate::engine::error::RunError;
+use crate::base::saved::SavedState;
+use crate::features::observer::{Observer, StepInfo, in_window};
+use crate::io::scene::Scene;
+use crate::engine::sim::Simulation;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -217,9 +217,9 @@ impl RegionStatistics {
     }
 
     fn write(&self) -> Result<(), RunError> {
-        crate::output::write_files(&self.dir, [("statistics.csv", self.csv())])?;
+        crate::base::files::write_files(&self.dir, [("statistics.csv", self.csv())])?;
         for figure in self.figures() {
-            crate::plot::render(&figure, &self.dir)
+            crate::base::plot::render(&figure, &self.dir)
                 .map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
         }
         Ok(())
@@ -227,8 +227,8 @@ impl RegionStatistics {
 
     /// Count, speed and coordination against time, a line per region (the first
     /// [`PLOTTED`]).
-    fn figures(&self) -> Vec<crate::plot::Figure> {
-        use crate::plot::{Figure, Series, Style};
+    fn figures(&self) -> Vec<crate::base::plot::Figure> {
+        use crate::base::plot::{Figure, Series, Style};
         let n = self.asked.zones.len();
         let shown = n.min(PLOTTED);
         let quantities: [Quantity; 3] = [
@@ -311,7 +311,7 @@ impl Observer for RegionStatistics {
     /// long run (the figures come at the end).
     fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         state.put(self.name(), STATE, &self.rows)?;
-        crate::output::write_files(&self.dir, [("statistics.csv", self.csv())])
+        Ok(crate::base::files::write_files(&self.dir, [("statistics.csv", self.csv())])?)
     }
 
     fn end(&mut self, _: &Simulation) -> Result<(), RunError> {

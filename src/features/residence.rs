@@ -6,13 +6,13 @@
 
 use super::zones::{self, Zones};
 use super::{Configured, Kind};
-use crate::config::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::contact::part::{Fallback, Range};
-use crate::error::RunError;
-use crate::output::checkpoint::SavedState;
-use crate::run::observer::{Observer, StepInfo, in_window};
-use crate::scene::Scene;
-use crate::sim::Simulation;
+use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
+use crate::engine::contact::part::{Fallback, Range};
+use crate::engine::error::RunError;
+use crate::base::saved::SavedState;
+use crate::features::observer::{Observer, StepInfo, in_window};
+use crate::io::scene::Scene;
+use crate::engine::sim::Simulation;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -195,17 +195,17 @@ impl Residence {
     }
 
     fn write(&self) -> Result<(), RunError> {
-        crate::output::write_files(&self.dir, self.files())?;
+        crate::base::files::write_files(&self.dir, self.files())?;
         if let Some(figure) = self.figure() {
-            crate::plot::render(&figure, &self.dir)
+            crate::base::plot::render(&figure, &self.dir)
                 .map_err(|e| RunError::io(&self.dir, std::io::Error::other(e)))?;
         }
         Ok(())
     }
 
     /// The histograms as the fraction of each region's particles of a material per bin.
-    fn figure(&self) -> Option<crate::plot::Figure> {
-        use crate::plot::{Figure, Series, Style};
+    fn figure(&self) -> Option<crate::base::plot::Figure> {
+        use crate::base::plot::{Figure, Series, Style};
         let h = self.histograms();
         let mut f = Figure::new(
             "residence",
@@ -264,7 +264,7 @@ impl Observer for Residence {
     /// (the figure comes at the end).
     fn save(&mut self, state: &mut SavedState) -> Result<(), RunError> {
         state.put(self.name(), STATE, &self.particles)?;
-        crate::output::write_files(&self.dir, self.files())
+        Ok(crate::base::files::write_files(&self.dir, self.files())?)
     }
 
     fn end(&mut self, _: &Simulation) -> Result<(), RunError> {

@@ -3,8 +3,8 @@
 //! `regions = [...]` key ([`read`]).
 
 use crate::Vec3;
-use crate::config::errors::KeySeg;
-use crate::config::section::Section;
+use crate::base::case_errors::KeySeg;
+use crate::base::section::Section;
 
 /// What each entry of a `regions` list is, for the docs.
 pub const WHAT: &str = "regions: `{ name, kind = \"box\", min, max }`; `{ name, kind = \

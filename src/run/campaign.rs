@@ -1,8 +1,8 @@
-//! Runs a wear campaign ([`crate::wear::campaign`]): interval `K` is a run of its own in
+//! Runs a wear campaign ([`crate::features::wear::campaign`]): interval `K` is a run of its own in
 //! `OUT/interval-K/` (every output of a run, the liner loads summed over the interval as one
 //! window), going on from the last state of interval `K - 1` (its final checkpoint) with the
 //! geometry that interval left; after it, each worn wall's vertices move by the interval's wear
-//! depth times the acceleration ([`crate::wear::profile`]), written to
+//! depth times the acceleration ([`crate::features::wear::profile`]), written to
 //! `OUT/interval-K/worn/<wall>.stl`, and `OUT/interval-K/wear.csv` records the interval
 //! (`OUT/campaign.csv` collects them all).
 //!
@@ -10,15 +10,15 @@
 //! from the first interval not done: from inside it if its folder has a checkpoint, else from
 //! the interval before's end. Its results are bit for bit those of a campaign run through.
 
-use super::liner::SharedLoads;
 use super::{Progress, RunOptions, default_observers_sharing, run_observed};
 use crate::Vec3;
-use crate::error::RunError;
-use crate::liner::LinerSpec;
-use crate::scene::Scene;
-use crate::wall::{Shape, Wall};
-use crate::wear::campaign::CampaignSpec;
-use crate::wear::profile;
+use crate::engine::error::RunError;
+use crate::engine::wall::{Shape, Wall};
+use crate::features::liner::LinerSpec;
+use crate::features::liner::observer::SharedLoads;
+use crate::features::wear::campaign::CampaignSpec;
+use crate::features::wear::profile;
+use crate::io::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// What a campaign did.
@@ -74,7 +74,7 @@ pub fn run_campaign(
         let dir = interval_dir(out, k);
         let scene_k = interval_scene(scene, spec, k, &walls);
         let inside = options.resume
-            && !crate::output::checkpoint::CheckpointDir::new(&dir)
+            && !crate::io::output::checkpoint::CheckpointDir::new(&dir)
                 .list()
                 .is_empty();
         let start = (k > 0 && !inside).then(|| final_checkpoint(out, scene, spec, k - 1));
@@ -152,7 +152,7 @@ pub fn read_worn(wall: &Wall, path: &Path) -> Result<Wall, RunError> {
     let Shape::Mesh(mesh) = &wall.shape else {
         return Ok(wall.clone());
     };
-    let triangles = crate::wall::stl::read(path)
+    let triangles = crate::engine::wall::stl::read(path)
         .map_err(|e| RunError::Campaign(format!("cannot read the worn liner: {e}")))?;
     if triangles.len() != mesh.indices().len() {
         return Err(RunError::Campaign(format!(
@@ -175,7 +175,7 @@ pub fn read_worn(wall: &Wall, path: &Path) -> Result<Wall, RunError> {
 /// `wall` with its mesh's vertices at `vertices`.
 fn rebuilt(
     wall: &Wall,
-    mesh: &crate::wall::MeshShape,
+    mesh: &crate::engine::wall::MeshShape,
     vertices: &[Vec3],
     what: &str,
 ) -> Result<Wall, RunError> {
@@ -261,7 +261,7 @@ fn wear_interval(
         std::fs::create_dir_all(dir.join("worn")).map_err(|e| RunError::io(dir.join("worn"), e))?;
         let triangles: Vec<[Vec3; 3]> =
             idx.iter().map(|t| t.map(|i| rounded[i as usize])).collect();
-        crate::wall::stl::write(&stl, &triangles).map_err(|e| RunError::io(&stl, e))?;
+        crate::engine::wall::stl::write(&stl, &triangles).map_err(|e| RunError::io(&stl, e))?;
         let accelerated: Vec<f64> = depth.iter().map(|d| d * spec.acceleration).collect();
         row.max_depth = row
             .max_depth
@@ -277,7 +277,7 @@ fn wear_interval(
         next[w] = worn;
     }
     let path = dir.join("wear.csv");
-    crate::output::write_atomic(
+    crate::base::files::write_atomic(
         &path,
         format!("{}\n{}\n", IntervalRow::HEADER, row.csv()).as_bytes(),
     )
@@ -318,13 +318,13 @@ impl IntervalRow {
     }
 }
 
-/// Batches of the power's standard error (batch means, [`crate::analysis::stats::batch_error`]).
+/// Batches of the power's standard error (batch means, [`crate::run::analysis::stats::batch_error`]).
 const POWER_BATCHES: usize = 10;
 
 /// The mean of the `power` column over the samples in `(from, to]`, with its standard error by
 /// batch means (0 when too few samples).
 fn mean_power(dir: &Path, (from, to): (f64, f64)) -> Result<(f64, f64), RunError> {
-    let series = crate::analysis::series::Series::read(dir)
+    let series = crate::run::analysis::series::Series::read(dir)
         .map_err(|e| RunError::Campaign(e.to_string()))?;
     let column = |name: &str| series.names.iter().position(|n| n == name);
     let (Some(t), Some(p)) = (column("t"), column("power")) else {
@@ -340,7 +340,8 @@ fn mean_power(dir: &Path, (from, to): (f64, f64)) -> Result<(f64, f64), RunError
         return Ok((0.0, 0.0));
     }
     let mean_of = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-    let error = crate::analysis::stats::batch_error(&inside, POWER_BATCHES, mean_of).unwrap_or(0.0);
+    let error =
+        crate::run::analysis::stats::batch_error(&inside, POWER_BATCHES, mean_of).unwrap_or(0.0);
     Ok((mean_of(&inside), error))
 }
 
@@ -360,5 +361,5 @@ fn write_table(out: &Path, k: u32) -> Result<(), RunError> {
         text.push('\n');
     }
     let path = out.join("campaign.csv");
-    crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| RunError::io(&path, e))
+    crate::base::files::write_atomic(&path, text.as_bytes()).map_err(|e| RunError::io(&path, e))
 }

@@ -6,16 +6,17 @@
 //! stop, an error) is agreed by a collective call, so they all make the same calls in the same
 //! order.
 
-use super::observer::Observer;
 use super::plugins::Plugins;
 use super::stepping::{Stepping, run_loop};
 use super::{RunOptions, RunSummary, copy_case, summary};
-use crate::error::RunError;
-use crate::output::cadence::CheckpointClock;
-use crate::output::checkpoint::{CheckpointDir, SavedState};
-use crate::parallel::{Communicator, DecompError, Decomposed};
-use crate::scene::Scene;
-use crate::sim::Simulation;
+use crate::base::saved::SavedState;
+use crate::engine::error::RunError;
+use crate::engine::parallel::{Communicator, DecompError, Decomposed};
+use crate::engine::sim::Simulation;
+use crate::features::observer::Observer;
+use crate::io::output::cadence::CheckpointClock;
+use crate::io::output::checkpoint::CheckpointDir;
+use crate::io::scene::Scene;
 use std::path::Path;
 
 impl From<DecompError> for RunError {
@@ -66,7 +67,9 @@ impl<C: Communicator> Stepping for Split<C> {
         self.mirror.as_mut()
     }
 
-    fn checkpoint_state(&mut self) -> Result<Option<crate::sim::SimulationState>, RunError> {
+    fn checkpoint_state(
+        &mut self,
+    ) -> Result<Option<crate::engine::sim::SimulationState>, RunError> {
         let Some(m) = self.mirror.as_mut() else {
             self.d.checkpoint(None)?;
             return Ok(None);
@@ -213,7 +216,7 @@ fn agree<const N: usize>(comm: &dyn Communicator, flags: [bool; N]) -> [bool; N]
 /// plug-ins' states there (rank 0's).
 type ResumedHere = (
     std::path::PathBuf,
-    Option<crate::output::checkpoint::CheckpointError>,
+    Option<crate::io::output::checkpoint::CheckpointError>,
     SavedState,
 );
 
@@ -223,7 +226,13 @@ fn starting_state(
     comm: &dyn Communicator,
     checkpoints: &CheckpointDir,
     options: &RunOptions<'_>,
-) -> Result<(Option<crate::sim::SimulationState>, Option<ResumedHere>), RunError> {
+) -> Result<
+    (
+        Option<crate::engine::sim::SimulationState>,
+        Option<ResumedHere>,
+    ),
+    RunError,
+> {
     if !(options.resume || options.start.is_some()) {
         return Ok((None, None));
     }
@@ -239,7 +248,7 @@ fn starting_state(
             })
         } else {
             let path = options.start.unwrap_or(Path::new(""));
-            crate::output::checkpoint::read(path).map(|c| c.simulation)
+            crate::io::output::checkpoint::read(path).map(|c| c.simulation)
         };
         match read {
             Ok(state) => bytes = postcard::to_stdvec(&state).unwrap_or_default(),

@@ -4,26 +4,26 @@
 //! [`Modifier`]s, which change it at named points of the step (factories and outlets,
 //! [`flow`]). It names none of them.
 
+pub mod analysis;
 pub mod campaign;
+pub mod coupling;
 pub mod decomposed;
-pub mod flow;
 pub mod folder;
-pub mod liner;
-pub mod modifier;
-pub mod observer;
 pub mod outputs;
 pub mod plugins;
 mod stepping;
 
-pub use modifier::{Modifier, Points, Ranks};
-pub use observer::{Observer, StepInfo};
 pub use plugins::Plugins;
 
-use crate::error::RunError;
-use crate::observe::Sample;
-use crate::output::cadence::CheckpointClock;
-use crate::output::checkpoint::{CheckpointDir, SavedState};
-use crate::scene::Scene;
+use crate::base::saved::SavedState;
+use crate::engine::error::RunError;
+use crate::features::modifier::Modifier;
+use crate::features::observe::Sample;
+use crate::features::observer::Observer;
+use crate::features::{flow, liner};
+use crate::io::output::cadence::CheckpointClock;
+use crate::io::output::checkpoint::CheckpointDir;
+use crate::io::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -155,11 +155,11 @@ impl EnergyWatch {
     const TOLERANCE: f64 = 0.1;
 
     /// `None` when a wall moves (the drive does work).
-    fn new(sim: &crate::sim::Simulation) -> Option<Self> {
+    fn new(sim: &crate::engine::sim::Simulation) -> Option<Self> {
         let fixed = sim
             .walls()
             .iter()
-            .all(|w| matches!(w.motion, crate::kinematics::Motion::Fixed));
+            .all(|w| matches!(w.motion, crate::engine::kinematics::Motion::Fixed));
         let p = sim.particles();
         if !fixed || p.is_empty() {
             return None;
@@ -187,8 +187,8 @@ impl EnergyWatch {
     /// elastic law whose force grows with the overlap (Hertz stores `F dn / 2.5`, a linear
     /// spring `F dn / 2`). Zero when nothing overlaps; nothing is added when the step kept no
     /// contacts.
-    fn count_stored(&mut self, sim: &crate::sim::Simulation) {
-        use crate::contact::kernel::Partner;
+    fn count_stored(&mut self, sim: &crate::engine::sim::Simulation) {
+        use crate::engine::contact::kernel::Partner;
         let Some(contacts) = sim.contacts() else {
             return;
         };
@@ -209,12 +209,12 @@ impl EnergyWatch {
         self.scale += stored;
     }
 
-    fn energy(sim: &crate::sim::Simulation) -> f64 {
+    fn energy(sim: &crate::engine::sim::Simulation) -> f64 {
         let p = sim.particles();
         p.kinetic_energy() - p.total_mass() * sim.gravity().dot(p.centroid())
     }
 
-    fn check(&self, sim: &crate::sim::Simulation) -> Result<(), RunError> {
+    fn check(&self, sim: &crate::engine::sim::Simulation) -> Result<(), RunError> {
         let growth = Self::energy(sim) - self.start;
         if growth > Self::TOLERANCE * self.scale {
             return Err(RunError::EnergyGrowth {
@@ -276,7 +276,7 @@ pub fn default_observers_sharing<'a>(
     on_progress: impl FnMut(&Progress<'_>) + Send + 'a,
 ) -> (
     Vec<Box<dyn Observer + Send + 'a>>,
-    Option<liner::SharedLoads>,
+    Option<liner::observer::SharedLoads>,
 ) {
     let mut list: Vec<Box<dyn Observer + Send + 'a>> = vec![
         Box::new(outputs::OverlapGuard::new(scene.max_overlap_ratio)),
@@ -285,12 +285,12 @@ pub fn default_observers_sharing<'a>(
         Box::new(outputs::ProgressReport::new(scene.duration, on_progress)),
     ];
     let liner = scene.liner.as_ref().map(|spec| {
-        let loads =
-            crate::liner::LinerLoads::new(&scene.walls, &spec.walls).with_wear(scene.wear.clone());
+        let loads = crate::features::liner::LinerLoads::new(&scene.walls, &spec.walls)
+            .with_wear(scene.wear.clone());
         std::sync::Arc::new(std::sync::Mutex::new(loads))
     });
     if let (Some(spec), Some(loads)) = (&scene.liner, &liner) {
-        list.push(Box::new(liner::Liner::new(
+        list.push(Box::new(liner::observer::Liner::new(
             out,
             spec.clone(),
             loads.clone(),
@@ -319,7 +319,10 @@ pub fn default_observers_sharing<'a>(
 pub fn default_modifiers<'a>(scene: &Scene, out: &Path) -> Vec<Box<dyn Modifier + Send + 'a>> {
     let mut list: Vec<Box<dyn Modifier + Send + 'a>> = Vec::new();
     if !scene.flow.is_empty() {
-        list.push(Box::new(flow::FlowModifier::new(scene.flow.clone(), out)));
+        list.push(Box::new(flow::modifier::FlowModifier::new(
+            scene.flow.clone(),
+            out,
+        )));
     }
     list.extend(scene.plugins.iter().filter_map(|p| p.modifier(out)));
     list
@@ -351,7 +354,7 @@ struct Start {
 /// Restores `sim` from the newest readable checkpoint (`options.resume`) or from
 /// `options.start`'s, if asked.
 fn starting_point(
-    sim: &mut crate::sim::Simulation,
+    sim: &mut crate::engine::sim::Simulation,
     checkpoints: &CheckpointDir,
     options: &RunOptions<'_>,
 ) -> Result<Start, RunError> {
@@ -365,7 +368,7 @@ fn starting_point(
     }
     let mut saved = None;
     if let Some(path) = options.start {
-        let checkpoint = crate::output::checkpoint::read(path)?;
+        let checkpoint = crate::io::output::checkpoint::read(path)?;
         sim.restore_state(checkpoint.simulation)?;
         saved = Some(checkpoint.plugins);
     }
@@ -419,13 +422,13 @@ pub fn run_plugged(
 /// Where a resumed run continued from, and why a newer checkpoint was skipped, if one was.
 pub(crate) type Resumed = (
     std::path::PathBuf,
-    Option<crate::output::checkpoint::CheckpointError>,
+    Option<crate::io::output::checkpoint::CheckpointError>,
 );
 
 /// The summary of an invocation that ran `sim` (of `particles` in all) from step
 /// `first_step` for `wall_seconds`.
 pub(crate) fn summary(
-    sim: &crate::sim::Simulation,
+    sim: &crate::engine::sim::Simulation,
     particles: usize,
     (first_step, wall_seconds): (u64, f64),
     resumed: Option<Resumed>,
@@ -453,11 +456,11 @@ pub(crate) fn summary(
 /// edited text), and `case_path.txt`, where its case file is (so that `tumble analyze` can
 /// resolve the paths it names).
 fn copy_case(scene: &Scene, out: &Path) -> Result<(), RunError> {
-    crate::output::write_atomic(&out.join("case.toml"), scene.source_text.as_bytes())
+    crate::base::files::write_atomic(&out.join("case.toml"), scene.source_text.as_bytes())
         .map_err(|e| RunError::io(out.join("case.toml"), e))?;
     if let Ok(path) = std::fs::canonicalize(&scene.source) {
         let line = format!("{}\n", path.display());
-        crate::output::write_atomic(&out.join("case_path.txt"), line.as_bytes())
+        crate::base::files::write_atomic(&out.join("case_path.txt"), line.as_bytes())
             .map_err(|e| RunError::io(out.join("case_path.txt"), e))?;
     }
     Ok(())

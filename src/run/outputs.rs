@@ -1,13 +1,14 @@
 //! The observers of every run: `timeseries.csv`, the VTK snapshots and contact networks,
 //! `final.csv`, the health and energy watch, and the progress report.
 
-use super::observer::{Observer, StepInfo};
-use crate::error::RunError;
-use crate::output::checkpoint::SavedState;
-use crate::output::contacts::{ContactLine, ParticleContacts};
-use crate::output::csv::{TimeseriesWriter, write_particles};
-use crate::output::vtk::{CellArray, NetworkSeries, SnapshotSeries};
-use crate::sim::Simulation;
+use crate::base::saved::SavedState;
+use crate::engine::error::RunError;
+use crate::engine::sim::Simulation;
+use crate::engine::wall::mesh::CellArray;
+use crate::features::observer::{Observer, StepInfo};
+use crate::io::output::contacts::{ContactLine, ParticleContacts};
+use crate::io::output::csv::{TimeseriesWriter, write_particles};
+use crate::io::output::vtk::{NetworkSeries, SnapshotSeries};
 use std::path::{Path, PathBuf};
 
 /// `timeseries.csv` (with `timeseries_columns.csv`): a row at every output step.
@@ -73,11 +74,15 @@ pub struct Snapshots {
     every: u64,
     series: Option<SnapshotSeries>,
     /// The liner loads to draw on the mesh walls, if the run has them.
-    liner: Option<super::liner::SharedLoads>,
+    liner: Option<crate::features::liner::observer::SharedLoads>,
 }
 
 impl Snapshots {
-    pub fn new(out: &Path, every: u64, liner: Option<super::liner::SharedLoads>) -> Self {
+    pub fn new(
+        out: &Path,
+        every: u64,
+        liner: Option<crate::features::liner::observer::SharedLoads>,
+    ) -> Self {
         Self {
             out: out.to_path_buf(),
             every,

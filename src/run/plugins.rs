@@ -3,11 +3,12 @@
 //! The run loops ([`super::run_plugged`], [`super::decomposed`]) call these and nothing of a
 //! plug-in's own.
 
-use super::modifier::{Modifier, Ranks};
-use super::observer::{Observer, StepInfo};
-use crate::error::RunError;
-use crate::output::checkpoint::{Checkpoint, SavedState};
-use crate::sim::{Simulation, SimulationState};
+use crate::base::saved::SavedState;
+use crate::engine::error::RunError;
+use crate::engine::sim::{Simulation, SimulationState};
+use crate::features::modifier::{Modifier, Ranks};
+use crate::features::observer::{Observer, StepInfo};
+use crate::io::output::checkpoint::Checkpoint;
 use std::sync::Mutex;
 
 /// A run's observers and modifiers. At each step the observers see it first (in order), then

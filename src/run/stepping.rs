@@ -5,14 +5,14 @@
 //! [`Stepping::agree`], which an undivided run answers as given.
 
 use super::RunOptions;
-use super::observer::StepInfo;
 use super::plugins::Plugins;
-use crate::error::RunError;
-use crate::observe;
-use crate::output::cadence::CheckpointClock;
-use crate::output::checkpoint::CheckpointDir;
-use crate::scene::Scene;
-use crate::sim::{Simulation, SimulationState};
+use crate::engine::error::RunError;
+use crate::engine::sim::{Simulation, SimulationState};
+use crate::features::observe;
+use crate::features::observer::StepInfo;
+use crate::io::output::cadence::CheckpointClock;
+use crate::io::output::checkpoint::CheckpointDir;
+use crate::io::scene::Scene;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Instant;

@@ -2,7 +2,7 @@
 //! force-time curve, and the state after separation.
 
 use tumble::Vec3;
-use tumble::sim::Simulation;
+use tumble::engine::sim::Simulation;
 
 /// What one impact did to body 0 (and body 1 when there is one).
 #[derive(Clone, Debug, Default)]

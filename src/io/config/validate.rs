@@ -1,0 +1,198 @@
+//! From a parsed [`CaseFile`] to a [`Scene`]: every value and cross-reference checked.
+
+use super::domain::*;
+use super::model::*;
+use super::outputs::*;
+use super::particles::*;
+use super::problems::{Materials, Problems};
+use super::schema::*;
+use super::steps::*;
+use super::walls::*;
+use super::{CaseError, CaseProblem, KeySeg};
+use crate::Vec3;
+use crate::engine::contact::part::Values;
+use crate::engine::contact::select::{ModelSpec, PartNames};
+use crate::engine::material::PairTable;
+use crate::engine::particles::ParticleInit;
+use crate::engine::sim::Domain;
+use crate::engine::wall::Wall;
+use crate::features::flow::Flow;
+use crate::io::output::cadence::Cadence;
+use crate::io::scene::Scene;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// What the first stage reads: the bodies of the scene and the model's selection.
+struct Bodies<'a> {
+    gravity: Vec3,
+    max_overlap_ratio: f64,
+    materials: Materials<'a>,
+    parts: Option<PartNames>,
+    model_keys: Option<Values>,
+    wear: Vec<usize>,
+    pairs: PairTable<Option<(usize, Values)>>,
+    walls: Vec<Wall>,
+    wall_index: HashMap<&'a str, usize>,
+    warnings: Vec<String>,
+    particles: Vec<ParticleInit>,
+    group_of: Vec<usize>,
+    flow: Flow,
+}
+
+/// The first stage: the simulation's values, the materials, the model's parts and keys, the
+/// pairs, the walls, the particles and the factories.
+fn read_bodies<'a>(pr: &mut Problems, case: &'a CaseFile, file: &Path) -> Bodies<'a> {
+    let (gravity, max_overlap_ratio) = simulation_values(pr, &case.simulation);
+    let materials = Materials::check(pr, case);
+    let parts = model_parts(pr, &case.model);
+    let model_keys = parts.map(|p| model_values(pr, &case.model, &p));
+    let wear = super::liner::wear_parts(pr, &case.model);
+    let pairs = pair_entries(pr, case, &materials, parts.as_ref(), &wear);
+    let (walls, wall_index, warnings) = build_walls(pr, case, file, &materials);
+    let (particles, group_of) = build_particles(pr, case, file, &materials, &walls, &wall_index);
+    let flow = super::flow::build_flow(
+        pr,
+        &super::flow::FlowContext {
+            case,
+            materials: &materials,
+            walls: &walls,
+            wall_index: &wall_index,
+        },
+    );
+    Bodies {
+        gravity,
+        max_overlap_ratio,
+        materials,
+        parts,
+        model_keys,
+        wear,
+        pairs,
+        walls,
+        wall_index,
+        warnings,
+        particles,
+        group_of,
+        flow,
+    }
+}
+
+/// Where the bodies sit and what the outputs name: the initial overlaps, the domain with the
+/// inlets in it, the meshes against the particles, the walls of the time series' columns and
+/// the checkpoint cadence.
+fn placement(
+    pr: &mut Problems,
+    case: &CaseFile,
+    b: &Bodies<'_>,
+) -> (Option<Domain>, (Vec<usize>, Option<usize>), Cadence) {
+    let sim = &case.simulation;
+    if !sim.allow_initial_overlap {
+        initial_overlaps(pr, &b.particles, &b.group_of, &b.walls);
+    } else {
+        let limit = b.max_overlap_ratio;
+        overlaps_beyond_the_guard(pr, &b.particles, &b.group_of, &b.walls, limit);
+    }
+    let domain = domain(pr, sim, &b.walls, &b.particles, &b.group_of);
+    inlets_in_domain(pr, &b.flow, domain.as_ref());
+    mesh_placement(pr, case, &b.walls, &b.particles);
+    let roles = output_roles(pr, case, &b.walls, &b.wall_index);
+    let checkpoint = checkpoint_cadence(pr, case.output.checkpoint_every.as_ref());
+    if case.output.contact_network_every > 0 && sim.vtk_every == 0 {
+        pr.fix(
+            k!["output", "contact_network_every"],
+            "the contact network is written with the particle snapshots, and there are none",
+            "set [simulation] vtk_every (steps between snapshots) too",
+        );
+    }
+    (domain, roles, checkpoint)
+}
+
+/// Builds and validates the scene of a parsed case file. `text` is the file's text (for line
+/// numbers), `file` its path (for messages and relative paths). The stages run in order; a
+/// stage that later ones build on stops the validation with every problem found so far.
+pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
+    let mut pr = Problems::new(text);
+    let fail = |list: Vec<CaseProblem>| CaseError {
+        file: file.to_path_buf(),
+        problems: list,
+    };
+    let sim = &case.simulation;
+    let mut b = read_bodies(&mut pr, case, file);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    // The spheres the factories will make count for the pairs, the step and the neighbours.
+    let everyone: Vec<ParticleInit> = b
+        .particles
+        .iter()
+        .copied()
+        .chain(super::flow::stand_ins(&b.flow))
+        .collect();
+    let meeting = pair_uses(&mut pr, &b.materials.list, &b.pairs, &everyone, &b.walls);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    let (impact_velocity, estimated) = match sim.impact_velocity {
+        Some(v) => (v, false),
+        None => (
+            estimate_impact_velocity(b.gravity, &everyone, &b.walls),
+            true,
+        ),
+    };
+    let (Some(parts), Some(keys)) = (b.parts, b.model_keys.take()) else {
+        return Err(fail(pr.list));
+    };
+    let spec = ModelSpec {
+        parts,
+        clip_tensile: case.model.clip_tensile,
+        keys,
+        impact_velocity,
+    };
+    let materials = &b.materials.list;
+    let Some(laws) = force_laws(&mut pr, sim, &spec, materials, &meeting.uses) else {
+        return Err(fail(pr.list));
+    };
+    let velocity = (impact_velocity, estimated);
+    let time_step = time_step(&mut pr, sim, &laws, materials, &meeting, velocity);
+    integrator_warnings(sim, &laws, materials, impact_velocity, &mut b.warnings);
+    let (domain, (shell_walls, end_wall), checkpoint) = placement(&mut pr, case, &b);
+    let liner = super::liner::build_liner(&mut pr, case, &b.walls, &b.wall_index);
+    let wear = super::liner::build_wear(&mut pr, &b.wear, liner.as_ref(), &b.walls, &meeting.uses);
+    let campaign =
+        super::liner::build_campaign(&mut pr, case, wear.is_some(), liner.as_ref(), &b.walls);
+    let neighbor = neighbor_settings(&mut pr, case, &meeting.radius_min, impact_velocity);
+    if !pr.list.is_empty() {
+        return Err(fail(pr.list));
+    }
+    Ok(Scene {
+        liner,
+        plugins: Vec::new(),
+        wear,
+        campaign,
+        source: file.to_path_buf(),
+        source_text: text.to_string(),
+        dt: sim.dt,
+        duration: sim.duration,
+        integrator: sim.integrator,
+        gravity: b.gravity,
+        output_every: sim.output_every,
+        vtk_every: sim.vtk_every,
+        checkpoint,
+        contact_network_every: case.output.contact_network_every,
+        seed: sim.seed,
+        model: spec,
+        materials: b.materials.list,
+        pair_uses: meeting.uses,
+        laws,
+        particles: b.particles,
+        walls: b.walls,
+        neighbor,
+        domain,
+        max_overlap_ratio: b.max_overlap_ratio,
+        end_wall,
+        shell_walls,
+        time_step,
+        warnings: b.warnings,
+        notes: pr.notes,
+        flow: b.flow,
+    })
+}
