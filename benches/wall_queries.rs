@@ -6,10 +6,10 @@
 use std::hint::black_box;
 use std::time::Instant;
 use tumble::Vec3;
-use tumble::base::rng::Rng;
-use tumble::engine::geometry::DrumSpec;
-use tumble::engine::kinematics::Motion;
-use tumble::engine::wall::{CylinderShell, MeshShape, NearTriangles, Shape, Wall, WallScratch};
+use tumble::api::Motion;
+use tumble::api::geometry::DrumSpec;
+use tumble::api::rng::Rng;
+use tumble::api::wall::{CylinderShell, MeshShape, NearTriangles, Shape, Wall, WallScratch};
 
 fn time_queries(wall: &Wall, centres: &[Vec3], radius: f64, repeats: usize) -> (f64, usize) {
     let mut scratch = WallScratch::default();

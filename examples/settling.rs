@@ -1,5 +1,5 @@
 //! A coupled simulation with known answers: a toy fluid solver on the other side of
-//! [`tumble::run::coupling::Coupled`] drives tumble.
+//! [`tumble::api::coupling::Coupled`] drives tumble.
 //!
 //! The fluid is quiescent and viscous; it gives each particle a drag force (Stokes, or
 //! Schiller-Naumann's correction for finite Reynolds numbers) and buoyancy, computed once per
@@ -18,9 +18,9 @@
 //! `tests/settling.rs` runs the same functions and checks the answers.
 
 use nalgebra::Vector3;
-use tumble::engine::sim::Simulation;
-use tumble::run::coupling::grid::Grid;
-use tumble::run::coupling::{Coupled, ExternalLoads, ParticleState};
+use tumble::api::Simulation;
+use tumble::api::coupling::grid::Grid;
+use tumble::api::coupling::{Coupled, ExternalLoads, ParticleState};
 
 /// The toy fluid module: what a CFD code would compute, reduced to a quiescent fluid.
 pub mod fluid {
@@ -152,7 +152,7 @@ fn case(walls: Option<f64>, particles: &str) -> String {
 }
 
 fn simulation(text: &str) -> Simulation {
-    let scene = tumble::io::config::load_str(text, "examples/settling.toml".as_ref())
+    let scene = tumble::api::load_str(text, "examples/settling.toml".as_ref())
         .unwrap_or_else(|e| panic!("{e}"));
     scene.simulation().unwrap_or_else(|e| panic!("{e}"))
 }
@@ -162,7 +162,7 @@ fn couple(
     sim: &mut Simulation,
     fluid: &QuiescentFluid,
     substeps: u64,
-) -> tumble::run::coupling::CouplingReport {
+) -> tumble::api::coupling::CouplingReport {
     let loads = fluid.loads(&sim.particle_state());
     sim.step_with_external_forces(&loads, substeps as f64 * sim.dem_dt())
         .unwrap_or_else(|e| panic!("{e}"))

@@ -56,7 +56,7 @@ fn a_bead_held_by_cohesion_settles_where_hertz_balances_weight_and_cohesion() {
     // pulled in, oscillates (period about 3 ms) and is damped by the Tsuji dashpot (e = 0.5)
     // for 0.2 s, some 60 periods: what is left of the oscillation is far below round-off,
     // so the overlap is the balance's to 1e-9.
-    let m = tumble::engine::material::sphere_mass(RHO, R);
+    let m = tumble::api::material::sphere_mass(RHO, R);
     for gravity in [0.0, G] {
         let expected = equilibrium(m * gravity);
         let mut sim = scene(&bead(gravity, 0.1 * expected, 0.0))
@@ -84,7 +84,7 @@ fn friction_is_bounded_by_the_whole_load_weight_and_cohesion() {
     // sliding (2 v0 / (7 mu N/m)), after the tangential spring has taken up mu N (7 us); the
     // normal contact stays at equilibrium while it slides and every step has F_t = mu N: the
     // slope is mu N/m to round-off (measured 8e-14), tolerance 1e-9.
-    let m = tumble::engine::material::sphere_mass(RHO, R);
+    let m = tumble::api::material::sphere_mass(RHO, R);
     let dn = equilibrium(m * G);
     let load = k_h() * dn * dn.sqrt();
     let mut sim = scene(&bead(G, dn, 0.5)).simulation().unwrap();

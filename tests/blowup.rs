@@ -3,10 +3,10 @@
 
 mod common;
 use common::*;
-use tumble::engine::error::RunError;
+use tumble::api::RunError;
 
 /// A glass bead dropped 2 cm onto a floor, bouncing for 0.6 s, nothing moving but the bead.
-fn bouncing(integrator: &str) -> tumble::io::scene::Scene {
+fn bouncing(integrator: &str) -> tumble::api::Scene {
     let sim =
         format!("dt = 2e-5\nduration = 0.6\nintegrator = \"{integrator}\"\noutput_every = 50");
     bead_on_floor(&sim, 5e7, 0.9, 0.025)
@@ -18,7 +18,7 @@ fn energy_created_without_work_input_stops_the_run() {
     // the damping was calibrated for: SPEC's integrator section); at this accepted time step
     // the bead bounces higher each time. Velocity Verlet at the same step loses energy.
     let out = fresh_path("blowup");
-    let e = tumble::run::run(&bouncing("forward_euler"), &out, 1, |_| {}).unwrap_err();
+    let e = tumble::api::run(&bouncing("forward_euler"), &out, 1, |_| {}).unwrap_err();
     match &e {
         RunError::EnergyGrowth { percent, step, .. } => {
             assert!(*percent > 10.0 && *step > 0, "{e}")
@@ -32,7 +32,7 @@ fn energy_created_without_work_input_stops_the_run() {
     );
     // The last state is kept for diagnosis.
     assert!(out.join("final.csv").exists());
-    tumble::run::run(&bouncing("velocity_verlet"), &out, 1, |_| {}).unwrap();
+    tumble::api::run(&bouncing("velocity_verlet"), &out, 1, |_| {}).unwrap();
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -45,7 +45,7 @@ fn an_excessive_overlap_names_the_contact() {
     let mut s = bead_on_floor(sim, 2e4, 0.9, 0.006);
     s.particles[0].velocity = tumble::Vec3::new(0.0, -3.0, 0.0);
     let out = fresh_path("overlap");
-    let e = tumble::run::run(&s, &out, 1, |_| {}).unwrap_err();
+    let e = tumble::api::run(&s, &out, 1, |_| {}).unwrap_err();
     assert!(matches!(e, RunError::Overlap { .. }), "{e}");
     let text = e.to_string();
     assert!(text.contains("between particle 0 and wall floor"), "{text}");
@@ -82,7 +82,7 @@ fn a_starting_overlap_the_case_allows_is_not_blamed_on_the_time_step() {
     .replace("duration = 1.0\n", "")
     .replace("impact_velocity = 0\n", "impact_velocity = 0.1\n");
     let out = fresh_path("starting-overlap");
-    let summary = tumble::run::run(&scene(&text), &out, 1, |_| {});
+    let summary = tumble::api::run(&scene(&text), &out, 1, |_| {});
     assert!(summary.is_ok(), "{}", summary.unwrap_err());
     let _ = std::fs::remove_dir_all(&out);
     // What the overlap released, against what it stored.

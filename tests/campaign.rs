@@ -12,8 +12,8 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch("campaign", name)
 }
 
-fn run(s: &tumble::io::scene::Scene, out: &Path, options: &tumble::run::RunOptions<'_>) {
-    tumble::run::campaign::run_campaign(s, out, options, |_, _| {}).unwrap();
+fn run(s: &tumble::api::Scene, out: &Path, options: &tumble::api::RunOptions<'_>) {
+    tumble::api::campaign::run_campaign(s, out, options, |_, _| {}).unwrap();
 }
 
 /// Every file the comparison covers: the campaign table, and per interval the final state, the
@@ -60,7 +60,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     // Interval 0's worn liner against the vertex rule of docs/liners.md, computed here from
     // its own table: d_v = sum A d / sum A over the vertex's triangles, n_v their
     // area-weighted normal into the wall, v' = v + f d_v n_v, stored in single precision.
-    let tumble::engine::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
+    let tumble::api::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
         panic!("a mesh")
     };
     let text = std::fs::read_to_string(whole.join("interval-0/liner/drum_0.csv")).unwrap();
@@ -88,7 +88,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
             sum_n[k as usize] += r[area] * into * normal(r);
         }
     }
-    let worn = tumble::engine::wall::stl::read(&whole.join("interval-0/worn/drum.stl")).unwrap();
+    let worn = tumble::api::wall::stl::read(&whole.join("interval-0/worn/drum.stl")).unwrap();
     let mut moved = 0;
     let mut largest: f64 = 0.0;
     let mut outwards = 0;
@@ -142,8 +142,8 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     assert!((first - 0.15).abs() < 1e-12, "{first}");
 
     // tumble analyze of interval 1 sees the liner it ran on: interval 0's worn one.
-    let s1 = tumble::run::analysis::summary::load_scene(&whole.join("interval-1"), None).unwrap();
-    let tumble::engine::wall::Shape::Mesh(m1) = &s1.walls[0].shape else {
+    let s1 = tumble::api::analysis::summary::load_scene(&whole.join("interval-1"), None).unwrap();
+    let tumble::api::wall::Shape::Mesh(m1) = &s1.walls[0].shape else {
         panic!("a mesh")
     };
     for (t, ids) in m1.indices().iter().enumerate() {
@@ -153,7 +153,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     }
 
     // tumble analyze of the campaign's folder: the table and both figures.
-    let md = tumble::run::analysis::campaign::analyze(&whole, None).unwrap();
+    let md = tumble::api::analysis::campaign::analyze(&whole, None).unwrap();
     assert_eq!(
         md.lines()
             .filter(|l| l.starts_with("| ") && !l.starts_with("| interval"))
@@ -170,7 +170,7 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     let restart = dir.join("restart");
     std::fs::create_dir_all(&restart).unwrap();
     copy_dir(&whole.join("interval-0"), &restart.join("interval-0"));
-    let resume = tumble::run::RunOptions {
+    let resume = tumble::api::RunOptions {
         resume: true,
         ..Default::default()
     };
@@ -180,11 +180,11 @@ fn a_campaign_wears_the_profile_by_the_documented_rule_and_restarts_bit_for_bit(
     // Stopped inside interval 1 (at its first checkpoint after step 6000) and resumed.
     let stopped = dir.join("stopped");
     let stop = std::sync::atomic::AtomicBool::new(false);
-    let options = tumble::run::RunOptions {
+    let options = tumble::api::RunOptions {
         stop: Some(&stop),
         ..Default::default()
     };
-    let summary = tumble::run::campaign::run_campaign(&s, &stopped, &options, |k, p| {
+    let summary = tumble::api::campaign::run_campaign(&s, &stopped, &options, |k, p| {
         if k == 1 && p.step >= 6000 {
             stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
@@ -215,7 +215,7 @@ fn a_wear_step_too_large_for_the_mesh_is_refused_with_a_smaller_factor() {
     let dir = scratch("refused");
     let s = scene(&campaign_case(&dir, 1e13));
     let e =
-        tumble::run::campaign::run_campaign(&s, &dir.join("out"), &Default::default(), |_, _| {})
+        tumble::api::campaign::run_campaign(&s, &dir.join("out"), &Default::default(), |_, _| {})
             .unwrap_err()
             .to_string();
     assert!(e.contains("interval 0, wall drum"), "{e}");

@@ -7,20 +7,20 @@ mod common;
 use common::outputs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use tumble::engine::integrate::Integrator;
-use tumble::io::output::checkpoint::{self, CheckpointDir, CheckpointError};
-use tumble::io::scene::Scene;
-use tumble::run::{RunOptions, run_with};
+use tumble::api::Integrator;
+use tumble::api::Scene;
+use tumble::api::output::checkpoint::{self, CheckpointDir, CheckpointError};
+use tumble::api::{RunOptions, run_with};
 
 /// A settled drum bed turning (1200 beads, thousands of lasting pair and wall contacts):
 /// 3000 steps, a sample every 100, a snapshot every 1500, a checkpoint every 1000.
 fn drum(case: &str, integrator: Integrator) -> Scene {
-    let mut scene = tumble::io::config::load(Path::new(case)).unwrap();
+    let mut scene = tumble::api::load(Path::new(case)).unwrap();
     scene.integrator = integrator;
     scene.duration = 3000.0 * scene.dt;
     scene.output_every = 100;
     scene.vtk_every = 1500;
-    scene.checkpoint = tumble::io::output::cadence::Cadence::Steps(1000);
+    scene.checkpoint = tumble::api::output::cadence::Cadence::Steps(1000);
     scene
 }
 
@@ -29,7 +29,7 @@ fn fresh(name: &str) -> PathBuf {
 }
 
 /// Runs to the end, or (with `stop_at`) stops at the end of that step as Ctrl-C would.
-fn run(scene: &Scene, out: &Path, resume: bool, stop_at: Option<u64>) -> tumble::run::RunSummary {
+fn run(scene: &Scene, out: &Path, resume: bool, stop_at: Option<u64>) -> tumble::api::RunSummary {
     let stop = AtomicBool::new(false);
     let options = RunOptions {
         threads: 1,
@@ -112,7 +112,7 @@ fn a_resumed_run_is_the_uninterrupted_run() {
 /// writes the same bytes as one writing none.
 #[test]
 fn checkpoints_change_no_output_byte() {
-    use tumble::io::output::cadence::Cadence;
+    use tumble::api::output::cadence::Cadence;
     let mut scene = drum(
         "cases/bench/xu2010-mesh-20rpm-settled.toml",
         Integrator::VelocityVerlet,
@@ -205,24 +205,24 @@ struct SteppedClock<'a> {
     kill_at: Option<u64>,
 }
 
-impl tumble::features::observer::Observer for SteppedClock<'_> {
+impl tumble::api::Observer for SteppedClock<'_> {
     fn name(&self) -> &'static str {
         "stepped_clock"
     }
 
     fn begin(
         &mut self,
-        _: &tumble::engine::sim::Simulation,
-        _: Option<&tumble::base::saved::SavedState>,
-    ) -> Result<(), tumble::engine::error::RunError> {
+        _: &tumble::api::Simulation,
+        _: Option<&tumble::api::SavedState>,
+    ) -> Result<(), tumble::api::RunError> {
         Ok(())
     }
 
     fn after_step(
         &mut self,
-        _: &tumble::engine::sim::Simulation,
-        info: &tumble::features::observer::StepInfo<'_>,
-    ) -> Result<(), tumble::engine::error::RunError> {
+        _: &tumble::api::Simulation,
+        info: &tumble::api::StepInfo<'_>,
+    ) -> Result<(), tumble::api::RunError> {
         self.done
             .store(info.step - info.first_step, Ordering::Relaxed);
         if self.kill_at == Some(info.step) {
@@ -241,8 +241,8 @@ impl tumble::features::observer::Observer for SteppedClock<'_> {
 #[test]
 fn a_killed_paper_case_loses_at_most_one_interval() {
     use std::sync::atomic::AtomicU64;
-    use tumble::io::output::cadence::Cadence;
-    use tumble::run::{Clock, default_observers, run_observed};
+    use tumble::api::output::cadence::Cadence;
+    use tumble::api::{Clock, default_observers, run_observed};
     const STEP_SECONDS: f64 = 0.1;
     let interval = 6000; // 10 minutes of 0.1 s steps
     let seed = std::process::id() as u64;
@@ -257,7 +257,7 @@ fn a_killed_paper_case_loses_at_most_one_interval() {
     .enumerate()
     {
         let path = Path::new("cases").join(format!("{name}.toml"));
-        let mut scene = tumble::io::config::load(&path).unwrap();
+        let mut scene = tumble::api::load(&path).unwrap();
         assert_eq!(scene.checkpoint, Cadence::Auto, "{name}");
         assert!(scene.steps() >= 12_000_000, "{name}");
         // 12100 to 17900: past the second interval's end by more than a step.

@@ -89,7 +89,7 @@ fn run_stack(name: &str) -> std::path::PathBuf {
     let out = std::env::temp_dir().join(format!("tumble-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let scene = scene(&stack(&out));
-    tumble::run::run(&scene, &out, 1, |_| {}).unwrap();
+    tumble::api::run(&scene, &out, 1, |_| {}).unwrap();
     out
 }
 

@@ -11,9 +11,9 @@
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::Path;
-use tumble::engine::parallel::{Communicator, Decomposed, ThreadRanks};
-use tumble::io::scene::Scene;
-use tumble::run::coupling::{Coupled, CouplingReport, ExternalLoads, NewParticle, ParticleState};
+use tumble::api::Scene;
+use tumble::api::coupling::{Coupled, CouplingReport, ExternalLoads, NewParticle, ParticleState};
+use tumble::api::parallel::{Communicator, Decomposed, ThreadRanks};
 
 /// Coupling steps of the run, DEM steps in each, the step after which particles are added and
 /// the one after which some are removed.
@@ -26,7 +26,7 @@ const OMEGA: f64 = 12.0;
 const TAU: f64 = 0.02;
 
 fn scene() -> Scene {
-    let mut scene = tumble::io::config::load(Path::new("cases/quickstart.toml")).unwrap();
+    let mut scene = tumble::api::load(Path::new("cases/quickstart.toml")).unwrap();
     scene.neighbor.sort_interval = Some(0);
     scene
 }

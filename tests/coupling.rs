@@ -3,18 +3,18 @@
 //! step (50 DEM steps) and tumble holding them constant.
 
 use nalgebra::Vector3;
-use tumble::run::coupling::{Coupled, CouplingError, ExternalLoads};
+use tumble::api::coupling::{Coupled, CouplingError, ExternalLoads};
 
 mod common;
 
 const G: f64 = 9.81;
 
 /// One glass sphere of diameter `d` in free space, symplectic Euler at dt = 1e-6 s.
-fn one_sphere(d: f64, rho: f64) -> tumble::engine::sim::Simulation {
+fn one_sphere(d: f64, rho: f64) -> tumble::api::Simulation {
     sphere_with(d, rho, "symplectic_euler")
 }
 
-fn sphere_with(d: f64, rho: f64, integrator: &str) -> tumble::engine::sim::Simulation {
+fn sphere_with(d: f64, rho: f64, integrator: &str) -> tumble::api::Simulation {
     let text = format!(
         "[simulation]\ndt = 1e-6\nduration = 1.0\nintegrator = \"{integrator}\"\ngravity = [0, -{G}, 0]\n\n\
          [model]\nnormal = \"ttin\"\ntangential = \"ddt\"\n\n{}{}\
@@ -193,7 +193,7 @@ fn loads_follow_their_ids_when_the_storage_is_reordered() {
 
 #[test]
 fn particles_added_and_removed_between_coupling_steps_keep_the_ids() {
-    use tumble::run::coupling::NewParticle;
+    use tumble::api::coupling::NewParticle;
     let mut sim = one_sphere(1e-3, 2500.0);
     let dt_c = 50.0 * sim.dem_dt();
     let at = |x: f64| NewParticle {

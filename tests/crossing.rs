@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use tumble::engine::parallel::{Decomposed, ThreadRanks};
+use tumble::api::parallel::{Decomposed, ThreadRanks};
 
 const STEPS: usize = 30_000;
 const SLIDER: u64 = 0;

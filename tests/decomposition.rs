@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use tumble::engine::parallel::{Communicator, Decomposed, ThreadRanks};
-use tumble::engine::sim::Simulation;
-use tumble::io::scene::Scene;
+use tumble::api::Scene;
+use tumble::api::Simulation;
+use tumble::api::parallel::{Communicator, Decomposed, ThreadRanks};
 
 /// Per particle id, the bits of its position, velocity and angular velocity.
 type States = BTreeMap<u64, [u64; 9]>;
@@ -32,7 +32,7 @@ fn wall_bits(sim: &Simulation) -> Vec<[u64; 6]> {
 }
 
 fn scene(path: &str) -> Scene {
-    let mut scene = tumble::io::config::load(Path::new(path)).unwrap();
+    let mut scene = tumble::api::load(Path::new(path)).unwrap();
     scene.neighbor.sort_interval = Some(0);
     scene
 }
@@ -130,7 +130,7 @@ fn divided(scene: &Scene, steps: usize, ranks: usize) -> Divided {
         scene,
         steps,
         ranks,
-        tumble::engine::parallel::decomp::IMBALANCE_LIMIT,
+        tumble::api::parallel::decomp::IMBALANCE_LIMIT,
     )
 }
 
@@ -230,7 +230,7 @@ fn a_checkpoint_written_on_3_ranks_resumes_on_2_and_undivided_with_the_same_bits
         "only rank 0 holds the state"
     );
     let bytes = states[0].clone().expect("rank 0 holds the state");
-    let state: tumble::engine::sim::SimulationState = postcard::from_bytes(&bytes).unwrap();
+    let state: tumble::api::SimulationState = postcard::from_bytes(&bytes).unwrap();
     // Resumed undivided.
     let mut sim = scene.simulation().unwrap();
     sim.set_exact_wall_loads(true);
@@ -331,7 +331,7 @@ fn rank_0_gathers_the_contacts_and_counts_of_one_undivided_simulation() {
 /// The scene of `path` as it sorts by default: its ranks order their particles along a
 /// Morton curve at each rebuild (1200 beads: above the 1024 from which a run sorts).
 fn sorted_scene(path: &str) -> Scene {
-    let scene = tumble::io::config::load(Path::new(path)).unwrap();
+    let scene = tumble::api::load(Path::new(path)).unwrap();
     assert!(
         scene
             .neighbor
@@ -349,19 +349,19 @@ fn split_run(
     scene: &Scene,
     ranks: usize,
     steps: usize,
-    start: Option<&tumble::engine::sim::SimulationState>,
+    start: Option<&tumble::api::SimulationState>,
     checkpoint: bool,
 ) -> (
     States,
     Vec<[u64; 6]>,
     bool,
-    Option<tumble::engine::sim::SimulationState>,
+    Option<tumble::api::SimulationState>,
 ) {
     type Part = (
         States,
         Vec<[u64; 6]>,
         bool,
-        Option<tumble::engine::sim::SimulationState>,
+        Option<tumble::api::SimulationState>,
     );
     let parts: Vec<Part> = std::thread::scope(|s| {
         let handles: Vec<_> = ThreadRanks::group(ranks)

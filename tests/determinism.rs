@@ -7,8 +7,8 @@
 mod common;
 use common::*;
 use std::path::Path;
-use tumble::engine::geometry::{DrumSpec, LifterProfile, Lifters};
-use tumble::engine::sim::PARALLEL_MIN_PARTICLES;
+use tumble::api::PARALLEL_MIN_PARTICLES;
+use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters};
 
 #[test]
 fn one_two_and_five_threads_give_the_same_bits() {
@@ -27,7 +27,7 @@ fn one_two_and_five_threads_give_the_same_bits() {
         }),
     };
     let stl = dir.join("drum.stl");
-    tumble::engine::wall::stl::write(&stl, &spec.triangles(false).unwrap()).unwrap();
+    tumble::api::wall::stl::write(&stl, &spec.triangles(false).unwrap()).unwrap();
     let rotation = "rotation = { rpm = 60, axis = [0, 0, 1], axis_point = [0, 0, 0] }";
     // Two interleaved groups moving against each other, so contacts start at once.
     let count = PARALLEL_MIN_PARTICLES.max(2_500);

@@ -5,18 +5,18 @@
 use std::collections::HashMap;
 use std::path::Path;
 use tumble::Vec3;
-use tumble::engine::error::EditError;
-use tumble::engine::integrate::Integrator;
-use tumble::engine::particles::ParticleInit;
-use tumble::engine::sim::Simulation;
-use tumble::io::scene::Scene;
+use tumble::api::EditError;
+use tumble::api::Integrator;
+use tumble::api::ParticleInit;
+use tumble::api::Scene;
+use tumble::api::Simulation;
 
 /// The settled bed of the paper's mesh drum (1200 beads resting on the shell's triangles and
 /// the end caps, thousands of lasting contacts), without the periodic reordering so that the
 /// storage order changes only where a test changes it.
 fn settled_bed(integrator: Integrator) -> Scene {
     let mut scene =
-        tumble::io::config::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
+        tumble::api::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
     scene.neighbor.sort_interval = Some(0);
     scene.integrator = integrator;
     scene

@@ -5,11 +5,11 @@ mod common;
 
 use common::fsum;
 use std::path::Path;
-use tumble::engine::sim::Simulation;
+use tumble::api::Simulation;
 
 fn mesh_drum(exact: bool) -> Simulation {
     let mut scene =
-        tumble::io::config::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
+        tumble::api::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
     scene.neighbor.sort_interval = Some(0);
     let mut sim = scene.simulation().unwrap();
     sim.set_exact_wall_loads(exact);

@@ -8,7 +8,7 @@ mod common;
 
 use common::fsum;
 use proptest::prelude::*;
-use tumble::base::exact::ExactSum;
+use tumble::api::exact::ExactSum;
 
 fn exact(terms: &[f64]) -> f64 {
     let mut s = ExactSum::new();

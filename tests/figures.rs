@@ -3,9 +3,9 @@
 
 use std::path::Path;
 use tumble::Vec3;
-use tumble::engine::geometry::{DrumSpec, LifterProfile, Lifters};
-use tumble::run::analysis::drum::Drum;
-use tumble::run::analysis::outline::section_outline;
+use tumble::api::analysis::drum::Drum;
+use tumble::api::analysis::outline::section_outline;
+use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters};
 
 /// Distance from `p` to the segment `a`-`b`.
 fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -16,7 +16,7 @@ fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 
 #[test]
 fn the_section_outline_of_the_lifter_drum_is_its_profile_turned_with_it() {
-    let scene = tumble::io::config::load(Path::new("cases/lifter-drum.toml")).unwrap();
+    let scene = tumble::api::load(Path::new("cases/lifter-drum.toml")).unwrap();
     let drum = Drum::of(&scene).unwrap();
     // The shell's cross-section as geometry/README.md says it was meshed: the extrusion of
     // this polygon, so the plane at mid-length cuts it in exactly the polygon.
@@ -38,7 +38,7 @@ fn the_section_outline_of_the_lifter_drum_is_its_profile_turned_with_it() {
             (b[0] - a[0]).hypot(b[1] - a[1])
         })
         .sum();
-    let tumble::engine::kinematics::Motion::Rotating(rotation) = scene.walls[0].motion else {
+    let tumble::api::Motion::Rotating(rotation) = scene.walls[0].motion else {
         panic!("the lifter drum's shell turns")
     };
     // Gravity is -y and the axis +z, so the section's axes are x (h) and y (v). At t = 0 the
@@ -83,19 +83,19 @@ fn the_section_outline_of_the_lifter_drum_is_its_profile_turned_with_it() {
 
 #[test]
 fn every_plotted_column_has_a_readable_name() {
-    let names: Vec<String> = tumble::features::observe::COLUMNS
+    let names: Vec<String> = tumble::api::features::observe::COLUMNS
         .iter()
         .map(|c| c.0.to_string())
         .filter(|c| c != "t" && c != "revolutions")
         .chain(["wall_shell_fx".into(), "wall_front_torque".into()])
         .collect();
     for n in names {
-        let d = tumble::run::analysis::plots::describe(&n);
+        let d = tumble::api::analysis::plots::describe(&n);
         assert!(!d.contains('_') || d.contains("wall "), "{n}: {d}");
         assert_ne!(d, n);
     }
     assert_eq!(
-        tumble::run::analysis::plots::describe("wall_shell_fx"),
+        tumble::api::analysis::plots::describe("wall_shell_fx"),
         "wall shell, x force"
     );
 }
@@ -108,7 +108,7 @@ fn the_mixing_plot_is_drawn_from_its_points() {
     let points: Vec<(f64, f64)> = (0..20)
         .map(|k| (0.1 * k as f64, 1.0 - 0.9f64.powi(k)))
         .collect();
-    tumble::run::analysis::plots::mixing(&dir, &points, [1.0, 2.0]).unwrap();
+    tumble::api::analysis::plots::mixing(&dir, &points, [1.0, 2.0]).unwrap();
     let png = std::fs::read(dir.join("mixing.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG"));
 }

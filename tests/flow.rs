@@ -35,10 +35,10 @@ fn rows(path: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
-fn run_case(text: &str, out: &Path) -> tumble::run::RunSummary {
+fn run_case(text: &str, out: &Path) -> tumble::api::RunSummary {
     let _ = std::fs::remove_dir_all(out);
     let scene = scene(text);
-    tumble::run::run(&scene, out, 1, |_| {}).unwrap()
+    tumble::api::run(&scene, out, 1, |_| {}).unwrap()
 }
 
 #[test]
@@ -95,7 +95,7 @@ fn plug_flow_has_the_transit_time_as_its_residence_time() {
     ids.sort_unstable();
     assert_eq!(ids, (0..200).collect::<Vec<u64>>());
     // The RTD analysis: mean and variance of the plug.
-    let rtd = tumble::run::analysis::rtd::analyse(&out.join("residence.csv"))
+    let rtd = tumble::api::analysis::rtd::analyse(&out.join("residence.csv"))
         .unwrap()
         .unwrap();
     assert!(
@@ -146,29 +146,29 @@ fn flow_runs_are_deterministic_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);
     let scene = scene(&text);
-    tumble::run::run(&scene, a, 1, |_| {}).unwrap();
+    tumble::api::run(&scene, a, 1, |_| {}).unwrap();
     // Two threads, stopped after the first checkpoint and resumed.
     let stop = std::sync::atomic::AtomicBool::new(false);
-    let options = tumble::run::RunOptions {
+    let options = tumble::api::RunOptions {
         threads: 2,
         resume: false,
         stop: Some(&stop),
         ..Default::default()
     };
-    let observers = tumble::run::default_observers(&scene, b, |p| {
+    let observers = tumble::api::default_observers(&scene, b, |p| {
         if p.step >= 3000 {
             stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
     });
-    let first = tumble::run::run_observed(&scene, b, &options, observers).unwrap();
+    let first = tumble::api::run_observed(&scene, b, &options, observers).unwrap();
     assert!(first.stopped.is_some(), "stopped at a checkpoint");
-    let resume = tumble::run::RunOptions {
+    let resume = tumble::api::RunOptions {
         threads: 2,
         resume: true,
         stop: None,
         ..Default::default()
     };
-    tumble::run::run_with(&scene, b, &resume, |_| {}).unwrap();
+    tumble::api::run_with(&scene, b, &resume, |_| {}).unwrap();
     for file in ["final.csv", "residence.csv", "flow.csv", "timeseries.csv"] {
         assert_eq!(read(&a.join(file)), read(&b.join(file)), "{file} differs");
     }

@@ -190,7 +190,7 @@ fn exercise(text: &str, name: &str) {
 
 fn exercise_now(text: &str, name: &str) {
     let start = Instant::now();
-    match tumble::io::config::load_str(text, Path::new(name)) {
+    match tumble::api::load_str(text, Path::new(name)) {
         Ok(scene) => {
             if std::env::var("FUZZ_STATS").is_ok() {
                 eprintln!("LOADED {} particles", scene.particles.len());
@@ -248,7 +248,7 @@ proptest! {
 
     #[test]
     fn random_bytes_are_not_an_stl(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
-        let _ = tumble::engine::wall::stl::parse(&bytes, Path::new("fuzz.stl"));
+        let _ = tumble::api::wall::stl::parse(&bytes, Path::new("fuzz.stl"));
     }
 
     #[test]
@@ -271,10 +271,10 @@ proptest! {
         if cut > 0.8 {
             bytes.truncate(((bytes.len() as f64) * (cut - 0.8) * 5.0) as usize);
         }
-        if let Ok(triangles) = tumble::engine::wall::stl::parse(&bytes, Path::new("fuzz.stl")) {
+        if let Ok(triangles) = tumble::api::wall::stl::parse(&bytes, Path::new("fuzz.stl")) {
             // And the mesh built from whatever was read (NaN coordinates, slivers) is refused
             // or built, without a panic.
-            let _ = tumble::engine::wall::mesh::MeshShape::from_triangles(&triangles);
+            let _ = tumble::api::wall::mesh::MeshShape::from_triangles(&triangles);
         }
     }
 }
@@ -324,7 +324,7 @@ fn the_corpus_is_handled() {
         match path.extension().and_then(|x| x.to_str()) {
             Some("toml") => exercise(&std::fs::read_to_string(&path).unwrap(), &name),
             Some("stl") => {
-                let _ = tumble::engine::wall::stl::parse(&std::fs::read(&path).unwrap(), &path);
+                let _ = tumble::api::wall::stl::parse(&std::fs::read(&path).unwrap(), &path);
             }
             _ => continue,
         }

@@ -83,7 +83,7 @@ fn chung_ooi_test_1_hertz_head_on_impact() {
 /// LSD stiffness giving the same contact duration as the glass Hertz impact:
 /// k = m* (pi / t_c)^2 (undamped linear oscillator).
 fn lsd_stiffness() -> String {
-    let m = tumble::engine::material::sphere_mass(GLASS.2, R) / 2.0;
+    let m = tumble::api::material::sphere_mass(GLASS.2, R) / 2.0;
     format!(
         "normal_stiffness = {:e}",
         m * (std::f64::consts::PI / T_C).powi(2)

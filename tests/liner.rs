@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::features::liner::LinerLoads;
+use tumble::api::features::liner::LinerLoads;
 
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
@@ -19,7 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn mass() -> f64 {
-    tumble::engine::material::sphere_mass(RHO, R)
+    tumble::api::material::sphere_mass(RHO, R)
 }
 
 /// Hertz static overlap `(m g / k_H)^(2/3)` of a sphere resting on the wall.
@@ -178,7 +178,7 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
     );
     let s = scene(&text);
     let (a, b) = (dir.join("a"), dir.join("b"));
-    tumble::run::run(&s, &a, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &a, 1, |_| {}).unwrap();
     // Windows (0.1, 0.2] and (0.2, 0.3].
     for k in 0..2 {
         let text = std::fs::read_to_string(a.join(format!("liner/drum_{k}.csv"))).unwrap();
@@ -186,17 +186,17 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
         let head = lines.next().unwrap();
         assert!(head.contains("0.1 s summed"), "{head}");
         let triangles = lines.filter(|l| !l.starts_with('#')).count() - 1;
-        let tumble::engine::wall::Shape::Mesh(m) = &s.walls[0].shape else {
+        let tumble::api::wall::Shape::Mesh(m) = &s.walls[0].shape else {
             panic!("a mesh drum")
         };
         assert_eq!(triangles, m.indices().len());
     }
     assert!(!a.join("liner/drum_2.csv").exists());
     // tumble analyze reads the newest window back and plots it.
-    let latest = tumble::run::analysis::liner::latest(&a);
+    let latest = tumble::api::analysis::liner::latest(&a);
     assert_eq!(latest.len(), 1);
     assert_eq!((latest[0].0.as_str(), latest[0].1), ("drum", 1));
-    let table = tumble::run::analysis::liner::read(&latest[0].2, "drum", 1).unwrap();
+    let table = tumble::api::analysis::liner::read(&latest[0].2, "drum", 1).unwrap();
     let written = std::fs::read_to_string(&latest[0].2).unwrap();
     let first_row: Vec<f64> = written
         .lines()
@@ -210,8 +210,8 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
     assert_eq!(table.columns["normal_force"][0], first_row[8]);
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).unwrap();
-    let drum = tumble::run::analysis::drum::Drum::of(&s).unwrap();
-    tumble::run::analysis::liner::plots(&plots, &a, &s.walls, &drum).unwrap();
+    let drum = tumble::api::analysis::drum::Drum::of(&s).unwrap();
+    tumble::api::analysis::liner::plots(&plots, &a, &s.walls, &drum).unwrap();
     for name in ["liner-drum-around.png", "liner-drum-section.png"] {
         assert!(
             std::fs::read(plots.join(name))
@@ -235,30 +235,30 @@ fn liner_loads_are_written_per_window_and_resume_bit_for_bit() {
     }
     // Stopped after the checkpoint at step 10000 (inside window 1) and resumed on two threads.
     let stop = std::sync::atomic::AtomicBool::new(false);
-    let options = tumble::run::RunOptions {
+    let options = tumble::api::RunOptions {
         threads: 2,
         resume: false,
         stop: Some(&stop),
         ..Default::default()
     };
-    let observers = tumble::run::default_observers(&s, &b, |p| {
+    let observers = tumble::api::default_observers(&s, &b, |p| {
         if p.step >= 10500 {
             stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
     });
     assert!(
-        tumble::run::run_observed(&s, &b, &options, observers)
+        tumble::api::run_observed(&s, &b, &options, observers)
             .unwrap()
             .stopped
             .is_some()
     );
-    let resume = tumble::run::RunOptions {
+    let resume = tumble::api::RunOptions {
         threads: 2,
         resume: true,
         stop: None,
         ..Default::default()
     };
-    tumble::run::run_with(&s, &b, &resume, |_| {}).unwrap();
+    tumble::api::run_with(&s, &b, &resume, |_| {}).unwrap();
     // The spectra too (the stop's checkpoint, at an odd step, keeps which pairs touch).
     let spectra = std::fs::read_to_string(a.join("spectra/impacts.csv")).unwrap();
     for kind in ["particle-particle", "particle-shell", "particle-lifter"] {
@@ -343,7 +343,7 @@ fn collision_spectra_do_not_depend_on_the_neighbour_skin() {
             );
             let out = dir.join(skin);
             let s = scene(&drum_case(&dir, &extra));
-            tumble::run::run(&s, &out, 1, |_| {}).unwrap();
+            tumble::api::run(&s, &out, 1, |_| {}).unwrap();
             std::fs::read_to_string(out.join("spectra/impacts.csv")).unwrap()
         })
         .collect();

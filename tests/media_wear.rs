@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use std::f64::consts::PI;
 use std::path::Path;
-use tumble::run::RunOptions;
+use tumble::api::RunOptions;
 
 const R: f64 = 0.01;
 const RHO: f64 = 7800.0;
@@ -74,7 +74,7 @@ fn a_ball_sliding_under_its_weight_loses_volume_as_archard_integrates() {
     // integral is the weight's plus m v_y(T), which the wear takes at the rate A k v / H.
     let s = scene(&sliding(""));
     let out = scratch("media_wear", "sliding");
-    tumble::run::run(&s, &out, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
     let alpha = RATE * RHO * G * V;
     let v0 = 4.0 / 3.0 * PI * R.powi(3);
     let f = final_row(&out);
@@ -82,7 +82,7 @@ fn a_ball_sliding_under_its_weight_loses_volume_as_archard_integrates() {
     assert_eq!(b.len(), 1);
     let (r0, r, lost) = b[0];
     assert_eq!(r0, R);
-    let m_end = tumble::engine::material::sphere_mass(RHO, r);
+    let m_end = tumble::api::material::sphere_mass(RHO, r);
     let sinking = RATE * V * m_end * f["vy"];
     let expected = v0 * (1.0 - (-alpha * T).exp()) + sinking;
     // What is left: the step sum takes each step's force once where velocity Verlet's
@@ -119,12 +119,12 @@ fn two_balls_in_an_oblique_impact_lose_the_same_volume_and_a_head_on_one_none() 
         )
     };
     let oblique = scratch("media_wear", "oblique");
-    tumble::run::run(&scene(&case(0.3)), &oblique, 1, |_| {}).unwrap();
+    tumble::api::run(&scene(&case(0.3)), &oblique, 1, |_| {}).unwrap();
     let b = balls(&oblique);
     assert_eq!(b.len(), 2, "both balls wore");
     assert!(b[0].2 > 0.0 && b[0].2 == b[1].2, "{b:?}");
     let head_on = scratch("media_wear", "head-on");
-    tumble::run::run(&scene(&case(0.0)), &head_on, 1, |_| {}).unwrap();
+    tumble::api::run(&scene(&case(0.0)), &head_on, 1, |_| {}).unwrap();
     assert!(balls(&head_on).is_empty(), "no sliding, no wear");
 }
 
@@ -132,8 +132,8 @@ fn two_balls_in_an_oblique_impact_lose_the_same_volume_and_a_head_on_one_none() 
 fn a_resumed_run_wears_the_balls_as_the_uninterrupted_run() {
     let s = scene(&sliding("\n[output]\ncheckpoint_every = 600\n"));
     let (whole, cut) = (scratch("media_wear", "whole"), scratch("media_wear", "cut"));
-    tumble::run::run(&s, &whole, 1, |_| {}).unwrap();
-    tumble::run::run(&s, &cut, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &whole, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &cut, 1, |_| {}).unwrap();
     for f in std::fs::read_dir(cut.join("checkpoints")).unwrap() {
         let path = f.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().to_string();
@@ -147,7 +147,7 @@ fn a_resumed_run_wears_the_balls_as_the_uninterrupted_run() {
         resume: true,
         ..RunOptions::default()
     };
-    tumble::run::run_with(&s, &cut, &resume, |_| {}).unwrap();
+    tumble::api::run_with(&s, &cut, &resume, |_| {}).unwrap();
     for f in ["media/balls.csv", "media/wear.csv", "final.csv"] {
         let a = std::fs::read(whole.join(f)).unwrap();
         let b = std::fs::read(cut.join(f)).unwrap();

@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::base::rng::Rng;
+use tumble::api::rng::Rng;
 
 use common::mesh_set::*;
 
@@ -514,7 +514,7 @@ fn a_closed_mesh_box_bounces_a_sphere_like_six_analytic_planes() {
     // position for position to 1e-9 m.
     let dir = scratch("box");
     let triangles = box_mesh();
-    let info = tumble::engine::wall::MeshShape::from_triangles(&triangles).unwrap();
+    let info = tumble::api::wall::MeshShape::from_triangles(&triangles).unwrap();
     assert!(info.info().closed() && info.info().consistently_oriented());
     let file = stl(&dir, "box.stl", &triangles);
     let start = Vec3::new(-0.2, 0.1, 0.3);

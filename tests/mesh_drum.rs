@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use std::path::Path;
 use tumble::Vec3;
-use tumble::engine::geometry::DrumSpec;
+use tumble::api::geometry::DrumSpec;
 
 const DIAMETER: f64 = 0.16;
 const LENGTH: f64 = 0.04;
@@ -59,7 +59,7 @@ fn mesh_walls() -> String {
         ("front", spec.cap(true).unwrap()),
     ] {
         let path = dir.join(format!("{name}.stl"));
-        tumble::engine::wall::stl::write(&path, &triangles).unwrap();
+        tumble::api::wall::stl::write(&path, &triangles).unwrap();
         out += &format!(
             "[[wall]]\nname = \"{name}\"\nkind = \"mesh\"\nmaterial = \"liner\"\nfile = \"{}\"\n{ROTATION}\n\n",
             path.display()
@@ -86,7 +86,7 @@ fn simulate(text: &str) -> Run {
 
 /// Runs case text (relative paths resolved against `file`), sampling from `from` seconds.
 fn simulate_from(text: &str, file: &Path, from: f64) -> Run {
-    let scene = match tumble::io::config::load_str(text, file) {
+    let scene = match tumble::api::load_str(text, file) {
         Ok(s) => s,
         Err(e) => panic!("{e}"),
     };
@@ -103,7 +103,7 @@ fn simulate_from(text: &str, file: &Path, from: f64) -> Run {
     for step in 0..scene.steps() {
         sim.step();
         if step >= start && step % 10 == 0 {
-            let s = tumble::features::observe::sample(&sim, &roles);
+            let s = tumble::api::features::observe::sample(&sim, &roles);
             let c: Vec3 = sim.particles().centroid();
             run.torque.push(s.torque);
             run.contacts.push(s.contacts_all as f64);

@@ -6,13 +6,13 @@ use common::*;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use tumble::Vec3;
-use tumble::base::saved::SavedState;
-use tumble::engine::error::RunError;
-use tumble::engine::particles::Particles;
-use tumble::engine::sim::Simulation;
-use tumble::features::modifier::{Modifier, Points, Ranks};
-use tumble::features::observer::{Observer, StepInfo};
-use tumble::run::{Plugins, RunOptions, default_modifiers, default_observers, run_plugged};
+use tumble::api::Particles;
+use tumble::api::RunError;
+use tumble::api::SavedState;
+use tumble::api::Simulation;
+use tumble::api::{Modifier, Points, Ranks};
+use tumble::api::{Observer, StepInfo};
+use tumble::api::{Plugins, RunOptions, default_modifiers, default_observers, run_plugged};
 
 /// One sphere in free flight, no gravity, no walls: 1000 steps of 1e-5 s.
 fn free_sphere() -> String {
@@ -94,7 +94,7 @@ impl Modifier for Push {
 }
 
 fn plugins<'a>(
-    scene: &tumble::io::scene::Scene,
+    scene: &tumble::api::Scene,
     out: &Path,
     extra: Vec<Box<dyn Modifier + Send + 'a>>,
 ) -> Plugins<'a> {
@@ -140,7 +140,7 @@ fn a_force_added_after_each_evaluation_moves_a_free_sphere_as_theory_says() {
     )
     .unwrap();
     let p = final_state(&out);
-    let m = tumble::engine::material::sphere_mass(2500.0, 0.005);
+    let m = tumble::api::material::sphere_mass(2500.0, 0.005);
     let t = 1000.0 * 1e-5;
     let expected = Vec3::new(0.1 * t, 0.0, 0.0) + force * (t * t / (2.0 * m));
     let got = Vec3::new(p["x"], p["y"], p["z"]);

@@ -5,11 +5,11 @@ mod common;
 use common::*;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
-use tumble::base::saved::SavedState;
-use tumble::engine::error::RunError;
-use tumble::engine::sim::Simulation;
-use tumble::features::observer::{Observer, StepInfo};
-use tumble::run::{RunOptions, default_observers, run_observed};
+use tumble::api::RunError;
+use tumble::api::SavedState;
+use tumble::api::Simulation;
+use tumble::api::{Observer, StepInfo};
+use tumble::api::{RunOptions, default_observers, run_observed};
 
 #[derive(Default, Debug)]
 struct Seen {

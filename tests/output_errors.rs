@@ -5,10 +5,10 @@ mod common;
 use common::*;
 use std::path::PathBuf;
 
-fn bead(checkpoint_every: u64) -> tumble::io::scene::Scene {
+fn bead(checkpoint_every: u64) -> tumble::api::Scene {
     let sim = "dt = 2e-5\nduration = 0.01\nintegrator = \"velocity_verlet\"\noutput_every = 50";
     let mut s = bead_on_floor(sim, 5e7, 0.5, 0.006);
-    s.checkpoint = tumble::io::output::cadence::Cadence::steps(checkpoint_every);
+    s.checkpoint = tumble::api::output::cadence::Cadence::steps(checkpoint_every);
     s
 }
 
@@ -20,7 +20,7 @@ fn fresh(name: &str) -> PathBuf {
 fn an_output_folder_under_a_file_is_refused() {
     let file = fresh("file");
     std::fs::write(&file, "not a folder").unwrap();
-    let e = tumble::run::run(&bead(0), &file.join("out"), 1, |_| {}).unwrap_err();
+    let e = tumble::api::run(&bead(0), &file.join("out"), 1, |_| {}).unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains(&file.join("out").display().to_string()),
@@ -36,7 +36,7 @@ fn a_full_disk_names_the_file() {
     let out = fresh("full");
     std::fs::create_dir_all(&out).unwrap();
     std::os::unix::fs::symlink("/dev/full", out.join("timeseries.csv")).unwrap();
-    let e = tumble::run::run(&bead(0), &out, 1, |_| {}).unwrap_err();
+    let e = tumble::api::run(&bead(0), &out, 1, |_| {}).unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains("timeseries.csv") && text.contains("No space left"),
@@ -50,7 +50,7 @@ fn an_unwritable_checkpoint_folder_names_it() {
     let out = fresh("ckpt");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("checkpoints"), "a file where the folder goes").unwrap();
-    let e = tumble::run::run(&bead(100), &out, 1, |_| {}).unwrap_err();
+    let e = tumble::api::run(&bead(100), &out, 1, |_| {}).unwrap_err();
     let text = e.to_string();
     assert!(text.contains("checkpoints"), "{text}");
     // What was written before stays readable.

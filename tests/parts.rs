@@ -4,12 +4,12 @@
 
 mod common;
 use common::*;
-use tumble::engine::contact::hot::HOT;
-use tumble::engine::contact::kernel::Kernel;
-use tumble::engine::contact::part::Axis;
-use tumble::engine::contact::parts;
-use tumble::engine::sim::Simulation;
-use tumble::io::scene::Scene;
+use tumble::api::Scene;
+use tumble::api::Simulation;
+use tumble::api::contact::hot::HOT;
+use tumble::api::contact::kernel::Kernel;
+use tumble::api::contact::part::Axis;
+use tumble::api::contact::parts;
 
 const DRUM: &str = include_str!("cases/small-drum.toml");
 
@@ -177,7 +177,7 @@ fn docs_case_file_lists_every_part_and_key_from_their_declarations() {
     };
     let section = &docs[a + begin.len()..b];
     assert!(
-        section == tumble::engine::contact::catalog::markdown(),
+        section == tumble::api::contact::catalog::markdown(),
         "docs/case-file.md is out of date: paste the output of `tumble models` between its markers"
     );
 }

@@ -36,7 +36,7 @@ fn docs_case_file_lists_every_plugin_section_from_its_declaration() {
         panic!("docs/case-file.md lacks the `tumble plugins` section markers");
     };
     assert!(
-        docs[a + begin.len()..b] == tumble::features::markdown(),
+        docs[a + begin.len()..b] == tumble::api::features::markdown(),
         "docs/case-file.md is out of date: paste the output of `tumble plugins` between its markers"
     );
 }
@@ -96,10 +96,9 @@ fn a_section_in_the_wrong_form_is_refused_with_the_form_to_write() {
 /// table): each, written empty, is accepted or refused by its own reader only.
 #[test]
 fn every_registered_section_is_read_by_its_kind_alone() {
-    for info in tumble::features::sections() {
+    for info in tumble::api::features::sections() {
         let section = format!("[{}]\n", info.name);
-        if let Err(e) = tumble::io::config::load_str(&case(&section), "tests/inline.toml".as_ref())
-        {
+        if let Err(e) = tumble::api::load_str(&case(&section), "tests/inline.toml".as_ref()) {
             for p in &e.problems {
                 assert!(p.key.starts_with(info.name), "{}: {e}", info.name);
             }
@@ -130,7 +129,7 @@ fn docs_case_file_lists_every_wall_shape_from_its_declaration() {
         panic!("docs/case-file.md lacks the `tumble walls` section markers");
     };
     assert!(
-        docs[a + begin.len()..b] == tumble::engine::wall::markdown(),
+        docs[a + begin.len()..b] == tumble::api::wall::markdown(),
         "docs/case-file.md is out of date: paste the output of `tumble walls` between its markers"
     );
 }

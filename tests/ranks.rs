@@ -6,9 +6,9 @@ mod common;
 
 use common::fsum;
 use tumble::Vec3;
-use tumble::base::exact::ExactSum;
-use tumble::engine::parallel::{Communicator, ThreadRanks, sum_exactly, sum_loads};
-use tumble::engine::wall::ExactLoad;
+use tumble::api::exact::ExactSum;
+use tumble::api::parallel::{Communicator, ThreadRanks, sum_exactly, sum_loads};
+use tumble::api::wall::ExactLoad;
 
 /// Runs `f` on each of `n` thread ranks and returns their results by rank.
 fn on_ranks<T: Send>(n: usize, f: impl Fn(ThreadRanks) -> T + Sync) -> Vec<T> {

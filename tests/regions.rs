@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use std::collections::BTreeMap;
 use std::path::Path;
-use tumble::run::RunOptions;
+use tumble::api::RunOptions;
 
 const DT: f64 = 1e-4;
 
@@ -73,7 +73,7 @@ fn number(row: &BTreeMap<String, String>, key: &str) -> f64 {
 fn each_particle_spends_in_each_region_the_time_uniform_motion_gives() {
     let s = scene(&flight(&format!("[residence_time]\nbins = 7\n{REGIONS}")));
     let out = scratch("regions", "residence");
-    tumble::run::run(&s, &out, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
     // Inside from step 101 until the step whose middle is at t = 0.01 + L / v: 0.1 m at 2 m/s
     // is 500 steps, at 4 m/s 250, at 1 m/s the 900 steps left (it leaves at t = 0.11 s). The
     // halves of the grid take half each, but the glass sphere's second half is cut at 400.
@@ -119,7 +119,7 @@ fn region_statistics_count_weigh_and_average_what_is_in_each_region() {
     let text = flight(&format!("[region_statistics]\nevery = 0.02\n{WITH_EMPTY}"));
     let s = scene(&text);
     let out = scratch("regions", "statistics");
-    tumble::run::run(&s, &out, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
     let rows = csv(&out.join("regions/statistics.csv"));
     assert_eq!(rows.len(), 5 * 4, "5 samples of 4 regions");
     let at = |t: f64, region: &str| {
@@ -127,8 +127,8 @@ fn region_statistics_count_weigh_and_average_what_is_in_each_region() {
             .find(|r| (number(r, "time") - t).abs() < 1e-9 && r["region"] == region)
             .unwrap_or_else(|| panic!("no row at {t} for {region}"))
     };
-    let steel = tumble::engine::material::sphere_mass(7800.0, 0.005);
-    let glass = tumble::engine::material::sphere_mass(2500.0, 0.005);
+    let steel = tumble::api::material::sphere_mass(7800.0, 0.005);
+    let glass = tumble::api::material::sphere_mass(2500.0, 0.005);
     let r = at(0.04, "box");
     assert_eq!(r["count"], "2");
     assert!((number(r, "mass_steel") - steel).abs() <= 1e-15 * steel);
@@ -175,7 +175,7 @@ fn coordination_counts_contacts_with_particles_and_walls() {
     );
     let s = scene(&text);
     let out = scratch("regions", "coordination");
-    tumble::run::run(&s, &out, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
     let rows = csv(&out.join("regions/statistics.csv"));
     let first = |region: &str| rows.iter().find(|r| r["region"] == region).unwrap();
     // Each sphere touches the floor (centre 4.99 mm up, radius 5 mm) and its neighbour.
@@ -194,8 +194,8 @@ fn a_resumed_run_writes_the_uninterrupted_runs_region_files() {
         scratch("regions", "resume-whole"),
         scratch("regions", "resume-cut"),
     );
-    tumble::run::run(&s, &whole, 1, |_| {}).unwrap();
-    tumble::run::run(&s, &cut, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &whole, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &cut, 1, |_| {}).unwrap();
     // Back to the checkpoint at step 400: the later ones go, and the region files.
     for f in std::fs::read_dir(cut.join("checkpoints")).unwrap() {
         let path = f.unwrap().path();
@@ -210,7 +210,7 @@ fn a_resumed_run_writes_the_uninterrupted_runs_region_files() {
         resume: true,
         ..RunOptions::default()
     };
-    tumble::run::run_with(&s, &cut, &resume, |_| {}).unwrap();
+    tumble::api::run_with(&s, &cut, &resume, |_| {}).unwrap();
     for f in ["statistics.csv", "residence.csv", "residence_particles.csv"] {
         let a = std::fs::read(whole.join("regions").join(f)).unwrap();
         let b = std::fs::read(cut.join("regions").join(f)).unwrap();

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 use tumble::Vec3;
-use tumble::engine::sim::Simulation;
+use tumble::api::Simulation;
 
 /// Every stored tangential displacement keyed by particle ids: pairs as (smaller id, larger
 /// id, -1) seen from the smaller id, wall contacts as (id, wall, displacement bits).
@@ -49,7 +49,7 @@ fn histories_and_trajectories_follow_the_particles() {
     // The settled bed of the paper's drum in its mesh version: thousands of lasting contacts
     // with the beads, the shell's triangles and the end caps.
     let mut scene =
-        tumble::io::config::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
+        tumble::api::load(Path::new("cases/bench/xu2010-mesh-20rpm-settled.toml")).unwrap();
     scene.neighbor.sort_interval = Some(0);
     let run = || {
         let mut sim = scene.simulation().unwrap();

@@ -12,7 +12,7 @@ const MU_R: f64 = 0.05;
 const RHO: f64 = 2500.0;
 
 fn mass() -> f64 {
-    tumble::engine::material::sphere_mass(RHO, R)
+    tumble::api::material::sphere_mass(RHO, R)
 }
 
 /// The Hertz overlap of the bead's weight on the floor.

@@ -4,9 +4,9 @@
 //! ranks with the same bytes.
 
 use std::path::{Path, PathBuf};
-use tumble::engine::parallel::{Communicator, ThreadRanks};
-use tumble::io::scene::Scene;
-use tumble::run::{RunOptions, decomposed::run_decomposed, default_observers};
+use tumble::api::Scene;
+use tumble::api::parallel::{Communicator, ThreadRanks};
+use tumble::api::{RunOptions, default_observers, run_decomposed};
 
 /// The quickstart, run for `duration` seconds, with no automatic checkpoints (whose steps
 /// depend on the clock: the folders compared here hold the checkpoints too).
@@ -14,8 +14,8 @@ fn quickstart(duration: f64) -> Scene {
     let path = Path::new("cases/quickstart.toml");
     let text = std::fs::read_to_string(path).unwrap();
     let text = text.replace("duration = 6.0", &format!("duration = {duration}"));
-    let mut scene = tumble::io::config::load_str(&text, path).unwrap();
-    scene.checkpoint = tumble::io::output::cadence::Cadence::Off;
+    let mut scene = tumble::api::load_str(&text, path).unwrap();
+    scene.checkpoint = tumble::api::output::cadence::Cadence::Off;
     scene
 }
 
@@ -95,7 +95,7 @@ fn the_outputs_are_the_same_bytes_on_1_2_and_3_ranks() {
     // The undivided run loop: the same particles (the wall loads, summed in another order
     // there, may differ in their last bits).
     let serial = temp("serial");
-    tumble::run::run_with(&scene, &serial, &options, |_| {}).unwrap();
+    tumble::api::run_with(&scene, &serial, &options, |_| {}).unwrap();
     let final_csv = |d: &Path| std::fs::read(d.join("final.csv")).unwrap();
     assert!(
         final_csv(&serial) == final_csv(&one),
@@ -140,7 +140,7 @@ fn a_checkpoint_written_on_3_ranks_continues_on_2_with_the_same_bytes() {
 /// change from run to run: agreed by every rank before the step, they change no output byte.
 #[test]
 fn wall_clock_checkpoints_on_ranks_change_no_output() {
-    use tumble::io::output::cadence::Cadence;
+    use tumble::api::output::cadence::Cadence;
     let mut scene = quickstart(0.06);
     let none = temp("clock-none");
     on_ranks(&scene, &none, 2, &RunOptions::default());

@@ -99,7 +99,7 @@ fn results_do_not_depend_on_skin_or_cell_size() {
 }
 
 /// Total angular momentum about the z axis through the origin, `sum (x x m v + I w)_z`.
-fn angular_momentum_z(p: &tumble::engine::particles::Particles) -> f64 {
+fn angular_momentum_z(p: &tumble::api::Particles) -> f64 {
     (0..p.len())
         .map(|i| {
             p.position[i].cross(p.mass[i] * p.velocity[i]).z
@@ -159,6 +159,6 @@ fn wall_loads_balance_the_momentum_of_the_charge() {
     // The drum lifts its bed to the right (counter-clockwise about +z), so the charge resists
     // the drive: a negative moment on the walls and a positive offset of the centroid.
     assert!(xc_sum > 0.0);
-    let s = tumble::features::observe::sample(&sim, &scene.roles());
+    let s = tumble::api::features::observe::sample(&sim, &scene.roles());
     assert!(s.revolutions > 0.4 && s.power.is_finite());
 }

@@ -27,7 +27,7 @@ fn every_shipped_case_file_validates() {
     assert!(files.len() > 10, "found {files:?}");
     let mut failures = Vec::new();
     for f in &files {
-        let result = tumble::io::config::load(f);
+        let result = tumble::api::load(f);
         if f.ends_with("cases/verify/hard-large-dt.toml") {
             // Deliberately a step above the stable limit: it must be refused, for that reason.
             match result {
@@ -46,7 +46,7 @@ fn every_shipped_case_file_validates() {
 /// what a kill loses), and every other case that runs for long checkpoints too.
 #[test]
 fn the_paper_cases_and_the_quickstart_checkpoint_by_default() {
-    use tumble::io::output::cadence::Cadence;
+    use tumble::api::output::cadence::Cadence;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut names: Vec<String> = ["20", "40", "60", "80"]
         .iter()
@@ -63,7 +63,7 @@ fn the_paper_cases_and_the_quickstart_checkpoint_by_default() {
     );
     for name in names {
         let path = root.join("cases").join(format!("{name}.toml"));
-        let scene = tumble::io::config::load(&path).unwrap();
+        let scene = tumble::api::load(&path).unwrap();
         match scene.checkpoint {
             Cadence::Auto => {}
             Cadence::Steps(n) => {

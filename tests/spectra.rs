@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::features::spectra::Kind;
+use tumble::api::features::spectra::Kind;
 
 const R: f64 = 0.005;
 const RHO: f64 = 2500.0;
@@ -17,7 +17,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn mass() -> f64 {
-    tumble::engine::material::sphere_mass(RHO, R)
+    tumble::api::material::sphere_mass(RHO, R)
 }
 
 /// Rows `(kind, low, high, collisions, frequency, at_least)` of `spectra/impacts.csv`.
@@ -64,7 +64,7 @@ fn known_impacts() -> String {
 fn a_known_sequence_of_impacts_fills_the_bins_of_its_energies() {
     let dir = scratch("known");
     let s = scene(&known_impacts());
-    tumble::run::run(&s, &dir, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &dir, 1, |_| {}).unwrap();
     let m = mass();
     // Theory: E = m* v_n^2 / 2, m* = m/2 for two equal beads closing at 1 m/s, m on a wall.
     let pp = 0.5 * (0.5 * m) * 1.0;
@@ -130,12 +130,12 @@ fn a_known_sequence_of_impacts_fills_the_bins_of_its_energies() {
     assert!(close(pair[2], pp) && close(pair[3], pp / T), "{pair:?}");
     assert_eq!(line("particle-shell")[0], 0.0);
     // tumble analyze reads the table back and draws both figures.
-    let (_, bins) = tumble::run::analysis::spectra::read(&dir).unwrap().unwrap();
+    let (_, bins) = tumble::api::analysis::spectra::read(&dir).unwrap().unwrap();
     assert_eq!(bins.len(), rows.len());
     assert_eq!(bins[0].collisions, rows[0].3);
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).unwrap();
-    tumble::run::analysis::spectra::plots(&plots, &dir).unwrap();
+    tumble::api::analysis::spectra::plots(&plots, &dir).unwrap();
     for name in ["impact-spectra.png", "impact-spectra-cumulative.png"] {
         let png = std::fs::read(plots.join(name)).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{name}");
@@ -144,7 +144,7 @@ fn a_known_sequence_of_impacts_fills_the_bins_of_its_energies() {
 
 /// A drum of 100 mm with four lifters at 0, 90, 180 and 270 degrees, meshed with its caps, as
 /// the one shell wall; not turning during the test (it starts at 100 s).
-fn drum(dir: &Path) -> tumble::io::scene::Scene {
+fn drum(dir: &Path) -> tumble::api::Scene {
     let file = small_lifter_drum(dir);
     // 52.5 degrees: the middle of a shell facet (45 would be a crease between two).
     let (c, d) = (52.5f64.to_radians().cos(), 52.5f64.to_radians().sin());
@@ -171,11 +171,11 @@ fn a_drum_tells_its_shell_its_lifters_and_its_caps_apart() {
     let dir = scratch("drum");
     let s = drum(&dir);
     // The triangles: the caps face along the axis, the shell's vertices are on the radius.
-    let kinds = tumble::features::spectra::classify(&s.walls, &s.shell_walls);
-    let tumble::features::spectra::WallKinds::Triangles(t) = &kinds[0] else {
+    let kinds = tumble::api::features::spectra::classify(&s.walls, &s.shell_walls);
+    let tumble::api::features::spectra::WallKinds::Triangles(t) = &kinds[0] else {
         panic!("a mesh shell: {kinds:?}")
     };
-    let tumble::engine::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
+    let tumble::api::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
         panic!("a mesh")
     };
     for (k, tri) in mesh.indices().iter().enumerate() {
@@ -193,7 +193,7 @@ fn a_drum_tells_its_shell_its_lifters_and_its_caps_apart() {
     // Each bead strikes once in the first 30 ms (after 17, 25 and 10 ms; the cap's bead is back
     // at the other cap after 35 ms): the lifter at 0 degrees, the shell at 52.5 (mid-facet), the
     // cap at z = 15 mm.
-    tumble::run::run(&s, &dir.join("run"), 1, |_| {}).unwrap();
+    tumble::api::run(&s, &dir.join("run"), 1, |_| {}).unwrap();
     let rows = rows(&dir.join("run"));
     let m = mass();
     for kind in ["particle-lifter", "particle-shell", "particle-other-wall"] {
@@ -234,7 +234,7 @@ fn the_spectra_window_and_bins_are_checked() {
 
 #[test]
 fn bins_follow_their_edges_exactly() {
-    let spectra = tumble::features::spectra::Spectra::new(Vec::new(), 5, 1e-5);
+    let spectra = tumble::api::features::spectra::Spectra::new(Vec::new(), 5, 1e-5);
     for k in -40..10 {
         let e = spectra.edge(k);
         assert_eq!(spectra.bin(e), k, "the edge of bin {k}");
@@ -250,24 +250,24 @@ struct StopAt<'a> {
     stop: &'a std::sync::atomic::AtomicBool,
 }
 
-impl tumble::features::observer::Observer for StopAt<'_> {
+impl tumble::api::Observer for StopAt<'_> {
     fn name(&self) -> &'static str {
         "stop_at"
     }
 
     fn begin(
         &mut self,
-        _: &tumble::engine::sim::Simulation,
-        _: Option<&tumble::base::saved::SavedState>,
-    ) -> Result<(), tumble::engine::error::RunError> {
+        _: &tumble::api::Simulation,
+        _: Option<&tumble::api::SavedState>,
+    ) -> Result<(), tumble::api::RunError> {
         Ok(())
     }
 
     fn after_step(
         &mut self,
-        _: &tumble::engine::sim::Simulation,
-        info: &tumble::features::observer::StepInfo<'_>,
-    ) -> Result<(), tumble::engine::error::RunError> {
+        _: &tumble::api::Simulation,
+        info: &tumble::api::StepInfo<'_>,
+    ) -> Result<(), tumble::api::RunError> {
         if info.step == self.at {
             self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
@@ -280,27 +280,27 @@ fn a_run_stopped_just_before_or_at_a_collision_resumes_to_the_same_spectra() {
     let dir = scratch("resume");
     let s = scene(&known_impacts());
     let whole = dir.join("whole");
-    tumble::run::run(&s, &whole, 1, |_| {}).unwrap();
+    tumble::api::run(&s, &whole, 1, |_| {}).unwrap();
     let expected = std::fs::read(whole.join("spectra/impacts.csv")).unwrap();
     // The two beads closing at 1 m/s over a 6 mm gap first touch at step 600 (t = 6 ms).
     for at in 597..=602 {
         let out = dir.join(format!("stop-{at}"));
         let stop = std::sync::atomic::AtomicBool::new(false);
-        let options = tumble::run::RunOptions {
+        let options = tumble::api::RunOptions {
             threads: 1,
             resume: false,
             stop: Some(&stop),
             ..Default::default()
         };
-        let mut observers = tumble::run::default_observers(&s, &out, |_| {});
+        let mut observers = tumble::api::default_observers(&s, &out, |_| {});
         observers.push(Box::new(StopAt { at, stop: &stop }));
-        let summary = tumble::run::run_observed(&s, &out, &options, observers).unwrap();
+        let summary = tumble::api::run_observed(&s, &out, &options, observers).unwrap();
         assert!(summary.stopped.is_some());
-        let resume = tumble::run::RunOptions {
+        let resume = tumble::api::RunOptions {
             resume: true,
             ..Default::default()
         };
-        tumble::run::run_with(&s, &out, &resume, |_| {}).unwrap();
+        tumble::api::run_with(&s, &out, &resume, |_| {}).unwrap();
         let got = std::fs::read(out.join("spectra/impacts.csv")).unwrap();
         assert_eq!(
             String::from_utf8_lossy(&got),

@@ -505,54 +505,22 @@ fn no_library_function_over_a_hundred_lines() {
     );
 }
 
-/// The paths `crate_dir` names into the library other than through `tumble::api`.
-fn outside_the_api(crate_dir: &Path) -> Vec<String> {
-    let mut found = Vec::new();
-    let mut stack = vec![crate_dir.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                let text = std::fs::read_to_string(&path).unwrap();
-                for (n, line) in code(&text).lines().enumerate() {
-                    let mut rest = line;
-                    while let Some(k) = rest.find("tumble::") {
-                        let tail = &rest[k + "tumble::".len()..];
-                        let before = rest[..k].chars().last();
-                        let ident = before.is_some_and(|c| c.is_alphanumeric() || c == '_');
-                        if !ident && !tail.starts_with("api") {
-                            found.push(format!("{}:{}: {}", path.display(), n + 1, line.trim()));
-                        }
-                        rest = tail;
-                    }
-                }
-            }
-        }
-    }
-    found
-}
-
-/// The C ABI and the Python module build on the public API module alone (issue 39, item 6).
+/// Only the API module is public (issue 39, item 6): the layers are `pub(crate)` in the crate
+/// root, so the compiler holds the C ABI, the Python module, the command-line tools and the
+/// tests to `tumble::api`, and finds what nothing uses.
 #[test]
-fn the_c_abi_and_the_python_module_use_the_api_module_only() {
-    for dir in ["capi/src", "python/src"] {
-        let found = outside_the_api(Path::new(dir));
-        assert!(
-            found.is_empty(),
-            "{dir} names the library outside tumble::api (re-export what it needs there):\n{}",
-            found.join("\n")
-        );
-    }
-    // The checker sees such a path.
-    let probe = std::env::temp_dir().join("tumble-structure-probe");
-    std::fs::create_dir_all(&probe).unwrap();
-    std::fs::write(
-        probe.join("x.rs"),
-        "use tumble::engine::sim::Simulation;\nuse tumble::api::Scene;\n",
-    )
-    .unwrap();
-    assert_eq!(outside_the_api(&probe).len(), 1);
-    let _ = std::fs::remove_dir_all(&probe);
+fn the_api_is_the_only_public_module() {
+    let lib = std::fs::read_to_string("src/lib.rs").unwrap();
+    let code = code(&lib);
+    let public: Vec<&str> = code
+        .lines()
+        .filter(|l| l.starts_with("pub mod") || l.starts_with("pub use"))
+        .collect();
+    assert_eq!(public, ["pub mod api;"], "src/lib.rs");
+    let layers: Vec<&str> = code
+        .lines()
+        .filter_map(|l| l.strip_prefix("pub(crate) mod "))
+        .map(|l| l.trim_end_matches(';'))
+        .collect();
+    assert_eq!(layers, LAYERS, "src/lib.rs: the layers, in order");
 }

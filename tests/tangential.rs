@@ -4,10 +4,10 @@
 mod common;
 use common::*;
 use tumble::Vec3;
-use tumble::engine::contact::axes::Tangential;
-use tumble::engine::contact::coulomb::slip_displacement_factor;
-use tumble::engine::contact::parts::*;
-use tumble::engine::contact::{Contact, ContactLaw, Laws, NormalLaw, State};
+use tumble::api::contact::axes::Tangential;
+use tumble::api::contact::coulomb::slip_displacement_factor;
+use tumble::api::contact::parts::*;
+use tumble::api::contact::{Contact, ContactLaw, Laws, NormalLaw, State};
 
 /// Every tangential law with the `[model]`/`[[pair]]` keys it needs for a Hertz normal law.
 const TANGENTIAL: [(&str, &str); 5] = [
@@ -116,7 +116,7 @@ fn a_sliding_sphere_loses_two_sevenths_of_its_energy_and_rolls_at_five_sevenths(
     // overlap). Tolerance 0.5%: the normal contact's small vertical oscillation and the
     // tangential spring's stored energy (of order (mu m g)^2 / k_t, about 1e-4 relative).
     let (r, rho, e_mod, nu) = (0.01, 2500.0, 1.0e8, 0.25);
-    let m = tumble::engine::material::sphere_mass(rho, r);
+    let m = tumble::api::material::sphere_mass(rho, r);
     let g = 9.81;
     let e_star = 1.0 / ((1.0 - nu * nu) / e_mod);
     let k_h = 4.0 / 3.0 * e_star * r.sqrt();
@@ -361,7 +361,7 @@ fn a_sphere_rolls_down_a_20_degree_incline_at_five_sevenths_g_sin() {
     let theta = 20f64.to_radians();
     let g = 9.81;
     let (r, rho, e_mod, nu) = (0.01, 2500.0, 1.0e8, 0.25);
-    let m = tumble::engine::material::sphere_mass(rho, r);
+    let m = tumble::api::material::sphere_mass(rho, r);
     let k_h = 4.0 / 3.0 * (e_mod / (1.0 - nu * nu)) * r.sqrt();
     let overlap = (m * g * theta.cos() / k_h).powf(2.0 / 3.0);
     for (tangential, extra) in [
@@ -575,11 +575,10 @@ fn chung_ooi_test_6_gross_sliding_with_tangential_damping_keeps_the_coulomb_rati
             "restitution = 0.5",
             &format!("restitution = 0.5\ntangential_damping = {eta_t}"),
         );
-        let mut sim =
-            tumble::io::config::load_str(&text, std::path::Path::new("cases/verify/t6.toml"))
-                .unwrap()
-                .simulation()
-                .unwrap();
+        let mut sim = tumble::api::load_str(&text, std::path::Path::new("cases/verify/t6.toml"))
+            .unwrap()
+            .simulation()
+            .unwrap();
         let (mut impulse_t, mut impulse_n, mut steps) = (0.0, 0.0, 0);
         for _ in 0..5000 {
             sim.step();

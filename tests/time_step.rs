@@ -6,7 +6,7 @@
 
 mod common;
 use common::*;
-use tumble::engine::contact::part::Axis;
+use tumble::api::contact::part::Axis;
 
 const RADIUS: f64 = 0.01;
 const DENSITY: f64 = 2500.0;

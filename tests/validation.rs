@@ -18,7 +18,7 @@
 //!   torque of the mean centroid) within 3%; the drive power positive and larger at 80 RPM.
 
 use std::path::{Path, PathBuf};
-use tumble::run::analysis::summary::{AnalyzeOptions, Summary, analyze};
+use tumble::api::analysis::summary::{AnalyzeOptions, Summary, analyze};
 
 /// The paper's Table 6 at 20 RPM: the experiment and EDEM, degrees.
 const EXPERIMENT_20RPM: f64 = 31.75;
@@ -64,9 +64,9 @@ fn run_and_analyze(rpm: u32, duration: f64, from: f64) -> Summary {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let case = short_case(rpm, duration, &dir);
-    let scene = tumble::io::config::load(&case).unwrap();
+    let scene = tumble::api::load(&case).unwrap();
     let out = dir.join("run");
-    tumble::run::run(&scene, &out, 2, |_| {}).unwrap();
+    tumble::api::run(&scene, &out, 2, |_| {}).unwrap();
     let s = analyze(
         &out,
         &AnalyzeOptions {

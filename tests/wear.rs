@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::features::liner::LinerLoads;
+use tumble::api::features::liner::LinerLoads;
 
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
@@ -23,7 +23,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn mass() -> f64 {
-    tumble::engine::material::sphere_mass(RHO, R)
+    tumble::api::material::sphere_mass(RHO, R)
 }
 
 /// Hertz static overlap `(m g / k_H)^(2/3)` of a sphere resting on the wall.
@@ -68,7 +68,7 @@ fn case(file: &str, gravity: f64, wear: &str, particles: &str) -> String {
 }
 
 /// The sum over the plate's triangles of column `name` after `steps` steps.
-fn total(text: &str, name: &str, steps: u64) -> (f64, tumble::engine::sim::Simulation) {
+fn total(text: &str, name: &str, steps: u64) -> (f64, tumble::api::Simulation) {
     let s = scene(text);
     let mut sim = s.simulation().unwrap();
     sim.set_contact_records(true);

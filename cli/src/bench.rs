@@ -6,10 +6,10 @@ use std::fmt::Write;
 use std::path::Path;
 use std::time::Instant;
 use tumble::Vec3;
-use tumble::engine::geometry::{DrumSpec, LifterProfile, Lifters};
-use tumble::engine::particles::ParticleInit;
-use tumble::engine::sim::PhaseTimes;
-use tumble::io::scene::Scene;
+use tumble::api::ParticleInit;
+use tumble::api::PhaseTimes;
+use tumble::api::Scene;
+use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters};
 
 /// One timed run.
 #[derive(Clone, Debug)]
@@ -189,7 +189,7 @@ impl ScalingDrum {
             .into_iter()
             .map(|t| t.map(|v| turn * v))
             .collect();
-        tumble::engine::wall::stl::write(path, &triangles)
+        tumble::api::wall::stl::write(path, &triangles)
             .map_err(|e| format!("{}: {e}", path.display()))
     }
 
@@ -232,7 +232,7 @@ impl ScalingDrum {
         let text = |path: &Path| {
             std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
         };
-        let beads = tumble::io::output::csv::read_particles(&text(&beads_file)?, |_| Ok(0))
+        let beads = tumble::api::output::csv::read_particles(&text(&beads_file)?, |_| Ok(0))
             .map_err(|(line, e)| format!("{}:{line}: {e}", beads_file.display()))?;
         let angle = text(&angle_file)?
             .trim()
@@ -272,7 +272,7 @@ impl ScalingDrum {
             self.slice_length - 3.0 * r
         );
         let text = self.case_text(1, &format!("{name}.stl"), SLICE_SETTLE, &fill);
-        let scene = tumble::io::config::load_str(&text, &cache.join(format!("{name}.toml")))
+        let scene = tumble::api::load_str(&text, &cache.join(format!("{name}.toml")))
             .map_err(|e| e.to_string())?;
         let mut sim = scene.simulation().map_err(|e| e.to_string())?;
         sim.set_threads(threads).map_err(|e| e.to_string())?;
@@ -287,7 +287,7 @@ impl ScalingDrum {
         });
         sim.check_health().map_err(|e| e.to_string())?;
         let angle = sim.drive().map_or(0.0, |d| d.angle(sim.time()));
-        tumble::io::output::csv::write_particles(&beads_file, sim.particles(), &[])
+        tumble::api::output::csv::write_particles(&beads_file, sim.particles(), &[])
             .map_err(|e| format!("{}: {e}", beads_file.display()))?;
         std::fs::write(&angle_file, format!("{angle}\n"))
             .map_err(|e| format!("{}: {e}", angle_file.display()))?;
@@ -305,8 +305,8 @@ impl ScalingDrum {
         let stl_name = format!("scaling-drum-{slices}.stl");
         self.write_shell(slices, slice.angle, &dir.join(&stl_name))?;
         let text = self.case_text(slices, &stl_name, 0.0, "positions = [[0, 0, 0]]");
-        let mut scene = tumble::io::config::load_str(&text, &dir.join("scaling.toml"))
-            .map_err(|e| e.to_string())?;
+        let mut scene =
+            tumble::api::load_str(&text, &dir.join("scaling.toml")).map_err(|e| e.to_string())?;
         let material = scene.particles[0].material;
         scene.particles = (0..slices)
             .flat_map(|k| {
@@ -421,7 +421,7 @@ mod tests {
         assert!((hi - 0.5 * length + drum.bead_radius).abs() < 1e-12);
         // The shell is turned to the slice's angle: the trailing foot of lifter 0, at
         // (sqrt(R^2 - w^2/4), -w/2) unturned, is there turned by 0.3 rad and not unturned.
-        let tumble::engine::wall::Shape::Mesh(shell) = &scene.walls[0].shape else {
+        let tumble::api::wall::Shape::Mesh(shell) = &scene.walls[0].shape else {
             panic!("the shell is a mesh")
         };
         let (r, w) = (0.5 * drum.diameter, drum.lifter);

@@ -7,10 +7,10 @@ use crate::validate::{Fidelity, ValidateError, divided_modulus, edit_case_lines}
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tumble::base::plot::{Figure, Series as Line, Style};
-use tumble::run::analysis::AnalysisError;
-use tumble::run::analysis::series::Series;
-use tumble::run::analysis::stats::{batch_error, mean_std};
+use tumble::api::analysis::AnalysisError;
+use tumble::api::analysis::series::Series;
+use tumble::api::analysis::stats::{batch_error, mean_std};
+use tumble::api::plot::{Figure, Series as Line, Style};
 
 /// The lifter drum of `cases/lifter-drum.toml`: its radius inside the shell, length, and the
 /// eight 12 x 12 mm lifter bars along it.
@@ -137,10 +137,10 @@ pub fn lifter_power(
                 log(&format!("{name}: reusing {}", dir.display()));
             } else {
                 let text = lifter_case(&base, beads, rpm, options.fidelity);
-                let scene = tumble::io::config::load_str(&text, &base_path)?;
+                let scene = tumble::api::load_str(&text, &base_path)?;
                 log(&format!("{name}: {rpm} RPM, {} steps", scene.steps()));
-                tumble::run::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
-                tumble::run::run(&scene, &dir, options.threads, |_| {})?;
+                tumble::api::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
+                tumble::api::run(&scene, &dir, options.threads, |_| {})?;
             }
             let (power, power_error) = mean_power(&dir, WINDOW_START)?;
             let [lo, hi] = PACKING_RANGE.map(|f| correlation(beads, percent as f64, f));
@@ -173,10 +173,10 @@ fn write(out: &Path, points: &[PowerPoint], fidelity: Fidelity) -> Result<(), An
     std::fs::create_dir_all(out).map_err(|e| AnalysisError::io(out, e))?;
     let json = out.join("lifter-power.json");
     let text = serde_json::to_string_pretty(points).unwrap_or_default();
-    tumble::base::files::write_atomic(&json, text.as_bytes())
+    tumble::api::files::write_atomic(&json, text.as_bytes())
         .map_err(|e| AnalysisError::io(&json, e))?;
     let md = out.join("lifter-power.md");
-    tumble::base::files::write_atomic(&md, report(points, fidelity).as_bytes())
+    tumble::api::files::write_atomic(&md, report(points, fidelity).as_bytes())
         .map_err(|e| AnalysisError::io(&md, e))?;
     plot(out, points).map_err(|problem| AnalysisError::Format {
         file: out.join("lifter-power.png"),
@@ -275,7 +275,7 @@ fn plot(out: &Path, points: &[PowerPoint]) -> Result<(), String> {
                 Style::Dashed,
             ));
     }
-    tumble::base::plot::render(&figure, out)
+    tumble::api::plot::render(&figure, out)
 }
 
 #[cfg(test)]

@@ -116,7 +116,7 @@ struct RunArgs {
     /// of the run, 10 s to 10 min apart) or 0 (none). Only when they are written depends on
     /// it, never what the run computes.
     #[arg(long, value_name = "WHEN", value_parser = parse_cadence)]
-    checkpoint_every: Option<tumble::io::output::cadence::Cadence>,
+    checkpoint_every: Option<tumble::api::output::cadence::Cadence>,
     /// No progress output.
     #[arg(long, short)]
     quiet: bool,
@@ -170,8 +170,8 @@ struct BenchArgs {
 }
 
 /// `--checkpoint-every`'s value.
-fn parse_cadence(text: &str) -> Result<tumble::io::output::cadence::Cadence, String> {
-    tumble::io::output::cadence::Cadence::parse(text).map_err(|why| {
+fn parse_cadence(text: &str) -> Result<tumble::api::output::cadence::Cadence, String> {
+    tumble::api::output::cadence::Cadence::parse(text).map_err(|why| {
         format!("{why}: give a number of steps, \"30 s\", \"10 min\", \"auto\" or 0")
     })
 }
@@ -182,7 +182,7 @@ fn scaling_scene(
     n: usize,
     cache: &std::path::Path,
     rank: usize,
-) -> Result<tumble::io::scene::Scene, String> {
+) -> Result<tumble::api::Scene, String> {
     let drum = bench::ScalingDrum::default();
     let slice = drum.slice_prepared(cache).map_err(|e| {
         format!("{e}. Fix: prepare the slice once with `tumble bench --scaling 10000`")
@@ -370,7 +370,7 @@ enum Profile {
 }
 
 fn mesh_command(what: MeshCommand) -> ExitCode {
-    use tumble::engine::geometry::{DrumSpec, LifterProfile, Lifters, faceting_error};
+    use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters, faceting_error};
     let MeshCommand::Drum {
         diameter,
         length,
@@ -416,7 +416,7 @@ fn mesh_command(what: MeshCommand) -> ExitCode {
                 return ExitCode::from(2);
             }
         };
-        if let Err(e) = tumble::engine::wall::stl::write(&path, &triangles) {
+        if let Err(e) = tumble::api::wall::stl::write(&path, &triangles) {
             eprintln!("tumble mesh drum: cannot write {}: {e}", path.display());
             return ExitCode::from(1);
         }
@@ -446,7 +446,7 @@ fn bench_command(
         ];
     }
     let mut results = Vec::new();
-    let mut timed = |name: String, scene: &tumble::io::scene::Scene, warmup: u64, steps: u64| {
+    let mut timed = |name: String, scene: &tumble::api::Scene, warmup: u64, steps: u64| {
         for &t in threads {
             for _ in 0..repeat.max(1) {
                 match bench::run(&name, scene, warmup, steps, t) {
@@ -470,7 +470,7 @@ fn bench_command(
         true
     };
     for case in &cases {
-        let scene = match tumble::io::config::load(case) {
+        let scene = match tumble::api::load(case) {
             Ok(s) => s,
             Err(e) => {
                 eprint!("{e}");
@@ -555,9 +555,9 @@ fn analyze_command(args: AnalyzeArgs) -> ExitCode {
         case,
         section_at,
     } = args;
-    use tumble::run::analysis::summary;
+    use tumble::api::analysis::summary;
     if dir.join("campaign.csv").exists() {
-        return match tumble::run::analysis::campaign::analyze(&dir, case.as_deref()) {
+        return match tumble::api::analysis::campaign::analyze(&dir, case.as_deref()) {
             Ok(md) => {
                 print!("{md}");
                 ExitCode::SUCCESS
@@ -678,7 +678,7 @@ fn speed_error_command(args: &ValidateArgs, out: &std::path::Path) -> ExitCode {
         eprintln!("tumble validate: --study speed-error needs --reference DIR");
         return ExitCode::from(2);
     };
-    let reference = match tumble::run::analysis::summary::read(reference) {
+    let reference = match tumble::api::analysis::summary::read(reference) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("tumble validate: {e} (run tumble analyze on it first)");
@@ -757,8 +757,8 @@ fn compare_summary(
     dir: &std::path::Path,
     from: Option<f64>,
     to: Option<f64>,
-) -> Result<tumble::run::analysis::summary::Summary, tumble::run::analysis::AnalysisError> {
-    use tumble::run::analysis::summary;
+) -> Result<tumble::api::analysis::summary::Summary, tumble::api::analysis::AnalysisError> {
+    use tumble::api::analysis::summary;
     let modified = |name: &str| {
         std::fs::metadata(dir.join(name))
             .and_then(|m| m.modified())
@@ -794,7 +794,7 @@ fn compare_command(args: CompareArgs) -> ExitCode {
         from,
         to,
     } = args;
-    use tumble::run::analysis::compare;
+    use tumble::api::analysis::compare;
     let mut summaries = Vec::new();
     for dir in &dirs {
         match compare_summary(dir, from, to) {
@@ -870,7 +870,7 @@ fn verify_command(args: VerifyArgs) -> ExitCode {
 /// Refuses an --out folder that holds files, unless `overwrite`, which removes tumble's
 /// earlier outputs from it first (nothing else).
 fn prepare_out(out: &std::path::Path, overwrite: bool, quiet: bool) -> Result<(), ExitCode> {
-    use tumble::run::folder::{self, Prepared};
+    use tumble::api::folder::{self, Prepared};
     let prepared = folder::prepare(out, overwrite).map_err(|e| {
         eprintln!("tumble: {}: {e}", out.display());
         ExitCode::from(2)
@@ -893,7 +893,7 @@ fn prepare_out(out: &std::path::Path, overwrite: bool, quiet: bool) -> Result<()
     names.extend(contents.others.iter().cloned());
     let shown = names.iter().take(5).cloned().collect::<Vec<_>>().join(", ");
     let more = names.len().saturating_sub(5);
-    let checkpointed = !tumble::io::output::checkpoint::CheckpointDir::new(out)
+    let checkpointed = !tumble::api::output::checkpoint::CheckpointDir::new(out)
         .list()
         .is_empty();
     let resume = if checkpointed {
@@ -953,7 +953,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         }
     }
     let threads = threads.unwrap_or_else(every_core);
-    let mut scene = match tumble::io::config::load(&case) {
+    let mut scene = match tumble::api::load(&case) {
         Ok(s) => s,
         Err(e) => {
             eprint!("{e}");
@@ -983,7 +983,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
             out.display()
         );
     }
-    let options = tumble::run::RunOptions {
+    let options = tumble::api::RunOptions {
         threads,
         resume: resume.is_some(),
         stop: Some(stop_on_signal()),
@@ -996,7 +996,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         .as_ref()
         .and_then(|dir| last_time(&dir.join("timeseries.csv")));
     let mut announce = (resume.is_some() && !quiet).then_some((bar.clone(), scene.dt, reached));
-    let mut report = move |prefix: &str, p: &tumble::run::Progress<'_>| {
+    let mut report = move |prefix: &str, p: &tumble::api::Progress<'_>| {
         if let Some((bar, dt, reached)) = announce.take() {
             let line = resume_line(p.first_step, dt, reached);
             match bar {
@@ -1018,7 +1018,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
             return ExitCode::from(2);
         }
         let intervals = campaign.intervals;
-        let result = tumble::run::campaign::run_campaign(&scene, &out, &options, |k, p| {
+        let result = tumble::api::campaign::run_campaign(&scene, &out, &options, |k, p| {
             report(&format!("interval {}/{intervals}, ", k + 1), p)
         });
         if let Some(bar) = &bar {
@@ -1059,7 +1059,7 @@ struct Ending<'a> {
 fn progress_report(
     bar: Option<indicatif::ProgressBar>,
     quiet: bool,
-) -> impl FnMut(&str, &tumble::run::Progress<'_>) {
+) -> impl FnMut(&str, &tumble::api::Progress<'_>) {
     let mut last_line = Instant::now();
     // The ETA from the last 30 s of steps, not the run's average (steps get dearer as
     // contacts build up).
@@ -1093,7 +1093,7 @@ fn progress_report(
 
 /// What a campaign's end says, and its exit code (as [`run_outcome`]).
 fn campaign_outcome(
-    result: Result<tumble::run::campaign::CampaignSummary, tumble::engine::error::RunError>,
+    result: Result<tumble::api::campaign::CampaignSummary, tumble::api::RunError>,
     case: &std::path::Path,
     out: &std::path::Path,
     quiet: bool,
@@ -1168,7 +1168,7 @@ fn resume_line(first_step: u64, dt: f64, reached: Option<f64>) -> String {
 /// What a run's end says, and its exit code: 0 done, 130 stopped by a signal (with how to
 /// continue), 1 stopped by an error. Every file it names exists.
 fn run_outcome(
-    result: Result<tumble::run::RunSummary, tumble::engine::error::RunError>,
+    result: Result<tumble::api::RunSummary, tumble::api::RunError>,
     end: &Ending<'_>,
 ) -> ExitCode {
     let summary = match result {
@@ -1176,7 +1176,7 @@ fn run_outcome(
         Err(e) if end.resume && e.is_from_reading_a_checkpoint() => {
             eprintln!("tumble: cannot resume: {e}");
             // No readable checkpoint (a mismatched case has its own fix).
-            if matches!(e, tumble::engine::error::RunError::Checkpoint(_)) {
+            if matches!(e, tumble::api::RunError::Checkpoint(_)) {
                 eprintln!("{}", start_again(end));
             }
             return ExitCode::from(1);
@@ -1236,7 +1236,7 @@ fn start_again(end: &Ending<'_>) -> String {
 /// Where the outputs are: the folder, tumble's files in it, and the newest checkpoint (to go
 /// on from, after raising the duration).
 fn outputs_line(out: &std::path::Path) -> String {
-    let names: Vec<String> = tumble::run::folder::contents(out)
+    let names: Vec<String> = tumble::api::folder::contents(out)
         .map(|c| c.outputs)
         .unwrap_or_default()
         .into_iter()
@@ -1245,7 +1245,7 @@ fn outputs_line(out: &std::path::Path) -> String {
             false => n,
         })
         .collect();
-    let newest = tumble::io::output::checkpoint::CheckpointDir::new(out)
+    let newest = tumble::api::output::checkpoint::CheckpointDir::new(out)
         .list()
         .pop();
     format!(
@@ -1263,7 +1263,7 @@ fn outputs_line(out: &std::path::Path) -> String {
 }
 
 /// What the run's checkpoints cost, for its last line ("" when it wrote none).
-fn checkpoint_cost(summary: &tumble::run::RunSummary) -> String {
+fn checkpoint_cost(summary: &tumble::api::RunSummary) -> String {
     let share = 100.0 * summary.checkpoint_seconds / summary.wall_seconds.max(1e-9);
     match summary.checkpoints_written {
         0 => String::new(),
@@ -1271,7 +1271,7 @@ fn checkpoint_cost(summary: &tumble::run::RunSummary) -> String {
             "; {n} checkpoint{} in {:.3} s ({share:.2}% of the run{})",
             if n == 1 { "" } else { "s" },
             summary.checkpoint_seconds,
-            match share > 100.0 * tumble::io::output::cadence::Cadence::MAX_COST {
+            match share > 100.0 * tumble::api::output::cadence::Cadence::MAX_COST {
                 true => ": a longer checkpoint_every would cost less",
                 false => "",
             }
@@ -1333,7 +1333,7 @@ fn main() -> ExitCode {
             out,
         } => {
             let scene = match (case, scaling) {
-                (Some(case), _) => tumble::io::config::load(&case).map_err(|e| e.to_string()),
+                (Some(case), _) => tumble::api::load(&case).map_err(|e| e.to_string()),
                 (None, Some(n)) => scaling_scene(n, &cache, ranks.rank()),
                 (None, None) => Err("give a case file or --scaling N".into()),
             };
@@ -1360,18 +1360,18 @@ fn main() -> ExitCode {
         }) => bench_command(cases, &threads, steps, warmup, repeat, &scaling, &cache),
         Command::Verify(args) => verify_command(args),
         Command::Models => {
-            print!("{}", tumble::engine::contact::catalog::markdown());
+            print!("{}", tumble::api::contact::catalog::markdown());
             ExitCode::SUCCESS
         }
         Command::Walls => {
-            print!("{}", tumble::engine::wall::markdown());
+            print!("{}", tumble::api::wall::markdown());
             ExitCode::SUCCESS
         }
         Command::Plugins => {
-            print!("{}", tumble::features::markdown());
+            print!("{}", tumble::api::features::markdown());
             ExitCode::SUCCESS
         }
-        Command::Check { case } => match tumble::io::config::load(&case) {
+        Command::Check { case } => match tumble::api::load(&case) {
             Ok(scene) => {
                 print!("{}", report::check_report(&scene));
                 println!("\nok: {} is valid", case.display());

@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
-use tumble::engine::parallel::{Communicator, Decomposed};
+use tumble::api::parallel::{Communicator, Decomposed};
 
 /// Holds MPI initialised (nothing without the feature).
 pub struct Ranks {
@@ -96,34 +96,34 @@ impl Ranks {
     /// docs/parallel.md), rank 0 writing the outputs; without, undivided.
     pub fn run(
         &self,
-        scene: &tumble::io::scene::Scene,
+        scene: &tumble::api::Scene,
         out: &Path,
-        options: &tumble::run::RunOptions<'_>,
-        on_progress: impl FnMut(&tumble::run::Progress<'_>) + Send,
-    ) -> Result<tumble::run::RunSummary, tumble::engine::error::RunError> {
+        options: &tumble::api::RunOptions<'_>,
+        on_progress: impl FnMut(&tumble::api::Progress<'_>) + Send,
+    ) -> Result<tumble::api::RunSummary, tumble::api::RunError> {
         #[cfg(feature = "mpi")]
         {
             let comm = self.communicator();
             let observers = match comm.rank() {
-                0 => tumble::run::default_observers(scene, out, on_progress),
+                0 => tumble::api::default_observers(scene, out, on_progress),
                 _ => Vec::new(),
             };
-            tumble::run::decomposed::run_decomposed(scene, out, options, comm, observers)
+            tumble::api::run_decomposed(scene, out, options, comm, observers)
         }
         #[cfg(not(feature = "mpi"))]
-        tumble::run::run_with(scene, out, options, on_progress)
+        tumble::api::run_with(scene, out, options, on_progress)
     }
 
     #[cfg(feature = "mpi")]
-    fn communicator(&self) -> tumble::engine::parallel::MpiRanks {
-        tumble::engine::parallel::MpiRanks::world()
+    fn communicator(&self) -> tumble::api::parallel::MpiRanks {
+        tumble::api::parallel::MpiRanks::world()
     }
 
     /// Runs `scene` for `steps` steps split across the launched ranks and has rank 0 write
     /// every particle's final state to `out` (see [`check_ranks`]).
     pub fn check(
         &self,
-        scene: tumble::io::scene::Scene,
+        scene: tumble::api::Scene,
         steps: u64,
         threads: usize,
         fixed_cuts: bool,
@@ -132,7 +132,7 @@ impl Ranks {
         #[cfg(feature = "mpi")]
         let comm = self.communicator();
         #[cfg(not(feature = "mpi"))]
-        let comm = tumble::engine::parallel::Single;
+        let comm = tumble::api::parallel::Single;
         check_ranks(comm, scene, steps, threads, fixed_cuts, out)
     }
 }
@@ -144,7 +144,7 @@ impl Ranks {
 /// ranks and threads (docs/parallel.md).
 pub fn check_ranks<C: Communicator>(
     comm: C,
-    scene: tumble::io::scene::Scene,
+    scene: tumble::api::Scene,
     steps: u64,
     threads: usize,
     fixed_cuts: bool,

@@ -1,11 +1,11 @@
 //! The derived numbers of a scene, as `tumble check` prints them.
 
 use std::fmt::Write;
-use tumble::engine::contact::part::{Axis, Key, KeyKind, Values};
-use tumble::engine::kinematics::Motion;
-use tumble::engine::material::{sphere_inertia, sphere_mass};
-use tumble::engine::wall::Shape;
-use tumble::io::scene::Scene;
+use tumble::api::Motion;
+use tumble::api::Scene;
+use tumble::api::contact::part::{Axis, Key, KeyKind, Values};
+use tumble::api::material::{sphere_inertia, sphere_mass};
+use tumble::api::wall::Shape;
 
 /// Froude number `Fr = W^2 R / g` and critical speed `n_c = (60/2 pi) sqrt(g/R)` (RPM) of a
 /// drum of radius `r` turning at `omega` rad/s under gravity `g`.

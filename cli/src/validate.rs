@@ -3,10 +3,10 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tumble::engine::error::RunError;
-use tumble::run::analysis::AnalysisError;
-use tumble::run::analysis::compare;
-use tumble::run::analysis::summary::{self, AnalyzeOptions, Summary};
+use tumble::api::RunError;
+use tumble::api::analysis::AnalysisError;
+use tumble::api::analysis::compare;
+use tumble::api::analysis::summary::{self, AnalyzeOptions, Summary};
 
 /// One row of the paper's Table 6: upper dynamic angles of repose, degrees.
 #[derive(Clone, Copy, Debug)]
@@ -124,7 +124,7 @@ impl Law {
 #[derive(Debug, thiserror::Error)]
 pub enum ValidateError {
     #[error("{0}")]
-    Case(#[from] tumble::io::config::CaseError),
+    Case(#[from] tumble::api::CaseError),
     #[error("{0}")]
     Run(#[from] RunError),
     #[error("{0}")]
@@ -158,7 +158,7 @@ pub fn xu2010(
         if options.reuse && dir.join("final.csv").exists() {
             log(&format!("{rpm} RPM: reusing {}", dir.display()));
         } else {
-            let scene = tumble::io::config::load(&case)?;
+            let scene = tumble::api::load(&case)?;
             log(&format!(
                 "{rpm} RPM: running {} ({} steps) into {}",
                 case.display(),
@@ -166,9 +166,9 @@ pub fn xu2010(
                 dir.display()
             ));
             // A rerun replaces the earlier run's outputs rather than mixing with them.
-            tumble::run::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
+            tumble::api::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
             let mut last = std::time::Instant::now();
-            tumble::run::run(&scene, &dir, options.threads, |p| {
+            tumble::api::run(&scene, &dir, options.threads, |p| {
                 if last.elapsed().as_secs_f64() > 30.0 {
                     last = std::time::Instant::now();
                     log(&format!(
@@ -195,7 +195,7 @@ pub fn xu2010(
     compare::write(&out, &summaries, &c)?;
     let report = report(&summaries, options.fidelity, options.law);
     let path = out.join("validation.md");
-    tumble::base::files::write_atomic(&path, report.as_bytes())
+    tumble::api::files::write_atomic(&path, report.as_bytes())
         .map_err(|e| AnalysisError::io(&path, e))?;
     Ok(summaries)
 }
@@ -221,7 +221,7 @@ pub fn report(summaries: &[Summary], fidelity: Fidelity, law: Law) -> String {
     for s in summaries {
         let reference = TABLE_6.iter().find(|r| (r.rpm - s.rpm).abs() < 0.5);
         let ours = s.repose.as_ref();
-        let show = |r: Option<&tumble::run::analysis::summary::Repose>| {
+        let show = |r: Option<&tumble::api::analysis::summary::Repose>| {
             r.map_or("-".to_string(), |r| match r.std_error_degrees {
                 Some(se) => format!("{:.2} +- {se:.2}", r.mean_degrees),
                 None => format!("{:.2} (one revolution: no error)", r.mean_degrees),
@@ -395,7 +395,7 @@ impl StudyPoint {
         let angle = |s: &Summary| s.repose.as_ref().map_or(f64::NAN, |r| r.mean_degrees);
         let median = |s: &Summary, n: &str| s.observable(n).map_or(f64::NAN, |b| b.median);
         let error = |n: &str| {
-            tumble::run::analysis::stats::relative_discrepancy(median(run, n), median(reference, n))
+            tumble::api::analysis::stats::relative_discrepancy(median(run, n), median(reference, n))
         };
         self.angle_degrees = angle(run);
         self.power_median = median(run, "power");
@@ -481,21 +481,19 @@ pub fn speed_error(
     for &divisor in divisors {
         // The limit does not depend on the integrator or the step: probe with a small step.
         let probe = study_case(&paper, divisor, "velocity_verlet", 1e-8);
-        let limit = tumble::io::config::load_str(&probe, paper_case)?
-            .time_step
-            .limit;
+        let limit = tumble::api::load_str(&probe, paper_case)?.time_step.limit;
         let digits = 10f64.powi(limit.log10().floor() as i32 - 2);
         let dt = (limit / digits).floor() * digits;
         for integrator in integrators.iter().map(String::as_str) {
             let name = format!("E{divisor}-{integrator}");
             let dir = out.join(&name);
             let text = study_case(&paper, divisor, integrator, dt);
-            let scene = tumble::io::config::load_str(&text, paper_case)?;
+            let scene = tumble::api::load_str(&text, paper_case)?;
             log(&format!("{name}: dt = {dt:e} s, {} steps", scene.steps()));
-            tumble::run::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
+            tumble::api::folder::clear_outputs(&dir).map_err(|e| AnalysisError::io(&dir, e))?;
             let start = std::time::Instant::now();
             let cpu_start = thread_cpu_seconds();
-            let outcome = tumble::run::run(&scene, &dir, threads, |_| {});
+            let outcome = tumble::api::run(&scene, &dir, threads, |_| {});
             let wall = start.elapsed().as_secs_f64();
             let cpu = thread_cpu_seconds()
                 .zip(cpu_start)
@@ -569,7 +567,7 @@ fn write_study(
             .then(a.integrator.cmp(&b.integrator))
     });
     let points = &*points;
-    use tumble::base::plot::{Figure, Series as Line, Style, render};
+    use tumble::api::plot::{Figure, Series as Line, Style, render};
     let mut m = String::from("# Speed against error, the 20 RPM drum\n\n");
     let _ = writeln!(
         m,
@@ -618,7 +616,7 @@ fn write_study(
             100.0 * p.contacts_error
         );
     }
-    tumble::run::analysis::write_json_and_markdown(out, "speed-error", &points, &m)?;
+    tumble::api::analysis::write_json_and_markdown(out, "speed-error", &points, &m)?;
     let metrics: [(&str, &str, Metric); 3] = [
         ("angle", "angle error (deg)", |p| p.angle_error_degrees),
         ("power", "relative error of the median power", |p| {
@@ -682,7 +680,7 @@ mod tests {
             for fidelity in [Fidelity::Paper, Fidelity::Fast] {
                 for rpm in [20, 40, 60, 80] {
                     let (case, _) = law.case(fidelity, &cases, rpm);
-                    let scene = tumble::io::config::load(&case).unwrap();
+                    let scene = tumble::api::load(&case).unwrap();
                     let expected = match law {
                         Law::Paper => "ttin + ddt + vector",
                         Law::HertzMindlin => "hertz+mindlin + mindlin + vector",
@@ -690,7 +688,7 @@ mod tests {
                     let got = scene.contact_laws().unwrap().setup.description.clone();
                     assert!(got.starts_with(expected), "{}: {got}", case.display());
                     let drum = scene.walls.iter().find_map(|w| match &w.motion {
-                        tumble::engine::kinematics::Motion::Rotating(r) => Some(r.omega),
+                        tumble::api::Motion::Rotating(r) => Some(r.omega),
                         _ => None,
                     });
                     let rpm_got = drum.unwrap() * 60.0 / std::f64::consts::TAU;
@@ -713,12 +711,9 @@ mod tests {
         let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/xu2010-20rpm.toml");
         let text = std::fs::read_to_string(&paper).unwrap();
         let variant = study_case(&text, 100.0, "symplectic_euler", 8e-6);
-        let scene = tumble::io::config::load_str(&variant, &paper).unwrap();
+        let scene = tumble::api::load_str(&variant, &paper).unwrap();
         assert_eq!(scene.dt, 8e-6);
-        assert_eq!(
-            scene.integrator,
-            tumble::engine::integrate::Integrator::SymplecticEuler
-        );
+        assert_eq!(scene.integrator, tumble::api::Integrator::SymplecticEuler);
         assert_eq!(scene.output_every, 125);
         assert_eq!(scene.vtk_every, 5000);
         let moduli: Vec<Option<f64>> = scene.materials.iter().map(|m| m.youngs_modulus).collect();

@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tumble::run::analysis::AnalysisError;
+use tumble::api::analysis::AnalysisError;
 
 /// One part of the report: Markdown text and the figures shown under it.
 #[derive(Clone, Debug, Default)]
@@ -85,7 +85,7 @@ pub fn write(dir: &Path, command: &str, sections: &[Section]) -> Result<PathBuf,
         }
     }
     let path = dir.join("report.md");
-    tumble::base::files::write_atomic(&path, s.as_bytes())
+    tumble::api::files::write_atomic(&path, s.as_bytes())
         .map_err(|e| AnalysisError::io(&path, e))?;
     Ok(path)
 }

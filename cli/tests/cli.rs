@@ -203,8 +203,8 @@ fn mesh_drum_writes_watertight_stl_and_runs_with_mesh_snapshots() {
         .status()
         .unwrap();
     assert!(status.success());
-    let triangles = tumble::engine::wall::stl::read(&stl).unwrap();
-    let mesh = tumble::engine::wall::MeshShape::from_triangles(&triangles).unwrap();
+    let triangles = tumble::api::wall::stl::read(&stl).unwrap();
+    let mesh = tumble::api::wall::MeshShape::from_triangles(&triangles).unwrap();
     assert!(mesh.info().closed() && mesh.info().consistently_oriented());
     // Invalid geometry is bad input.
     let bad = tumble()

@@ -69,7 +69,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
     let root = fresh("root");
     let case = case(&root);
     let case_arg = case.to_str().unwrap();
-    let dt = tumble::io::config::load(&case).unwrap().dt;
+    let dt = tumble::api::load(&case).unwrap().dt;
     let whole = root.join("whole");
     run_ok(&["run", case_arg, "--out", whole.to_str().unwrap()]);
     let expected = outputs(&whole);
@@ -102,9 +102,9 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         .unwrap_or_else(|| panic!("tells how to continue: {stderr}"));
     let (command, rest) = said.split_once(" (checkpoint ").unwrap();
     let named = Path::new(rest.split_once(')').unwrap().0);
-    let listed = tumble::io::output::checkpoint::CheckpointDir::new(&term).list();
+    let listed = tumble::api::output::checkpoint::CheckpointDir::new(&term).list();
     assert_eq!(listed.last().map(PathBuf::as_path), Some(named), "{stderr}");
-    let state = tumble::io::output::checkpoint::read(named)
+    let state = tumble::api::output::checkpoint::read(named)
         .unwrap()
         .simulation;
     assert_eq!(Some(state.step), step_of(named), "{}", named.display());
@@ -133,7 +133,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
         assert_whole(&dir);
-        if tumble::io::output::checkpoint::CheckpointDir::new(&dir)
+        if tumble::api::output::checkpoint::CheckpointDir::new(&dir)
             .list()
             .is_empty()
         {
@@ -141,7 +141,7 @@ fn killed_and_stopped_runs_resume_to_the_same_bytes() {
         }
         // The resume says where it starts and what it runs again (issue 27, item 3): from the
         // newest checkpoint's step, the time the killed run's series had reached.
-        let newest = tumble::io::output::checkpoint::CheckpointDir::new(&dir).list();
+        let newest = tumble::api::output::checkpoint::CheckpointDir::new(&dir).list();
         let step = newest
             .last()
             .and_then(|p| step_of(p))
@@ -209,8 +209,8 @@ fn wait_for_rows(dir: &Path, rows: usize) {
 #[test]
 fn the_quickstart_checkpoints_by_default_and_a_kill_loses_at_most_one_interval() {
     use std::time::SystemTime;
-    use tumble::io::output::cadence::Cadence;
-    use tumble::io::output::checkpoint::CheckpointDir;
+    use tumble::api::output::cadence::Cadence;
+    use tumble::api::output::checkpoint::CheckpointDir;
     let root = fresh("quickstart");
     std::fs::create_dir_all(&root).unwrap();
     let shipped = std::fs::read_to_string(concat!(
@@ -226,7 +226,7 @@ fn the_quickstart_checkpoints_by_default_and_a_kill_loses_at_most_one_interval()
     assert_ne!(long, shipped);
     let case = root.join("quickstart.toml");
     std::fs::write(&case, &long).unwrap();
-    let scene = tumble::io::config::load(&case).unwrap();
+    let scene = tumble::api::load(&case).unwrap();
     assert_eq!(scene.checkpoint, Cadence::Auto);
     let out = root.join("out");
     let mut child = tumble(&[

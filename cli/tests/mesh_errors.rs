@@ -119,7 +119,7 @@ fn non_finite_coordinates_are_errors() {
         .iter()
         .map(|t| t.map(tumble::Vec3::from_array))
         .collect();
-    tumble::engine::wall::stl::write(&tmp, &triangles).unwrap();
+    tumble::api::wall::stl::write(&tmp, &triangles).unwrap();
     let mut bytes = std::fs::read(&tmp).unwrap();
     // Second triangle, first vertex, y coordinate.
     let at = 84 + 50 + 12 + 4;

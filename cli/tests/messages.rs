@@ -94,7 +94,7 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     let newest = PathBuf::from(between(&said, "the newest checkpoint is ", " ("));
     // 5000 steps, a checkpoint every 1500 (the last two kept): 4500 is the newest.
     assert_eq!(step_of(&newest), Some(4500));
-    let checkpoint = tumble::io::output::checkpoint::read(&newest).unwrap();
+    let checkpoint = tumble::api::output::checkpoint::read(&newest).unwrap();
     assert_eq!(checkpoint.simulation.step, 4500);
     // Raising the duration and resuming, as it says, is the longer run.
     let longer = SMALL_DRUM.replace("duration = 0.05", "duration = 0.08");

@@ -117,7 +117,7 @@ fn soak(s: &Soak) -> Vec<Kill> {
     std::fs::create_dir_all(&root).unwrap();
     let case = root.join("case.toml");
     std::fs::write(&case, case_text(s.duration)).unwrap();
-    let dt = tumble::io::config::load(&case).unwrap().dt;
+    let dt = tumble::api::load(&case).unwrap().dt;
     let seed = std::env::var("SOAK_SEED")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -133,7 +133,7 @@ fn soak(s: &Soak) -> Vec<Kill> {
     let expected = outputs(&whole);
 
     let dir = root.join("killed");
-    let checkpoints = tumble::io::output::checkpoint::CheckpointDir::new(&dir);
+    let checkpoints = tumble::api::output::checkpoint::CheckpointDir::new(&dir);
     let mut kills = Vec::new();
     while kills.len() < s.kills {
         let threads = 1 + kills.len() % 2;

@@ -20,7 +20,7 @@ pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
     pub style: Style,
-    /// Index into [`COLOURS`]; by default the series' own index (a sample and its average
+    /// Index into `COLOURS`; by default the series' own index (a sample and its average
     /// share one).
     pub colour: Option<usize>,
 }
@@ -35,7 +35,7 @@ impl Series {
         }
     }
 
-    /// Drawn in colour `k` of [`COLOURS`].
+    /// Drawn in colour `k` of `COLOURS`.
     pub fn coloured(mut self, k: usize) -> Self {
         self.colour = Some(k);
         self

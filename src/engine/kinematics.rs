@@ -114,13 +114,13 @@ impl Pose {
 
     /// World position to body frame.
     #[inline(always)]
-    pub fn to_body(&self, x: Vec3) -> Vec3 {
+    pub fn to_body(self, x: Vec3) -> Vec3 {
         self.pivot + self.orientation.inverse() * (x - self.pivot)
     }
 
     /// Body-frame position to world frame.
     #[inline(always)]
-    pub fn to_world(&self, x: Vec3) -> Vec3 {
+    pub fn to_world(self, x: Vec3) -> Vec3 {
         self.pivot + self.orientation * (x - self.pivot)
     }
 

@@ -530,7 +530,7 @@ impl Simulation {
         }
     }
 
-    /// Reorders the particle storage by cell ([`crate::engine::neighbor::spatial_order`]) so that
+    /// Reorders the particle storage by cell (`crate::engine::neighbor::spatial_order`) so that
     /// neighbours sit close in memory, and rebuilds the neighbour list. Forces, torques and
     /// contact histories follow the particles (`Particles::id` tells them apart); only the
     /// order of floating-point sums changes. Runs by itself every

@@ -154,8 +154,9 @@ impl Zone {
         }
     }
 
-    /// Its volume, m^3.
-    pub fn volume(&self) -> f64 {
+    /// Its volume, m^3 (the tests check that a grid's cells fill its region).
+    #[cfg(test)]
+    fn volume(&self) -> f64 {
         match &self.shape {
             Shape::Box { min, max } => (*max - *min).element_product(),
             Shape::Sector {

@@ -77,7 +77,7 @@ pub struct Scene {
     pub wear: Option<crate::features::wear::WearTable>,
     /// A wear campaign (`[wear_campaign]`).
     pub campaign: Option<crate::features::wear::campaign::CampaignSpec>,
-    /// The plug-ins the case file asks for by their sections ([`crate::features`]), in the
+    /// The plug-ins the case file asks for by their sections (`crate::features`), in the
     /// order of the registration list.
     pub plugins: Vec<std::sync::Arc<dyn crate::features::plugin::Configured>>,
     pub seed: u64,
@@ -104,7 +104,7 @@ pub struct Scene {
     /// What the user should know that is not a problem (a layered fill's solid fraction);
     /// printed by `tumble check` and `tumble run`.
     pub notes: Vec<String>,
-    /// Factories and outlets ([`crate::features::flow`]); empty for a closed system.
+    /// Factories and outlets (`crate::features::flow`); empty for a closed system.
     pub flow: crate::features::flow::Flow,
 }
 

@@ -1,8 +1,8 @@
-//! Runs a wear campaign ([`crate::features::wear::campaign`]): interval `K` is a run of its own in
+//! Runs a wear campaign (`crate::features::wear::campaign`): interval `K` is a run of its own in
 //! `OUT/interval-K/` (every output of a run, the liner loads summed over the interval as one
 //! window), going on from the last state of interval `K - 1` (its final checkpoint) with the
 //! geometry that interval left; after it, each worn wall's vertices move by the interval's wear
-//! depth times the acceleration ([`crate::features::wear::profile`]), written to
+//! depth times the acceleration (`crate::features::wear::profile`), written to
 //! `OUT/interval-K/worn/<wall>.stl`, and `OUT/interval-K/wear.csv` records the interval
 //! (`OUT/campaign.csv` collects them all).
 //!
@@ -146,7 +146,7 @@ fn final_checkpoint(out: &Path, scene: &Scene, spec: &CampaignSpec, k: u32) -> P
         .join(format!("step-{steps:012}.tck"))
 }
 
-/// `wall` with the vertices of the worn STL at `path` (written by [`wear_interval`]: the same
+/// `wall` with the vertices of the worn STL at `path` (written by `wear_interval`: the same
 /// triangles in the same order).
 pub fn read_worn(wall: &Wall, path: &Path) -> Result<Wall, RunError> {
     let Shape::Mesh(mesh) = &wall.shape else {

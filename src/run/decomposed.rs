@@ -89,7 +89,7 @@ impl<C: Communicator> Stepping for Split<C> {
 /// particles by default) gives those of one undivided run; a larger one orders its particles
 /// along a Morton curve at each rebuild (docs/parallel.md), so its bits differ from the
 /// undivided run's, which sorts differently. A modifier that does not run across ranks
-/// ([`super::Ranks::Undivided`]: the factories and outlets, `[[factory]]`, `[[outlet]]`) is
+/// ([`crate::api::Ranks::Undivided`]: the factories and outlets, `[[factory]]`, `[[outlet]]`) is
 /// refused, with its reason.
 pub fn run_decomposed<C: Communicator>(
     scene: &Scene,

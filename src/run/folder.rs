@@ -25,7 +25,7 @@ pub const OUTPUT_FILES: [&str; 16] = [
 ];
 
 /// The folders they write (snapshots, checkpoints, plots, liner loads, spectra); a wear
-/// campaign's `interval-K` folders too ([`is_output_folder`]).
+/// campaign's `interval-K` folders too (`is_output_folder`).
 pub const OUTPUT_FOLDERS: [&str; 5] = ["vtk", "checkpoints", "plots", "liner", "spectra"];
 
 /// Whether `name` is a folder tumble writes: one of [`OUTPUT_FOLDERS`] or a campaign's

@@ -4,12 +4,12 @@
 
 use std::path::Path;
 use tumble::Vec3;
-use tumble::engine::sim::Simulation;
-use tumble::io::scene::Scene;
+use tumble::api::Scene;
+use tumble::api::Simulation;
 
 /// A validated scene from case-file text (relative paths resolve against `tests/`).
 pub fn scene(text: &str) -> Scene {
-    match tumble::io::config::load_str(text, Path::new("tests/inline.toml")) {
+    match tumble::api::load_str(text, Path::new("tests/inline.toml")) {
         Ok(s) => s,
         Err(e) => panic!("test case file rejected:\n{e}"),
     }
@@ -26,8 +26,8 @@ pub fn run(text: &str, steps: usize, mut each: impl FnMut(&Simulation)) -> Simul
 }
 
 /// The validation error of case-file text.
-pub fn rejection(text: &str) -> tumble::io::config::CaseError {
-    match tumble::io::config::load_str(text, Path::new("tests/inline.toml")) {
+pub fn rejection(text: &str) -> tumble::api::CaseError {
+    match tumble::api::load_str(text, Path::new("tests/inline.toml")) {
         Ok(_) => panic!("case file was accepted but should not be:\n{text}"),
         Err(e) => e,
     }
@@ -36,7 +36,7 @@ pub fn rejection(text: &str) -> tumble::io::config::CaseError {
 /// Writes `triangles` as the binary STL `dir/name` and returns its path, for a case file.
 pub fn stl(dir: &Path, name: &str, triangles: &[[Vec3; 3]]) -> String {
     let path = dir.join(name);
-    tumble::engine::wall::stl::write(&path, triangles).unwrap();
+    tumble::api::wall::stl::write(&path, triangles).unwrap();
     path.display().to_string()
 }
 
@@ -202,7 +202,7 @@ pub fn fresh_path(name: &str) -> std::path::PathBuf {
 
 /// A validated scene from a case file.
 pub fn scene_from(path: &str) -> Scene {
-    match tumble::io::config::load(Path::new(path)) {
+    match tumble::api::load(Path::new(path)) {
         Ok(s) => s,
         Err(e) => panic!("test case file rejected:\n{e}"),
     }
@@ -222,7 +222,7 @@ pub fn scratch(group: &str, name: &str) -> std::path::PathBuf {
 /// 24 segments, four rectangular lifters 8 mm high and wide at 0, 90, 180 and 270 degrees.
 /// Returns the file's path.
 pub fn small_lifter_drum(dir: &Path) -> String {
-    use tumble::engine::geometry::{DrumSpec, LifterProfile, Lifters};
+    use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters};
     let spec = DrumSpec {
         diameter: 0.1,
         length: 0.03,
@@ -248,7 +248,7 @@ pub mod mesh_set {
     pub const G: f64 = 9.81;
 
     pub fn mass() -> f64 {
-        tumble::engine::material::sphere_mass(RHO, R)
+        tumble::api::material::sphere_mass(RHO, R)
     }
 
     /// `k_H = 4/3 E* sqrt(R)` of the sphere on the wall (SPEC section 3).
@@ -260,7 +260,7 @@ pub mod mesh_set {
 
 /// The correctly rounded sum of `terms`, as CPython's `math.fsum` (Modules/mathmodule.c:
 /// Shewchuk's exact partials, then a half-even correction), for finite terms whose partial sums
-/// do not overflow. Written apart from `tumble::base::exact::ExactSum`, which tests/exact_sum.rs
+/// do not overflow. Written apart from `tumble::api::exact::ExactSum`, which tests/exact_sum.rs
 /// checks against it.
 pub fn fsum(terms: &[f64]) -> f64 {
     let mut partials: Vec<f64> = Vec::new();

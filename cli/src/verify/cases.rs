@@ -7,10 +7,10 @@ use super::{
     reference_case,
 };
 use tumble::Vec3;
-use tumble::base::plot::{Figure, Series, Style};
-use tumble::engine::contact::part::Axis;
-use tumble::engine::integrate::Integrator;
-use tumble::io::scene::Scene;
+use tumble::api::Integrator;
+use tumble::api::Scene;
+use tumble::api::contact::part::Axis;
+use tumble::api::plot::{Figure, Series, Style};
 
 /// A case: its name and how to run it.
 pub type Case = (&'static str, fn(Effort) -> CaseResult);
@@ -105,7 +105,7 @@ fn elastic_checks(r: &mut CaseResult, label: &str, i: &Impact, expected: &toml::
 /// The Hertz force-time curve of a head-on impact from the exact ODE (RK4, 20,000 steps per
 /// contact), for plots.
 fn hertz_curve(k_h: f64, m: f64, v: f64) -> Vec<(f64, f64)> {
-    let t_c = tumble::engine::material::HERTZ_CONTACT_TIME_COEFFICIENT
+    let t_c = tumble::api::material::HERTZ_CONTACT_TIME_COEFFICIENT
         * (m * m / (k_h * k_h * v)).powf(0.2)
         * (4.0f64 / 3.0).powf(0.4);
     let h = t_c / 20_000.0;
@@ -199,7 +199,7 @@ fn thin_curves(fig: &mut Figure) {
 fn contact_of(scene: &Scene) -> (f64, f64, f64) {
     let p = &scene.particles;
     let mass =
-        |k: usize| tumble::engine::material::sphere_mass(scene.density(p[k].material), p[k].radius);
+        |k: usize| tumble::api::material::sphere_mass(scene.density(p[k].material), p[k].radius);
     if p.len() >= 2 {
         let r = p[0].radius * p[1].radius / (p[0].radius + p[1].radius);
         let (m0, m1) = (mass(0), mass(1));
@@ -484,7 +484,7 @@ fn oblique(base: &Scene, tangential: &str, speed: (f64, f64), spin: f64) -> Opti
         // overlap: k_t = 2/7 of the Hertz secant stiffness is the usual choice; here the
         // Thornton ratio kt/kn = 0.8235 of the secant normal stiffness at 1e-3 R overlap.
         let r = scene.particles[0].radius;
-        let e_star = tumble::engine::material::effective_youngs_modulus(
+        let e_star = tumble::api::material::effective_youngs_modulus(
             &scene.materials[0],
             &scene.materials[1],
         );
@@ -791,7 +791,7 @@ fn spin_case(
                 let mut scene = base.clone();
                 select(&mut scene, Axis::Tangential, tangential);
                 if tangential == "lsd" {
-                    let e_star = tumble::engine::material::effective_youngs_modulus(
+                    let e_star = tumble::api::material::effective_youngs_modulus(
                         &scene.materials[0],
                         &scene.materials[1],
                     );
@@ -1385,7 +1385,7 @@ pub fn energy(effort: Effort) -> CaseResult {
         };
         let g = 9.81;
         let m = sim.particles().mass[0];
-        let energy = |s: &tumble::engine::sim::Simulation| {
+        let energy = |s: &tumble::api::Simulation| {
             let p = s.particles();
             m * g * p.position[0].y + 0.5 * m * p.velocity[0].length_squared()
         };
@@ -1487,10 +1487,8 @@ pub fn hard(effort: Effort) -> CaseResult {
     // 2. Stiff glass.
     let stiff = case_file!("hard-stiff.toml");
     let (r_eff, m_eff, v) = contact_of(&stiff);
-    let e_star = tumble::engine::material::effective_youngs_modulus(
-        &stiff.materials[0],
-        &stiff.materials[0],
-    );
+    let e_star =
+        tumble::api::material::effective_youngs_modulus(&stiff.materials[0], &stiff.materials[0]);
     if let Some(i) = run_impact(&stiff, 1_000_000) {
         let k_h = 4.0 / 3.0 * e_star * r_eff.sqrt();
         // Undamped Hertz overlap (m* v^2 / k_H * 5/4)^(2/5); damping (e = 0.972) lowers it by about
@@ -1553,7 +1551,7 @@ pub fn hard(effort: Effort) -> CaseResult {
     }
     let text =
         include_str!("../../../cases/verify/hard-tunnel.toml").replace("dt = 2e-7", "dt = 2e-4");
-    let refused = tumble::io::config::load_str(&text, &super::case_path("hard-tunnel.toml"))
+    let refused = tumble::api::load_str(&text, &super::case_path("hard-tunnel.toml"))
         .err()
         .is_some_and(|e| e.mentions("pass through a thin wall"));
     r.check(Check::new(
@@ -1571,7 +1569,7 @@ pub fn hard(effort: Effort) -> CaseResult {
         }
         let omega = sim.drive().map_or(f64::NAN, |r| r.omega);
         let shell = match &drum.walls[0].shape {
-            tumble::engine::wall::Shape::Cylinder(c) => c.radius,
+            tumble::api::wall::Shape::Cylinder(c) => c.radius,
             _ => f64::NAN,
         };
         let p = sim.particles();
@@ -1609,7 +1607,7 @@ pub fn hard(effort: Effort) -> CaseResult {
     }
     // 6. dt above the limit.
     let text = include_str!("../../../cases/verify/hard-large-dt.toml");
-    let refusal = tumble::io::config::load_str(
+    let refusal = tumble::api::load_str(
         text,
         std::path::Path::new("cases/verify/hard-large-dt.toml"),
     )
@@ -1623,21 +1621,21 @@ pub fn hard(effort: Effort) -> CaseResult {
         "SPEC section 6",
     ));
     let forced = text.replace("dt = 2.2e-5", "dt = 2e-4\nallow_large_dt = true");
-    let stopped = match tumble::io::config::load_str(
+    let stopped = match tumble::api::load_str(
         &forced,
         std::path::Path::new("cases/verify/hard-large-dt.toml"),
     ) {
         Ok(scene) => {
             let dir =
                 std::env::temp_dir().join(format!("tumble-verify-blowup-{}", std::process::id()));
-            let outcome = tumble::run::run(&scene, &dir, 1, |_| {});
+            let outcome = tumble::api::run(&scene, &dir, 1, |_| {});
             let kept = dir.join("final.csv").exists();
             let _ = std::fs::remove_dir_all(&dir);
             matches!(
                 outcome,
-                Err(tumble::engine::error::RunError::Overlap { .. }
-                    | tumble::engine::error::RunError::NonFinite { .. }
-                    | tumble::engine::error::RunError::Escaped { .. })
+                Err(tumble::api::RunError::Overlap { .. }
+                    | tumble::api::RunError::NonFinite { .. }
+                    | tumble::api::RunError::Escaped { .. })
             ) && kept
         }
         Err(_) => false,

@@ -2,7 +2,7 @@
 //! force-time curve, and the state after separation.
 
 use tumble::Vec3;
-use tumble::engine::sim::Simulation;
+use tumble::api::Simulation;
 
 /// What one impact did to body 0 (and body 1 when there is one).
 #[derive(Clone, Debug, Default)]

@@ -9,9 +9,9 @@ use super::oblique::{Impact as Reference, Law, Normal, Rebound};
 use super::sphere_pair::SpherePair;
 use super::{CaseResult, Check, Effort, NO_CONTACT, Tolerance};
 use tumble::Vec3;
-use tumble::base::plot::{Figure, Series, Style};
-use tumble::engine::contact::part::Axis;
-use tumble::io::scene::Scene;
+use tumble::api::Scene;
+use tumble::api::contact::part::Axis;
+use tumble::api::plot::{Figure, Series, Style};
 
 /// `E*` and `G*` of spheres of `(E, nu)` (SPEC section 2: `1/E* = sum (1 - nu^2)/E`,
 /// `1/G* = sum 2 (2 - nu)(1 + nu)/E`; a rigid plane adds nothing).

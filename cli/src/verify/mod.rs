@@ -14,7 +14,7 @@ pub mod report;
 pub mod sphere_pair;
 
 use std::path::Path;
-use tumble::io::scene::Scene;
+use tumble::api::Scene;
 
 /// How a check compares its obtained value with the expected one.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,7 +87,7 @@ pub struct CaseResult {
     /// What was done and what the theory says, for the report (Markdown).
     pub description: String,
     pub checks: Vec<Check>,
-    pub figures: Vec<tumble::base::plot::Figure>,
+    pub figures: Vec<tumble::api::plot::Figure>,
 }
 
 impl CaseResult {
@@ -166,7 +166,7 @@ fn case_dir() -> &'static Path {
 
 /// Loads an embedded verification case file.
 pub fn load_case(name: &str, text: &str) -> Scene {
-    match tumble::io::config::load_str(text, &case_dir().join(name)) {
+    match tumble::api::load_str(text, &case_dir().join(name)) {
         Ok(s) => s,
         Err(e) => panic!("the verification case {name} is invalid:\n{e}"),
     }

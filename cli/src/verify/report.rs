@@ -125,7 +125,7 @@ pub fn write(
             }
         }
         for f in &r.figures {
-            tumble::base::plot::render(f, dir)?;
+            tumble::api::plot::render(f, dir)?;
             let _ = writeln!(md, "\n![{}]({plots_prefix}{}.png)", f.title, f.name);
         }
     }

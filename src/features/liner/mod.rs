@@ -17,7 +17,7 @@
 //!   section 7), one contact and its normal impact energy `m (v . n)^2 / 2` (`m` the particle's
 //!   mass: the wall is rigid and fixed in its own frame);
 //! - the time a triangle is in contact: `dt` for every step with a share of a contact;
-//! - with `[model] wear`, the volume each wear part takes from the wall ([`crate::features::wear`]).
+//! - with `[model] wear`, the volume each wear part takes from the wall (`crate::features::wear`).
 //!
 //! A contact near a triangle's edge shares all of these among the triangles its contact disc
 //! covers ([`share`]).

@@ -32,7 +32,7 @@ mod validate;
 mod walls;
 
 pub use crate::base::case_errors::{
-    CaseError, CaseProblem, KeySeg, key_string, locate, path_at, toml_type_message,
+    CaseError, CaseProblem, KeySeg, key_string, path_at, toml_type_message,
 };
 pub use schema::*;
 pub use steps::{

@@ -1,5 +1,5 @@
 //! The residence-time distribution of a run with outlets, from its `residence.csv`
-//! ([`crate::features::flow`]): moments, and the density `E(t)` and cumulative `F(t)` of the times
+//! (`crate::features::flow`): moments, and the density `E(t)` and cumulative `F(t)` of the times
 //! (Levenspiel, *Chemical Reaction Engineering*, 3rd ed., chapter 11: `E(t) dt` is the share of
 //! the outflow whose residence time lies in `[t, t + dt]`, `F(t) = int_0^t E`).
 

@@ -25,7 +25,7 @@
 //!
 //! ```
 //! use nalgebra::Vector3;
-//! use tumble::run::coupling::{Coupled, ExternalLoads};
+//! use tumble::api::{Coupled, ExternalLoads};
 //!
 //! let case = r#"
 //! [simulation]
@@ -49,7 +49,7 @@
 //! radius = 0.001
 //! positions = [[0, 0, 0]]
 //! "#;
-//! let scene = tumble::io::config::load_str(case, "inline.toml".as_ref()).unwrap();
+//! let scene = tumble::api::load_str(case, "inline.toml".as_ref()).unwrap();
 //! let mut sim = scene.simulation().unwrap();
 //! // A constant upward force equal to the weight: the sphere stays at rest.
 //! let weight = sim.particle_state().masses[0] * 9.81;

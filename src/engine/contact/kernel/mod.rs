@@ -3,7 +3,7 @@
 //!
 //! [`Kernel`] is generic over the law; the scene picks one once ([`super::hot`]) and talks to
 //! it through the object-safe [`ForceKernel`] trait, one virtual call per step. The kernel
-//! builds each contact's [`Contact`] data, calls the law, and applies the [`super::Loads`] it
+//! builds each contact's [`super::Contact`] data, calls the law, and applies the [`super::Loads`] it
 //! returns: it knows no part and composes no force.
 
 use super::ContactLaw;
@@ -35,7 +35,7 @@ pub trait ForceKernel: Send + Sync {
     fn carry_over(&mut self, neighbors: &NeighborList);
     /// Follows a reordering of the particle storage (slot `k` now holds the particle that was
     /// in slot `new_to_old[k]`, or a new particle where it is
-    /// [`crate::engine::neighbor::NEW_PARTICLE`]; slots not named were removed) with the wall
+    /// `crate::engine::neighbor::NEW_PARTICLE`; slots not named were removed) with the wall
     /// contacts' histories and triangle caches. The pair histories follow at the next
     /// [`ForceKernel::carry_over`].
     fn reorder(&mut self, new_to_old: &[u32]);
@@ -108,7 +108,7 @@ pub trait ForceKernel: Send + Sync {
 /// its force and the partner's torque, and each owner sums its own row (pass 1); then
 /// each particle adds the slots in which it is the partner, in ascending order of the owner
 /// (pass 2). Pass 2 of a chunk of particles follows pass 1 of the same chunk at once wherever
-/// the slots it reads are done, while they are still in cache (see [`pass_one`]).
+/// the slots it reads are done, while they are still in cache (see `pass_one`).
 /// Particle-wall forces are computed per chunk of particles, each chunk keeping its own contact
 /// histories and its share of the wall loads, which are summed in chunk order.
 /// Nothing depends on how many threads run the chunks.
