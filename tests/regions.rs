@@ -83,12 +83,20 @@ fn each_particle_spends_in_each_region_the_time_uniform_motion_gives() {
         ("steel", [250, 125, 125]),
         ("glass", [900, 500, 400]),
     ];
-    assert_eq!(rows.len(), 3);
-    for (row, (material, steps)) in rows.iter().zip(expected) {
-        assert_eq!(row["material"], material);
+    let ids = particle_ids(&rows);
+    assert_eq!(ids.len(), 3);
+    for (id, (material, steps)) in ids.iter().zip(expected) {
+        let mine: Vec<_> = rows.iter().filter(|r| &r["id"] == id).collect();
+        assert_eq!(
+            mine.len(),
+            3,
+            "particle {id}: one row per region it entered"
+        );
         for (region, n) in ["box", "g[0][0][0]", "g[1][0][0]"].iter().zip(steps) {
+            let row = mine.iter().find(|r| r["region"] == *region).unwrap();
+            assert_eq!(row["material"], material);
             // Up to round-off of steps x dt (the counts are whole steps).
-            let t = number(row, region);
+            let t = number(row, "time");
             assert!(
                 (t - n as f64 * DT).abs() < 1e-12,
                 "{region}: {t} for {row:?}"
@@ -109,6 +117,51 @@ fn each_particle_spends_in_each_region_the_time_uniform_motion_gives() {
     let last = hist.iter().rfind(|r| r["region"] == "box").unwrap();
     assert!((number(last, "to") - 0.1).abs() < 1e-15, "{last:?}");
     assert!(out.join("regions/residence.png").is_file());
+}
+
+/// The particles' ids in the order of `residence_particles.csv`'s rows.
+fn particle_ids(rows: &[BTreeMap<String, String>]) -> Vec<String> {
+    let mut ids: Vec<String> = rows.iter().map(|r| r["id"].clone()).collect();
+    ids.dedup();
+    ids
+}
+
+#[test]
+fn a_grid_of_many_cells_keeps_only_the_cells_each_particle_entered() {
+    // The box as 100 x 1000 cells (the most a grid may have): each sphere crosses the cells
+    // of its lane along x, 1 mm each. Steel at 2 m/s enters each in the middle of a step and
+    // stays 5 steps; steel at 4 m/s crosses all 100; glass at 1 m/s reaches x = 0.09 m by the
+    // run's end: 90 cells of 10 steps. Each one's times add up to its time in the box.
+    let fine = "regions = [{ name = \"fine\", kind = \"grid\", min = [0, -0.1, -0.1], \
+                max = [0.1, 0.2, 0.1], cells = [100, 1000, 1] }]\n";
+    let s = scene(&flight(&format!("[residence_time]\n{fine}")));
+    let out = scratch("regions", "fine-grid");
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
+    let rows = csv(&out.join("regions/residence_particles.csv"));
+    let ids = particle_ids(&rows);
+    let expected = [(100, 500, Some(5)), (100, 250, None), (90, 900, Some(10))];
+    assert_eq!(ids.len(), 3);
+    for (id, (cells, total, each)) in ids.iter().zip(expected) {
+        let times: Vec<f64> = rows
+            .iter()
+            .filter(|r| &r["id"] == id)
+            .map(|r| number(r, "time"))
+            .collect();
+        assert_eq!(times.len(), cells, "particle {id}: cells entered");
+        let sum: f64 = times.iter().sum();
+        // Up to round-off of the sum of 100 times, each steps x dt.
+        assert!(
+            (sum - total as f64 * DT).abs() < 1e-12,
+            "particle {id}: {sum} s"
+        );
+        if let Some(n) = each {
+            let off = times.iter().find(|t| (*t - n as f64 * DT).abs() > 1e-12);
+            assert!(
+                off.is_none(),
+                "particle {id}: a cell of {off:?} s, not {n} steps"
+            );
+        }
+    }
 }
 
 #[test]

@@ -1,8 +1,10 @@
 //! `[residence_time]`: the time each particle spends in each region of the case
 //! ([`super::zones`]) over a window, summed over its visits, and its histogram per region and
 //! material. `regions/residence.csv` holds the histograms, `regions/residence_particles.csv`
-//! each particle's times (a particle removed by an outlet keeps its row), and
-//! `regions/residence.png` plots the histograms.
+//! each particle's time in each region it entered (a particle removed by an outlet keeps its
+//! rows), and `regions/residence.png` plots the histograms. A particle's record holds only
+//! the regions it entered, so a grid of many cells costs memory for the cells each particle
+//! crossed, not for every cell.
 
 use super::zones::{self, Zones};
 use super::{Configured, Kind};
@@ -23,8 +25,9 @@ pub const KIND: Kind = Kind {
         name: "residence_time",
         summary: "The time each particle spends in each region over a window, summed over its \
                   visits (a step counts when the particle's centre is in the region at its end), \
-                  as a histogram per region and material: `regions/residence.csv`, \
-                  `regions/residence_particles.csv` and `regions/residence.png`.",
+                  as a histogram per region and material (`regions/residence.csv`, \
+                  `regions/residence.png`), and each particle's time in each region it entered \
+                  (`regions/residence_particles.csv`: `id, material, region, time`).",
         keys: &[
             SectionKey {
                 name: "regions",
@@ -111,11 +114,11 @@ impl Configured for Asked {
     }
 }
 
-/// One particle's record: its material and its steps in each region.
+/// One particle's record: its material and its steps in each region it entered, by region.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Visits {
     material: u16,
-    steps: Vec<u64>,
+    steps: BTreeMap<u32, u64>,
 }
 
 struct Residence {
@@ -125,8 +128,8 @@ struct Residence {
     particles: BTreeMap<u64, Visits>,
 }
 
-/// The layout of its saved state.
-const STATE: u32 = 1;
+/// The layout of its saved state (2: each particle's regions sparse; 1 held every region).
+const STATE: u32 = 2;
 
 impl Residence {
     fn counts(&self, step: u64) -> bool {
@@ -135,14 +138,13 @@ impl Residence {
 
     fn add_step(&mut self, sim: &Simulation) {
         let p = sim.particles();
-        let regions = self.asked.zones.len();
         for k in 0..p.len() {
             self.asked.zones.each_holding(p.position[k], |z| {
                 let visits = self.particles.entry(p.id[k]).or_insert_with(|| Visits {
                     material: p.material[k],
-                    steps: vec![0; regions],
+                    steps: BTreeMap::new(),
                 });
-                visits.steps[z] += 1;
+                *visits.steps.entry(z as u32).or_insert(0) += 1;
             });
         }
     }
@@ -159,10 +161,11 @@ impl Residence {
         let bins = self.asked.bins;
         let mut h: BTreeMap<(usize, u16), Vec<u64>> = BTreeMap::new();
         for v in self.particles.values() {
-            for (z, &steps) in v.steps.iter().enumerate().filter(|(_, s)| **s > 0) {
+            for (&z, &steps) in &v.steps {
                 let time = steps as f64 * self.asked.dt;
                 let bin = ((time * bins as f64 / (to - from)) as usize).min(bins - 1);
-                h.entry((z, v.material)).or_insert_with(|| vec![0; bins])[bin] += 1;
+                h.entry((z as usize, v.material))
+                    .or_insert_with(|| vec![0; bins])[bin] += 1;
             }
         }
         h
@@ -179,17 +182,13 @@ impl Residence {
                 hist.push_str(&format!("\"{name}\",{},{lo},{hi},{n}\n", material(*m)));
             }
         }
-        let mut each = String::from("id,material");
-        for z in self.asked.zones.iter() {
-            each.push_str(&format!(",\"{}\"", z.name));
-        }
-        each.push('\n');
+        let mut each = String::from("id,material,region,time\n");
         for (id, v) in &self.particles {
-            each.push_str(&format!("{id},{}", material(v.material)));
-            for &s in &v.steps {
-                each.push_str(&format!(",{}", s as f64 * self.asked.dt));
+            for (&z, &s) in &v.steps {
+                let name = &self.asked.zones[z as usize].name;
+                let time = s as f64 * self.asked.dt;
+                each.push_str(&format!("{id},{},\"{name}\",{time}\n", material(v.material)));
             }
-            each.push('\n');
         }
         [("residence.csv", hist), ("residence_particles.csv", each)]
     }

@@ -11,7 +11,8 @@ pub const WHAT: &str = "regions: `{ name, kind = \"box\", min, max }`; `{ name, 
     \"sector\", centre, axis, radius = [inner, outer], angle = [from, to], length }` (angles in \
     degrees about `axis`, counter-clockwise, from `zero`, by default straight down); or `{ name, \
     kind = \"grid\", min, max, cells = [nx, ny, nz] }` (a box region per cell, named \
-    `name[i][j][k]`)";
+    `name[i][j][k]`; the cells share no point: a point on a face between two is in the \
+    upper one)";
 
 /// A named region.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,8 +75,8 @@ impl Zones {
 
     /// Calls `f` with the index of every region that holds `x` ([`Zone::contains`]): each
     /// region that is not a grid's is tested, and of a grid only the cells next to the one the
-    /// point's coordinates fall in (a point on a face is in the cells on both sides, as each
-    /// cell's own test says).
+    /// point's coordinates fall in (round-off may put a point on a face in either: the cells'
+    /// own tests decide, and at most one of a grid holds it).
     pub fn each_holding(&self, x: Vec3, mut f: impl FnMut(usize)) {
         for &z in &self.singles {
             if self.list[z].contains(x) {
@@ -127,10 +128,20 @@ enum Shape {
 }
 
 impl Zone {
-    /// Whether the point `x` lies in the region (a point on its boundary does).
+    /// Whether the point `x` lies in the region (a point on its boundary does, except on a
+    /// grid cell's upper face inside the grid: that point is the next cell's, so that the
+    /// cells of a grid share none).
     pub fn contains(&self, x: Vec3) -> bool {
         match &self.shape {
-            Shape::Box { min, max } => x.cmpge(*min).all() && x.cmple(*max).all(),
+            Shape::Box { min, max } => {
+                let below_max = match self.cell {
+                    None => x.cmple(*max).all(),
+                    Some((ijk, n)) => {
+                        (0..3).all(|a| x[a] < max[a] || (ijk[a] + 1 == n[a] && x[a] == max[a]))
+                    }
+                };
+                x.cmpge(*min).all() && below_max
+            }
             Shape::Sector {
                 centre,
                 axis,
@@ -367,18 +378,20 @@ fn grid(e: &mut Entry<'_, '_>, name: String) -> Option<Vec<Zone>> {
 }
 
 /// The cells of a grid named `name` from corner `min`, of `size`, `n` along each axis, in the
-/// order [`Zones`] indexes them (`k` fastest).
+/// order [`Zones`] indexes them (`k` fastest). A cell's upper corner is computed as the next
+/// cell's lower one, so that the cells meet without a gap or an overlap of round-off.
 fn grid_cells(name: &str, min: Vec3, size: Vec3, n: [usize; 3]) -> Vec<Zone> {
     let mut zones = Vec::with_capacity(n[0] * n[1] * n[2]);
+    let corner =
+        |i: usize, j: usize, k: usize| min + size * Vec3::new(i as f64, j as f64, k as f64);
     for i in 0..n[0] {
         for j in 0..n[1] {
             for k in 0..n[2] {
-                let lo = min + size * Vec3::new(i as f64, j as f64, k as f64);
                 zones.push(Zone {
                     name: format!("{name}[{i}][{j}][{k}]"),
                     shape: Shape::Box {
-                        min: lo,
-                        max: lo + size,
+                        min: corner(i, j, k),
+                        max: corner(i + 1, j + 1, k + 1),
                     },
                     cell: Some(([i, j, k], n)),
                 });
@@ -509,12 +522,26 @@ mod tests {
         // cells that covers every face, edge and corner of the cells and the points outside;
         // the second implementation is the test of every region.
         let mut list = vec![sector(0.0, 270.0)];
-        let (a, b) = (Vec3::new(-0.3, -0.2, -0.1), Vec3::new(0.1, 0.2, 0.3));
-        list.extend(grid_cells("g", a, b, [4, 3, 2]));
-        let (a, b) = (Vec3::new(0.05, 0.0, 0.0), Vec3::new(0.25, 0.25, 1.0));
-        list.extend(grid_cells("h", a, b, [3, 2, 1]));
+        let mut grids = Vec::new();
+        for (min, size, n) in [
+            (
+                Vec3::new(-0.3, -0.2, -0.1),
+                Vec3::new(0.1, 0.2, 0.3),
+                [4, 3, 2],
+            ),
+            (
+                Vec3::new(0.05, 0.0, 0.0),
+                Vec3::new(0.25, 0.25, 1.0),
+                [3, 2, 1],
+            ),
+        ] {
+            let cells = list.len()..list.len() + n[0] * n[1] * n[2];
+            let max = min + size * Vec3::new(n[0] as f64, n[1] as f64, n[2] as f64);
+            grids.push((cells, min, max));
+            list.extend(grid_cells("g", min, size, n));
+        }
         let zones = Zones::new(list.clone());
-        let mut checked = 0;
+        let (mut checked, mut shared) = (0, 0);
         for a in -4..=14 {
             for b in -4..=10 {
                 for c in -3..=8 {
@@ -530,10 +557,25 @@ mod tests {
                         (0..list.len()).filter(|&z| list[z].contains(x)).collect();
                     assert_eq!(found, all, "at {x}");
                     checked += all.len();
+                    for (cells, min, max) in &grids {
+                        let inside = x.cmpge(*min).all() && x.cmple(*max).all();
+                        let holding = all.iter().filter(|z| cells.contains(z)).count();
+                        assert_eq!(holding, inside as usize, "cells of a grid holding {x}");
+                        // Where closed boxes would overlap: a face, edge or corner inside.
+                        let closed = cells.clone().filter(|&z| match &list[z].shape {
+                            Shape::Box { min, max } => x.cmpge(*min).all() && x.cmple(*max).all(),
+                            Shape::Sector { .. } => false,
+                        });
+                        shared += (closed.count() > 1) as usize;
+                    }
                 }
             }
         }
-        // Points on faces are in two cells or more: the lattice reaches them.
-        assert!(checked > 1000, "{checked}");
+        // The lattice reaches the faces, edges and corners between cells, where each point
+        // is still in one cell only.
+        assert!(
+            checked > 800 && shared > 100,
+            "{checked} points held, {shared} shared"
+        );
     }
 }
