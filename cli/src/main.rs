@@ -821,14 +821,14 @@ fn verify_command(args: VerifyArgs) -> ExitCode {
         out,
         report: report_path,
     } = args;
-    use verify::{Effort, cases, report, suite};
+    use verify::{Effort, report, suite};
     if let Some(bad) = only
         .iter()
-        .find(|o| !cases::ALL.iter().any(|(n, _)| n == o))
+        .find(|o| !verify::ALL.iter().any(|(n, _)| n == o))
     {
         eprintln!(
             "tumble verify: no case named {bad:?}; cases are {:?}",
-            cases::ALL.iter().map(|(n, _)| *n).collect::<Vec<_>>()
+            verify::ALL.iter().map(|(n, _)| *n).collect::<Vec<_>>()
         );
         return ExitCode::from(2);
     }

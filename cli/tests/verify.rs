@@ -3,10 +3,10 @@
 //! `cli/src/verify/cases.rs` and the generated docs/verification.md); a test fails with the table of
 //! the checks that failed.
 
-use tumble_cli::verify::{Effort, cases, report};
+use tumble_cli::verify::{ALL, Effort, report};
 
 fn run(name: &str) {
-    let (_, case) = cases::ALL
+    let (_, case) = ALL
         .iter()
         .find(|(n, _)| *n == name)
         .expect("a case of that name");

@@ -12,27 +12,6 @@ use tumble::api::Scene;
 use tumble::api::contact::part::Axis;
 use tumble::api::plot::{Figure, Series, Style};
 
-/// A case: its name and how to run it.
-pub type Case = (&'static str, fn(Effort) -> CaseResult);
-
-/// Every case, in report order.
-pub const ALL: [Case; 14] = [
-    ("t1", t1),
-    ("t2", t2),
-    ("t3", t3),
-    ("t4", t4),
-    ("t5", t5),
-    ("t6", t6),
-    ("t7", t7),
-    ("t8", t8),
-    ("thornton", thornton),
-    ("microslip", super::microslip::microslip),
-    ("history", history),
-    ("convergence", convergence),
-    ("energy", energy),
-    ("hard", hard),
-];
-
 macro_rules! case_file {
     ($name:literal) => {
         load_case(

@@ -251,9 +251,31 @@ pub fn pairs(case: &toml::Value, path: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A case: its name and how to run it.
+pub type Case = (&'static str, fn(Effort) -> CaseResult);
+
+/// Every case, in report order (the list lives here, above the cases' files, so that the
+/// microslip case may use the other cases' scenes without a circle of imports).
+pub const ALL: [Case; 14] = [
+    ("t1", cases::t1),
+    ("t2", cases::t2),
+    ("t3", cases::t3),
+    ("t4", cases::t4),
+    ("t5", cases::t5),
+    ("t6", cases::t6),
+    ("t7", cases::t7),
+    ("t8", cases::t8),
+    ("thornton", cases::thornton),
+    ("microslip", microslip::microslip),
+    ("history", cases::history),
+    ("convergence", cases::convergence),
+    ("energy", cases::energy),
+    ("hard", cases::hard),
+];
+
 /// Runs the cases selected by `only` (all when empty).
 pub fn suite(effort: Effort, only: &[String]) -> Vec<CaseResult> {
-    let results = cases::ALL
+    let results = ALL
         .iter()
         .filter(|(name, _)| only.is_empty() || only.iter().any(|o| o == name))
         .map(|(_, run)| run(effort))
