@@ -12,8 +12,9 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// The cut of the walls at time `t`, as polylines `(h, v)` in m: a cylinder coaxial with the
-/// drum as a circle (a tilted one, and discs and planes, which the plane cuts in lines or not
-/// at all, are left out), a mesh as the segments where the plane crosses its triangles.
+/// drum as a circle, a coaxial cone that reaches the plane as the circle of its radius there
+/// (a tilted one, and discs and planes, which the plane cuts in lines or not at all, are left
+/// out), a mesh as the segments where the plane crosses its triangles.
 pub fn section_outline(walls: &[Wall], drum: &Drum, t: f64) -> Vec<Vec<(f64, f64)>> {
     let project = |x: Vec3| drum.to_section(x);
     let mut out = Vec::new();
@@ -25,15 +26,22 @@ pub fn section_outline(walls: &[Wall], drum: &Drum, t: f64) -> Vec<Vec<(f64, f64
                 if axis.cross(drum.axis).length() > 1e-9 {
                     continue;
                 }
-                let (h, v) = project(pose.to_world(c.centre));
-                out.push(
-                    (0..=360)
-                        .map(|k| {
-                            let a = f64::from(k).to_radians();
-                            (h + c.radius * a.cos(), v + c.radius * a.sin())
-                        })
-                        .collect(),
-                );
+                out.push(circle(project(pose.to_world(c.centre)), c.radius));
+            }
+            Shape::Cone(c) => {
+                let axis = pose.direction_to_world(c.axis);
+                if axis.cross(drum.axis).length() > 1e-9 {
+                    continue;
+                }
+                // Where the plane meets the cone's axis, from its start (-half_length).
+                let centre = pose.to_world(c.centre);
+                let z = (drum.centre - centre).dot(axis);
+                if z.abs() > c.half_length {
+                    continue;
+                }
+                let f = (z + c.half_length) / (2.0 * c.half_length);
+                let radius = c.start_radius + f * (c.end_radius - c.start_radius);
+                out.push(circle(project(centre + z * axis), radius));
             }
             Shape::Mesh(m) => {
                 for (_, [a, b]) in mesh_cut(m, &pose, drum.centre, drum.axis) {
@@ -46,6 +54,16 @@ pub fn section_outline(walls: &[Wall], drum: &Drum, t: f64) -> Vec<Vec<(f64, f64
         }
     }
     out
+}
+
+/// A circle of `radius` about `(h, v)`, as 361 points (the first repeated last).
+fn circle((h, v): (f64, f64), radius: f64) -> Vec<(f64, f64)> {
+    (0..=360)
+        .map(|k| {
+            let a = f64::from(k).to_radians();
+            (h + radius * a.cos(), v + radius * a.sin())
+        })
+        .collect()
 }
 
 /// The segments (world frame, for the mesh at `pose`) where the plane through `point` normal
@@ -194,6 +212,42 @@ mod tests {
         assert_eq!(clip((2.0, 2.0), (3.0, 2.5), unit), None);
         // Through a corner region, missing the box.
         assert_eq!(clip((1.5, 0.0), (2.0, 0.6), unit), None);
+    }
+
+    #[test]
+    fn a_coaxial_cone_is_cut_in_the_circle_of_its_radius_at_the_plane() {
+        // A drum along z through (0, 0, 0.05); a cone from r = 0.1 at z = -0.1 to r = 0.3 at
+        // z = 0.1 is 0.25 in radius at z = 0.05. Tilted, or ending before the plane: no cut.
+        let drum = Drum {
+            centre: Vec3::new(0.0, 0.0, 0.05),
+            axis: Vec3::Z,
+            radius: 0.3,
+            length: 0.2,
+            omega: 1.0,
+            start: 0.0,
+            gravity: Vec3::new(0.0, -9.81, 0.0),
+            charge_mass: 1.0,
+            mean_radius: 0.001,
+        };
+        let cone = |axis: Vec3, half_length: f64| {
+            let shell = crate::engine::wall::cone::ConeShell {
+                centre: Vec3::ZERO,
+                axis,
+                start_radius: 0.1,
+                end_radius: 0.3,
+                half_length,
+            };
+            let motion = crate::engine::kinematics::Motion::Fixed;
+            Wall::new("cone", Shape::Cone(shell), 0, motion)
+        };
+        let cut = section_outline(&[cone(Vec3::Z, 0.1)], &drum, 0.0);
+        assert_eq!(cut.len(), 1);
+        for &(h, v) in &cut[0] {
+            assert!((h.hypot(v) - 0.25).abs() < 1e-12, "({h}, {v})");
+        }
+        let tilted = Vec3::new(0.0, 0.6, 0.8);
+        assert!(section_outline(&[cone(tilted, 0.1)], &drum, 0.0).is_empty());
+        assert!(section_outline(&[cone(Vec3::Z, 0.04)], &drum, 0.0).is_empty());
     }
 
     #[test]
