@@ -79,6 +79,33 @@ impl SectionKey {
         }
     }
 
+    /// `from`, the start of a window in s (0 unless given), which [`Section::window`] reads.
+    pub const fn window_from(doc: &'static str) -> Self {
+        Self {
+            name: "from",
+            kind: KeyType::Number {
+                default: Fallback::Value(0.0),
+                range: Range::NonNegative,
+            },
+            unit: "s",
+            doc,
+        }
+    }
+
+    /// `to`, the end of a window in s (the run's end unless given), which
+    /// [`Section::window`] reads.
+    pub const fn window_to(doc: &'static str) -> Self {
+        Self {
+            name: "to",
+            kind: KeyType::Number {
+                default: Fallback::Derived("the run's end"),
+                range: Range::Positive,
+            },
+            unit: "s",
+            doc,
+        }
+    }
+
     /// A required number in `range`.
     pub const fn number(
         name: &'static str,

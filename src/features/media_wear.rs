@@ -13,7 +13,7 @@
 
 use super::{Configured, Kind};
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::{Fallback, Range};
 use crate::engine::error::RunError;
 use crate::base::saved::SavedState;
 use crate::features::modifier::{Modifier, Points, Ranks};

@@ -9,7 +9,7 @@ use super::{Configured, Kind};
 use crate::Vec3;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::engine::contact::kernel::Partner;
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::{Fallback, Range};
 use crate::engine::error::RunError;
 use crate::base::saved::SavedState;
 use crate::features::observer::{Observer, StepInfo, in_window};
@@ -45,24 +45,8 @@ pub const KIND: Kind = Kind {
                 unit: "s",
                 doc: "time between samples (rounded to whole steps)",
             },
-            SectionKey {
-                name: "from",
-                kind: KeyType::Number {
-                    default: Fallback::Value(0.0),
-                    range: Range::NonNegative,
-                },
-                unit: "s",
-                doc: "first time sampled",
-            },
-            SectionKey {
-                name: "to",
-                kind: KeyType::Number {
-                    default: Fallback::Derived("the run's end"),
-                    range: Range::Positive,
-                },
-                unit: "s",
-                doc: "last time sampled",
-            },
+            SectionKey::window_from("first time sampled"),
+            SectionKey::window_to("last time sampled"),
         ],
     },
     read,

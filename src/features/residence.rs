@@ -9,7 +9,7 @@
 use super::zones::{self, Zones};
 use super::{Configured, Kind};
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::Fallback;
 use crate::engine::error::RunError;
 use crate::base::saved::SavedState;
 use crate::features::observer::{Observer, StepInfo, in_window};
@@ -38,24 +38,8 @@ pub const KIND: Kind = Kind {
                 unit: "m, degrees",
                 doc: "the regions (a particle is in one when its centre is)",
             },
-            SectionKey {
-                name: "from",
-                kind: KeyType::Number {
-                    default: Fallback::Value(0.0),
-                    range: Range::NonNegative,
-                },
-                unit: "s",
-                doc: "start of the window",
-            },
-            SectionKey {
-                name: "to",
-                kind: KeyType::Number {
-                    default: Fallback::Derived("the run's end"),
-                    range: Range::Positive,
-                },
-                unit: "s",
-                doc: "end of the window",
-            },
+            SectionKey::window_from("start of the window"),
+            SectionKey::window_to("end of the window"),
             SectionKey {
                 name: "bins",
                 kind: KeyType::Whole {

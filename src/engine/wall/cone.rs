@@ -12,7 +12,7 @@ use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
 use crate::base::case_errors::KeySeg;
 use crate::base::section::{Section, SectionInfo, SectionKey};
-use crate::engine::contact::part::Range;
+use crate::base::section::Range;
 
 /// The inside of a truncated cone about the line through `centre` along unit `axis`: radius
 /// `start_radius` at `centre - half_length axis` and `end_radius` at `centre + half_length

@@ -5,7 +5,7 @@ use super::shape::{off_axis, round_extent};
 use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
 use crate::base::section::{SectionInfo, SectionKey};
-use crate::engine::contact::part::Range;
+use crate::base::section::Range;
 
 /// The inside of a cylinder of `radius` about the line through `centre` along unit `axis`,
 /// extending `half_length` either side of `centre`. Spheres whose centres lie beyond the ends

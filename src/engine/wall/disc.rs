@@ -6,7 +6,7 @@ use super::{Geometry, Shape, ShapeHit, ShapeKind};
 use crate::Vec3;
 use crate::base::case_errors::KeySeg;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::{Fallback, Range};
 
 /// A disc (or an annulus when `inner_radius > 0`) centred at `centre` in the plane of unit
 /// `normal`, which points into the particles' side.

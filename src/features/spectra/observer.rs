@@ -5,7 +5,7 @@
 
 use crate::features::{Configured, Kind};
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::Fallback;
 use crate::engine::error::RunError;
 use crate::base::saved::SavedState;
 use crate::features::observer::{Observer, StepInfo, in_window};
@@ -22,24 +22,8 @@ pub const KIND: Kind = Kind {
         summary: "Collision-energy spectra ([`liners.md`](liners.md#collision-energy-spectra) \
                   defines them): `spectra/impacts.csv` and `spectra/summary.csv`.",
         keys: &[
-            SectionKey {
-                name: "from",
-                kind: KeyType::Number {
-                    default: Fallback::Value(0.0),
-                    range: Range::NonNegative,
-                },
-                unit: "s",
-                doc: "start of the counting",
-            },
-            SectionKey {
-                name: "to",
-                kind: KeyType::Number {
-                    default: Fallback::Derived("the run's end"),
-                    range: Range::Positive,
-                },
-                unit: "s",
-                doc: "end of the counting",
-            },
+            SectionKey::window_from("start of the counting"),
+            SectionKey::window_to("end of the counting"),
             SectionKey {
                 name: "bins_per_decade",
                 kind: KeyType::Whole {

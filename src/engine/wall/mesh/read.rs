@@ -4,7 +4,7 @@
 use super::MeshShape;
 use crate::base::case_errors::KeySeg;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey, three};
-use crate::engine::contact::part::{Fallback, Range};
+use crate::base::section::{Fallback, Range};
 use crate::engine::wall::{Shape, ShapeInput, ShapeKind, stl};
 use crate::{Quat, Vec3};
 use std::path::Path;
