@@ -74,9 +74,8 @@ impl Zones {
     }
 
     /// Calls `f` with the index of every region that holds `x` ([`Zone::contains`]): each
-    /// region that is not a grid's is tested, and of a grid only the cells next to the one the
-    /// point's coordinates fall in (round-off may put a point on a face in either: the cells'
-    /// own tests decide, and at most one of a grid holds it).
+    /// region that is not a grid's is tested, and of a grid the one cell whose faces bound
+    /// the point along each axis ([`Grid::cell_of`]), which its own test confirms.
     pub fn each_holding(&self, x: Vec3, mut f: impl FnMut(usize)) {
         for &z in &self.singles {
             if self.list[z].contains(x) {
@@ -84,26 +83,45 @@ impl Zones {
             }
         }
         for g in &self.grids {
-            let near = |axis: usize| {
-                let c = ((x[axis] - g.min[axis]) / g.size[axis]).floor();
-                let (lo, hi) = ((c - 1.0).max(0.0), (c + 2.0).min(g.n[axis] as f64));
-                if c.is_finite() && hi > lo {
-                    lo as usize..hi as usize
-                } else {
-                    0..0
-                }
-            };
-            for i in near(0) {
-                for j in near(1) {
-                    for k in near(2) {
-                        let z = g.first + (i * g.n[1] + j) * g.n[2] + k;
-                        if self.list[z].contains(x) {
-                            f(z);
-                        }
-                    }
-                }
+            if let Some(z) = g.cell_of(x).map(|c| g.first + c)
+                && self.list[z].contains(x)
+            {
+                f(z);
             }
         }
+    }
+}
+
+impl Grid {
+    /// The cell of the grid that holds `x`, as its index from the first: along each axis the
+    /// cell between whose faces (computed as [`grid_cells`] computes the corners) `x` lies,
+    /// from the quotient and corrected by a cell where round-off put it next door.
+    fn cell_of(&self, x: Vec3) -> Option<usize> {
+        let mut index = [0usize; 3];
+        for (a, slot) in index.iter_mut().enumerate() {
+            let n = self.n[a];
+            let face = |i: usize| self.min[a] + self.size[a] * i as f64;
+            let q = ((x[a] - self.min[a]) / self.size[a]).floor();
+            if !(q.is_finite() && q > -1.0 && q < n as f64 + 1.0) {
+                return None;
+            }
+            let mut c = (q.max(0.0) as usize).min(n - 1);
+            if c > 0 && x[a] < face(c) {
+                c -= 1;
+            } else if c + 1 < n && x[a] >= face(c + 1) {
+                c += 1;
+            }
+            let upper = if c + 1 == n {
+                x[a] <= face(n)
+            } else {
+                x[a] < face(c + 1)
+            };
+            if !(x[a] >= face(c) && upper) {
+                return None;
+            }
+            *slot = c;
+        }
+        Some((index[0] * self.n[1] + index[1]) * self.n[2] + index[2])
     }
 }
 
@@ -569,6 +587,22 @@ mod tests {
                         shared += (closed.count() > 1) as usize;
                     }
                 }
+            }
+        }
+        // And a point one ulp either side of each face of the first grid along x (y and z
+        // inside a cell), where the quotient and the faces' round-off may disagree.
+        let (min, size) = (Vec3::new(-0.3, -0.2, -0.1), Vec3::new(0.1, 0.2, 0.3));
+        for i in 0..=4 {
+            let face = min.x + size.x * i as f64;
+            for x in [face.next_down(), face, face.next_up()] {
+                let x = Vec3::new(x, -0.15, 0.0);
+                let mut found = Vec::new();
+                zones.each_holding(x, |z| found.push(z));
+                found.sort_unstable();
+                let all: Vec<usize> = (0..list.len()).filter(|&z| list[z].contains(x)).collect();
+                assert_eq!(found, all, "at {x:?}");
+                let inside = (-0.3..=min.x + size.x * 4.0).contains(&x.x);
+                assert_eq!(all.len(), inside as usize, "at {x:?}");
             }
         }
         // The lattice reaches the faces, edges and corners between cells, where each point
