@@ -33,14 +33,14 @@ pub struct Zones {
     grids: Vec<Grid>,
 }
 
-/// A grid's cells in a [`Zones`] list: the first's index, the grid's corner, cell size and
-/// counts.
+/// A grid's cells in a [`Zones`] list: the first's index, the cells' counts, and along each
+/// axis the `n + 1` faces, read from the cells' own corners (so that finding a cell agrees
+/// with the cells' tests to the bit).
 #[derive(Clone, Debug, PartialEq)]
 struct Grid {
     first: usize,
-    min: Vec3,
-    size: Vec3,
     n: [usize; 3],
+    faces: [Vec<f64>; 3],
 }
 
 impl std::ops::Deref for Zones {
@@ -57,12 +57,7 @@ impl Zones {
         for (z, zone) in list.iter().enumerate() {
             match (&zone.cell, &zone.shape) {
                 (None, _) => singles.push(z),
-                (Some(([0, 0, 0], n)), Shape::Box { min, max }) => grids.push(Grid {
-                    first: z,
-                    min: *min,
-                    size: *max - *min,
-                    n: *n,
-                }),
+                (Some(([0, 0, 0], n)), Shape::Box { .. }) => grids.push(Grid::of(&list, z, *n)),
                 _ => {}
             }
         }
@@ -93,15 +88,30 @@ impl Zones {
 }
 
 impl Grid {
+    /// The grid whose cells start at `list[first]`, `n` along each axis (`k` fastest).
+    fn of(list: &[Zone], first: usize, n: [usize; 3]) -> Self {
+        let stride = [n[1] * n[2], n[2], 1];
+        let faces = std::array::from_fn(|a| {
+            (0..=n[a])
+                .map(|i| match &list[first + stride[a] * i.min(n[a] - 1)].shape {
+                    Shape::Box { min, .. } if i < n[a] => min[a],
+                    Shape::Box { max, .. } => max[a],
+                    Shape::Sector { .. } => f64::NAN,
+                })
+                .collect()
+        });
+        Self { first, n, faces }
+    }
+
     /// The cell of the grid that holds `x`, as its index from the first: along each axis the
     /// cell between whose faces (computed as [`grid_cells`] computes the corners) `x` lies,
     /// from the quotient and corrected by a cell where round-off put it next door.
     fn cell_of(&self, x: Vec3) -> Option<usize> {
         let mut index = [0usize; 3];
         for (a, slot) in index.iter_mut().enumerate() {
-            let n = self.n[a];
-            let face = |i: usize| self.min[a] + self.size[a] * i as f64;
-            let q = ((x[a] - self.min[a]) / self.size[a]).floor();
+            let (n, faces) = (self.n[a], &self.faces[a]);
+            let face = |i: usize| faces[i];
+            let q = ((x[a] - faces[0]) / (faces[n] - faces[0]) * n as f64).floor();
             if !(q.is_finite() && q > -1.0 && q < n as f64 + 1.0) {
                 return None;
             }
@@ -532,6 +542,34 @@ mod tests {
         // Volume: a quarter of the annulus times the length.
         let v = 0.25 * std::f64::consts::PI * (1.0 - 0.25) * 0.2;
         assert!((s.volume() - v).abs() < 1e-15 * v);
+    }
+
+    #[test]
+    fn the_index_finds_the_cell_of_a_point_on_each_face_of_a_fine_grid() {
+        // 1000 cells of 0.3 mm along y (a size that is not a binary fraction): each face, and
+        // one ulp either side, found in the cell whose own test holds it, at a centre's x.
+        let (min, size) = (Vec3::new(0.0, -0.1, -0.1), Vec3::new(0.001, 0.0003, 0.2));
+        let list = grid_cells("fine", min, size, [100, 1000, 1]);
+        let zones = Zones::new(list.clone());
+        let column: Vec<usize> = (0..1000).collect(); // i = 0, k = 0: cell j is list[j]
+        for j in 0..=1000 {
+            let face = min.y + size.y * j as f64;
+            for y in [face.next_down(), face, face.next_up()] {
+                let x = Vec3::new(0.0005, y, 0.0);
+                let mut found = Vec::new();
+                zones.each_holding(x, |z| found.push(z));
+                let all: Vec<usize> = column
+                    .iter()
+                    .copied()
+                    .filter(|&z| list[z].contains(x))
+                    .collect();
+                assert_eq!(found, all, "at y = {y:e}");
+            }
+        }
+        // The lanes of tests/regions.rs: y = 0.05 is in one cell.
+        let mut found = Vec::new();
+        zones.each_holding(Vec3::new(0.0005, 0.05, 0.0), |z| found.push(z));
+        assert_eq!(found.len(), 1);
     }
 
     #[test]
