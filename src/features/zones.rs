@@ -103,31 +103,23 @@ impl Grid {
         Self { first, n, faces }
     }
 
-    /// The cell of the grid that holds `x`, as its index from the first: along each axis the
-    /// cell between whose faces (computed as [`grid_cells`] computes the corners) `x` lies,
-    /// from the quotient and corrected by a cell where round-off put it next door.
+    /// The one cell of the grid that can hold `x`, as its index from the first (`None` when
+    /// `x` is far outside): along each axis the cell between whose faces `x` lies, from the
+    /// quotient and corrected by a cell where round-off put it next door. The cell's own test
+    /// ([`Zone::contains`]) says whether it does hold `x`.
     fn cell_of(&self, x: Vec3) -> Option<usize> {
         let mut index = [0usize; 3];
         for (a, slot) in index.iter_mut().enumerate() {
             let (n, faces) = (self.n[a], &self.faces[a]);
-            let face = |i: usize| faces[i];
             let q = ((x[a] - faces[0]) / (faces[n] - faces[0]) * n as f64).floor();
             if !(q.is_finite() && q > -1.0 && q < n as f64 + 1.0) {
                 return None;
             }
             let mut c = (q.max(0.0) as usize).min(n - 1);
-            if c > 0 && x[a] < face(c) {
+            if c > 0 && x[a] < faces[c] {
                 c -= 1;
-            } else if c + 1 < n && x[a] >= face(c + 1) {
+            } else if c + 1 < n && x[a] >= faces[c + 1] {
                 c += 1;
-            }
-            let upper = if c + 1 == n {
-                x[a] <= face(n)
-            } else {
-                x[a] < face(c + 1)
-            };
-            if !(x[a] >= face(c) && upper) {
-                return None;
             }
             *slot = c;
         }
