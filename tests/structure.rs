@@ -338,12 +338,14 @@ fn layer(module: &[String]) -> Option<usize> {
     LAYERS.iter().position(|l| l == first)
 }
 
+/// Whether module `m` is `prefix` (`a::b`) or under it.
+fn under(m: &[String], prefix: &str) -> bool {
+    let p: Vec<&str> = prefix.split("::").collect();
+    m.len() >= p.len() && m.iter().zip(&p).all(|(a, b)| a == b)
+}
+
 /// Each import from one layer to a later one that [`UPWARD`] does not allow.
 fn upward_imports(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<String> {
-    let under = |m: &[String], prefix: &str| {
-        let p: Vec<&str> = prefix.split("::").collect();
-        m.len() >= p.len() && m.iter().zip(&p).all(|(a, b)| a == b)
-    };
     let mut out = Vec::new();
     for (from, tos) in graph {
         let Some(lf) = layer(from) else { continue };
@@ -385,9 +387,9 @@ fn each_layer_imports_only_the_layers_below_it() {
     assert_eq!(upward_imports(&probe), ["engine::sim -> features::flow"]);
     // Every listed exception is still needed.
     for (a, b, why) in UPWARD {
-        let used = graph.iter().any(|(from, tos)| {
-            from.join("::").starts_with(a) && tos.iter().any(|t| t.join("::").starts_with(b))
-        });
+        let used = graph
+            .iter()
+            .any(|(from, tos)| under(from, a) && tos.iter().any(|t| under(t, b)));
         assert!(
             used,
             "UPWARD lists {a} -> {b} ({why}), which no file imports any more"
