@@ -101,5 +101,5 @@ pub use crate::run::coupling;
 
 /// The registered plug-in kinds (their sections, for the docs) and the features' own types.
 pub mod features {
-    pub use crate::features::{liner, markdown, observe, sections, spectra};
+    pub use crate::features::{flow, liner, markdown, observe, sections, spectra, wear};
 }

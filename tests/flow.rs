@@ -47,7 +47,9 @@ fn a_factory_keeps_its_rate_and_never_overlaps() {
     let text = chute(400.0, "");
     let scene = scene(&text);
     let mut sim = scene.simulation().unwrap();
-    let mut flow = scene.flow.clone();
+    let mut flow = tumble::api::features::flow::of(&scene)
+        .expect("the chute has a factory and an outlet")
+        .clone();
     for step in 1..=scene.steps() {
         sim.step();
         let before = sim.particles().len();
@@ -186,5 +188,144 @@ fn flow_runs_are_deterministic_and_resume_bit_for_bit() {
     assert!(
         mass >= due && mass < due + scene_mass(0.006),
         "inserted {mass} kg"
+    );
+}
+
+/// Each bad `[[factory]]` or `[[outlet]]` is refused with its key, its line and a fix, as
+/// the flow's declaration and reader state them; several problems are reported at once.
+#[test]
+fn bad_factories_and_outlets_are_refused_with_their_keys() {
+    let base = chute(400.0, "");
+    let with = |from: &str, to: &str| {
+        assert!(base.contains(from), "{from}");
+        base.replacen(from, to, 1)
+    };
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        // An undeclared key, with the keys the section takes.
+        (
+            with("rate = 400", "rate = 400\nspeed = 2.0"),
+            vec!["factory[0].speed", "in [[factory]] number 1", "\"interval\""],
+        ),
+        // A wrong type and a value out of range.
+        (
+            with("rate = 400", "rate = \"fast\""),
+            vec!["factory[0].rate", "a number > 0"],
+        ),
+        (
+            with("interval = 0.01", "interval = -1.0"),
+            vec!["factory[0].interval", "> 0"],
+        ),
+        // Exactly one rate.
+        (
+            with("rate = 400", "rate = 400\nmass_rate = 1.0"),
+            vec!["factory[0]", "exactly one of `rate`"],
+        ),
+        (
+            with("rate = 400\n", ""),
+            vec!["factory[0]", "exactly one of `rate`"],
+        ),
+        // A material it cannot make spheres of, or none.
+        (
+            with("material = \"ball\"", "material = \"glass\""),
+            vec![
+                "factory[0].material",
+                "unknown material \"glass\"",
+                "[\"ball\"]",
+            ],
+        ),
+        // An empty window.
+        (
+            with("end = 0.5", "start = 0.6\nend = 0.5"),
+            vec!["factory[0].end", "start < end"],
+        ),
+        // Sizes: none, two, or a bad range.
+        (
+            with("radius = 0.005\n", ""),
+            vec!["factory[0]", "exactly one of `radius`"],
+        ),
+        (
+            with(
+                "radius = 0.005",
+                "radius = 0.005\nradius_range = [0.004, 0.006]",
+            ),
+            vec!["factory[0]", "exactly one of `radius`"],
+        ),
+        (
+            with("radius = 0.005", "radius_range = [0.006, 0.004]"),
+            vec!["factory[0].radius_range", "min <= max"],
+        ),
+        // Regions: a key its kind lacks, a thin inlet for an outlet, a region that cannot
+        // hold a sphere.
+        (
+            with(
+                "normal = [1, 0, 0], radius = 0.05 }",
+                "normal = [1, 0, 0] }",
+            ),
+            vec!["factory[0].region.radius", "radius"],
+        ),
+        (
+            with(
+                "kind = \"box\", min = [0.3",
+                "kind = \"disc\", centre = [0.3, 0, 0], normal = [1, 0, 0], radius = 0.1, min = [0.3",
+            ),
+            vec!["outlet[0].region.kind", "a disc or rectangle is an inlet"],
+        ),
+        (
+            with("kind = \"disc\"", "kind = \"oval\""),
+            vec!["factory[0].region", "unknown variant `oval`"],
+        ),
+        // Names: unique and not empty.
+        (
+            with("name = \"out\"", "name = \"\""),
+            vec!["outlet[0].name", "empty or used twice"],
+        ),
+        // A table written as a single table.
+        (
+            with("[[outlet]]", "[outlet]"),
+            vec!["outlet", "must be an array of tables", "[[outlet]]"],
+        ),
+    ];
+    for (text, parts) in &cases {
+        let e = rejection(text).to_string();
+        for part in parts {
+            assert!(e.contains(part), "{part} not in {e}");
+        }
+    }
+    // Two problems in two tables, both reported.
+    let both = with("rate = 400", "rate = -1").replacen("interval = 0.001", "interval = 0", 1);
+    let e = rejection(&both).to_string();
+    assert!(
+        e.contains("factory[0].rate") && e.contains("outlet[0].interval"),
+        "{e}"
+    );
+}
+
+/// An inlet outside the given domain is refused at its region, and the factory's spheres
+/// count for the scene's set-up before they exist: the time step's contact time and the
+/// neighbour search see the largest radius of the factory, which no initial particle has.
+#[test]
+fn a_factory_counts_before_its_spheres_exist_and_stays_in_the_domain() {
+    let base = chute(400.0, "");
+    let outside = base.replacen(
+        "impact_velocity = 1.0\n",
+        "impact_velocity = 1.0\ndomain = { min = [0.1, -1, -1], max = [1, 1, 1] }\n",
+        1,
+    );
+    let e = rejection(&outside).to_string();
+    assert!(
+        e.contains("factory[0].region") && e.contains("outside the domain"),
+        "{e}"
+    );
+    // No sphere at the start; the pair ball-ball still meets (from the factory's stand-ins),
+    // and the scene's materials include the factory's density for the spheres it makes.
+    let s = scene(&base);
+    assert!(s.particles.is_empty());
+    let sim = s.simulation().unwrap();
+    assert_eq!(sim.particles().len(), 0);
+    let flow = tumble::api::features::flow::of(&s).unwrap();
+    assert_eq!(flow.factories[0].density, 2500.0);
+    assert!(
+        s.pair_uses.get(0, 0).is_some(),
+        "ball meets ball through the stand-ins"
     );
 }

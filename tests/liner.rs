@@ -297,7 +297,7 @@ fn liner_loads_need_mesh_walls_and_a_window() {
         ),
         (
             "[liner_loads]\nfrom = 0.5\nto = 0.2\n",
-            vec!["liner_loads.to", "not after its start"],
+            vec!["liner_loads.to", "the window (0.5, 0.2] s is empty"],
         ),
         ("[liner_loads]\nevery = 0\n", vec!["liner_loads.every"]),
         ("[liner_loads]\nwindow = 1\n", vec!["window"]),
@@ -311,7 +311,7 @@ fn liner_loads_need_mesh_walls_and_a_window() {
     // A window that starts after a (shortened) run's end is no error: nothing is summed,
     // and the scene says so.
     let s = scene(&with("[liner_loads]\nfrom = 5.0\n"));
-    assert!(s.liner.is_none());
+    assert!(tumble::api::features::liner::asked(&s).is_none());
     assert!(
         s.notes
             .iter()

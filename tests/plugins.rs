@@ -116,7 +116,10 @@ fn the_plugin_says_what_it_will_do_and_an_unknown_table_is_still_refused() {
     );
     let e = rejection(&case("[impact_spectrum]\nto = 0.005\n"));
     assert!(e.mentions("impact_spectrum"), "{e}");
-    assert!(e.mentions("or a plug-in's: `impact_spectra`"), "{e}");
+    assert!(
+        e.mentions("or a plug-in's: `factory`, `outlet`, `liner_loads`, `impact_spectra`"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -6,7 +6,12 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 use tumble::Vec3;
-use tumble::api::features::liner::LinerLoads;
+use tumble::api::features::liner::{LinerLoads, asked};
+
+/// The wear table the liner loads of scene `s` built, if they have one.
+fn wear_of(s: &tumble::api::Scene) -> Option<tumble::api::features::wear::WearTable> {
+    asked(s).and_then(|a| a.wear.clone())
+}
 
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
@@ -72,7 +77,7 @@ fn total(text: &str, name: &str, steps: u64) -> (f64, tumble::api::Simulation) {
     let s = scene(text);
     let mut sim = s.simulation().unwrap();
     sim.set_contact_records(true);
-    let mut loads = LinerLoads::new(sim.walls(), &[0]).with_wear(s.wear.clone());
+    let mut loads = LinerLoads::new(sim.walls(), &[0]).with_wear(wear_of(&s));
     for step in 1..=steps {
         sim.step();
         loads.add_step(&sim, step);
@@ -112,7 +117,7 @@ fn a_sphere_sliding_under_its_weight_wears_archards_volume() {
     let s = scene(&case(&file, G, "\"archard\"", &particles));
     let mut sim = s.simulation().unwrap();
     sim.set_contact_records(true);
-    let mut loads = LinerLoads::new(sim.walls(), &[0]).with_wear(s.wear.clone());
+    let mut loads = LinerLoads::new(sim.walls(), &[0]).with_wear(wear_of(&s));
     for step in 1..=10 {
         sim.step();
         loads.add_step(&sim, step);
@@ -225,7 +230,7 @@ fn wear_needs_liner_loads_its_keys_and_a_known_part() {
         .replace(&format!("archard_coefficient = {K_ARCHARD}\n"), "")
         .replace(&format!("hardness = {HARDNESS}\n"), "");
     let s = scene(&without);
-    assert!(s.wear.is_none());
-    let loads = LinerLoads::new(&s.walls, &[0]).with_wear(s.wear.clone());
+    assert!(asked(&s).is_some() && wear_of(&s).is_none());
+    let loads = LinerLoads::new(&s.walls, &[0]).with_wear(wear_of(&s));
     assert!(!loads.columns(0).iter().any(|c| c.name.starts_with("wear")));
 }

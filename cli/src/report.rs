@@ -286,7 +286,7 @@ pub fn check_report(scene: &Scene) -> String {
             d.max.to_array()
         );
     }
-    s += &liner_lines(scene);
+    s += &plugin_lines(scene);
     for n in &scene.notes {
         let _ = writeln!(s, "note: {n}");
     }
@@ -296,41 +296,10 @@ pub fn check_report(scene: &Scene) -> String {
     s
 }
 
-/// The liner loads, wear, campaign and collision spectra the scene asks for.
-fn liner_lines(scene: &Scene) -> String {
+/// The wear campaign and the plug-ins (the liner loads and their wear, the collision
+/// spectra, ...) the scene asks for.
+fn plugin_lines(scene: &Scene) -> String {
     let mut s = String::new();
-    let names = |walls: &[usize]| {
-        walls
-            .iter()
-            .map(|&w| scene.walls[w].name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if let (Some(l), Some(_)) = (&scene.liner, &scene.campaign) {
-        let _ = writeln!(
-            s,
-            "liner loads: {}, over each interval of the campaign",
-            names(&l.walls)
-        );
-    } else if let Some(l) = &scene.liner {
-        let every = l
-            .every
-            .map_or(String::new(), |e| format!(" in windows of {e} s"));
-        let _ = writeln!(
-            s,
-            "liner loads: {} from t = {} to {} s{every}",
-            names(&l.walls),
-            l.from,
-            l.to
-        );
-    }
-    if let Some(w) = &scene.wear {
-        let _ = writeln!(
-            s,
-            "wear: {} on the liner-loads walls",
-            w.names().join(" + ")
-        );
-    }
     if let Some(c) = &scene.campaign {
         let _ = writeln!(
             s,

@@ -84,6 +84,18 @@ pub enum KeySeg {
     Index(usize),
 }
 
+impl From<&str> for KeySeg {
+    fn from(s: &str) -> Self {
+        KeySeg::Key(s.to_string())
+    }
+}
+
+impl From<usize> for KeySeg {
+    fn from(i: usize) -> Self {
+        KeySeg::Index(i)
+    }
+}
+
 /// Renders a key path as `wall[1].radius`.
 pub fn key_string(path: &[KeySeg]) -> String {
     let mut s = String::new();

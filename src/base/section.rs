@@ -57,6 +57,8 @@ pub enum KeyType {
     },
     /// Three finite numbers (a point or a direction), `[x, y, z]`.
     Vector { default: Fallback },
+    /// Two finite numbers `[a, b]` with `a <= b` in `range` (a range of radii).
+    Pair { default: Fallback, range: Range },
     /// `true` or `false`.
     Flag { default: bool },
     /// One table read by the plug-in; `what` says what it holds, for the docs.
@@ -133,6 +135,7 @@ impl SectionKey {
             | KeyType::Names { default }
             | KeyType::Tables { default, .. }
             | KeyType::Vector { default }
+            | KeyType::Pair { default, .. }
             | KeyType::Table { default, .. } => default,
             KeyType::Flag { default } => Fallback::Value(f64::from(u8::from(default))),
         }
@@ -161,6 +164,9 @@ impl SectionKey {
             KeyType::Names { .. } => "a list of names in quotes".into(),
             KeyType::Tables { what, .. } => format!("a list of {what}"),
             KeyType::Vector { .. } => "three numbers `[x, y, z]`".into(),
+            KeyType::Pair { range, .. } => {
+                format!("two numbers `[min, max]` {}, min <= max", range.describe())
+            }
             KeyType::Flag { .. } => "`true` or `false`".into(),
             KeyType::Table { what, .. } => format!("a table {what}"),
         }
@@ -206,6 +212,21 @@ impl<'a> Section<'a> {
         Self::build(info, base, table, text, f64::NAN, Some(title))
     }
 
+    /// The section of `info` that the case text `text` does not have (its table `empty`), for
+    /// its kind to say what is wrong without it: no key is checked.
+    pub fn absent(info: &'static SectionInfo, empty: &'a toml::Table, text: &'a str) -> Self {
+        Self {
+            info,
+            base: vec![KeySeg::Key(info.name.into())],
+            table: empty,
+            text,
+            duration: f64::NAN,
+            problems: Vec::new(),
+            notes: Vec::new(),
+            title: None,
+        }
+    }
+
     fn build(
         info: &'static SectionInfo,
         base: Vec<KeySeg>,
@@ -248,12 +269,23 @@ impl<'a> Section<'a> {
     /// A problem at `tail` in this section (empty: the section itself).
     pub fn problem(&mut self, tail: &[KeySeg], message: impl Into<String>, fix: impl Into<String>) {
         let path = self.path(tail);
+        self.problem_at(&path, message, Some(fix.into()));
+    }
+
+    /// A problem at the key path `path` of the case file, outside this section (the
+    /// `[[pair]]` key a plug-in reads for its walls), with its fix if there is one.
+    pub fn problem_at(&mut self, path: &[KeySeg], message: impl Into<String>, fix: Option<String>) {
         self.problems.push(CaseProblem {
-            key: key_string(&path),
-            line: locate(self.text, &path),
+            key: key_string(path),
+            line: locate(self.text, path),
             message: message.into(),
-            fix: Some(fix.into()),
+            fix,
         });
+    }
+
+    /// A problem found by a reader of this section's values (a region, a size distribution).
+    pub fn push(&mut self, problem: CaseProblem) {
+        self.problems.push(problem);
     }
 
     /// A note for the user: nothing is wrong.
@@ -261,12 +293,13 @@ impl<'a> Section<'a> {
         self.notes.push(text.into());
     }
 
-    /// The section's name in messages: `[impact_spectra]`, or the title it was given
-    /// ([`Section::part_of`]).
+    /// The section's name in messages: `[impact_spectra]`, `[[factory]] number 2` (a table
+    /// of an array), or the title it was given ([`Section::part_of`]).
     pub fn title(&self) -> String {
-        match &self.title {
-            Some(t) => t.clone(),
-            None => format!("[{}]", self.info.name),
+        match (&self.title, self.base.last()) {
+            (Some(t), _) => t.clone(),
+            (None, Some(KeySeg::Index(i))) => format!("[[{}]] number {}", self.info.name, i + 1),
+            (None, _) => format!("[{}]", self.info.name),
         }
     }
 
@@ -384,6 +417,11 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// The two numbers under `key`, if given and good.
+    pub fn pair(&self, key: &str) -> Option<[f64; 2]> {
+        pair(self.table.get(key)?).filter(|_| self.good(key))
+    }
+
     /// The name under `key`, if given.
     pub fn name(&self, key: &str) -> Option<&'a str> {
         self.table.get(key).and_then(|v| v.as_str())
@@ -462,10 +500,25 @@ fn mismatch(key: &SectionKey, value: &toml::Value) -> Option<String> {
             .as_array()
             .is_some_and(|a| a.iter().all(|v| v.is_table())),
         KeyType::Vector { .. } => three(value).is_some(),
+        KeyType::Pair { range, .. } => {
+            pair(value).is_some_and(|[a, b]| range.admits(a) && range.admits(b) && a <= b)
+        }
         KeyType::Flag { .. } => value.is_bool(),
         KeyType::Table { .. } => value.is_table(),
     };
     (!ok).then(|| format!("{} must be {}, got {}", key.name, key.condition(), got()))
+}
+
+/// The two finite numbers of `value`, if it is such a list.
+fn pair(value: &toml::Value) -> Option<[f64; 2]> {
+    let a = value.as_array().filter(|a| a.len() == 2)?;
+    let number = |v: &toml::Value| match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    let v = [number(&a[0])?, number(&a[1])?];
+    v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
 /// The three finite numbers of `value`, if it is such a list.
@@ -485,17 +538,6 @@ pub(crate) fn three(value: &toml::Value) -> Option<[f64; 3]> {
 /// `text` safe inside a Markdown table cell.
 fn cell(text: &str) -> String {
     text.replace('|', "\\|")
-}
-
-/// The sections and their keys as Markdown: a table per section.
-pub fn markdown(infos: &[&SectionInfo]) -> String {
-    let mut s = String::new();
-    for info in infos {
-        let _ = writeln!(s, "### `[{}]`\n\n{}\n", info.name, info.summary);
-        s.push_str(&key_table(info.keys));
-        s.push('\n');
-    }
-    s
 }
 
 /// Keys as a Markdown table: name, default, unit, meaning (with the type and condition).

@@ -11,7 +11,8 @@
 //! pending is saved in the checkpoint. `media/balls.csv` lists each worn ball at the end,
 //! `media/wear.csv` the media's mass over time.
 
-use super::{Configured, Kind};
+use super::{Configured, Kind, Read};
+use crate::features::plugin::RunContext;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::base::section::{Fallback, Range};
 use crate::engine::error::RunError;
@@ -22,12 +23,12 @@ use crate::io::scene::Scene;
 use crate::engine::sim::Simulation;
 use crate::Vec3;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The kind: `[media_wear]`.
 pub const KIND: Kind = Kind {
-    section: SectionInfo {
+    sections: &[SectionInfo {
         name: "media_wear",
         summary: "Grinding media wear: each ball of `materials` shrinks by the Archard volume \
                   A k F_n \\|v_t\\| dt / H of each of its contacts every step, its mass and \
@@ -79,8 +80,10 @@ pub const KIND: Kind = Kind {
                 doc: "a ball wears down to this radius and no further",
             },
         ],
-    },
-    read,
+    }],
+    many: false,
+    read: Read::Scene(read),
+    absent: None,
 };
 
 #[derive(Clone, Debug)]
@@ -143,10 +146,10 @@ impl Configured for Asked {
         )
     }
 
-    fn modifier(&self, out: &Path) -> Option<Box<dyn Modifier + Send>> {
+    fn modifier(&self, run: &RunContext<'_>) -> Option<Box<dyn Modifier + Send>> {
         Some(Box::new(MediaWear {
             asked: self.clone(),
-            dir: out.join("media"),
+            dir: run.out.join("media"),
             state: State::default(),
         }))
     }
@@ -270,7 +273,7 @@ impl MediaWear {
 
 impl Modifier for MediaWear {
     fn name(&self) -> &'static str {
-        KIND.section.name
+        KIND.sections[0].name
     }
 
     fn ranks(&self) -> Ranks {

@@ -6,8 +6,12 @@
 
 use crate::base::saved::SavedState;
 use crate::engine::error::RunError;
+use crate::engine::kinematics::Pose;
 use crate::engine::sim::Simulation;
+use crate::engine::wall::mesh::CellArray;
 use crate::features::observe::Sample;
+use std::any::Any;
+use std::sync::Arc;
 
 /// One step as the observers see it.
 #[derive(Clone, Copy, Debug)]
@@ -76,5 +80,23 @@ pub trait Observer {
     /// holds must reach its files).
     fn end(&mut self, _sim: &Simulation) -> Result<(), RunError> {
         Ok(())
+    }
+
+    /// What it lends the other plug-ins and the caller of the run in memory, if anything
+    /// ([`Lent`]): the snapshots draw the cell data it offers on the mesh walls, a wear
+    /// campaign reads the liner loads' sums after each interval.
+    fn lends(&self) -> Option<Arc<dyn Lent>> {
+        None
+    }
+}
+
+/// What an observer shares while the run goes ([`Observer::lends`]): the snapshots ask every
+/// lender for its arrays of each mesh wall; a reader that knows the lender's type finds it
+/// by downcasting (`&dyn Lent` is a `&dyn Any`).
+pub trait Lent: Any + Send + Sync {
+    /// Arrays of one value per triangle of mesh wall `wall` (a scene index) at `pose`, as the
+    /// snapshots write them; none by default.
+    fn wall_cells(&self, _wall: usize, _pose: &Pose) -> Vec<CellArray> {
+        Vec::new()
     }
 }

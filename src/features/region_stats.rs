@@ -5,7 +5,8 @@
 //! `regions/count.png`, `regions/speed.png` and `regions/coordination.png` plot them.
 
 use super::zones::{self, Zones};
-use super::{Configured, Kind};
+use super::{Configured, Kind, Read};
+use crate::features::plugin::RunContext;
 use crate::Vec3;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::engine::contact::kernel::Partner;
@@ -15,12 +16,12 @@ use crate::base::saved::SavedState;
 use crate::features::observer::{Observer, StepInfo, in_window};
 use crate::io::scene::Scene;
 use crate::engine::sim::Simulation;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The kind: `[region_statistics]`.
 pub const KIND: Kind = Kind {
-    section: SectionInfo {
+    sections: &[SectionInfo {
         name: "region_statistics",
         summary: "Per region, the time series of the particle count, the mass by material, the \
                   mass-weighted mean velocity and the mean coordination (contacts with particles \
@@ -48,8 +49,10 @@ pub const KIND: Kind = Kind {
             SectionKey::window_from("first time sampled"),
             SectionKey::window_to("last time sampled"),
         ],
-    },
-    read,
+    }],
+    many: false,
+    read: Read::Scene(read),
+    absent: None,
 };
 
 /// What the case asks for.
@@ -90,10 +93,10 @@ impl Configured for Asked {
         )
     }
 
-    fn observer(&self, out: &Path) -> Option<Box<dyn Observer + Send>> {
+    fn observer(&self, run: &RunContext<'_>) -> Option<Box<dyn Observer + Send>> {
         Some(Box::new(RegionStatistics {
             asked: self.clone(),
-            dir: out.join("regions"),
+            dir: run.out.join("regions"),
             rows: Vec::new(),
         }))
     }
@@ -266,7 +269,7 @@ const PLOTTED: usize = 10;
 
 impl Observer for RegionStatistics {
     fn name(&self) -> &'static str {
-        KIND.section.name
+        KIND.sections[0].name
     }
 
     fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {

@@ -7,7 +7,8 @@
 //! crossed, not for every cell.
 
 use super::zones::{self, Zones};
-use super::{Configured, Kind};
+use super::{Configured, Kind, Read};
+use crate::features::plugin::RunContext;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::base::section::Fallback;
 use crate::engine::error::RunError;
@@ -16,12 +17,12 @@ use crate::features::observer::{Observer, StepInfo, in_window};
 use crate::io::scene::Scene;
 use crate::engine::sim::Simulation;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The kind: `[residence_time]`.
 pub const KIND: Kind = Kind {
-    section: SectionInfo {
+    sections: &[SectionInfo {
         name: "residence_time",
         summary: "The time each particle spends in each region over a window, summed over its \
                   visits (a step counts when the particle's centre is in the region at its end), \
@@ -51,8 +52,10 @@ pub const KIND: Kind = Kind {
                 doc: "bins of the histograms, equal, from 0 to the window's length",
             },
         ],
-    },
-    read,
+    }],
+    many: false,
+    read: Read::Scene(read),
+    absent: None,
 };
 
 #[derive(Clone, Debug)]
@@ -89,10 +92,10 @@ impl Configured for Asked {
         )
     }
 
-    fn observer(&self, out: &Path) -> Option<Box<dyn Observer + Send>> {
+    fn observer(&self, run: &RunContext<'_>) -> Option<Box<dyn Observer + Send>> {
         Some(Box::new(Residence {
             asked: self.clone(),
-            dir: out.join("regions"),
+            dir: run.out.join("regions"),
             particles: BTreeMap::new(),
         }))
     }
@@ -222,7 +225,7 @@ impl Residence {
 
 impl Observer for Residence {
     fn name(&self) -> &'static str {
-        KIND.section.name
+        KIND.sections[0].name
     }
 
     fn begin(&mut self, _: &Simulation, resumed: Option<&SavedState>) -> Result<(), RunError> {

@@ -71,14 +71,14 @@ pub struct Scene {
     pub checkpoint: crate::io::output::cadence::Cadence,
     /// Particle snapshots between contact networks (0: none).
     pub contact_network_every: u64,
-    /// Per-triangle loads on mesh walls (`[liner_loads]`).
-    pub liner: Option<crate::features::liner::LinerSpec>,
-    /// Wear of the liner-loads walls (`[model] wear`).
-    pub wear: Option<crate::features::wear::WearTable>,
+    /// The wear parts `[model] wear` selects (indices into `crate::features::wear::INFOS`),
+    /// which the liner loads sum on their walls.
+    pub wear_parts: Vec<usize>,
     /// A wear campaign (`[wear_campaign]`).
     pub campaign: Option<crate::features::wear::campaign::CampaignSpec>,
-    /// The plug-ins the case file asks for by their sections (`crate::features`), in the
-    /// order of the registration list.
+    /// The plug-ins the case file asks for by their sections (`crate::features`): those read
+    /// with the bodies (the factories and outlets), then the others, each in the order of
+    /// the registration list.
     pub plugins: Vec<std::sync::Arc<dyn crate::features::plugin::Configured>>,
     pub seed: u64,
     pub model: ModelSpec,
@@ -104,8 +104,6 @@ pub struct Scene {
     /// What the user should know that is not a problem (a layered fill's solid fraction);
     /// printed by `tumble check` and `tumble run`.
     pub notes: Vec<String>,
-    /// Factories and outlets (`crate::features::flow`); empty for a closed system.
-    pub flow: crate::features::flow::Flow,
 }
 
 impl Scene {
@@ -169,7 +167,10 @@ impl Scene {
             max_overlap_ratio: self.max_overlap_ratio,
             particle_densities: (0..self.materials.len() as u16)
                 .map(|m| {
-                    let made = self.flow.factories.iter().any(|f| f.material == m);
+                    let made = self
+                        .plugins
+                        .iter()
+                        .any(|p| p.stand_ins().iter().any(|s| s.material == m));
                     (made || self.particles.iter().any(|p| p.material == m))
                         .then(|| self.density(m))
                 })

@@ -14,12 +14,12 @@ use super::{Progress, RunOptions, default_observers_sharing, run_observed};
 use crate::Vec3;
 use crate::engine::error::RunError;
 use crate::engine::wall::{Shape, Wall};
-use crate::features::liner::LinerSpec;
-use crate::features::liner::observer::SharedLoads;
+use crate::features::liner::LinerLoads;
 use crate::features::wear::campaign::CampaignSpec;
 use crate::features::wear::profile;
 use crate::io::scene::Scene;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// What a campaign did.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,9 +55,7 @@ pub fn run_campaign(
         .campaign
         .as_ref()
         .ok_or_else(|| RunError::Campaign("the case has no [wear_campaign]".into()))?;
-    let liner = scene
-        .liner
-        .as_ref()
+    let liner = crate::features::liner::asked(scene)
         .ok_or_else(|| RunError::Campaign("the case has no [liner_loads]".into()))?;
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
     let done = |k: u32| interval_dir(out, k).join("wear.csv").exists();
@@ -66,7 +64,7 @@ pub fn run_campaign(
         .unwrap_or(spec.intervals);
     let mut walls = scene.walls.clone();
     if first > 0 {
-        for &w in &liner.walls {
+        for &w in &liner.spec.walls {
             walls[w] = read_worn(&walls[w], &worn_stl(out, first - 1, &walls[w].name))?;
         }
     }
@@ -96,7 +94,7 @@ pub fn run_campaign(
             final_checkpoint: true,
             clock: options.clock,
         };
-        let (observers, loads) = default_observers_sharing(&scene_k, &dir, |p| on_progress(k, p));
+        let (observers, lent) = default_observers_sharing(&scene_k, &dir, |p| on_progress(k, p));
         let summary = run_observed(&scene_k, &dir, &run_options, observers)?;
         if summary.stopped.is_some() {
             return Ok(CampaignSummary {
@@ -105,9 +103,11 @@ pub fn run_campaign(
                 stopped: summary.stopped,
             });
         }
-        let loads =
-            loads.ok_or_else(|| RunError::Campaign("the case has no [liner_loads]".into()))?;
-        walls = wear_interval(&scene_k, (spec, &loads), k, out, &walls)?;
+        let loads = lent
+            .iter()
+            .find_map(|l| (l.as_ref() as &dyn std::any::Any).downcast_ref::<Mutex<LinerLoads>>())
+            .ok_or_else(|| RunError::Campaign("the case has no [liner_loads]".into()))?;
+        walls = wear_interval((spec, &liner.spec.walls, loads), k, out, &walls)?;
         write_table(out, k)?;
     }
     Ok(CampaignSummary {
@@ -117,19 +117,13 @@ pub fn run_campaign(
     })
 }
 
-/// Interval `k`'s scene: `walls`, run to the interval's end, the liner loads (and the spectra)
-/// summed over the interval.
+/// Interval `k`'s scene: `walls`, run to the interval's end, the plug-ins with a window (the
+/// liner loads, the spectra) counting over the interval.
 fn interval_scene(scene: &Scene, spec: &CampaignSpec, k: u32, walls: &[Wall]) -> Scene {
     let (from, to) = spec.window(k);
     let mut s = scene.clone();
     s.walls = walls.to_vec();
     s.duration = to;
-    s.liner = scene.liner.as_ref().map(|l| LinerSpec {
-        walls: l.walls.clone(),
-        from,
-        to,
-        every: None,
-    });
     s.plugins = scene
         .plugins
         .iter()
@@ -199,8 +193,7 @@ fn rebuilt(
 /// them, in memory), writes the worn STLs and the interval's `wear.csv`, and returns the walls
 /// for the next interval.
 fn wear_interval(
-    scene: &Scene,
-    (spec, loads): (&CampaignSpec, &SharedLoads),
+    (spec, worn, loads): (&CampaignSpec, &[usize], &Mutex<LinerLoads>),
     k: u32,
     out: &Path,
     walls: &[Wall],
@@ -214,7 +207,7 @@ fn wear_interval(
         power: mean_power(&dir, spec.window(k))?,
         ..IntervalRow::default()
     };
-    for &w in scene.liner.as_ref().map_or(&[][..], |l| &l.walls) {
+    for &w in worn {
         let wall = &walls[w];
         let Shape::Mesh(mesh) = &wall.shape else {
             continue;

@@ -19,12 +19,14 @@ use crate::base::saved::SavedState;
 use crate::engine::error::RunError;
 use crate::features::modifier::Modifier;
 use crate::features::observe::Sample;
+use crate::features::observer::Lent;
 use crate::features::observer::Observer;
-use crate::features::{flow, liner};
+use crate::features::plugin::RunContext;
 use crate::io::output::cadence::CheckpointClock;
 use crate::io::output::checkpoint::CheckpointDir;
 use crate::io::scene::Scene;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 /// Where a run stands, reported after every sample.
@@ -256,10 +258,10 @@ pub fn run_with(
 
 /// The observers of every run, in the order the loop calls them: the overlap guard, the
 /// timeseries, the health and energy watch (after the row, so that it shows), the progress
-/// report, the liner loads (with `[liner_loads]`), the collision-energy spectra (with
-/// `[impact_spectra]`), the VTK snapshots (when `vtk_every > 0`,
-/// with the liner loads as the mesh walls' cell data), the contact network (when
-/// `contact_network_every > 0`) and `final.csv`.
+/// report, the plug-ins' observers (`crate::features`: the liner loads, the collision-energy
+/// spectra, ...), the VTK snapshots (when `vtk_every > 0`, with the cell data the plug-ins
+/// lend drawn on the mesh walls), the contact network (when `contact_network_every > 0`) and
+/// `final.csv`.
 pub fn default_observers<'a>(
     scene: &Scene,
     out: &Path,
@@ -268,41 +270,34 @@ pub fn default_observers<'a>(
     default_observers_sharing(scene, out, on_progress).0
 }
 
-/// [`default_observers`], and the liner loads they sum (with `[liner_loads]`), for a caller
-/// that reads them in memory after the run (a wear campaign's interval).
+/// The observers of a run, in the order the loop calls them.
+pub type ObserverList<'a> = Vec<Box<dyn Observer + Send + 'a>>;
+
+/// [`default_observers`], and what their plug-ins lend ([`Observer::lends`]), for a caller
+/// that reads it in memory after the run (a wear campaign's interval, its liner loads).
 pub fn default_observers_sharing<'a>(
     scene: &Scene,
     out: &Path,
     on_progress: impl FnMut(&Progress<'_>) + Send + 'a,
-) -> (
-    Vec<Box<dyn Observer + Send + 'a>>,
-    Option<liner::observer::SharedLoads>,
-) {
-    let mut list: Vec<Box<dyn Observer + Send + 'a>> = vec![
+) -> (ObserverList<'a>, Vec<Arc<dyn Lent>>) {
+    let mut list: ObserverList<'a> = vec![
         Box::new(outputs::OverlapGuard::new(scene.max_overlap_ratio)),
         Box::new(outputs::Timeseries::new(out)),
-        Box::new(outputs::Watch::new(scene.flow.is_empty())),
+        Box::new(outputs::Watch::new(!scene.plugins.iter().any(|p| p.open()))),
         Box::new(outputs::ProgressReport::new(scene.duration, on_progress)),
     ];
-    let liner = scene.liner.as_ref().map(|spec| {
-        let loads = crate::features::liner::LinerLoads::new(&scene.walls, &spec.walls)
-            .with_wear(scene.wear.clone());
-        std::sync::Arc::new(std::sync::Mutex::new(loads))
-    });
-    if let (Some(spec), Some(loads)) = (&scene.liner, &liner) {
-        list.push(Box::new(liner::observer::Liner::new(
-            out,
-            spec.clone(),
-            loads.clone(),
-            scene.dt,
-        )));
-    }
-    list.extend(scene.plugins.iter().filter_map(|p| p.observer(out)));
+    let plugged: Vec<_> = scene
+        .plugins
+        .iter()
+        .filter_map(|p| p.observer(&run_context(scene, out)))
+        .collect();
+    let lent: Vec<Arc<dyn Lent>> = plugged.iter().filter_map(|o| o.lends()).collect();
+    list.extend(plugged);
     if scene.vtk_every > 0 {
         list.push(Box::new(outputs::Snapshots::new(
             out,
             scene.vtk_every,
-            liner.clone(),
+            lent.clone(),
         )));
     }
     if scene.contact_network_every > 0 {
@@ -311,21 +306,26 @@ pub fn default_observers_sharing<'a>(
     }
     let materials = scene.materials.iter().map(|m| m.name.clone()).collect();
     list.push(Box::new(outputs::FinalState::new(out, materials)));
-    (list, liner)
+    (list, lent)
 }
 
-/// The modifiers of every run, in the order the loop calls them: the factories and outlets
-/// (with `[[factory]]` or `[[outlet]]`).
+/// The modifiers of every run, in the order the loop calls them: the plug-ins' (the
+/// factories and outlets with `[[factory]]` or `[[outlet]]`, the media wear, ...).
 pub fn default_modifiers<'a>(scene: &Scene, out: &Path) -> Vec<Box<dyn Modifier + Send + 'a>> {
-    let mut list: Vec<Box<dyn Modifier + Send + 'a>> = Vec::new();
-    if !scene.flow.is_empty() {
-        list.push(Box::new(flow::modifier::FlowModifier::new(
-            scene.flow.clone(),
-            out,
-        )));
+    let run = run_context(scene, out);
+    scene
+        .plugins
+        .iter()
+        .filter_map(|p| p.modifier(&run))
+        .collect()
+}
+
+/// What the plug-ins' observers and modifiers of a run of `scene` into `out` are made for.
+fn run_context<'a>(scene: &'a Scene, out: &'a Path) -> RunContext<'a> {
+    RunContext {
+        out,
+        walls: &scene.walls,
     }
-    list.extend(scene.plugins.iter().filter_map(|p| p.modifier(out)));
-    list
 }
 
 /// [`run_with`] with these observers (for instance [`default_observers`] and the caller's

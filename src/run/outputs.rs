@@ -5,11 +5,12 @@ use crate::base::saved::SavedState;
 use crate::engine::error::RunError;
 use crate::engine::sim::Simulation;
 use crate::engine::wall::mesh::CellArray;
-use crate::features::observer::{Observer, StepInfo};
+use crate::features::observer::{Lent, Observer, StepInfo};
 use crate::io::output::contacts::{ContactLine, ParticleContacts};
 use crate::io::output::csv::{TimeseriesWriter, write_particles};
 use crate::io::output::vtk::{NetworkSeries, SnapshotSeries};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// `timeseries.csv` (with `timeseries_columns.csv`): a row at every output step.
 pub struct Timeseries {
@@ -73,35 +74,28 @@ pub struct Snapshots {
     out: PathBuf,
     every: u64,
     series: Option<SnapshotSeries>,
-    /// The liner loads to draw on the mesh walls, if the run has them.
-    liner: Option<crate::features::liner::observer::SharedLoads>,
+    /// What the plug-ins lend, whose cell data is drawn on the mesh walls (the liner loads).
+    lent: Vec<Arc<dyn Lent>>,
 }
 
 impl Snapshots {
-    pub fn new(
-        out: &Path,
-        every: u64,
-        liner: Option<crate::features::liner::observer::SharedLoads>,
-    ) -> Self {
+    pub fn new(out: &Path, every: u64, lent: Vec<Arc<dyn Lent>>) -> Self {
         Self {
             out: out.to_path_buf(),
             every,
             series: None,
-            liner,
+            lent,
         }
     }
 
     /// Writes one snapshot.
     fn write(&mut self, sim: &Simulation, t: f64) -> Result<(), RunError> {
-        let liner = self
-            .liner
-            .as_ref()
-            .map(|l| l.lock().unwrap_or_else(|e| e.into_inner()));
         let cells = |w: usize| -> Vec<CellArray> {
-            liner
-                .as_ref()
-                .map(|l| l.cell_data(w, sim.walls()[w].pose()))
-                .unwrap_or_default()
+            let pose = sim.walls()[w].pose();
+            self.lent
+                .iter()
+                .flat_map(|l| l.wall_cells(w, pose))
+                .collect()
         };
         if let Some(s) = self.series.as_mut() {
             s.write(sim.particles(), &contacts_of(sim), sim.walls(), t, &cells)

@@ -1,7 +1,7 @@
 //! Inflow and outflow: factories that insert spheres over a time window at a rate, and outlets
 //! that remove the spheres reaching them, recording each one's residence time.
 //!
-//! The run loop calls [`Flow::apply`] after every step. Factories act every `interval` steps:
+//! Its modifier ([`modifier`]) calls [`Flow::apply`] after every step. Factories act every `interval` steps:
 //! a factory that started at `t0` has by time `t` inserted as many spheres (or as much mass) as
 //! `rate (t - t0)` asks, each placed at random in its region clear of every sphere and wall, so
 //! that an inserted sphere never overlaps anything. When the region is too crowded to place what
@@ -12,7 +12,10 @@
 //! (random generators, counts, records) travels in checkpoints, so a resumed run inserts and
 //! removes the same spheres at the same steps.
 
+pub mod kind;
 pub mod modifier;
+
+pub use kind::{KIND, of};
 
 use crate::Vec3;
 use crate::base::rng::Rng;
@@ -149,9 +152,6 @@ impl Flow {
         }
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.factories.is_empty() && self.outlets.is_empty()
-    }
 
     /// Inserts and removes what is due after step `step` (time `sim.time()`); records a row
     /// of `flow.csv` when `record`.

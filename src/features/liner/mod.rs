@@ -25,6 +25,8 @@
 pub mod observer;
 pub mod share;
 
+pub use observer::{KIND, asked};
+
 use crate::Vec3;
 use crate::engine::kinematics::Pose;
 use crate::engine::sim::Simulation;

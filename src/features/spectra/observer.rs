@@ -3,7 +3,8 @@
 //! `spectra/summary.csv` when the window ends (and, so far, at checkpoints and at the run's
 //! end).
 
-use crate::features::{Configured, Kind};
+use crate::features::plugin::RunContext;
+use crate::features::{Configured, Kind, Read};
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey};
 use crate::base::section::Fallback;
 use crate::engine::error::RunError;
@@ -17,7 +18,7 @@ use std::sync::Arc;
 
 /// The kind: `[impact_spectra]`.
 pub const KIND: Kind = Kind {
-    section: SectionInfo {
+    sections: &[SectionInfo {
         name: "impact_spectra",
         summary: "Collision-energy spectra ([`liners.md`](liners.md#collision-energy-spectra) \
                   defines them): `spectra/impacts.csv` and `spectra/summary.csv`.",
@@ -35,8 +36,10 @@ pub const KIND: Kind = Kind {
                 doc: "logarithmic energy bins per decade",
             },
         ],
-    },
-    read,
+    }],
+    many: false,
+    read: Read::Scene(read),
+    absent: None,
 };
 
 /// The spectra a scene asks for.
@@ -75,10 +78,10 @@ impl Configured for Asked {
         Some(Arc::new(s))
     }
 
-    fn observer(&self, out: &Path) -> Option<Box<dyn Observer + Send>> {
+    fn observer(&self, run: &RunContext<'_>) -> Option<Box<dyn Observer + Send>> {
         let spectra = Spectra::new(self.kinds.clone(), self.spec.bins_per_decade, self.dt);
         Some(Box::new(ImpactSpectra::new(
-            out,
+            run.out,
             self.spec.clone(),
             spectra,
         )))

@@ -117,3 +117,50 @@ pub fn reader_of(key: &str, selected: &[usize]) -> Option<String> {
             .then(|| format!("wear = \"{}\"", info.name))
     })
 }
+
+/// The wear laws of `parts` for every pair of a particle material with the material of one
+/// of the worn walls `worn` (scene indices into `walls`), built from the pairs' keys; each
+/// key a law lacks is a problem of `section` at its `[[pair]]`. `None` without parts.
+pub fn table(
+    section: &mut crate::base::section::Section<'_>,
+    parts: &[usize],
+    (worn, walls): (&[usize], &[crate::engine::wall::Wall]),
+    uses: &PairTable<Option<crate::engine::contact::select::PairUse>>,
+) -> Option<WearTable> {
+    use crate::base::case_errors::KeySeg;
+    use crate::engine::contact::part::ErrorKey;
+    if parts.is_empty() {
+        return None;
+    }
+    let mut laws: PairTable<Vec<AnyWear>> = PairTable::new(uses.size(), Vec::new());
+    for &w in worn {
+        let b = walls[w].material as usize;
+        for a in 0..uses.size() {
+            let Some(u) = uses.get(a, b) else { continue };
+            if !laws.get(a, b).is_empty() {
+                continue; // another worn wall of the same material
+            }
+            let mut built = Vec::new();
+            for &k in parts {
+                match parts::build(k, &u.keys) {
+                    Ok(law) => built.push(law),
+                    Err(e) => {
+                        let (ErrorKey::Pair(key) | ErrorKey::Model(key)) = e.key;
+                        let path = [
+                            KeySeg::from("pair"),
+                            KeySeg::from(u.entry),
+                            KeySeg::from(key),
+                        ];
+                        section.problem_at(&path, e.message, e.fix);
+                    }
+                }
+            }
+            laws.set(a, b, built.clone());
+            laws.set(b, a, built);
+        }
+    }
+    Some(WearTable {
+        parts: parts.to_vec(),
+        laws,
+    })
+}

@@ -10,19 +10,18 @@ use crate::engine::particles::ParticleInit;
 use crate::engine::sim::Domain;
 use crate::engine::wall::{Shape, Wall};
 
-/// Every factory's region lies inside the domain (a sphere inserted outside would stop the
-/// run).
+/// Every place a plug-in inserts in (a factory's region) lies inside the domain (a sphere
+/// inserted outside would stop the run).
 pub(super) fn inlets_in_domain(
     pr: &mut Problems,
-    flow: &crate::features::flow::Flow,
+    plugins: &[std::sync::Arc<dyn crate::features::Configured>],
     domain: Option<&Domain>,
 ) {
     let Some(d) = domain else { return };
-    for (i, f) in flow.factories.iter().enumerate() {
-        let (lo, hi) = f.region.bounds();
+    for (key, (lo, hi)) in plugins.iter().flat_map(|p| p.places()) {
         if !(d.contains(lo) && d.contains(hi)) {
             pr.fix(
-                k!["factory", i, "region"],
+                key,
                 format!(
                     "the region reaches {:?} .. {:?}, outside the domain {:?} .. {:?}",
                     lo.to_array(),

@@ -18,18 +18,18 @@ fn child(base: &[KeySeg], name: &str) -> Vec<KeySeg> {
 }
 
 mod domain;
-mod flow;
-mod liner;
 mod model;
 mod outputs;
 mod particles;
 mod problems;
 mod regions;
 mod schema;
+mod shapes;
 mod sizes;
 mod steps;
 mod validate;
 mod walls;
+mod wear;
 
 pub use crate::base::case_errors::{
     CaseError, CaseProblem, KeySeg, key_string, path_at, toml_type_message,

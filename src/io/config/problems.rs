@@ -7,18 +7,6 @@ use crate::base::case_errors::{CaseProblem, KeySeg, key_string, locate};
 use crate::engine::material::Material;
 use std::collections::HashMap;
 
-impl From<&str> for KeySeg {
-    fn from(s: &str) -> Self {
-        KeySeg::Key(s.to_string())
-    }
-}
-
-impl From<usize> for KeySeg {
-    fn from(i: usize) -> Self {
-        KeySeg::Index(i)
-    }
-}
-
 /// Collects problems with their lines, and notes for the user.
 pub(super) struct Problems<'a> {
     text: &'a str,

@@ -23,14 +23,8 @@ pub struct CaseFile {
     pub particles: Vec<ParticleGroup>,
     #[serde(rename = "wall", default)]
     pub walls: Vec<WallEntry>,
-    #[serde(rename = "factory", default)]
-    pub factories: Vec<FactoryEntry>,
-    #[serde(rename = "outlet", default)]
-    pub outlets: Vec<OutletEntry>,
     #[serde(default)]
     pub output: OutputSection,
-    /// Per-triangle loads on mesh walls.
-    pub liner_loads: Option<LinerLoadsEntry>,
     /// A wear campaign: the run in intervals, the liner's profile worn after each.
     pub wear_campaign: Option<WearCampaignEntry>,
 }
@@ -47,20 +41,6 @@ pub struct WearCampaignEntry {
     pub acceleration: f64,
     /// When the first interval's wear starts counting, s (default 0).
     pub from: Option<f64>,
-}
-
-/// `[liner_loads]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinerLoadsEntry {
-    /// Mesh walls to load (default: every mesh wall).
-    pub walls: Option<Vec<String>>,
-    /// Start of the summing, s (default 0).
-    pub from: Option<f64>,
-    /// End of the summing, s (default: the run's end).
-    pub to: Option<f64>,
-    /// Length of each window, s: the sums restart every this long (default: one window).
-    pub every: Option<f64>,
 }
 
 /// `[simulation]`.
@@ -249,43 +229,6 @@ pub struct ParticleGroup {
     /// List: read spheres from a CSV file written by `tumble run` (`final.csv`), relative to
     /// the case file.
     pub file: Option<String>,
-}
-
-/// `[[factory]]`: spheres inserted over a time window.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FactoryEntry {
-    pub name: String,
-    pub material: String,
-    pub radius: Option<f64>,
-    pub radius_range: Option<[f64; 2]>,
-    pub radius_distribution: Option<DistributionEntry>,
-    /// Spheres per second.
-    pub rate: Option<f64>,
-    /// Kilograms per second.
-    pub mass_rate: Option<f64>,
-    /// Start of the window, s (default 0).
-    pub start: Option<f64>,
-    /// End of the window, s (default: the run's end).
-    pub end: Option<f64>,
-    pub region: RegionEntry,
-    pub velocity: Option<[f64; 3]>,
-    /// Half-width of a uniform spread added to each velocity component, m/s.
-    pub velocity_spread: Option<f64>,
-    /// Seconds between insertions (default 0.01).
-    pub interval: Option<f64>,
-    pub seed: Option<u64>,
-    pub tag: Option<u32>,
-}
-
-/// `[[outlet]]`: spheres whose centre enters the region are removed.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OutletEntry {
-    pub name: String,
-    pub region: RegionEntry,
-    /// Seconds between checks (default 0.001): the resolution of the residence times.
-    pub interval: Option<f64>,
 }
 
 /// `method = "random" | "layers"`.

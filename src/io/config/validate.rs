@@ -16,11 +16,12 @@ use crate::engine::material::PairTable;
 use crate::engine::particles::ParticleInit;
 use crate::engine::sim::Domain;
 use crate::engine::wall::Wall;
-use crate::features::flow::Flow;
+use crate::features::Configured;
 use crate::io::output::cadence::Cadence;
 use crate::io::scene::Scene;
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// What the first stage reads: the bodies of the scene and the model's selection.
 struct Bodies<'a> {
@@ -36,29 +37,26 @@ struct Bodies<'a> {
     warnings: Vec<String>,
     particles: Vec<ParticleInit>,
     group_of: Vec<usize>,
-    flow: Flow,
+    /// The plug-ins read with the bodies (the factories and outlets).
+    inserting: Vec<Arc<dyn Configured>>,
 }
 
 /// The first stage: the simulation's values, the materials, the model's parts and keys, the
-/// pairs, the walls, the particles and the factories.
-fn read_bodies<'a>(pr: &mut Problems, case: &'a CaseFile, file: &Path) -> Bodies<'a> {
+/// pairs, the walls, the particles and the plug-ins read with them (the factories).
+fn read_bodies<'a>(
+    pr: &mut Problems,
+    case: &'a CaseFile,
+    (text, file): (&str, &Path),
+) -> Bodies<'a> {
     let (gravity, max_overlap_ratio) = simulation_values(pr, &case.simulation);
     let materials = Materials::check(pr, case);
     let parts = model_parts(pr, &case.model);
     let model_keys = parts.map(|p| model_values(pr, &case.model, &p));
-    let wear = super::liner::wear_parts(pr, &case.model);
+    let wear = super::wear::wear_parts(pr, &case.model);
     let pairs = pair_entries(pr, case, &materials, parts.as_ref(), &wear);
     let (walls, wall_index, warnings) = build_walls(pr, case, file, &materials);
     let (particles, group_of) = build_particles(pr, case, file, &materials, &walls, &wall_index);
-    let flow = super::flow::build_flow(
-        pr,
-        &super::flow::FlowContext {
-            case,
-            materials: &materials,
-            walls: &walls,
-            wall_index: &wall_index,
-        },
-    );
+    let inserting = inserting(pr, case, (text, file), (&materials, &walls, &wall_index));
     Bodies {
         gravity,
         max_overlap_ratio,
@@ -72,8 +70,37 @@ fn read_bodies<'a>(pr: &mut Problems, case: &'a CaseFile, file: &Path) -> Bodies
         warnings,
         particles,
         group_of,
-        flow,
+        inserting,
     }
+}
+
+/// The plug-ins read with the bodies ([`crate::features::read_with_bodies`]: the factories
+/// and outlets), their problems added to `pr`.
+fn inserting(
+    pr: &mut Problems,
+    case: &CaseFile,
+    (text, file): (&str, &Path),
+    (materials, walls, wall_index): (&Materials<'_>, &[Wall], &HashMap<&str, usize>),
+) -> Vec<Arc<dyn Configured>> {
+    let shapes = super::shapes::CaseShapes {
+        text,
+        case,
+        walls,
+        wall_index,
+    };
+    let sim = &case.simulation;
+    let bodies = crate::features::Bodies {
+        materials: &materials.list,
+        walls,
+        duration: sim.duration,
+        dt: sim.dt,
+        seed: sim.seed,
+        shapes: &shapes,
+    };
+    crate::features::read_with_bodies(text, file, &bodies).unwrap_or_else(|found| {
+        pr.list.extend(found);
+        Vec::new()
+    })
 }
 
 /// Where the bodies sit and what the outputs name: the initial overlaps, the domain with the
@@ -92,7 +119,7 @@ fn placement(
         overlaps_beyond_the_guard(pr, &b.particles, &b.group_of, &b.walls, limit);
     }
     let domain = domain(pr, sim, &b.walls, &b.particles, &b.group_of);
-    inlets_in_domain(pr, &b.flow, domain.as_ref());
+    inlets_in_domain(pr, &b.inserting, domain.as_ref());
     mesh_placement(pr, case, &b.walls, &b.particles);
     let roles = output_roles(pr, case, &b.walls, &b.wall_index);
     let checkpoint = checkpoint_cadence(pr, case.output.checkpoint_every.as_ref());
@@ -116,7 +143,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         problems: list,
     };
     let sim = &case.simulation;
-    let mut b = read_bodies(&mut pr, case, file);
+    let mut b = read_bodies(&mut pr, case, (text, file));
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
@@ -125,7 +152,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         .particles
         .iter()
         .copied()
-        .chain(super::flow::stand_ins(&b.flow))
+        .chain(b.inserting.iter().flat_map(|p| p.stand_ins()))
         .collect();
     let meeting = pair_uses(&mut pr, &b.materials.list, &b.pairs, &everyone, &b.walls);
     if !pr.list.is_empty() {
@@ -155,18 +182,14 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
     let time_step = time_step(&mut pr, sim, &laws, materials, &meeting, velocity);
     integrator_warnings(sim, &laws, materials, impact_velocity, &mut b.warnings);
     let (domain, (shell_walls, end_wall), checkpoint) = placement(&mut pr, case, &b);
-    let liner = super::liner::build_liner(&mut pr, case, &b.walls, &b.wall_index);
-    let wear = super::liner::build_wear(&mut pr, &b.wear, liner.as_ref(), &b.walls, &meeting.uses);
-    let campaign =
-        super::liner::build_campaign(&mut pr, case, wear.is_some(), liner.as_ref(), &b.walls);
+    let campaign = super::wear::build_campaign(&mut pr, case, !b.wear.is_empty());
     let neighbor = neighbor_settings(&mut pr, case, &meeting.radius_min, impact_velocity);
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
     Ok(Scene {
-        liner,
-        plugins: Vec::new(),
-        wear,
+        plugins: b.inserting,
+        wear_parts: b.wear,
         campaign,
         source: file.to_path_buf(),
         source_text: text.to_string(),
@@ -193,6 +216,5 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         time_step,
         warnings: b.warnings,
         notes: pr.notes,
-        flow: b.flow,
     })
 }
