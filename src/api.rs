@@ -81,7 +81,7 @@ pub use crate::run::{
 /// The library by topic, each the module where it lives, whole: for the command-line tools,
 /// for plug-in authors (contact parts, wall shapes) and for programs that post-process.
 /// Exact sums, atomic writes, charts and the random numbers.
-pub use crate::base::{exact, files, plot, rng};
+pub use crate::base::{exact, files, format, plot, rng};
 /// Contact laws composed of parts, their catalogue, and the kernel that runs them.
 pub use crate::engine::contact;
 /// Drum cross-sections with lifter bars, as meshes.

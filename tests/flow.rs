@@ -204,7 +204,11 @@ fn bad_factories_and_outlets_are_refused_with_their_keys() {
         // An undeclared key, with the keys the section takes.
         (
             with("rate = 400", "rate = 400\nspeed = 2.0"),
-            vec!["factory[0].speed", "in [[factory]] number 1", "\"interval\""],
+            vec![
+                "factory[0].speed",
+                "in [[factory]] number 1",
+                "\"interval\"",
+            ],
         ),
         // A wrong type and a value out of range.
         (

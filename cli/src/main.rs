@@ -81,7 +81,7 @@ enum Command {
         #[arg(long)]
         steps: u64,
         /// Threads per rank.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = parse_threads)]
         threads: usize,
         /// Where rank 0 writes the states (CSV).
         #[arg(long)]
@@ -121,7 +121,7 @@ struct RunArgs {
     #[arg(long, short)]
     quiet: bool,
     /// Threads (default: every core). Results are bit-identical at any count.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_threads)]
     threads: Option<usize>,
 }
 
@@ -148,7 +148,7 @@ struct BenchArgs {
     /// cases/bench/xu2010-mesh-20rpm-settled.toml, unless --scaling is given).
     cases: Vec<PathBuf>,
     /// Thread counts to time, e.g. 1,2.
-    #[arg(long, value_delimiter = ',', default_value = "1")]
+    #[arg(long, value_delimiter = ',', default_value = "1", value_parser = parse_threads)]
     threads: Vec<usize>,
     /// Timed steps per case file run.
     #[arg(long, default_value_t = 20_000)]
@@ -170,6 +170,19 @@ struct BenchArgs {
 }
 
 /// `--checkpoint-every`'s value.
+/// A thread count: a whole number of at least 1 (0 would mean no thread at all).
+fn parse_threads(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => {
+            Err("0 threads cannot run anything: give 1 or more (the default is every core)".into())
+        }
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!(
+            "\"{text}\" is not a whole number of threads: give 1 or more"
+        )),
+    }
+}
+
 fn parse_cadence(text: &str) -> Result<tumble::api::output::cadence::Cadence, String> {
     tumble::api::output::cadence::Cadence::parse(text).map_err(|why| {
         format!("{why}: give a number of steps, \"30 s\", \"10 min\", \"auto\" or 0")
@@ -269,7 +282,7 @@ struct ValidateArgs {
     #[arg(long, default_value = "cases")]
     cases: PathBuf,
     /// Threads (default: every core).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_threads)]
     threads: Option<usize>,
     /// Reuse finished runs found in OUT instead of running them again.
     #[arg(long)]
@@ -970,6 +983,14 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
+    if let Some(dir) = resume.as_ref().filter(|_| scene.campaign.is_none())
+        && let Some(line) = complete_line(dir, &scene, &case)
+    {
+        if root {
+            eprintln!("{line}");
+        }
+        return ExitCode::SUCCESS;
+    }
     let bar = progress_bar(steps, quiet);
     if !quiet {
         eprintln!(
@@ -987,6 +1008,8 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
         threads,
         resume: resume.is_some(),
         stop: Some(stop_on_signal()),
+        // So that a run extended later (a longer duration, --resume) goes on from its end.
+        final_checkpoint: !matches!(scene.checkpoint, tumble::api::output::cadence::Cadence::Off),
         ..Default::default()
     };
     let mut report = progress_report(bar.clone(), quiet);
@@ -1216,6 +1239,32 @@ fn run_outcome(
         eprintln!("{}", outputs_line(end.out));
     }
     ExitCode::SUCCESS
+}
+
+/// What `--resume` of a run that has reached its case's end says, if it has: nothing is
+/// run, and nothing written.
+fn complete_line(
+    dir: &std::path::Path,
+    scene: &tumble::api::Scene,
+    case: &std::path::Path,
+) -> Option<String> {
+    let checkpoints = tumble::api::output::checkpoint::CheckpointDir::new(dir);
+    let (path, checkpoint, _) = checkpoints.latest().ok()?;
+    let at = &checkpoint.simulation;
+    let sig = tumble::api::format::sig;
+    (at.step >= scene.steps()).then(|| {
+        format!(
+            "tumble: the run in {} is complete: its newest checkpoint ({}) is at t = {} s (step \
+             {}), and {} ends at t = {} s. Nothing to do; to go on, raise [simulation] duration \
+             and --resume again",
+            dir.display(),
+            path.display(),
+            sig(at.time),
+            at.step,
+            case.display(),
+            sig(scene.duration)
+        )
+    })
 }
 
 /// What to do when a folder has nothing to resume from: start again, into it.

@@ -479,3 +479,91 @@ fn short_runs_analyse_and_compare_takes_a_window() {
     let err = String::from_utf8_lossy(&again.stderr);
     assert!(!err.contains("analysing"), "{err}");
 }
+
+/// `--threads 0` is refused before anything runs (it used to run "with 0 threads"), with the
+/// fix, and no output folder is made; so is a count that is not a whole number.
+#[test]
+fn zero_threads_are_refused() {
+    let dir = scratch("zero_threads_are_refused");
+    let case = dir.join("drum.toml");
+    std::fs::write(&case, SMALL_DRUM).unwrap();
+    let out = dir.join("out");
+    for (value, says) in [("0", "give 1 or more"), ("two", "not a whole number")] {
+        let o = tumble()
+            .args(["run", "--quiet", "--threads", value])
+            .arg(&case)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "--threads {value} ran");
+        assert!(err.contains("--threads") && err.contains(says), "{err}");
+        assert!(!out.exists(), "--threads {value} made {}", out.display());
+    }
+    let o = tumble()
+        .args(["bench", "--threads", "1,0", "--steps", "10"])
+        .arg(&case)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("give 1 or more"));
+}
+
+/// A finished run keeps a checkpoint of its last step: `--resume` of it says it is complete
+/// and writes nothing, and with the duration raised it goes on from the end to the bytes of
+/// a run that was that long from the start.
+#[test]
+fn a_finished_run_can_be_extended_from_its_end() {
+    let dir = scratch("a_finished_run_can_be_extended_from_its_end");
+    let short = dir.join("short.toml");
+    let long = dir.join("long.toml");
+    assert!(SMALL_DRUM.contains("duration = 0.05\n"));
+    std::fs::write(&short, SMALL_DRUM).unwrap();
+    std::fs::write(
+        &long,
+        SMALL_DRUM.replace("duration = 0.05\n", "duration = 0.1\n"),
+    )
+    .unwrap();
+    let (extended, whole) = (dir.join("extended"), dir.join("whole"));
+    assert!(run_quiet(&short, &extended).status.success());
+    let last = extended.join("checkpoints").join("step-000000005000.tck");
+    assert!(last.exists(), "no checkpoint of the last step");
+    let before = std::fs::metadata(extended.join("final.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let resume = |case: &Path| {
+        tumble()
+            .args(["run", "--quiet"])
+            .arg(case)
+            .arg("--resume")
+            .arg(&extended)
+            .output()
+            .unwrap()
+    };
+    let again = resume(&short);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    assert!(
+        err.contains("is complete") && err.contains("t = 0.05 s (step 5000)"),
+        "{err}"
+    );
+    let after = std::fs::metadata(extended.join("final.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(before, after, "a complete run was run again");
+    // Longer: on from step 5000, to the bytes of the 0.1 s run.
+    let on = resume(&long);
+    assert!(
+        on.status.success(),
+        "{}",
+        String::from_utf8_lossy(&on.stderr)
+    );
+    assert!(run_quiet(&long, &whole).status.success());
+    for file in ["timeseries.csv", "final.csv"] {
+        let read = |d: &Path| std::fs::read(d.join(file)).unwrap();
+        assert!(read(&extended) == read(&whole), "{file} differs");
+    }
+}

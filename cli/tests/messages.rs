@@ -92,10 +92,11 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     entries.sort();
     assert_eq!(listed.split(", ").collect::<Vec<_>>(), entries, "{said}");
     let newest = PathBuf::from(between(&said, "the newest checkpoint is ", " ("));
-    // 5000 steps, a checkpoint every 1500 (the last two kept): 4500 is the newest.
-    assert_eq!(step_of(&newest), Some(4500));
+    // 5000 steps, a checkpoint every 1500 and one of the last step (the last two kept): the
+    // last step's is the newest, so that a longer run goes on from the end.
+    assert_eq!(step_of(&newest), Some(5000));
     let checkpoint = tumble::api::output::checkpoint::read(&newest).unwrap();
-    assert_eq!(checkpoint.simulation.step, 4500);
+    assert_eq!(checkpoint.simulation.step, 5000);
     // Raising the duration and resuming, as it says, is the longer run.
     let longer = SMALL_DRUM.replace("duration = 0.05", "duration = 0.08");
     assert_ne!(longer, SMALL_DRUM);
@@ -105,7 +106,7 @@ fn a_normal_end_names_its_outputs_and_a_checkpoint_that_goes_on() {
     let every = Some("1500");
     let (output, said) = run(&case, "--resume", out.as_ref(), every);
     assert!(output.status.success(), "{said}");
-    assert!(said.contains("resuming at step 4500"), "{said}");
+    assert!(said.contains("resuming at step 5000"), "{said}");
     let straight = dir.join("straight");
     let (output, said) = run(&longer_case, "--out", straight.as_ref(), every);
     assert!(output.status.success(), "{said}");
@@ -205,8 +206,8 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
     let damaged = dir.join("damaged");
     let (output, said) = run(&case, "--out", &damaged, Some("2000"));
     assert!(output.status.success(), "{said}");
-    let newest = damaged.join("checkpoints/step-000000004000.tck");
-    let older = damaged.join("checkpoints/step-000000002000.tck");
+    let newest = damaged.join("checkpoints/step-000000005000.tck");
+    let older = damaged.join("checkpoints/step-000000004000.tck");
     let mut bytes = std::fs::read(&newest).unwrap();
     let n = bytes.len();
     bytes[n - 5] ^= 0xff;
@@ -221,7 +222,7 @@ fn a_failed_resume_says_why_and_how_to_start_again() {
         said.contains(&format!("resumed from {}", older.display())),
         "{said}"
     );
-    assert!(said.contains("resuming at step 2000"), "{said}");
+    assert!(said.contains("resuming at step 4000"), "{said}");
 
     // Another case's checkpoint: refused with the setting that differs; no restart offered
     // (the fix is the case the run started with).
@@ -290,7 +291,11 @@ fn bad_input_names_the_file_and_key_and_touches_no_output() {
     assert_eq!(Path::new(offered), kept);
     let (output, said) = run(&case, "--resume", offered.as_ref(), every);
     assert!(output.status.success(), "{said}");
-    assert!(said.contains("resuming at step 4000"), "{said}");
+    // It had finished (its last step's checkpoint is kept): nothing to run.
+    assert!(
+        said.contains("is complete") && said.contains("(step 5000)"),
+        "{said}"
+    );
 }
 
 #[test]
