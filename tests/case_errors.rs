@@ -463,3 +463,40 @@ fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
     // Within the limit it runs.
     scene(&text.replace("[simulation]\n", "[simulation]\nmax_overlap_ratio = 0.5\n"));
 }
+
+/// Two spheres at one centre (a repeated line of positions) have a contact without a
+/// direction: refused by the case check with both particles' ids, whatever
+/// `max_overlap_ratio` allows (an overlap of two radii is beyond its largest value, 1), with
+/// the fix that fits, not a NaN at the first step blamed on the time step (issue 40's notes).
+#[test]
+fn spheres_at_one_centre_are_refused_with_their_ids() {
+    let text = two_sphere_case_gap(
+        "ttin",
+        "velocity_verlet",
+        "exact",
+        true,
+        (1e7, 0.3, 2500.0),
+        0.005,
+        1.0,
+        0.9,
+        0.3,
+        1e-6,
+        "",
+        -0.01,
+    )
+    .replace(
+        "gravity = [0, 0, 0]\n",
+        "gravity = [0, 0, 0]\nallow_initial_overlap = true\nmax_overlap_ratio = 1.0\n",
+    );
+    let e = rejection(&text).to_string();
+    for says in [
+        "particle 0",
+        "particle 1",
+        "at the same centre",
+        "2.000 of the smaller radius",
+        "remove one",
+    ] {
+        assert!(e.contains(says), "{says} not in {e}");
+    }
+    assert!(!e.contains("dt"), "{e}");
+}

@@ -589,27 +589,44 @@ pub(super) fn overlaps_beyond_the_guard(
     let Some(worst) = found.iter().max_by(|a, b| a.ratio.total_cmp(&b.ratio)) else {
         return;
     };
-    let p = &particles[worst.particle];
-    let with = match worst.with {
-        Ok(w) => format!("wall \"{}\"", walls[w].name),
-        Err(j) => format!("the sphere at {:?}", particles[j].position.to_array()),
+    let i = worst.particle;
+    let p = &particles[i];
+    let (with, same) = match worst.with {
+        Ok(w) => (format!("wall \"{}\"", walls[w].name), false),
+        Err(j) => {
+            let q = &particles[j];
+            // A contact needs a direction from one centre to the other.
+            let same = (q.position - p.position).length() <= 1e-9 * p.radius.min(q.radius);
+            let at = q.position.to_array();
+            (format!("particle {j} (ids count from 0) at {at:?}"), same)
+        }
+    };
+    let fix = match same {
+        true => {
+            "two spheres at one centre are a repeated line of `positions` or of the \
+                 particle file: remove one"
+        }
+        false => {
+            "move the spheres apart (a fill places them clear), or raise [simulation] \
+                  max_overlap_ratio above the starting overlaps"
+        }
     };
     pr.fix(
-        k!["particles", group_of[worst.particle]],
+        k!["particles", group_of[i]],
         format!(
             "{} [simulation] max_overlap_ratio = {limit}, which stops the run at its first \
-             step: the worst, a sphere at {:?} (radius {}) with {with}, by {:.3e} m ({:.3} of the \
-             smaller radius)",
+             step: the worst, particle {i} at {:?} (radius {}) with {with}{}, by {:.3e} m \
+             ({:.3} of the smaller radius)",
             match found.len() {
                 1 => "a starting overlap exceeds".to_string(),
                 n => format!("{n} starting overlaps exceed"),
             },
             p.position.to_array(),
             p.radius,
+            if same { ", at the same centre" } else { "" },
             worst.overlap,
             worst.ratio
         ),
-        "move the spheres apart (a fill places them clear), or raise [simulation] \
-         max_overlap_ratio above the starting overlaps",
+        fix,
     );
 }
