@@ -258,3 +258,81 @@ fn a_campaign_needs_wear_and_a_duration_that_is_its_end() {
         }
     }
 }
+
+/// The collision spectra of a campaign's intervals classify the liner's triangles once, from
+/// the unworn liner: once the shell has worn (its vertices off the radius by more than the
+/// classification's tolerance), its hits still count as the shell's, not the lifters'
+/// (issue 40's notes: interval 1 had counted shell 0 and lifter 13,623 hits).
+#[test]
+fn a_worn_shell_still_counts_as_the_shell_in_the_spectra() {
+    let dir = scratch("classes");
+    // Five times the other tests' factor: enough to move the shell off its radius.
+    let text = campaign_case(&dir, 5.0 * ACCELERATION)
+        .replace("[liner_loads]\n", "[liner_loads]\n\n[impact_spectra]\n");
+    let s = scene(&text);
+    let out = dir.join("out");
+    run(&s, &out, &Default::default());
+    // After interval 0 some shell vertex (on the radius 0.05 m) has moved off it by more than
+    // the share of the radius that makes a triangle the shell's.
+    let tumble::api::wall::Shape::Mesh(mesh) = &s.walls[0].shape else {
+        panic!("a mesh")
+    };
+    let worn = tumble::api::wall::stl::read(&out.join("interval-0/worn/drum.stl")).unwrap();
+    let radius = |p: Vec3| p.x.hypot(p.y);
+    let mut off: f64 = 0.0;
+    for (t, ids) in mesh.indices().iter().enumerate() {
+        for (c, &k) in ids.iter().enumerate() {
+            if (radius(mesh.vertices()[k as usize]) - 0.05).abs() < 1e-6 {
+                off = off.max((radius(worn[t][c]) - 0.05).abs() / 0.05);
+            }
+        }
+    }
+    let tolerance = tumble::api::features::spectra::SHELL_TOLERANCE;
+    assert!(
+        off > tolerance,
+        "the shell moved {off:e} of its radius only"
+    );
+    // Interval 1 runs on that liner: its shell hits are counted as the shell's.
+    let hits = |k: u32, kind: &str| -> u64 {
+        let path = out.join(format!("interval-{k}/spectra/summary.csv"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let line = text.lines().find(|l| l.starts_with(kind)).unwrap();
+        line.split(',').nth(1).unwrap().parse().unwrap()
+    };
+    // A second count of interval 1's shell hits: the contacts begun per triangle of its liner
+    // loads, summed over the triangles of each classification (a contact at an edge is shared
+    // there, so the sums are near the spectra's, not equal).
+    let text = std::fs::read_to_string(out.join("interval-1/liner/drum_0.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "contacts").unwrap();
+    let begun: Vec<f64> = lines
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    let kinds = |vertices: &[Vec3]| {
+        let z = Vec3::new(0.0, 0.0, 1.0);
+        tumble::api::features::spectra::triangle_kinds(vertices, mesh.indices(), Vec3::ZERO, z)
+    };
+    let mut worn_vertices = mesh.vertices().to_vec();
+    for (t, ids) in mesh.indices().iter().enumerate() {
+        for (c, &k) in ids.iter().enumerate() {
+            worn_vertices[k as usize] = worn[t][c];
+        }
+    }
+    let shell = tumble::api::features::spectra::Kind::Shell;
+    let on = |kinds: &[tumble::api::features::spectra::Kind]| -> f64 {
+        (0..begun.len())
+            .filter(|&t| kinds[t] == shell)
+            .map(|t| begun[t])
+            .sum()
+    };
+    let (unworn, reclassified) = (on(&kinds(mesh.vertices())), on(&kinds(&worn_vertices)));
+    let counted = hits(1, "particle-shell,") as f64;
+    // The worn liner's own classes would move a share of the shell's hits to the lifters.
+    assert!(reclassified < 0.85 * unworn, "{reclassified} vs {unworn}");
+    assert!(
+        (counted - unworn).abs() < (counted - reclassified).abs(),
+        "interval 1 counted {counted} shell hits: the unworn classes give {unworn}, the worn \
+         ones {reclassified}"
+    );
+}
