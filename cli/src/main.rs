@@ -1017,7 +1017,7 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
     // simulated time the interrupted run had gone beyond it.
     let reached = resume
         .as_ref()
-        .and_then(|dir| last_time(&dir.join("timeseries.csv")));
+        .and_then(|dir| last_time(&series_to_resume(dir, &scene)?));
     let mut announce = (resume.is_some() && !quiet).then_some((bar.clone(), scene.dt, reached));
     let mut report = move |prefix: &str, p: &tumble::api::Progress<'_>| {
         if let Some((bar, dt, reached)) = announce.take() {
@@ -1165,6 +1165,17 @@ fn modified(path: &std::path::Path) -> Option<std::time::SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
 
+/// The time series a `--resume` of `dir` continues: the run's, or for a wear campaign that of
+/// the first interval not done (`OUT/interval-K/timeseries.csv`), if any is left.
+fn series_to_resume(dir: &std::path::Path, scene: &tumble::api::Scene) -> Option<PathBuf> {
+    let Some(campaign) = &scene.campaign else {
+        return Some(dir.join("timeseries.csv"));
+    };
+    let interval = |k| tumble::api::campaign::interval_dir(dir, k);
+    let k = (0..campaign.intervals).find(|&k| !interval(k).join("wear.csv").exists())?;
+    Some(interval(k).join("timeseries.csv"))
+}
+
 /// The simulated time of the last row of the time series at `path`, if it has one.
 fn last_time(path: &std::path::Path) -> Option<f64> {
     let text = std::fs::read_to_string(path).ok()?;
@@ -1179,7 +1190,8 @@ fn resume_line(first_step: u64, dt: f64, reached: Option<f64>) -> String {
     let from = first_step as f64 * dt;
     let lost = match reached {
         Some(t) if t > from => format!(
-            "the interrupted run's outputs had reached t = {t} s, so {:.6} s of simulated time are run again",
+            "the interrupted run's outputs had reached t = {t:.6} s, so {:.6} s of simulated time \
+             are run again",
             t - from
         ),
         Some(_) => "no simulated time is lost".to_string(),

@@ -327,4 +327,22 @@ fn a_finished_campaign_names_its_worn_liners_and_table() {
         .map(|l| l.split(',').next().unwrap())
         .collect();
     assert_eq!(intervals, ["0", "1", "2"], "a row per interval: {rows}");
+
+    // Interrupted in interval 2 after its checkpoint at step 12000 (of 10000 to 12500): the
+    // resume says where it goes on and what of that interval's time series it runs again
+    // (it used to say "the interrupted run left no time series").
+    std::fs::remove_file(out.join("interval-2/wear.csv")).unwrap();
+    std::fs::remove_file(out.join("interval-2/checkpoints/step-000000012500.tck")).unwrap();
+    let (output, said) = run(&case, "--resume", &out, None);
+    assert!(output.status.success(), "{said}");
+    assert!(
+        said.contains("resuming at step 12000 (t = 0.240000 s)"),
+        "{said}"
+    );
+    assert!(
+        said.contains("had reached t = 0.250000 s, so 0.010000 s of simulated time"),
+        "{said}"
+    );
+    assert!(!said.contains("left no time series"), "{said}");
+    assert!(out.join("interval-2/wear.csv").exists());
 }
