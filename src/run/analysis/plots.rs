@@ -104,11 +104,22 @@ pub fn mixing(dir: &Path, points: &[(f64, f64)], window: [f64; 2]) -> Result<(),
         "mixing",
         "Mixing of the tags: Lacey index of each snapshot",
         "time t (s)",
-        "Lacey index M (0 segregated, 1 fully mixed)",
+        "Lacey index M (0 segregated, 1 a random mixture)",
     )
-    .shade(window[0], window[1], window_label(window))
-    .with(Line::new("Lacey index", points.to_vec(), Style::Line))
-    .with(Line::new("", points.to_vec(), Style::Points).coloured(0));
+    .shade(window[0], window[1], window_label(window));
+    // A random mixture's index is 1 on average: a sampled bed lies on either side of it.
+    let (first, last) = (points.first(), points.last());
+    let figure = match (first, last) {
+        (Some(&(a, _)), Some(&(b, _))) if b > a => figure.with(Line::new(
+            "random mixture (M = 1; a sample spreads about it)",
+            vec![(a, 1.0), (b, 1.0)],
+            Style::Thin,
+        )),
+        _ => figure,
+    };
+    let figure = figure
+        .with(Line::new("Lacey index", points.to_vec(), Style::Line))
+        .with(Line::new("", points.to_vec(), Style::Points).coloured(0));
     render(&figure, dir).map_err(|e| plot_error(&dir.join("mixing"), e))
 }
 
