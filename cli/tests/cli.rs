@@ -567,3 +567,47 @@ fn a_finished_run_can_be_extended_from_its_end() {
         assert!(read(&extended) == read(&whole), "{file} differs");
     }
 }
+
+/// `tumble analyze` of a run without particle snapshots (`vtk_every = 0`) gives the time
+/// series' statistics and figures and says what needs snapshots, instead of failing on the
+/// missing `particles.pvd`; with snapshots whose surface no line fits, it says that (not "no
+/// snapshots in the window"), counting one snapshot as one.
+#[test]
+fn analyze_works_without_snapshots_and_says_why_an_angle_is_missing() {
+    let dir = scratch("analyze_without_snapshots");
+    let (none, one) = (dir.join("none.toml"), dir.join("one.toml"));
+    assert!(SMALL_DRUM.contains("vtk_every = 2000\n"));
+    std::fs::write(
+        &none,
+        SMALL_DRUM.replace("vtk_every = 2000\n", "vtk_every = 0\n"),
+    )
+    .unwrap();
+    std::fs::write(&one, SMALL_DRUM).unwrap();
+    let analyze = |case: &Path, name: &str| {
+        let out = dir.join(name);
+        assert!(run_quiet(case, &out).status.success());
+        let o = tumble().arg("analyze").arg(&out).output().unwrap();
+        let said =
+            String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{said}");
+        let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+        (out, md)
+    };
+    let (out, md) = analyze(&none, "none");
+    assert!(md.contains("| power | W |"), "{md}");
+    assert!(md.contains("the run wrote no particle snapshots"), "{md}");
+    assert!(
+        md.contains("by the bed - (no snapshot in the window"),
+        "{md}"
+    );
+    assert!(out.join("plots/power.png").exists());
+    assert!(!out.join("plots/section.png").exists());
+    // 0.05 s: the window is its second half, with the snapshot at t = 0.04 s only; 40
+    // beads leave no surface to fit.
+    let (_, md) = analyze(&one, "one");
+    assert!(
+        md.contains("the one snapshot in the window has no free surface that a line fits"),
+        "{md}"
+    );
+    assert!(!md.contains(" 1 snapshots") && !md.contains("airborne -0.00%"), "{md}");
+}

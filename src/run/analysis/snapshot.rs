@@ -19,7 +19,12 @@ pub struct Snapshot {
 /// The particle snapshots listed in `dir/particles.pvd`, as `(t, file)` in time order.
 pub fn list(dir: &Path) -> Result<Vec<(f64, PathBuf)>, AnalysisError> {
     let pvd = dir.join("particles.pvd");
-    let text = std::fs::read_to_string(&pvd).map_err(|e| AnalysisError::io(&pvd, e))?;
+    let text = match std::fs::read_to_string(&pvd) {
+        Ok(text) => text,
+        // A run without snapshots (`vtk_every = 0`) has no index: none to list.
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(AnalysisError::io(&pvd, e)),
+    };
     let attr = |line: &str, key: &str| -> Option<String> {
         let start = line.find(&format!("{key}=\""))? + key.len() + 2;
         let len = line[start..].find('"')?;

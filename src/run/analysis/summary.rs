@@ -117,6 +117,13 @@ pub struct Summary {
     /// left through ([`super::rtd`]).
     #[serde(default)]
     pub residence: Option<super::rtd::Rtd>,
+    /// The particle snapshots of the run (none when `[simulation] vtk_every = 0`: the
+    /// angle, the layer, the mixing and the section figure need them).
+    #[serde(default)]
+    pub snapshots: usize,
+    /// Those in the steady window.
+    #[serde(default)]
+    pub window_snapshots: usize,
 }
 
 impl Summary {
@@ -229,6 +236,7 @@ fn analyze_scene(
     // Snapshots: surface, centroid, mixing.
     let margin = 2.0 * drum.mean_radius;
     let (mixing, results, layer) = snapshots(dir, &drum, options, (from, end))?;
+    let snapshot_count = snapshot::list(dir)?.len();
     write_surface(dir, &results)?;
     let layer = (!results.is_empty()).then(|| layer.profile());
     if let Some(p) = &layer {
@@ -270,6 +278,8 @@ fn analyze_scene(
         regime,
         layer,
         residence,
+        snapshots: snapshot_count,
+        window_snapshots: results.len(),
     })
 }
 
@@ -533,15 +543,20 @@ pub fn markdown(s: &Summary) -> String {
         2 * super::stats::BATCHES
     );
     repose_lines(&mut m, s);
+    let by_bed = match &s.regime.by_shape {
+        // (`+ 0.0`: a zero printed without a minus sign.)
+        Some(shape) => format!(
+            "{shape} (co-rotation {:.3}, airborne {:.2}%, surface curvature {:.1} deg)",
+            s.regime.co_rotation + 0.0,
+            100.0 * s.regime.airborne_fraction + 0.0,
+            s.regime.curvature_degrees + 0.0
+        ),
+        None => "- (no snapshot in the window to read the bed from)".into(),
+    };
     let _ = writeln!(
         m,
-        "Regime: by Froude number {}; by the bed {} (co-rotation {:.3}, airborne {:.2}%, surface \
-         curvature {:.1} deg).\n",
+        "Regime: by Froude number {}; by the bed {by_bed}.\n",
         s.regime.by_froude.join("/"),
-        s.regime.by_shape.as_deref().unwrap_or("-"),
-        s.regime.co_rotation,
-        100.0 * s.regime.airborne_fraction,
-        s.regime.curvature_degrees
     );
     flow_lines(&mut m, s);
     m
@@ -650,7 +665,7 @@ fn repose_lines(m: &mut String, s: &Summary) {
             let _ = writeln!(
                 m,
                 "Upper dynamic angle of repose: **{:.2} deg** +- {} (standard error; spread \
-                 between revolutions {:.2}, between single snapshots {}), {} snapshots over {} \
+                 between revolutions {:.2}, between single snapshots {}), {} over {} \
                  revolutions; beads within {:.4} m of the end walls left out, line fitted over \
                  the central {:.0}% of the chord (every snapshot's surface: `surface.csv`).\n",
                 r.mean_degrees,
@@ -658,10 +673,25 @@ fn repose_lines(m: &mut String, s: &Summary) {
                 error_or_why(r.revolution_std_dev_degrees, "one revolution"),
                 r.snapshot_std_dev_degrees
                     .map_or("-".into(), |s| format!("{s:.2}")),
-                r.snapshots,
+                counted(r.snapshots, "snapshot"),
                 r.revolutions.len(),
                 r.end_margin,
                 100.0 * r.central_fraction
+            );
+        }
+        None if s.snapshots == 0 => m.push_str(
+            "Angle of repose: the run wrote no particle snapshots (`[simulation] vtk_every = 0`); \
+             the angle, the flowing layer, the mixing and the section figure need them.\n\n",
+        ),
+        None if s.window_snapshots > 0 => {
+            let which = match s.window_snapshots {
+                1 => "the one snapshot in the window has no".to_string(),
+                n => format!("none of the {n} snapshots in the window has a"),
+            };
+            let _ = writeln!(
+                m,
+                "Angle of repose: {which} free surface that a line fits (too few beads at the \
+                 surface, or none in the central part of the chord; `surface.csv` lists them).\n"
             );
         }
         None => m.push_str("Angle of repose: no snapshots in the window.\n\n"),
@@ -690,6 +720,14 @@ fn repose_lines(m: &mut String, s: &Summary) {
     }
 }
 
+/// `n` and `word`, plural unless `n` is 1 ("1 snapshot", "3 snapshots").
+fn counted(n: usize, word: &str) -> String {
+    match n {
+        1 => format!("1 {word}"),
+        n => format!("{n} {word}s"),
+    }
+}
+
 /// The flowing layer's, the residence times' and the mixing's lines of the summary.
 fn flow_lines(m: &mut String, s: &Summary) {
     if let Some(l) = &s.layer {
@@ -698,9 +736,9 @@ fn flow_lines(m: &mut String, s: &Summary) {
             m,
             "Flowing layer (`layer.csv`, `surface_velocity.csv`, `plots/flowing-layer.png`; beads \
              at least one diameter from the end walls, within two mean diameters of the normal \
-             to the surface through the centre, {} snapshots): thickness {}, velocity along the \
+             to the surface through the centre, {}): thickness {}, velocity along the \
              surface in the top bin {}.\n",
-            l.snapshots,
+            counted(l.snapshots, "snapshot"),
             l.thickness
                 .map_or("- (no sign change)".to_string(), |t| format!("{:.4} m", t)),
             top.map_or("-".to_string(), |k| format!("{:.4} m/s", l.velocity[k])),
