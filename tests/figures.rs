@@ -98,6 +98,12 @@ fn every_plotted_column_has_a_readable_name() {
         tumble::api::analysis::plots::describe("wall_shell_fx"),
         "wall shell, x force"
     );
+    // The column is the charge's moment on the drum (SPEC section 9), negative while the
+    // drive does work: not the drive's torque, its opposite.
+    assert_eq!(
+        tumble::api::analysis::plots::describe("torque"),
+        "torque of the charge on the drum"
+    );
 }
 
 #[test]

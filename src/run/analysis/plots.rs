@@ -22,7 +22,7 @@ pub fn describe(column: &str) -> String {
         "contacts_all" => "all contacts",
         "contacts_pp" => "particle-particle contacts",
         "contacts_pw" => "particle-wall contacts",
-        "torque" => "drive torque",
+        "torque" => "torque of the charge on the drum",
         "power" => "drive power",
         "force_shell_y" => "shell, vertical (y) force",
         "force_end_z" => "end wall, axial (z) force",

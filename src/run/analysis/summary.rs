@@ -382,6 +382,12 @@ fn write_surface(dir: &Path, results: &[SnapshotResult]) -> Result<(), AnalysisE
 /// kinetic energy against time with their moving averages and the steady window, their
 /// boxplots over the window, the Lacey index, a cross-section of the bed with the walls, the
 /// flowing layer and the residence-time distribution (when the run has them).
+/// The `torque` column is the moment the particles exert on the rotating walls about their
+/// axes (SPEC section 9): the drive's torque is its opposite, and the drive power
+/// `P = -T . W` is positive while the charge resists the drive, its torque then negative.
+const TORQUE_TITLE: &str = "Torque of the charge on the rotating walls";
+const TORQUE_AXIS: &str = "torque T (N m; < 0 against the drive, P = -T w)";
+
 pub fn write_plots(
     dir: &Path,
     summary: &Summary,
@@ -400,7 +406,7 @@ pub fn write_plots(
     let time_plots: [(&str, &str, &str, &[&str]); 5] = [
         ("contacts", "Contacts", "number of contacts", &contacts),
         ("power", "Drive power", "power P (W)", &["power"]),
-        ("torque", "Drive torque", "torque T (N m)", &["torque"]),
+        ("torque", TORQUE_TITLE, TORQUE_AXIS, &["torque"]),
         ("forces", "Wall forces", "force F (N)", &forces),
         (
             "kinetic-energy",
@@ -425,7 +431,7 @@ pub fn write_plots(
     let box_plots: [(&str, &str, &str, &[&str]); 4] = [
         ("box_contacts", "Contacts", "number of contacts", &contacts),
         ("box_power", "Drive power", "power P (W)", &["power"]),
-        ("box_torque", "Drive torque", "torque T (N m)", &["torque"]),
+        ("box_torque", TORQUE_TITLE, TORQUE_AXIS, &["torque"]),
         ("box_forces", "Wall forces", "force F (N)", &forces),
     ];
     let over = format!(
