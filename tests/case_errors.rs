@@ -428,12 +428,10 @@ fn type_errors_name_the_key_and_the_toml_types() {
     );
 }
 
-/// Starting overlaps that the case allows but that exceed the overlap guard's limit are an
-/// input error naming both keys, not a run stopped at its first step with the stiffness or the
-/// time step blamed (issue 39's notes).
-#[test]
-fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
-    let text = two_sphere_case_gap(
+/// Two spheres of radius 5 mm without gravity, `gap` apart (negative: overlapping), with
+/// starting overlaps allowed and the `[simulation]` lines `simulation`.
+fn overlapping_pair(gap: f64, simulation: &str) -> String {
+    two_sphere_case_gap(
         "ttin",
         "velocity_verlet",
         "exact",
@@ -445,12 +443,20 @@ fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
         0.3,
         1e-6,
         "",
-        -0.002,
+        gap,
     )
     .replace(
         "gravity = [0, 0, 0]\n",
-        "gravity = [0, 0, 0]\nallow_initial_overlap = true\n",
-    );
+        &format!("gravity = [0, 0, 0]\nallow_initial_overlap = true\n{simulation}"),
+    )
+}
+
+/// Starting overlaps that the case allows but that exceed the overlap guard's limit are an
+/// input error naming both keys, not a run stopped at its first step with the stiffness or the
+/// time step blamed (issue 39's notes).
+#[test]
+fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
+    let text = overlapping_pair(-0.002, "");
     let e = rejection(&text).to_string();
     for says in [
         "a starting overlap exceeds [simulation] max_overlap_ratio = 0.3",
@@ -470,24 +476,7 @@ fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
 /// the fix that fits, not a NaN at the first step blamed on the time step (issue 40's notes).
 #[test]
 fn spheres_at_one_centre_are_refused_with_their_ids() {
-    let text = two_sphere_case_gap(
-        "ttin",
-        "velocity_verlet",
-        "exact",
-        true,
-        (1e7, 0.3, 2500.0),
-        0.005,
-        1.0,
-        0.9,
-        0.3,
-        1e-6,
-        "",
-        -0.01,
-    )
-    .replace(
-        "gravity = [0, 0, 0]\n",
-        "gravity = [0, 0, 0]\nallow_initial_overlap = true\nmax_overlap_ratio = 1.0\n",
-    );
+    let text = overlapping_pair(-0.01, "max_overlap_ratio = 1.0\n");
     let e = rejection(&text).to_string();
     for says in [
         "particle 0",

@@ -609,5 +609,8 @@ fn analyze_works_without_snapshots_and_says_why_an_angle_is_missing() {
         md.contains("the one snapshot in the window has no free surface that a line fits"),
         "{md}"
     );
-    assert!(!md.contains(" 1 snapshots") && !md.contains("airborne -0.00%"), "{md}");
+    assert!(
+        !md.contains(" 1 snapshots") && !md.contains("airborne -0.00%"),
+        "{md}"
+    );
 }
