@@ -176,6 +176,13 @@ fn unit_mix_ups_and_misplaced_meshes_are_errors() {
         &["`wall[0].scale`", "unit mix-up", "scale = 0.001"],
     );
     scene(&case(&p, "scale = 0.001"));
+    // Turning, the millimetre mesh's rim would move at kilometres per second, which the time
+    // step cannot follow: the unit mix-up is named alone, before the time step is checked
+    // (the time step's errors came first, blaming dt for the units).
+    let turning = case(&p, "rotation = { rpm = 60, axis = [0, 0, 1] }");
+    rejected_with(&turning, &["`wall[0].scale`", "unit mix-up"]);
+    let m = rejection(&turning).to_string();
+    assert!(!m.contains("dt"), "{m}");
     // A floor 1000 times too small.
     let p = write(&d, "tiny.stl", ascii(&square(0.001)).as_bytes());
     rejected_with(&case(&p, ""), &["unit mix-up"]);

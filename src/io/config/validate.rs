@@ -42,7 +42,8 @@ struct Bodies<'a> {
 }
 
 /// The first stage: the simulation's values, the materials, the model's parts and keys, the
-/// pairs, the walls, the particles and the plug-ins read with them (the factories).
+/// pairs, the walls, the particles (the meshes checked against them for a unit mix-up) and
+/// the plug-ins read with them (the factories).
 fn read_bodies<'a>(
     pr: &mut Problems,
     case: &'a CaseFile,
@@ -56,6 +57,9 @@ fn read_bodies<'a>(
     let pairs = pair_entries(pr, case, &materials, parts.as_ref(), &wear);
     let (walls, wall_index, warnings) = build_walls(pr, case, file, &materials);
     let (particles, group_of) = build_particles(pr, case, file, &materials, &walls, &wall_index);
+    // A mesh in the wrong units stops the case here: the speeds, and so the time step, that
+    // later stages derive from it would be wrong too and blamed on dt.
+    mesh_placement(pr, case, &walls, &particles);
     let inserting = inserting(pr, case, (text, file), (&materials, &walls, &wall_index));
     Bodies {
         gravity,
@@ -104,8 +108,7 @@ fn inserting(
 }
 
 /// Where the bodies sit and what the outputs name: the initial overlaps, the domain with the
-/// inlets in it, the meshes against the particles, the walls of the time series' columns and
-/// the checkpoint cadence.
+/// inlets in it, the walls of the time series' columns and the checkpoint cadence.
 fn placement(
     pr: &mut Problems,
     case: &CaseFile,
@@ -120,7 +123,6 @@ fn placement(
     }
     let domain = domain(pr, sim, &b.walls, &b.particles, &b.group_of);
     inlets_in_domain(pr, &b.inserting, domain.as_ref());
-    mesh_placement(pr, case, &b.walls, &b.particles);
     let roles = output_roles(pr, case, &b.walls, &b.wall_index);
     let checkpoint = checkpoint_cadence(pr, case.output.checkpoint_every.as_ref());
     if case.output.contact_network_every > 0 && sim.vtk_every == 0 {
