@@ -104,6 +104,14 @@ register_kinds! {
     media_wear,
 }
 
+/// The plug-in of type `T` among `plugins`, if there is one: a feature that builds on
+/// another's (the wear campaign on the liner loads) finds it so.
+pub fn find<T: Configured>(plugins: &[Arc<dyn Configured>]) -> Option<&T> {
+    plugins
+        .iter()
+        .find_map(|p| (p.as_ref() as &dyn std::any::Any).downcast_ref::<T>())
+}
+
 /// Whether `name` is a registered plug-in's section (the case-file schema leaves those to
 /// [`read_sections`] and [`read_with_bodies`]).
 pub fn is_section(name: &str) -> bool {

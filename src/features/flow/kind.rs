@@ -200,11 +200,7 @@ pub struct Asked {
 
 /// The factories and outlets of `scene`, if it has any.
 pub fn of(scene: &crate::io::scene::Scene) -> Option<&Flow> {
-    scene
-        .plugins
-        .iter()
-        .find_map(|p| (p.as_ref() as &dyn std::any::Any).downcast_ref::<Asked>())
-        .map(|a| &a.flow)
+    crate::features::find::<Asked>(&scene.plugins).map(|a| &a.flow)
 }
 
 fn read(tables: &mut [Vec<Section<'_>>], bodies: &Bodies<'_>) -> Option<Arc<dyn Configured>> {

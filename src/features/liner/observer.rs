@@ -74,10 +74,7 @@ pub struct Asked {
 
 /// The liner loads of `scene`, if it asks for them.
 pub fn asked(scene: &Scene) -> Option<&Asked> {
-    scene
-        .plugins
-        .iter()
-        .find_map(|p| (p.as_ref() as &dyn std::any::Any).downcast_ref::<Asked>())
+    crate::features::find(&scene.plugins)
 }
 
 fn read(section: &mut Section<'_>, scene: &Scene) -> Option<Arc<dyn Configured>> {
