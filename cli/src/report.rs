@@ -253,12 +253,12 @@ pub fn check_report(scene: &Scene) -> String {
             let i = m.info();
             let _ = write!(
                 line,
-                "\n    mesh: {} triangles, {} vertices, bounding box {:?} .. {:?} m, smallest edge {:.4e} m, {}, {}",
+                "\n    mesh: {} triangles, {} vertices, bounding box {} .. {} m, smallest edge {} m, {}, {}",
                 i.triangles,
                 i.vertices,
-                i.bbox_min.to_array(),
-                i.bbox_max.to_array(),
-                i.smallest_edge,
+                point(i.bbox_min),
+                point(i.bbox_max),
+                tumble::api::format::sig(i.smallest_edge),
                 if i.closed() {
                     "closed".to_string()
                 } else if i.unwelded_edges > 0 {
@@ -316,6 +316,12 @@ fn plugin_lines(scene: &Scene) -> String {
         let _ = writeln!(s, "{}", p.describe());
     }
     s
+}
+
+/// A point as `[x, y, z]` with each coordinate's significant digits.
+fn point(x: tumble::api::Vec3) -> String {
+    let [a, b, c] = x.to_array().map(tumble::api::format::sig);
+    format!("[{a}, {b}, {c}]")
 }
 
 #[cfg(test)]

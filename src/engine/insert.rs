@@ -5,6 +5,7 @@
 
 use crate::Vec3;
 use crate::base::rng::Rng;
+pub use crate::engine::behind::{WallSides, wall_sides};
 use crate::engine::material::sphere_volume;
 use crate::engine::particles::ParticleInit;
 pub use crate::engine::psd::SizeDistribution;
@@ -202,7 +203,7 @@ pub struct Fill {
 pub enum FillError {
     #[error(
         "placed only {placed} of {requested} spheres after {attempts} random tries (the last 50000 all failed): the region \
-         (volume {volume:.4e} m^3) would reach a solid fraction, with the spheres already in it, of {fraction:.2}, and random \
+         (volume clear of the walls {volume:.4e} m^3) would reach a solid fraction, with the spheres already in it, of {fraction:.2}, and random \
          insertion jams near 0.3. Fill in layers instead (method = \"layers\"), enlarge the region, or lower count"
     )]
     Jammed {
@@ -225,7 +226,7 @@ pub enum FillError {
     TooThin { radius: f64 },
     #[error(
         "{requested} spheres of mean radius {radius:.3e} m would fill {fraction:.3} of the region \
-         (volume {volume:.4e} m^3), beyond random close packing (0.64). Enlarge the region or \
+         (volume clear of the walls {volume:.4e} m^3), beyond random close packing (0.64). Enlarge the region or \
          lower count"
     )]
     Impossible {
@@ -287,13 +288,20 @@ pub(crate) struct Placer<'a> {
     grid: Grid,
     all: Vec<ParticleInit>,
     walls: &'a [Wall],
+    sides: &'a WallSides,
     scratch: WallScratch,
     hits: Vec<WallHit>,
 }
 
 impl<'a> Placer<'a> {
-    /// `r_max`: the largest radius that will be tested or placed.
-    pub(crate) fn new(existing: &[ParticleInit], walls: &'a [Wall], r_max: f64) -> Self {
+    /// `r_max`: the largest radius that will be tested or placed; `sides`: the particles'
+    /// sides of the mesh walls.
+    pub(crate) fn new(
+        existing: &[ParticleInit],
+        walls: &'a [Wall],
+        sides: &'a WallSides,
+        r_max: f64,
+    ) -> Self {
         let r_max = r_max.max(existing.iter().map(|p| p.radius).fold(0.0, f64::max));
         let mut placer = Self {
             grid: Grid {
@@ -302,6 +310,7 @@ impl<'a> Placer<'a> {
             },
             all: Vec::with_capacity(existing.len()),
             walls,
+            sides,
             scratch: WallScratch::default(),
             hits: Vec::new(),
         };
@@ -311,7 +320,9 @@ impl<'a> Placer<'a> {
         placer
     }
 
-    /// Whether a sphere of radius `r` at `x` overlaps no placed sphere and no wall.
+    /// Whether a sphere of radius `r` at `x` overlaps no placed sphere and no wall, and its
+    /// centre lies on the particles' side of every mesh wall (a sphere inside a closed lifter
+    /// bar touches none of its faces).
     pub(crate) fn free(&mut self, x: Vec3, r: f64) -> bool {
         if self.grid.overlaps(x, r, &self.all) {
             return false;
@@ -320,7 +331,7 @@ impl<'a> Placer<'a> {
         for w in self.walls {
             w.contacts(x, r, &mut self.scratch, &mut self.hits);
         }
-        self.hits.is_empty()
+        self.hits.is_empty() && self.sides.clear_of_insides(self.walls, x)
     }
 
     pub(crate) fn place(&mut self, p: ParticleInit) {
@@ -335,11 +346,14 @@ impl<'a> Placer<'a> {
 }
 
 /// Inserts `fill.count` spheres that overlap neither each other, nor `existing`, nor any wall
-/// (at its pose at `t = 0`). Deterministic for a given seed and input.
+/// (at its pose at `t = 0`), with their centres on the particles' side of the mesh walls
+/// (`sides`, from [`wall_sides`] of the fill's region). Deterministic for a given seed and
+/// input.
 pub fn fill(
     fill: &Fill,
     existing: &[ParticleInit],
     walls: &[Wall],
+    sides: &WallSides,
 ) -> Result<Vec<ParticleInit>, FillError> {
     if fill.count > MAX_FILL {
         return Err(FillError::TooMany {
@@ -347,7 +361,7 @@ pub fn fill(
         });
     }
     // Refuse at once what cannot fit (a solid fraction above random close packing).
-    let volume = fill.region.volume();
+    let volume = fill.region.volume() * sides.free_share;
     let fraction = fill.radius.mean_volume() * fill.count as f64 / volume;
     if fraction.is_nan() || fraction > 0.64 {
         return Err(FillError::Impossible {
@@ -357,9 +371,9 @@ pub fn fill(
             fraction,
         });
     }
-    let placer = Placer::new(existing, walls, fill.radius.max());
+    let placer = Placer::new(existing, walls, sides, fill.radius.max());
     let mut added = match fill.method {
-        FillMethod::Random => random_fill(fill, existing, placer)?,
+        FillMethod::Random => random_fill(fill, existing, placer, volume)?,
         FillMethod::Layers { up } => layered_fill(fill, up, placer, existing.len())?,
     };
     if let TagRule::Balanced { normal, tags } = fill.tags {
@@ -397,8 +411,8 @@ fn random_fill(
     fill: &Fill,
     existing: &[ParticleInit],
     mut placer: Placer<'_>,
+    volume: f64,
 ) -> Result<Vec<ParticleInit>, FillError> {
-    let volume = fill.region.volume();
     let each = fill.radius.mean_volume();
     let mut rng = Rng::new(fill.seed);
     // Random insertion slows down sharply as it nears jamming; give up after this many
@@ -581,7 +595,7 @@ mod tests {
 
     #[test]
     fn filled_spheres_do_not_overlap_and_stay_inside() {
-        let spheres = fill(&request(500), &[], &[]).unwrap();
+        let spheres = fill(&request(500), &[], &[], &WallSides::none()).unwrap();
         assert_eq!(spheres.len(), 500);
         for (i, a) in spheres.iter().enumerate() {
             let radial = Vec3::new(a.position.x, a.position.y, 0.0).length();
@@ -594,7 +608,10 @@ mod tests {
             }
         }
         // Same seed, same spheres.
-        assert_eq!(spheres, fill(&request(500), &[], &[]).unwrap());
+        assert_eq!(
+            spheres,
+            fill(&request(500), &[], &[], &WallSides::none()).unwrap()
+        );
     }
 
     #[test]
@@ -604,7 +621,7 @@ mod tests {
             normal: Vec3::X,
             tags: [4, 5],
         };
-        let spheres = fill(&r, &[], &[]).unwrap();
+        let spheres = fill(&r, &[], &[], &WallSides::none()).unwrap();
         let fours: Vec<f64> = spheres
             .iter()
             .filter(|p| p.tag == 4)
@@ -628,13 +645,16 @@ mod tests {
         r.radius = SizeDistribution::Fixed(0.01);
         // Beyond random close packing: refused before a single try.
         assert!(matches!(
-            fill(&r, &[], &[]),
+            fill(&r, &[], &[], &WallSides::none()),
             Err(FillError::Impossible { .. })
         ));
         // Possible on paper (half the volume) but beyond random insertion's jamming near 0.3:
         // tried, and reported when the tries stop succeeding.
         r.count = (0.5 * r.region.volume() / sphere_volume(0.01)) as usize;
-        assert!(matches!(fill(&r, &[], &[]), Err(FillError::Jammed { .. })));
+        assert!(matches!(
+            fill(&r, &[], &[], &WallSides::none()),
+            Err(FillError::Jammed { .. })
+        ));
     }
 
     #[test]
@@ -650,7 +670,7 @@ mod tests {
             half_length: 0.032,
         };
         r.method = FillMethod::Layers { up: Vec3::Y };
-        let spheres = fill(&r, &[], &[]).unwrap();
+        let spheres = fill(&r, &[], &[], &WallSides::none()).unwrap();
         assert_eq!(spheres.len(), 1800);
         for (i, a) in spheres.iter().enumerate() {
             assert!(r.region.holds(a.position, a.radius));
@@ -662,7 +682,7 @@ mod tests {
         // 1.05^3 = 0.6397), give or take the estimate's 1%.
         let phi = solid_fraction_below_top(&r.region, &spheres, Vec3::Y).unwrap();
         assert!(phi > 0.3 && phi < 0.6397 * 1.01, "solid fraction {phi}");
-        assert_eq!(spheres, fill(&r, &[], &[]).unwrap());
+        assert_eq!(spheres, fill(&r, &[], &[], &WallSides::none()).unwrap());
     }
 
     #[test]
@@ -681,7 +701,7 @@ mod tests {
         };
         f.method = FillMethod::Layers { up: Vec3::Y };
         f.count = 15_000;
-        let spheres = fill(&f, &[], &[]).unwrap();
+        let spheres = fill(&f, &[], &[], &WallSides::none()).unwrap();
         let s = 2.0 * r0 * (1.0 + LAYER_GAP);
         let (lo, hi) = (
             Vec3::splat(0.1),

@@ -3,6 +3,7 @@
 //! ([`parallel`]). It builds on [`crate::base`] and names no feature: plug-ins reach the state
 //! through the simulation's accessors and the kernel's contact events.
 
+pub mod behind;
 pub mod contact;
 pub mod error;
 pub mod geometry;

@@ -96,6 +96,22 @@ pub struct MeshShape {
     /// the triangles around a vertex can place one contact a few nanometres apart.
     point_tolerance: f64,
     info: MeshInfo,
+    /// The side of the surface the particles are on (`particle_side`).
+    pub particle_side: ParticleSide,
+}
+
+/// Which side of a mesh wall the particles are on, as the case says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParticleSide {
+    /// The side on which the greater part of a fill region lies ([`crate::engine::behind`]).
+    Auto,
+    /// The side the triangles' normals point to (their vertices counter-clockwise seen from
+    /// there).
+    Front,
+    /// The other side.
+    Back,
+    /// Either side: the surface has no inside (a baffle, a sheet).
+    Both,
 }
 
 /// The neighbour of a triangle across one of its edges: `other` (or [`Crease::OPEN`] for a
@@ -419,6 +435,7 @@ impl MeshShape {
             vertex_triangle_start,
             vertex_triangles,
             info,
+            particle_side: ParticleSide::Auto,
         })
     }
 
@@ -435,7 +452,10 @@ impl MeshShape {
             .map(|t| t.map(|k| vertices[k as usize]))
             .collect();
         match Self::from_triangles(&triangles) {
-            Ok(m) if m.indices() == self.indices() && m.vertices().len() == vertices.len() => {
+            Ok(mut m)
+                if m.indices() == self.indices() && m.vertices().len() == vertices.len() =>
+            {
+                m.particle_side = self.particle_side;
                 Some(Ok(m))
             }
             Ok(_) => None,
@@ -464,6 +484,55 @@ impl MeshShape {
     fn vertex_triangles(&self, v: u32) -> &[u32] {
         &self.vertex_triangles[self.vertex_triangle_start[v as usize] as usize
             ..self.vertex_triangle_start[v as usize + 1] as usize]
+    }
+
+    /// Which side of the surface the point `x` (body frame) lies on: its distance from the
+    /// surface, positive on the side the triangles' normals (by their winding) point to and
+    /// negative on the other, by the angle-weighted pseudo-normal of the closest feature
+    /// (Baerentzen & Aanaes 2005, "Signed distance computation using the angle weighted
+    /// pseudonormal", IEEE TVCG 11(3)): the face's normal, the sum of an edge's faces' normals,
+    /// or the sum of a vertex's faces' normals weighted by their angles there. For a closed,
+    /// consistently oriented mesh the sign is exact at every point; for an open one (a liner
+    /// shell) it is the side of the nearest face. `None` for a mesh whose triangles disagree
+    /// on their winding, or one whose particles are on both sides.
+    pub fn side(&self, x: Vec3) -> Option<f64> {
+        if self.particle_side == ParticleSide::Both || !self.info.consistently_oriented() {
+            return None;
+        }
+        let (projection, (t, location)) = self.mesh.project_local_point_and_get_location(x, false);
+        let ids = self.mesh.indices()[t as usize];
+        let normal = match location {
+            TrianglePointLocation::OnVertex(k) => {
+                let v = ids[k as usize];
+                self.vertex_triangles(v)
+                    .iter()
+                    .map(|&u| self.corner_angle(u, v) * self.unit_normal(u))
+                    .sum()
+            }
+            TrianglePointLocation::OnEdge(k, _) => {
+                let e = self.triangle_edges[t as usize][k as usize];
+                self.edge_owners(e).iter().map(|&u| self.unit_normal(u)).sum()
+            }
+            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
+                self.unit_normal(t)
+            }
+        };
+        let offset = x - projection.point;
+        Some(offset.length().copysign(offset.dot(normal)))
+    }
+
+    /// The unit normal of triangle `t` by its winding.
+    fn unit_normal(&self, t: u32) -> Vec3 {
+        let [a, b, c] = self.mesh.indices()[t as usize].map(|k| self.vertices()[k as usize]);
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+
+    /// The angle of triangle `t` at its vertex `v`.
+    fn corner_angle(&self, t: u32, v: u32) -> f64 {
+        let ids = self.mesh.indices()[t as usize];
+        let at = ids.iter().position(|&k| k == v).unwrap_or(0);
+        let p = |k: usize| self.vertices()[ids[(at + k) % 3] as usize];
+        (p(1) - p(0)).angle_between(p(2) - p(0))
     }
 
     /// The contacts of a sphere (centre in the body frame), after the reduction rules of SPEC
@@ -773,6 +842,9 @@ impl Geometry for MeshShape {
     /// Never: even a tessellated drum's facets move.
     fn invariant_under(&self, _pivot: Vec3, _axis: Vec3) -> bool {
         false
+    }
+    fn side(&self, x: Vec3) -> Option<f64> {
+        MeshShape::side(self, x)
     }
     fn bounds(&self) -> Option<(Vec3, Vec3)> {
         Some((self.info().bbox_min, self.info().bbox_max))

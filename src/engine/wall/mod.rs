@@ -144,6 +144,13 @@ macro_rules! register_shapes {
                 }
             }
 
+            /// [`Geometry::side`].
+            pub fn side(&self, x: Vec3) -> Option<f64> {
+                match self {
+                    $(Shape::$variant(s) => <$ty as Geometry>::side(s, x)),*
+                }
+            }
+
             /// [`Geometry::bounds`].
             pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
                 match self {
@@ -260,6 +267,11 @@ impl Wall {
         } else {
             None
         }
+    }
+
+    /// [`Shape::side`] of a world point at the current pose.
+    pub fn side(&self, x: Vec3) -> Option<f64> {
+        self.shape.side(self.pose.to_body(x))
     }
 
     /// The current pose.

@@ -44,6 +44,14 @@ pub trait Geometry {
     /// in world coordinates).
     fn invariant_under(&self, pivot: Vec3, axis: Vec3) -> bool;
 
+    /// For a shape whose solid side is not fixed by its kind (a mesh: by its winding), the
+    /// signed distance of the point `x` from the surface, positive on the side its normals
+    /// point to; `None` for a shape whose contacts already push a centre behind it back out
+    /// (a plane, a shell: [`Geometry::gap`] is negative there), or one with no inside.
+    fn side(&self, _x: Vec3) -> Option<f64> {
+        None
+    }
+
     /// Axis-aligned bounds in the body frame (`None` for an unbounded shape).
     fn bounds(&self) -> Option<(Vec3, Vec3)>;
 
@@ -77,6 +85,9 @@ impl<T: Geometry> Geometry for Box<T> {
     }
     fn bounds(&self) -> Option<(Vec3, Vec3)> {
         T::bounds(self)
+    }
+    fn side(&self, x: Vec3) -> Option<f64> {
+        T::side(self, x)
     }
     fn reach(&self, pivot: Vec3, axis: Vec3) -> f64 {
         T::reach(self, pivot, axis)

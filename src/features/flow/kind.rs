@@ -312,6 +312,19 @@ fn factory(section: &mut Section<'_>, i: usize, bodies: &Bodies<'_>) -> Option<F
             "enlarge the region",
         );
     }
+    let sides = match crate::engine::insert::wall_sides(&region, bodies.walls) {
+        Ok(sides) => Some(sides),
+        Err(e) => {
+            section.problem(
+                &["region".into()],
+                format!("wall \"{}\": {e}", bodies.walls[e.wall].name),
+                "shrink the region to where the spheres belong, or say which side of the mesh \
+                 they are on: particle_side = \"front\" (the side its triangles' normals point \
+                 to), \"back\" or \"both\" in its [[wall]]",
+            );
+            None
+        }
+    };
     let (material, density) = material?;
     let seed = match section.whole("seed") {
         Some(s) => s as u64,
@@ -326,6 +339,7 @@ fn factory(section: &mut Section<'_>, i: usize, bodies: &Bodies<'_>) -> Option<F
         density,
         tag: section.whole("tag").unwrap_or(0) as u32,
         radius,
+        sides: sides?,
         region,
         rate: rate?,
         start,

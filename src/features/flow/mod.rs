@@ -20,7 +20,7 @@ pub use kind::{KIND, of};
 use crate::Vec3;
 use crate::base::rng::Rng;
 use crate::engine::error::RunError;
-use crate::engine::insert::{Placer, Region};
+use crate::engine::insert::{Placer, Region, WallSides};
 use crate::engine::material::sphere_mass;
 use crate::engine::particles::ParticleInit;
 use crate::engine::psd::SizeDistribution;
@@ -47,6 +47,8 @@ pub struct Factory {
     pub radius: SizeDistribution,
     /// Where centres are placed (the whole sphere inside).
     pub region: Region,
+    /// The particles' sides of the mesh walls in the region (a lifter bar's inside is not).
+    pub sides: WallSides,
     pub rate: Rate,
     /// The insertion window, s.
     pub start: f64,
@@ -201,6 +203,7 @@ impl Flow {
         let mut placer = Placer::new(
             &nearby(sim, &f.region, f.radius.max()),
             sim.walls(),
+            &f.sides,
             f.radius.max(),
         );
         let mut rng = Rng::from_state(st.rng);

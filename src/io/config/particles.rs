@@ -370,7 +370,21 @@ pub(super) fn filled_particles(
             .seed
             .unwrap_or(place.scene_seed.wrapping_add(g as u64)),
     };
-    match insert::fill(&request, place.existing, place.walls) {
+    let sides = match insert::wall_sides(&region, place.walls) {
+        Ok(sides) => sides,
+        Err(e) => {
+            pr.fix(
+                k!["particles", g, "region"],
+                format!("wall \"{}\": {e}", place.walls[e.wall].name),
+                "shrink the region to where the spheres belong, or say which side of the mesh \
+                 they are on: particle_side = \"front\" (the side its triangles' normals point \
+                 to), \"back\" or \"both\" in its [[wall]]",
+            );
+            return Vec::new();
+        }
+    };
+    behind_walls_note(pr, g, &sides, place.walls);
+    match insert::fill(&request, place.existing, place.walls, &sides) {
         Ok(p) => {
             if let FillMethod::Layers { up } = method
                 && let Some(phi) = insert::solid_fraction_below_top(&region, &p, up)
@@ -386,6 +400,32 @@ pub(super) fn filled_particles(
             pr.add(k!["particles", g, "count"], e.to_string(), None);
             Vec::new()
         }
+    }
+}
+
+/// A share as a percentage to two significant digits ("2.5%", "0.31%", "21%"): the
+/// sampling resolves about 0.2% (crate::engine::behind::SAMPLES).
+fn percent(share: f64) -> String {
+    let p = 100.0 * share;
+    let decimals = if p >= 10.0 {
+        0
+    } else if p >= 1.0 {
+        1
+    } else {
+        2
+    };
+    format!("{p:.decimals$}%")
+}
+
+/// Says how much of fill `g`'s region lies behind each wall (inside a lifter bar, outside
+/// the shell), where no sphere is placed.
+fn behind_walls_note(pr: &mut Problems, g: usize, sides: &insert::WallSides, walls: &[Wall]) {
+    for &(w, share) in &sides.behind {
+        pr.notes.push(format!(
+            "particles[{g}]: {} of the region lies behind wall \"{}\" (inside it), where no sphere is placed",
+            percent(share),
+            walls[w].name
+        ));
     }
 }
 

@@ -1,7 +1,7 @@
 //! `kind = "mesh"`: a wall read from an STL file, scaled, rotated and moved into place, with
 //! the warnings its repairs raise.
 
-use super::MeshShape;
+use super::{MeshShape, ParticleSide};
 use crate::base::case_errors::KeySeg;
 use crate::base::section::{KeyType, Section, SectionInfo, SectionKey, three};
 use crate::base::section::{Fallback, Range};
@@ -59,6 +59,19 @@ pub const KIND: ShapeKind = ShapeKind {
                       misplacement)",
             },
             SectionKey {
+                name: "particle_side",
+                kind: KeyType::Name {
+                    default: Fallback::Derived("`\"auto\"`"),
+                },
+                unit: "-",
+                doc: "the side of the surface the particles are on, where fills keep their \
+                      spheres (never inside a lifter bar or behind a liner): `front`, the side \
+                      the triangles' normals point to (vertices counter-clockwise seen from \
+                      there); `back`; `both` for a surface with no inside (a baffle); `auto`, \
+                      the side on which the greater part of each fill region lies, refused \
+                      when a region lies more than a quarter on the other side",
+            },
+            SectionKey {
                 name: "coplanar_degrees",
                 kind: KeyType::Number {
                     default: Fallback::Derived("none"),
@@ -113,7 +126,10 @@ fn read(s: &mut Section<'_>, input: &mut ShapeInput<'_>) -> Option<Shape> {
         .map(|t| t.map(|v| rotation * (v * scale) + translate))
         .collect();
     let mesh = match MeshShape::from_triangles(&placed) {
-        Ok(m) => m,
+        Ok(mut m) => {
+            m.particle_side = particle_side(s)?;
+            m
+        }
         Err(e) => {
             s.problem(
                 &[key("file")],
@@ -125,6 +141,25 @@ fn read(s: &mut Section<'_>, input: &mut ShapeInput<'_>) -> Option<Shape> {
     };
     warnings(input.wall, &path, &mesh, input.warnings);
     Some(Shape::Mesh(Box::new(mesh)))
+}
+
+/// `particle_side`, `auto` unless given.
+fn particle_side(s: &mut Section<'_>) -> Option<ParticleSide> {
+    let side = match s.name("particle_side") {
+        None | Some("auto") => ParticleSide::Auto,
+        Some("front") => ParticleSide::Front,
+        Some("back") => ParticleSide::Back,
+        Some("both") => ParticleSide::Both,
+        Some(other) => {
+            s.problem(
+                &[key("particle_side")],
+                format!("unknown particle_side \"{other}\""),
+                "give \"auto\", \"front\" (the side the triangles' normals point to), \"back\" or \"both\"",
+            );
+            return None;
+        }
+    };
+    Some(side)
 }
 
 /// `rotate = { axis, degrees }`, or none.
@@ -208,7 +243,8 @@ fn warnings(wall: &str, path: &Path, mesh: &MeshShape, warnings: &mut Vec<String
     if info.inconsistent_edges > 0 {
         warnings.push(format!(
             "wall \"{wall}\" ({file}): {} edges between triangles of opposite winding. Contacts do not \
-             depend on winding, but the mesh's inside and outside are ambiguous. Fix: re-orient the \
+             depend on winding, but the mesh's inside and outside are ambiguous: a fill keeps its \
+             spheres clear of the surface but cannot keep them out of its inside. Fix: re-orient the \
              triangles consistently",
             info.inconsistent_edges
         ));
