@@ -17,8 +17,8 @@
 #   LAUNCH="mpirun --allow-run-as-root --oversubscribe -np 3"   a launcher for a binary built
 #               with --features mpi (runs across ranks);
 #   RESUME=1    also checks each run's checkpoints: the run is repeated with a checkpoint
-#               every third of its steps (tumble keeps the last two), then resumed from the
-#               one two thirds in (the newer one is deleted: tumble resumes from the newest), and
+#               two thirds in (and the final one a finished run writes), then resumed from the
+#               one two thirds in (the final one is deleted: tumble resumes from the newest), and
 #               every output of the resumed run must be the uninterrupted run's bytes
 #               ("RESUME DIFFERS" lines otherwise);
 #   FROM=BIN    with RESUME=1, the checkpoints are written by the binary BIN (an older tumble)
@@ -72,11 +72,12 @@ run_into() { # copy dir binary args...
   "${launch[@]}" "$bin" run "$copy" --out "$dir" --overwrite --quiet --threads "$threads" "$@"
 }
 
-# RESUME=1: the run again with a checkpoint every third of its steps, resumed from the one
-# two thirds in; every output must be the uninterrupted run's.
+# RESUME=1: the run again with a checkpoint two thirds in, resumed from it; every output must
+# be the uninterrupted run's. (Checkpoints every third would leave the last two kept, the
+# third and the final one, both past two thirds.)
 check_resume() { # copy name steps
   local copy=$1 name=$2 steps=$3 every
-  every=$(( steps / 3 ))
+  every=$(( 2 * steps / 3 ))
   [ "$every" -gt 0 ] || return 0
   local dir="$work/$name-resume"
   rm -rf "$dir"
@@ -84,7 +85,7 @@ check_resume() { # copy name steps
     echo "RESUME FAILED  $name (writing checkpoints; see $work/$name-resume.log)"; return
   fi
   # Keep the checkpoints up to two thirds in; tumble resumes from the newest.
-  local middle=$(( 2 * every ))
+  local middle=$every
   for f in "$dir"/checkpoints/step-*.tck; do
     local s=${f##*/step-}; s=$((10#${s%.tck}))
     if [ "$s" -gt "$middle" ]; then rm -f "$f"; fi

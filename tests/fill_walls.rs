@@ -125,3 +125,247 @@ fn a_region_mostly_behind_a_mesh_is_refused_unless_the_side_is_given() {
     };
     assert!(e.to_string().contains("wall[0].particle_side"), "{e}");
 }
+
+/// The pilot mill of issue 40: 0.5 m across, 0.3 m long, six 30 x 30 mm lifter bars, written
+/// into `dir` as `mill.stl`: `closed`, the shell with its lifters and end caps; otherwise the
+/// open shell alone (normals out of the interior, as `tumble mesh drum` writes them).
+fn pilot_mill(dir: &Path, closed: bool) -> tumble::api::geometry::DrumSpec {
+    use tumble::api::geometry::{DrumSpec, LifterProfile, Lifters};
+    let spec = DrumSpec {
+        diameter: 0.5,
+        length: 0.3,
+        segments: 120,
+        lifters: Some(Lifters {
+            count: 6,
+            height: 0.03,
+            width: 0.03,
+            profile: LifterProfile::Rectangle,
+        }),
+    };
+    std::fs::create_dir_all(dir).unwrap();
+    let triangles = spec.triangles(closed).unwrap();
+    tumble::api::wall::stl::write(&dir.join("mill.stl"), &triangles).unwrap();
+    spec
+}
+
+/// The pilot mill's case: steel balls and ore, each by a log-normal mass distribution and a
+/// filling, the ore listed first, with `ends` (the end caps' walls of an open shell), turning at 70% of the critical speed 42.3 / sqrt(D) rpm
+/// (59.8 rpm).
+fn pilot_case(method: &str, ball_j: f64, ore_j: f64, ends: &str) -> String {
+    format!(
+        r#"
+[simulation]
+dt = 2e-6
+duration = 1.0
+allow_large_dt = true
+domain = {{ min = [-0.3, -0.3, -0.2], max = [0.3, 0.3, 0.2] }}
+
+[model]
+normal = "hertz"
+normal_damping = "mindlin"
+tangential = "mindlin"
+
+[[material]]
+name = "ore"
+youngs_modulus = 1.0e8
+poisson = 0.25
+density = 2700.0
+
+[[material]]
+name = "steel"
+youngs_modulus = 2.0e8
+poisson = 0.3
+density = 7800.0
+
+[[pair]]
+materials = ["ore", "ore"]
+friction = 0.5
+restitution = 0.3
+
+[[pair]]
+materials = ["ore", "steel"]
+friction = 0.5
+restitution = 0.3
+
+[[pair]]
+materials = ["steel", "steel"]
+friction = 0.3
+restitution = 0.5
+
+[[wall]]
+name = "mill"
+kind = "mesh"
+material = "steel"
+file = "mill.stl"
+rotation = {{ rpm = 41.9, axis = [0.0, 0.0, 1.0], axis_point = [0.0, 0.0, 0.0] }}
+{ends}
+
+[[particles]]
+material = "ore"
+filling = {ore_j}
+method = "{method}"
+region = {{ kind = "cylinder", centre = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0], radius = 0.25, length = 0.3 }}
+radius_distribution = {{ kind = "log_normal", by = "mass", median_radius = 0.008, geometric_std = 1.3, min_radius = 0.005, max_radius = 0.012 }}
+
+[[particles]]
+material = "steel"
+filling = {ball_j}
+method = "{method}"
+region = {{ kind = "cylinder", centre = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0], radius = 0.25, length = 0.3 }}
+radius_distribution = {{ kind = "log_normal", by = "mass", median_radius = 0.02, geometric_std = 1.2, min_radius = 0.015, max_radius = 0.025 }}
+"#
+    )
+}
+
+/// The end caps of the open pilot mill, as analytic discs.
+const DISC_ENDS: &str = r#"
+[[wall]]
+name = "back"
+kind = "disc"
+material = "steel"
+centre = [0.0, 0.0, -0.15]
+normal = [0.0, 0.0, 1.0]
+radius = 0.26
+
+[[wall]]
+name = "front"
+kind = "disc"
+material = "steel"
+centre = [0.0, 0.0, 0.15]
+normal = [0.0, 0.0, -1.0]
+radius = 0.26
+"#;
+
+/// Distance from `(x, y)` to lifter `k` of `lifters` bars of `height` and `width` on a shell
+/// of `radius` (bar k centred at the angle 2 pi k / lifters), 0 inside.
+fn bar_distance(x: f64, y: f64, k: usize, lifters: usize, radius: f64, size: f64) -> f64 {
+    let a = std::f64::consts::TAU * k as f64 / lifters as f64;
+    let (u, v) = (x * a.cos() + y * a.sin(), -x * a.sin() + y * a.cos());
+    let du = ((radius - size) - u).max(u - radius).max(0.0);
+    let dv = (v.abs() - 0.5 * size).max(0.0);
+    du.hypot(dv)
+}
+
+#[test]
+fn the_pilot_mill_fills_to_its_filling_by_material_with_no_sphere_in_a_wall() {
+    for (closed, method) in [(true, "random"), (false, "random"), (true, "layers")] {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("pilot-{closed}-{method}"));
+        let spec = pilot_mill(&dir, closed);
+        let ends = if closed { "" } else { DISC_ENDS };
+        let (ball_j, ore_j) = (0.2, 0.1);
+        let text = pilot_case(method, ball_j, ore_j, ends);
+        let scene = tumble::api::load_str(&text, &dir.join("case.toml"))
+            .unwrap_or_else(|e| panic!("{closed} {method}: {e}"));
+        let (r_shell, size, half) = (0.25, 0.03, 0.15);
+        // The facets of 120 segments lie inside the circle by at most R (1 - cos(pi/120)).
+        let sagitta = r_shell * (1.0 - (std::f64::consts::PI / 120.0).cos());
+        for p in &scene.particles {
+            let (x, r) = (p.position, p.radius);
+            assert!(
+                x.truncate().length() + r <= r_shell + 1e-12,
+                "{x} is behind the shell"
+            );
+            assert!(x.z.abs() + r <= half + 1e-12, "{x} is beyond an end");
+            for k in 0..6 {
+                assert!(
+                    bar_distance(x.x, x.y, k, 6, r_shell, size) >= r - sagitta,
+                    "{x} ({method}) touches or lies inside lifter {k}"
+                );
+            }
+        }
+        // No two spheres overlap.
+        let ps = &scene.particles;
+        for (i, a) in ps.iter().enumerate() {
+            for b in &ps[i + 1..] {
+                let gap = (a.position - b.position).length() - a.radius - b.radius;
+                assert!(gap >= 0.0, "{} and {} overlap", a.position, b.position);
+            }
+        }
+        // Each material's solid volume is its filling's, J (1 - 0.4) of the mill's free
+        // volume: the profile's area (shoelace) times the length. Within half the largest
+        // sphere (the nearest sphere) and the sampling of the free volume (three standard
+        // errors, 0.4%: about 4,000 cells cut by the outline, at most 32 of 25,700 points).
+        let profile = spec.profile().unwrap();
+        let area: f64 = (0..profile.len())
+            .map(|k| {
+                let (a, b) = (profile[k], profile[(k + 1) % profile.len()]);
+                0.5 * (a[0] * b[1] - b[0] * a[1])
+            })
+            .sum();
+        let free = area * 0.3;
+        for (material, j, r_max) in [(0u16, ore_j, 0.012f64), (1, ball_j, 0.025)] {
+            let solid: f64 = ps
+                .iter()
+                .filter(|p| p.material == material)
+                .map(|p| 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+                .sum();
+            let target = j * 0.6 * free;
+            let slack = 0.5 * 4.0 / 3.0 * std::f64::consts::PI * r_max.powi(3) + 0.004 * target;
+            assert!(
+                (solid - target).abs() <= slack,
+                "{closed} {method}: material {material}: {solid} vs {target} (+- {slack})"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_fill_by_mass_places_that_mass_and_bad_targets_are_refused() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pilot-mass");
+    pilot_mill(&dir, true);
+    let file = dir.join("case.toml");
+    let text = pilot_case("random", 0.2, 0.1, "").replace("filling = 0.2", "mass = 40.0");
+    let scene = tumble::api::load_str(&text, &file).unwrap();
+    let mass: f64 = scene
+        .particles
+        .iter()
+        .filter(|p| p.material == 1)
+        .map(|p| 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3))
+        .sum();
+    // To the nearest ball: within half the largest ball's mass (0.51 kg at 25 mm).
+    let half_ball = 0.5 * 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.025f64.powi(3);
+    assert!((mass - 40.0).abs() <= half_ball, "{mass} kg");
+    assert!(
+        scene
+            .notes
+            .iter()
+            .any(|n| n.starts_with("particles[1]: mass 40 kg:")),
+        "{:?}",
+        scene.notes
+    );
+    for (edit, key, words) in [
+        (
+            "filling = 0.2",
+            "filling = 0.2\ncount = 10",
+            "exactly one of `count`",
+        ),
+        (
+            "filling = 0.2",
+            "filling = 1.5",
+            "filling must be in (0, 1]",
+        ),
+        (
+            "filling = 0.2",
+            "filling = 0.2\nporosity = 1.0",
+            "porosity must be in [0, 1)",
+        ),
+        (
+            "filling = 0.2",
+            "mass = 10.0\nporosity = 0.4",
+            "`porosity` only applies",
+        ),
+        (
+            "filling = 0.2",
+            "mass = -1.0",
+            "mass must be a positive number",
+        ),
+    ] {
+        let Err(e) =
+            tumble::api::load_str(&text.replace("mass = 40.0", edit).replace(edit, key), &file)
+        else {
+            panic!("{key} was accepted");
+        };
+        assert!(e.to_string().contains("particles[1]"), "{key}: {e}");
+        assert!(e.to_string().contains(words), "{key}: {e}");
+    }
+}

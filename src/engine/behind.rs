@@ -14,7 +14,7 @@
 
 use crate::Vec3;
 use crate::base::rng::Rng;
-use crate::engine::insert::Region;
+use crate::engine::region::Region;
 use crate::engine::wall::{Wall, WallHit, WallScratch};
 
 /// Sample points per axis over the region's bounding box: 32^3 points, stratified, of which a
@@ -191,7 +191,7 @@ pub fn wall_sides(region: &Region, walls: &[Wall]) -> Result<WallSides, Ambiguou
 mod tests {
     use super::*;
     use crate::engine::geometry::{DrumSpec, LifterProfile, Lifters};
-    use crate::engine::insert::{Fill, FillMethod, SizeDistribution, TagRule, fill};
+    use crate::engine::insert::{Amount, Fill, FillMethod, SizeDistribution, TagRule, fill};
     use crate::engine::kinematics::Motion;
     use crate::engine::wall::Shape;
     use crate::engine::wall::cylinder::CylinderShell;
@@ -361,7 +361,7 @@ mod tests {
         // The region spans the whole drum, lifters included; the spheres are smaller than
         // the lifters, so that one fits wholly inside a bar.
         let request = Fill {
-            count: 4000,
+            amount: Amount::Count(4000),
             radius: SizeDistribution::Uniform(0.002, 0.004),
             method: FillMethod::Random,
             region: region(0.1205, 0.032),
@@ -404,7 +404,7 @@ mod tests {
         ];
         // A box region around the drum: its corners are behind the analytic shell.
         let request = Fill {
-            count: 3000,
+            amount: Amount::Count(3000),
             radius: SizeDistribution::Uniform(0.002, 0.003),
             method: FillMethod::Random,
             region: Region::Box {

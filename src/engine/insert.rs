@@ -9,128 +9,9 @@ pub use crate::engine::behind::{WallSides, wall_sides};
 use crate::engine::material::sphere_volume;
 use crate::engine::particles::ParticleInit;
 pub use crate::engine::psd::SizeDistribution;
+pub use crate::engine::region::Region;
 use crate::engine::wall::{Wall, WallHit, WallScratch};
 use std::collections::HashMap;
-
-/// Where spheres are inserted. The whole sphere lies inside the region.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Region {
-    Box {
-        min: Vec3,
-        max: Vec3,
-    },
-    Cylinder {
-        centre: Vec3,
-        /// Unit axis.
-        axis: Vec3,
-        radius: f64,
-        half_length: f64,
-    },
-}
-
-impl Region {
-    /// Volume of the region.
-    pub fn volume(&self) -> f64 {
-        match *self {
-            Region::Box { min, max } => {
-                let e = max - min;
-                e.x * e.y * e.z
-            }
-            Region::Cylinder {
-                radius,
-                half_length,
-                ..
-            } => std::f64::consts::PI * radius * radius * 2.0 * half_length,
-        }
-    }
-
-    /// Whether `x` lies inside the region.
-    pub fn contains(&self, x: Vec3) -> bool {
-        self.holds(x, 0.0)
-    }
-
-    /// The interval the region covers along the unit direction `u`.
-    pub fn extent(&self, u: Vec3) -> (f64, f64) {
-        match *self {
-            Region::Box { min, max } => {
-                let (c, h) = (0.5 * (min + max), 0.5 * (max - min));
-                let reach = h.x * u.x.abs() + h.y * u.y.abs() + h.z * u.z.abs();
-                (c.dot(u) - reach, c.dot(u) + reach)
-            }
-            Region::Cylinder {
-                centre,
-                axis,
-                radius,
-                half_length,
-            } => {
-                let along = axis.dot(u);
-                let reach =
-                    half_length * along.abs() + radius * (1.0 - along * along).max(0.0).sqrt();
-                (centre.dot(u) - reach, centre.dot(u) + reach)
-            }
-        }
-    }
-
-    /// The region's axis-aligned bounding box `(min, max)`.
-    pub fn bounds(&self) -> (Vec3, Vec3) {
-        let [x, y, z] = [Vec3::X, Vec3::Y, Vec3::Z].map(|u| self.extent(u));
-        (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
-    }
-
-    /// Whether a sphere of radius `r` at `x` lies wholly inside the region.
-    pub fn holds(&self, x: Vec3, r: f64) -> bool {
-        match *self {
-            Region::Box { min, max } => {
-                x.cmpge(min + Vec3::splat(r)).all() && x.cmple(max - Vec3::splat(r)).all()
-            }
-            Region::Cylinder {
-                centre,
-                axis,
-                radius,
-                half_length,
-            } => {
-                let rel = x - centre;
-                let z = rel.dot(axis);
-                z.abs() + r <= half_length && (rel - z * axis).length() + r <= radius
-            }
-        }
-    }
-
-    /// A uniformly random centre for a sphere of radius `r` fully inside, or `None` when the
-    /// region is too thin for it.
-    pub(crate) fn sample(&self, r: f64, rng: &mut Rng) -> Option<Vec3> {
-        match *self {
-            Region::Box { min, max } => {
-                let (lo, hi) = (min + Vec3::splat(r), max - Vec3::splat(r));
-                if lo.cmpgt(hi).any() {
-                    return None;
-                }
-                Some(Vec3::new(
-                    rng.range(lo.x, hi.x),
-                    rng.range(lo.y, hi.y),
-                    rng.range(lo.z, hi.z),
-                ))
-            }
-            Region::Cylinder {
-                centre,
-                axis,
-                radius,
-                half_length,
-            } => {
-                let (rr, hl) = (radius - r, half_length - r);
-                if rr <= 0.0 || hl < 0.0 {
-                    return None;
-                }
-                let (u, v) = axis.any_orthonormal_pair();
-                // Uniform in the disc: radius ~ sqrt(uniform).
-                let rho = rr * rng.uniform().sqrt();
-                let phi = rng.range(0.0, std::f64::consts::TAU);
-                let z = rng.range(-hl, hl);
-                Some(centre + axis * z + u * (rho * phi.cos()) + v * (rho * phi.sin()))
-            }
-        }
-    }
-}
 
 /// How tags are assigned.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,10 +66,20 @@ pub enum FillMethod {
 /// room for the random shift that keeps the bed from settling as a crystal.
 pub const LAYER_GAP: f64 = 0.05;
 
+/// How much a fill places.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Amount {
+    /// This many spheres.
+    Count(usize),
+    /// Spheres whose volumes add up to this solid volume (m^3), to the nearest sphere: a
+    /// mill's filling or a mass.
+    Volume(f64),
+}
+
 /// A filling request.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fill {
-    pub count: usize,
+    pub amount: Amount,
     pub radius: SizeDistribution,
     pub method: FillMethod,
     pub region: Region,
@@ -240,6 +131,11 @@ pub enum FillError {
          1 KB per sphere). Fix: lower count, or load a bigger bed from a file"
     )]
     TooMany { requested: usize },
+    #[error(
+        "the target's solid volume {target:.4e} m^3 is less than half of one sphere's. Fix: raise \
+         the filling or mass, or give smaller sizes"
+    )]
+    BelowOne { target: f64 },
 }
 
 /// The most spheres one fill places (about 50 GB of simulation state).
@@ -345,36 +241,43 @@ impl<'a> Placer<'a> {
     }
 }
 
-/// Inserts `fill.count` spheres that overlap neither each other, nor `existing`, nor any wall
-/// (at its pose at `t = 0`), with their centres on the particles' side of the mesh walls
-/// (`sides`, from [`wall_sides`] of the fill's region). Deterministic for a given seed and
-/// input.
+/// Inserts the spheres of `fill` so that they overlap neither each other, nor `existing`,
+/// nor any wall (at its pose at `t = 0`), with their centres on the particles' side of the
+/// mesh walls (`sides`, from [`wall_sides`] of the fill's region). The sizes are drawn first
+/// and placed largest first, the order that packs (small spheres placed first leave no room
+/// for large ones). Deterministic for a given seed and input.
 pub fn fill(
     fill: &Fill,
     existing: &[ParticleInit],
     walls: &[Wall],
     sides: &WallSides,
 ) -> Result<Vec<ParticleInit>, FillError> {
-    if fill.count > MAX_FILL {
-        return Err(FillError::TooMany {
-            requested: fill.count,
-        });
-    }
     // Refuse at once what cannot fit (a solid fraction above random close packing).
     let volume = fill.region.volume() * sides.free_share;
-    let fraction = fill.radius.mean_volume() * fill.count as f64 / volume;
+    let (count, solid) = match fill.amount {
+        Amount::Count(n) => (n as f64, fill.radius.mean_volume() * n as f64),
+        Amount::Volume(v) => (v / fill.radius.mean_volume(), v),
+    };
+    if count > MAX_FILL as f64 {
+        return Err(FillError::TooMany {
+            requested: count.round() as usize,
+        });
+    }
+    let fraction = solid / volume;
     if fraction.is_nan() || fraction > 0.64 {
         return Err(FillError::Impossible {
-            requested: fill.count,
+            requested: count.round() as usize,
             radius: fill.radius.mean(),
             volume,
             fraction,
         });
     }
-    let placer = Placer::new(existing, walls, sides, fill.radius.max());
+    let radii = sizes(fill)?;
+    let r_max = radii.first().copied().unwrap_or(0.0);
+    let placer = Placer::new(existing, walls, sides, r_max);
     let mut added = match fill.method {
-        FillMethod::Random => random_fill(fill, existing, placer, volume)?,
-        FillMethod::Layers { up } => layered_fill(fill, up, placer, existing.len())?,
+        FillMethod::Random => random_fill(fill, &radii, placer, volume, existing)?,
+        FillMethod::Layers { up } => layered_fill(fill, &radii, up, placer, existing.len())?,
     };
     if let TagRule::Balanced { normal, tags } = fill.tags {
         let mut order: Vec<usize> = (0..added.len()).collect();
@@ -392,6 +295,38 @@ pub fn fill(
     Ok(added)
 }
 
+/// The fill's radii, largest first: `count` draws, or draws until their volume is the
+/// target's to the nearest sphere (a draw is kept while it brings the total closer). Drawn
+/// from their own stream of the fill's seed, apart from the places.
+fn sizes(fill: &Fill) -> Result<Vec<f64>, FillError> {
+    let mut rng = Rng::new(fill.seed ^ SIZE_STREAM);
+    let mut radii: Vec<f64> = match fill.amount {
+        Amount::Count(n) => (0..n).map(|_| fill.radius.draw(&mut rng)).collect(),
+        Amount::Volume(target) => {
+            let (mut radii, mut total) = (Vec::new(), 0.0);
+            loop {
+                let r = fill.radius.draw(&mut rng);
+                let v = sphere_volume(r);
+                if total + 0.5 * v > target {
+                    break;
+                }
+                total += v;
+                radii.push(r);
+            }
+            if radii.is_empty() {
+                return Err(FillError::BelowOne { target });
+            }
+            radii
+        }
+    };
+    radii.sort_by(|a, b| b.total_cmp(a));
+    Ok(radii)
+}
+
+/// Seed offset of a fill's size draws, so that its places' stream is the one a fill of one
+/// size (which draws nothing) has always had.
+const SIZE_STREAM: u64 = 0x9e37_79b9_7f4a_7c15;
+
 /// A sphere of the fill at `x`.
 fn sphere(fill: &Fill, x: Vec3, r: f64) -> ParticleInit {
     ParticleInit {
@@ -404,114 +339,121 @@ fn sphere(fill: &Fill, x: Vec3, r: f64) -> ParticleInit {
     }
 }
 
-/// Random sequential addition. Each sphere's radius is drawn once and kept until a free place
-/// is found, so that the placed sizes follow the requested distribution (redrawing on every
-/// rejection would favour small spheres as the region fills).
+/// Random sequential addition of `radii` in their order (largest first): each is kept until
+/// a free place is found, so that the placed sizes are the drawn ones.
 fn random_fill(
     fill: &Fill,
-    existing: &[ParticleInit],
+    radii: &[f64],
     mut placer: Placer<'_>,
     volume: f64,
+    existing: &[ParticleInit],
 ) -> Result<Vec<ParticleInit>, FillError> {
-    let each = fill.radius.mean_volume();
     let mut rng = Rng::new(fill.seed);
     // Random insertion slows down sharply as it nears jamming; give up after this many
     // consecutive rejections.
     let max_consecutive_failures = 50_000u64;
-    let (mut failures, mut attempts, mut placed) = (0u64, 0u64, 0usize);
-    // Solid volume already in the region, for the message when the fill jams.
-    let mut solid: f64 = existing
+    let (mut failures, mut attempts) = (0u64, 0u64);
+    // Solid volume already in the region and to come, for the message when the fill jams.
+    let before: f64 = existing
         .iter()
         .filter(|p| fill.region.contains(p.position))
         .map(|p| sphere_volume(p.radius))
         .sum();
-    let mut r = fill.radius.draw(&mut rng);
-    while placed < fill.count {
-        if failures >= max_consecutive_failures {
-            return Err(FillError::Jammed {
-                placed,
-                requested: fill.count,
-                attempts,
-                volume,
-                fraction: (solid + each * (fill.count - placed) as f64) / volume,
-            });
+    let all: f64 = radii.iter().map(|&r| sphere_volume(r)).sum();
+    for (placed, &r) in radii.iter().enumerate() {
+        loop {
+            if failures >= max_consecutive_failures {
+                return Err(FillError::Jammed {
+                    placed,
+                    requested: radii.len(),
+                    attempts,
+                    volume,
+                    fraction: (before + all) / volume,
+                });
+            }
+            attempts += 1;
+            let Some(x) = fill.region.sample(r, &mut rng) else {
+                return Err(FillError::TooThin { radius: r });
+            };
+            failures += 1;
+            if placer.free(x, r) {
+                failures = 0;
+                placer.place(sphere(fill, x, r));
+                break;
+            }
         }
-        attempts += 1;
-        let Some(x) = fill.region.sample(r, &mut rng) else {
-            return Err(FillError::TooThin { radius: r });
-        };
-        failures += 1;
-        if !placer.free(x, r) {
-            continue;
-        }
-        failures = 0;
-        placer.place(sphere(fill, x, r));
-        solid += sphere_volume(r);
-        placed += 1;
-        r = fill.radius.draw(&mut rng);
     }
     Ok(placer.added(existing.len()))
 }
 
-/// Layers of a face-centred cubic lattice (ABC stacking of hexagonal layers, spacing
-/// `s = 2 r_max (1 + LAYER_GAP)`, layer height `s sqrt(2/3)`), from the region's lowest point
-/// along `up`. Each site gets a radius and a random shift of at most `LAYER_GAP r_max` (so
-/// spheres of neighbouring sites never overlap), and is kept when its sphere lies inside the
-/// region and touches no wall or earlier sphere. Layers are filled until `count` sites are
-/// kept; of the last layer the lowest sites (after the shift) are taken.
+/// Layers of a face-centred cubic lattice (ABC stacking of hexagonal layers) from the
+/// region's lowest point along `up`, each layer's spacing `s = 2 r (1 + LAYER_GAP)` for the
+/// largest radius `r` still to place (so that the lattice follows the sizes, largest at the
+/// bottom, not the largest sphere's everywhere), each layer `(s_below + s) / 2 sqrt(2/3)`
+/// above the one below. Each site takes the next radius and a random shift of at most
+/// `LAYER_GAP r` (so spheres of neighbouring sites never overlap), and is kept when its
+/// sphere lies inside the region and touches no wall or earlier sphere.
 fn layered_fill(
     fill: &Fill,
+    radii: &[f64],
     up: Vec3,
     mut placer: Placer<'_>,
     existing: usize,
 ) -> Result<Vec<ParticleInit>, FillError> {
-    let r_max = fill.radius.max();
-    let s = 2.0 * r_max * (1.0 + LAYER_GAP);
-    let shift = LAYER_GAP * r_max / 3f64.sqrt();
     let (e1, e2) = lattice_axes(&fill.region, up);
     let (lo1, hi1) = fill.region.extent(e1);
     let (lo2, hi2) = fill.region.extent(e2);
     let (lo3, hi3) = fill.region.extent(up);
     let mut rng = Rng::new(fill.seed);
-    let layer_height = s * (2.0f64 / 3.0).sqrt();
     let (mut placed, mut layer) = (0usize, 0usize);
-    let (a1, a2) = (e1 * s, (0.5 * e1 + 0.75f64.sqrt() * e2) * s);
-    // Rows along a2 cover the extent along e2; columns along a1, shifted back by the rows'
-    // drift along e1, cover the extent along e1.
-    let rows = ((hi2 - lo2) / (s * 0.75f64.sqrt())).ceil() as i64 + 2;
-    let drift = (rows as f64 * 0.5 + 2.0).ceil() as i64;
-    let cols = ((hi1 - lo1) / s).ceil() as i64 + 2;
-    while placed < fill.count {
-        let h = lo3 + r_max * (1.0 + LAYER_GAP) + layer as f64 * layer_height;
+    // The height and spacing of the layer below.
+    let mut below: Option<(f64, f64)> = None;
+    while placed < radii.len() {
+        // The lattice of this layer is sized for the largest sphere still to place.
+        let r_max = radii[placed];
+        let s = 2.0 * r_max * (1.0 + LAYER_GAP);
+        let shift = LAYER_GAP * r_max / 3f64.sqrt();
+        let h = match below {
+            None => lo3 + r_max * (1.0 + LAYER_GAP),
+            Some((h0, s0)) => h0 + 0.5 * (s0 + s) * (2.0f64 / 3.0).sqrt(),
+        };
         if h - r_max > hi3 {
             return Err(FillError::NoRoom {
                 placed,
-                requested: fill.count,
+                requested: radii.len(),
                 layers: layer,
             });
         }
+        let (a1, a2) = (e1 * s, (0.5 * e1 + 0.75f64.sqrt() * e2) * s);
+        // Rows along a2 cover the extent along e2; columns along a1, shifted back by the
+        // rows' drift along e1, cover the extent along e1.
+        let rows = ((hi2 - lo2) / (s * 0.75f64.sqrt())).ceil() as i64 + 2;
+        let drift = (rows as f64 * 0.5 + 2.0).ceil() as i64;
+        let cols = ((hi1 - lo1) / s).ceil() as i64 + 2;
         let offset = (a1 + a2) * ((layer % 3) as f64 / 3.0);
         let origin = e1 * (lo1 - s) + e2 * (lo2 - s) + up * h + offset;
         let mut sites = Vec::new();
-        for j in 0..rows {
+        'rows: for j in 0..rows {
             for i in -drift..cols {
+                let Some(&r) = radii.get(placed + sites.len()) else {
+                    break 'rows;
+                };
                 let jitter = Vec3::new(
                     rng.range(-shift, shift),
                     rng.range(-shift, shift),
                     rng.range(-shift, shift),
                 );
-                let r = fill.radius.draw(&mut rng);
                 let x = origin + a1 * i as f64 + a2 * j as f64 + jitter;
                 if fill.region.holds(x, r) && placer.free(x, r) {
                     sites.push(sphere(fill, x, r));
                 }
             }
         }
-        sites.sort_by(|a, b| a.position.dot(up).total_cmp(&b.position.dot(up)));
-        for p in sites.into_iter().take(fill.count - placed) {
+        for p in sites {
             placer.place(p);
             placed += 1;
         }
+        below = Some((h, s));
         layer += 1;
     }
     Ok(placer.added(existing))
@@ -573,7 +515,7 @@ mod tests {
 
     fn request(count: usize) -> Fill {
         Fill {
-            count,
+            amount: Amount::Count(count),
             radius: SizeDistribution::Uniform(0.004, 0.006),
             method: FillMethod::Random,
             region: Region::Cylinder {
@@ -650,7 +592,7 @@ mod tests {
         ));
         // Possible on paper (half the volume) but beyond random insertion's jamming near 0.3:
         // tried, and reported when the tries stop succeeding.
-        r.count = (0.5 * r.region.volume() / sphere_volume(0.01)) as usize;
+        r.amount = Amount::Count((0.5 * r.region.volume() / sphere_volume(0.01)) as usize);
         assert!(matches!(
             fill(&r, &[], &[], &WallSides::none()),
             Err(FillError::Jammed { .. })
@@ -700,7 +642,7 @@ mod tests {
             max: Vec3::new(0.3, 0.3, 0.3),
         };
         f.method = FillMethod::Layers { up: Vec3::Y };
-        f.count = 15_000;
+        f.amount = Amount::Count(15_000);
         let spheres = fill(&f, &[], &[], &WallSides::none()).unwrap();
         let s = 2.0 * r0 * (1.0 + LAYER_GAP);
         let (lo, hi) = (

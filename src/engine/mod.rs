@@ -15,5 +15,6 @@ pub mod neighbor;
 pub mod parallel;
 pub mod particles;
 pub mod psd;
+pub mod region;
 pub mod sim;
 pub mod wall;

@@ -14,7 +14,10 @@ use crate::engine::wall::{Wall, WallHit, WallScratch};
 use std::collections::HashMap;
 use std::path::Path;
 
-/// `[[particles]]`: every group's spheres, with the group each came from.
+/// `[[particles]]`: every group's spheres, with the group each came from, in the groups'
+/// order. Lists and files are placed first, then the fills from the largest spheres to the
+/// smallest (the order that packs: small spheres placed first leave no room for large ones),
+/// each clear of all placed before it.
 pub(super) fn build_particles(
     pr: &mut Problems,
     case: &CaseFile,
@@ -24,9 +27,10 @@ pub(super) fn build_particles(
     wall_index: &HashMap<&str, usize>,
 ) -> (Vec<ParticleInit>, Vec<usize>) {
     let sim = &case.simulation;
-    let mut particles: Vec<ParticleInit> = Vec::new();
-    let mut group_of: Vec<usize> = Vec::new();
-    for (g, group) in case.particles.iter().enumerate() {
+    let mut placed: Vec<ParticleInit> = Vec::new();
+    let mut groups: Vec<Vec<ParticleInit>> = vec![Vec::new(); case.particles.len()];
+    for g in placing_order(pr, case) {
+        let group = &case.particles[g];
         let key = || k!["particles", g, "material"];
         let material = match &group.material {
             Some(name) => {
@@ -52,12 +56,44 @@ pub(super) fn build_particles(
             }
         };
         let added = particle_group(
-            pr, g, group, material, materials, sim.seed, &particles, walls, wall_index, case, file,
+            pr, g, group, material, materials, sim.seed, &placed, walls, wall_index, case, file,
         );
-        group_of.extend(std::iter::repeat_n(g, added.len()));
-        particles.extend(added);
+        placed.extend_from_slice(&added);
+        groups[g] = added;
     }
-    (particles, group_of)
+    let group_of = groups
+        .iter()
+        .enumerate()
+        .flat_map(|(g, p)| std::iter::repeat_n(g, p.len()))
+        .collect();
+    (groups.concat(), group_of)
+}
+
+/// The order the groups are placed in: lists and files as given, then fills by their largest
+/// radius, largest first (as given among equals).
+fn placing_order(pr: &Problems, case: &CaseFile) -> Vec<usize> {
+    let is_fill = |g: &ParticleGroup| g.positions.is_none() && g.file.is_none();
+    let largest = |g: &ParticleGroup| {
+        // Read apart: the group's own reading reports its size problems.
+        let mut scratch = Problems::new(pr.text());
+        super::sizes::size_distribution(
+            &mut scratch,
+            Vec::new(),
+            g.radius,
+            g.radius_range,
+            g.radius_distribution.as_ref(),
+        )
+        .map_or(0.0, |d| d.max())
+    };
+    let mut fills: Vec<(usize, f64)> = (0..case.particles.len())
+        .filter(|&g| is_fill(&case.particles[g]))
+        .map(|g| (g, largest(&case.particles[g])))
+        .collect();
+    fills.sort_by(|a, b| b.1.total_cmp(&a.1));
+    (0..case.particles.len())
+        .filter(|&g| !is_fill(&case.particles[g]))
+        .chain(fills.into_iter().map(|(g, _)| g))
+        .collect()
 }
 
 /// Why spheres cannot be made of `m` (the problem and its fix), if they cannot.
@@ -94,7 +130,10 @@ pub(super) fn particle_group(
     case: &CaseFile,
     file: &Path,
 ) -> Vec<ParticleInit> {
-    let is_fill = group.count.is_some() || group.region.is_some();
+    let is_fill = group.count.is_some()
+        || group.region.is_some()
+        || group.filling.is_some()
+        || group.mass.is_some();
     let is_list = group.positions.is_some();
     let is_file = group.file.is_some();
     if [is_fill, is_list, is_file].iter().filter(|&&b| b).count() != 1 {
@@ -128,6 +167,9 @@ pub(super) fn particle_group(
             walls,
             wall_index,
             case,
+            density: materials.list[material as usize]
+                .density
+                .unwrap_or(f64::NAN),
         };
         filled_particles(pr, g, group, material, &place)
     }
@@ -142,7 +184,10 @@ pub(super) fn keys_of_other_kinds(
     is_fill: bool,
     is_list: bool,
 ) {
-    let fill_only: [(&str, bool); 7] = [
+    let fill_only: [(&str, bool); 10] = [
+        ("filling", group.filling.is_some()),
+        ("porosity", group.porosity.is_some()),
+        ("mass", group.mass.is_some()),
         ("radius_range", group.radius_range.is_some()),
         ("radius_distribution", group.radius_distribution.is_some()),
         ("method", group.method.is_some()),
@@ -299,6 +344,8 @@ pub(super) struct Placement<'a> {
     pub(super) walls: &'a [Wall],
     pub(super) wall_index: &'a HashMap<&'a str, usize>,
     pub(super) case: &'a CaseFile,
+    /// The spheres' density, kg/m^3 (NaN when the material has none, a problem already).
+    pub(super) density: f64,
 }
 
 /// A fill group: `count` spheres placed at random in its region.
@@ -309,21 +356,6 @@ pub(super) fn filled_particles(
     material: u16,
     place: &Placement,
 ) -> Vec<ParticleInit> {
-    let Some(count) = pr.required(
-        k!["particles", g],
-        group.count,
-        "count (number of spheres to insert)",
-    ) else {
-        return Vec::new();
-    };
-    if count == 0 {
-        pr.fix(
-            k!["particles", g, "count"],
-            "count must be at least 1",
-            "remove the group or give count >= 1",
-        );
-        return Vec::new();
-    }
     let radius = super::sizes::size_distribution(
         pr,
         k!["particles", g],
@@ -354,12 +386,19 @@ pub(super) fn filled_particles(
     let (Some(radius), Some(region)) = (radius, region) else {
         return Vec::new();
     };
+    let Some(sides) = fill_sides(pr, g, &region, place.walls) else {
+        return Vec::new();
+    };
+    let free = region.volume() * sides.free_share;
+    let Some(amount) = amount(pr, g, group, place.density, free) else {
+        return Vec::new();
+    };
     let method = match group.method {
         Some(FillMethodEntry::Layers) => FillMethod::Layers { up: place.up },
         _ => FillMethod::Random,
     };
     let request = Fill {
-        count,
+        amount,
         radius,
         method,
         region,
@@ -370,22 +409,9 @@ pub(super) fn filled_particles(
             .seed
             .unwrap_or(place.scene_seed.wrapping_add(g as u64)),
     };
-    let sides = match insert::wall_sides(&region, place.walls) {
-        Ok(sides) => sides,
-        Err(e) => {
-            pr.fix(
-                k!["particles", g, "region"],
-                format!("wall \"{}\": {e}", place.walls[e.wall].name),
-                "shrink the region to where the spheres belong, or say which side of the mesh \
-                 they are on: particle_side = \"front\" (the side its triangles' normals point \
-                 to), \"back\" or \"both\" in its [[wall]]",
-            );
-            return Vec::new();
-        }
-    };
-    behind_walls_note(pr, g, &sides, place.walls);
     match insert::fill(&request, place.existing, place.walls, &sides) {
         Ok(p) => {
+            target_note(pr, g, group, &p, place.density, free);
             if let FillMethod::Layers { up } = method
                 && let Some(phi) = insert::solid_fraction_below_top(&region, &p, up)
             {
@@ -397,8 +423,154 @@ pub(super) fn filled_particles(
             p
         }
         Err(e) => {
-            pr.add(k!["particles", g, "count"], e.to_string(), None);
+            let key = match (group.filling, group.mass) {
+                (Some(_), _) => "filling",
+                (_, Some(_)) => "mass",
+                _ => "count",
+            };
+            pr.add(k!["particles", g, key], e.to_string(), None);
             Vec::new()
+        }
+    }
+}
+
+/// How much fill `g` places: exactly one of `count`, `filling` (with `porosity`) and
+/// `mass`; a filling is of the region's `free` volume (m^3), a mass of spheres of `density`.
+fn amount(
+    pr: &mut Problems,
+    g: usize,
+    group: &ParticleGroup,
+    density: f64,
+    free: f64,
+) -> Option<insert::Amount> {
+    let given = [
+        group.count.is_some(),
+        group.filling.is_some(),
+        group.mass.is_some(),
+    ];
+    if given.iter().filter(|&&b| b).count() != 1 {
+        pr.fix(
+            k!["particles", g],
+            "a fill needs exactly one of `count` (spheres), `filling` (the mill filling J: the \
+             bed's share of the region's free volume, pores counted) and `mass` (kg)",
+            "count = 1000, filling = 0.3 or mass = 5.0",
+        );
+        return None;
+    }
+    if group.porosity.is_some() && group.filling.is_none() {
+        pr.fix(
+            k!["particles", g, "porosity"],
+            "`porosity` only applies to a `filling`",
+            "remove it, or fill by filling = J",
+        );
+        return None;
+    }
+    if let Some(n) = group.count {
+        if n == 0 {
+            pr.fix(
+                k!["particles", g, "count"],
+                "count must be at least 1",
+                "remove the group or give count >= 1",
+            );
+            return None;
+        }
+        return Some(insert::Amount::Count(n));
+    }
+    if let Some(j) = group.filling {
+        let porosity = group.porosity.unwrap_or(DEFAULT_POROSITY);
+        if !(j > 0.0 && j <= 1.0) {
+            pr.fix(
+                k!["particles", g, "filling"],
+                format!("filling must be in (0, 1], got {j}"),
+                "a mill filling J is a fraction: 0.3 for a bed filling 30% of the mill",
+            );
+            return None;
+        }
+        if !(0.0..1.0).contains(&porosity) {
+            pr.fix(
+                k!["particles", g, "porosity"],
+                format!("porosity must be in [0, 1), got {porosity}"),
+                "a bed of balls or rock has a porosity near 0.4 (the default)",
+            );
+            return None;
+        }
+        return Some(insert::Amount::Volume(j * (1.0 - porosity) * free));
+    }
+    let mass = group.mass.unwrap_or(f64::NAN);
+    if !(mass.is_finite() && mass > 0.0) {
+        pr.fix(
+            k!["particles", g, "mass"],
+            format!("mass must be a positive number of kg, got {mass}"),
+            "mass = 5.0",
+        );
+        return None;
+    }
+    density
+        .is_finite()
+        .then(|| insert::Amount::Volume(mass / density))
+}
+
+/// The porosity of a mill's bed when a filling gives none: the fractional filling J of ball
+/// milling is defined for a bed of porosity 0.4 (Austin, Klimpel & Luckie 1984, Process
+/// Engineering of Size Reduction: Ball Milling, SME).
+pub(super) const DEFAULT_POROSITY: f64 = 0.4;
+
+/// For a fill by `filling` or `mass`, says what was placed: how many spheres, their solid
+/// volume and mass, and the filling they make of the region's `free` volume.
+fn target_note(
+    pr: &mut Problems,
+    g: usize,
+    group: &ParticleGroup,
+    placed: &[ParticleInit],
+    density: f64,
+    free: f64,
+) {
+    if group.count.is_some() {
+        return;
+    }
+    use crate::base::format::sig;
+    let solid: f64 = placed
+        .iter()
+        .map(|p| crate::engine::material::sphere_volume(p.radius))
+        .sum();
+    let porosity = group.porosity.unwrap_or(DEFAULT_POROSITY);
+    let asked = match (group.filling, group.mass) {
+        (Some(j), _) => format!("filling J = {} at porosity {}", sig(j), sig(porosity)),
+        (_, Some(m)) => format!("mass {} kg", sig(m)),
+        _ => return,
+    };
+    pr.notes.push(format!(
+        "particles[{g}]: {asked}: {} spheres placed, solid volume {} m^3, mass {} kg: J = {} of the region's free volume {} m^3 at porosity {}",
+        placed.len(),
+        sig(solid),
+        sig(solid * density),
+        sig(solid / (1.0 - porosity) / free),
+        sig(free),
+        sig(porosity),
+    ));
+}
+
+/// The walls' sides in fill `g`'s region, noted; `None` (a problem) when ambiguous.
+fn fill_sides(
+    pr: &mut Problems,
+    g: usize,
+    region: &insert::Region,
+    walls: &[Wall],
+) -> Option<insert::WallSides> {
+    match insert::wall_sides(region, walls) {
+        Ok(sides) => {
+            behind_walls_note(pr, g, &sides, walls);
+            Some(sides)
+        }
+        Err(e) => {
+            pr.fix(
+                k!["particles", g, "region"],
+                format!("wall \"{}\": {e}", walls[e.wall].name),
+                "shrink the region to where the spheres belong, or say which side of the mesh \
+                 they are on: particle_side = \"front\" (the side its triangles' normals point \
+                 to), \"back\" or \"both\" in its [[wall]]",
+            );
+            None
         }
     }
 }

@@ -206,6 +206,13 @@ pub struct ParticleGroup {
     pub method: Option<FillMethodEntry>,
     /// Fill: number of spheres.
     pub count: Option<usize>,
+    /// Fill: the bulk volume fraction of the region's free volume the bed fills, its pores
+    /// counted (a mill's filling J), instead of `count`.
+    pub filling: Option<f64>,
+    /// Fill: the bed's porosity for `filling` (default 0.4, as mill engineers state J).
+    pub porosity: Option<f64>,
+    /// Fill: the spheres' total mass in kg, instead of `count`.
+    pub mass: Option<f64>,
     /// Fill: where to put them.
     pub region: Option<RegionEntry>,
     /// Fill: seed (default: `[simulation] seed` plus the group's index).

@@ -19,6 +19,10 @@ pub struct Drum {
     /// Inner radius and length, m.
     pub radius: f64,
     pub length: f64,
+    /// The liner's innermost distance from the axis (the lifter tops; the radius for a plain
+    /// shell), m.
+    #[serde(default)]
+    pub liner_radius: f64,
     /// Steady angular speed about `axis`, rad/s, and when the rotation starts, s.
     pub omega: f64,
     pub start: f64,
@@ -45,8 +49,8 @@ impl Drum {
             })
             .ok_or_else(|| no_drum("no rotating wall"))?;
         let axis = rotation.axis.normalize();
-        let (centre, radius, length) = match &wall.shape {
-            Shape::Cylinder(c) => (c.centre, c.radius, 2.0 * c.half_length),
+        let (centre, radius, length, liner_radius) = match &wall.shape {
+            Shape::Cylinder(c) => (c.centre, c.radius, 2.0 * c.half_length, c.radius),
             Shape::Mesh(m) => {
                 // Radius: the farthest vertex from the axis; length: the extent along it.
                 let (mut r, mut lo, mut hi) = (0.0_f64, f64::INFINITY, f64::NEG_INFINITY);
@@ -56,8 +60,17 @@ impl Drum {
                     r = r.max((d - along * axis).length());
                     (lo, hi) = (lo.min(along), hi.max(along));
                 }
+                // The liner's innermost point: the nearest vertex to the axis beyond half the
+                // radius (an end cap's centre or a trunnion's rim lies within it).
+                let liner = m
+                    .vertices()
+                    .iter()
+                    .map(|&x| x - rotation.axis_point)
+                    .map(|d| (d - d.dot(axis) * axis).length())
+                    .filter(|&rho| rho > 0.5 * r)
+                    .fold(r, f64::min);
                 let mid = rotation.axis_point + 0.5 * (lo + hi) * axis;
-                (mid, r, hi - lo)
+                (mid, r, hi - lo, liner)
             }
             _ => {
                 return Err(no_drum(
@@ -77,6 +90,7 @@ impl Drum {
             axis,
             radius,
             length,
+            liner_radius,
             omega: rotation.omega,
             start: rotation.start + rotation.ramp,
             gravity: scene.gravity,
@@ -223,6 +237,7 @@ mod tests {
             axis: Vec3::Z,
             radius: 0.1205,
             length: 0.064,
+            liner_radius: 0.1205,
             omega: 20.0 * std::f64::consts::TAU / 60.0,
             start: 2.0,
             gravity: Vec3::new(0.0, -9.81, 0.0),

@@ -223,6 +223,7 @@ mod tests {
             axis: Vec3::Z,
             radius: 0.3,
             length: 0.2,
+            liner_radius: 0.3,
             omega: 1.0,
             start: 0.0,
             gravity: Vec3::new(0.0, -9.81, 0.0),

@@ -14,6 +14,11 @@ pub struct Snapshot {
     pub velocity: Vec<Vec3>,
     pub radius: Vec<f64>,
     pub tag: Vec<u32>,
+    /// Each particle's material index, and its numbers of particle and wall contacts (empty
+    /// for snapshots written before they were).
+    pub material: Vec<u16>,
+    pub coordination: Vec<u32>,
+    pub wall_contacts: Vec<u32>,
 }
 
 /// The particle snapshots listed in `dir/particles.pvd`, as `(t, file)` in time order.
@@ -87,6 +92,9 @@ pub fn read(path: &Path, t: f64) -> Result<Snapshot, AnalysisError> {
             "radius" => snapshot.radius = a.data.cast_into().unwrap_or_default(),
             "velocity" => snapshot.velocity = triples(a.data.cast_into().unwrap_or_default()),
             "tag" => snapshot.tag = a.data.cast_into().unwrap_or_default(),
+            "material" => snapshot.material = a.data.cast_into().unwrap_or_default(),
+            "coordination" => snapshot.coordination = a.data.cast_into().unwrap_or_default(),
+            "wall_contacts" => snapshot.wall_contacts = a.data.cast_into().unwrap_or_default(),
             _ => {}
         }
     }
@@ -129,6 +137,9 @@ mod tests {
         assert_eq!(s.velocity, p.velocity);
         assert_eq!(s.radius, p.radius);
         assert_eq!(s.tag, p.tag);
+        assert_eq!(s.material, p.material);
+        assert_eq!(s.coordination, vec![0; 5]);
+        assert_eq!(s.wall_contacts, vec![0; 5]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
