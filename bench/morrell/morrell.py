@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Morrell's C-model (continuum) net power of a tumbling mill's cylindrical section, dry
 charge, no slurry pool: a second implementation, written apart from tumble's
-(cli/src/morrell.rs), whose values cli/src/morrell.rs's tests check.
+(src/run/analysis/morrell.rs), whose values src/run/analysis/morrell.rs's tests check.
 
 Equations and coefficients: Morrell (1996), "Power draw of wet tumbling mills and its
 relationship to charge dynamics, Part 2", Trans. IMM C105, C54-C62, as listed in
@@ -41,7 +41,7 @@ def net_power(radius, length, fill, fraction, density):
 
 
 if __name__ == "__main__":
-    # The values cli/src/morrell.rs's tests use: the lifter drum (R = 0.1205 m, L = 0.064 m),
+    # The values src/run/analysis/morrell.rs's tests use: the lifter drum (R = 0.1205 m, L = 0.064 m),
     # glass beads at packing 0.6 (1473.6 kg/m^3), and an industrial ball mill (R = 2.5 m,
     # L = 6 m, 4650 kg/m^3).
     for args in [(0.1205, 0.064, 0.192, 0.5, 1473.6), (0.1205, 0.064, 0.384, 0.75, 1473.6),

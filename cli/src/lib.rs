@@ -4,7 +4,6 @@
 
 pub mod bench;
 pub mod lifter_power;
-pub mod morrell;
 pub mod progress;
 pub mod ranks;
 pub mod report;

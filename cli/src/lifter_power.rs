@@ -2,12 +2,12 @@
 //! two fills, beside Morrell's C-model ([`crate::morrell`]), an empirical correlation fitted
 //! to industrial and laboratory mills. A comparison with a correlation, not a measurement.
 
-use crate::morrell::{self, Mill};
 use crate::validate::{Fidelity, ValidateError, divided_modulus, edit_case_lines};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tumble::api::analysis::AnalysisError;
+use tumble::api::analysis::morrell::{self, Mill};
 use tumble::api::analysis::series::Series;
 use tumble::api::analysis::stats::{batch_error, mean_std};
 use tumble::api::plot::{Figure, Series as Line, Style};

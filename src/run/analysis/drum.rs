@@ -208,7 +208,8 @@ pub fn regimes_by_froude(froude: f64) -> Vec<&'static str> {
 }
 
 /// The regime read from the bed: centrifuging when the charge turns with the drum (co-rotation
-/// above 0.9), cataracting when more than 2% of the beads are in flight above the surface,
+/// above 0.9), cataracting when more than 2% of the beads are in flight (touching nothing off
+/// the bulk charge, `charge.rs`, or for snapshots without contact counts above the surface),
 /// cascading when the lower and upper thirds of the surface differ by more than 10 degrees
 /// (the kidney shape), rolling otherwise (a flat surface). The thresholds are this code's
 /// choice, stated here so that the classification can be checked.

@@ -2,11 +2,15 @@
 //! the free surface and angle of repose, mixing, and the drum checks.
 
 pub mod campaign;
+pub mod charge;
+pub mod charge_plot;
 pub mod compare;
 pub mod drum;
 pub mod layer;
 pub mod liner;
+pub mod mill;
 pub mod mixing;
+pub mod morrell;
 pub mod outline;
 pub mod plots;
 pub mod repose;

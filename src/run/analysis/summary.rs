@@ -124,6 +124,9 @@ pub struct Summary {
     /// Those in the steady window.
     #[serde(default)]
     pub window_snapshots: usize,
+    /// The charge's shape, filling, speed and power beside Morrell's C-model.
+    #[serde(default)]
+    pub mill: Option<super::mill::Mill>,
 }
 
 impl Summary {
@@ -144,6 +147,7 @@ struct SnapshotResult {
     fit_at_ends: Option<SurfaceFit>,
     centroid: Vec3,
     co_rotation: f64,
+    charge: Option<super::charge::ChargeShape>,
 }
 
 /// Analyses the run in `dir`.
@@ -216,7 +220,7 @@ fn analyze_scene(
     let in_window: Vec<usize> = (0..t.len())
         .filter(|&k| t[k] >= from && t[k] <= end)
         .collect();
-    let observables = series
+    let observables: Vec<Observable> = series
         .names
         .iter()
         .zip(&series.units)
@@ -235,7 +239,10 @@ fn analyze_scene(
 
     // Snapshots: surface, centroid, mixing.
     let margin = 2.0 * drum.mean_radius;
-    let (mixing, results, layer) = snapshots(dir, &drum, options, (from, end))?;
+    let densities: Vec<f64> = (0..scene.materials.len())
+        .map(|m| scene.density(m as u16))
+        .collect();
+    let (mixing, results, layer) = snapshots(dir, &drum, &densities, options, (from, end))?;
     let snapshot_count = snapshot::list(dir)?.len();
     write_surface(dir, &results)?;
     let layer = (!results.is_empty()).then(|| layer.profile());
@@ -254,6 +261,19 @@ fn analyze_scene(
     let torque = series.column("torque");
     let torque_check = torque.and_then(|t| torque_check(&drum, t, &in_window, &results));
     let regime = regime(&drum, &results);
+    let shapes: Vec<_> = results.iter().filter_map(|r| r.charge.clone()).collect();
+    super::mill::write_csv(dir, &shapes)
+        .map_err(|e| AnalysisError::io(&dir.join("charge.csv"), e))?;
+    let solid: f64 = scene
+        .particles
+        .iter()
+        .map(|p| crate::engine::material::sphere_volume(p.radius))
+        .sum();
+    let power = observables
+        .iter()
+        .find(|o| o.name == "power")
+        .map(|o| o.stats.mean);
+    let mill = super::mill::summarize(&drum, &shapes, solid, power);
     let residence_path = dir.join("residence.csv");
     let residence = if residence_path.exists() {
         super::rtd::analyse(&residence_path)?
@@ -280,6 +300,7 @@ fn analyze_scene(
         residence,
         snapshots: snapshot_count,
         window_snapshots: results.len(),
+        mill,
     })
 }
 
@@ -470,6 +491,15 @@ pub fn write_plots(
             &options.surface,
         );
         let outline = super::outline::section_outline(&scene.walls, &summary.drum, *t);
+        if let Some(mill) = &summary.mill {
+            super::charge_plot::charge_shape(
+                &out.join("charge-shape.png"),
+                &summary.drum,
+                &snap,
+                mill,
+                &outline,
+            )?;
+        }
         plots::section(
             &out.join("section.png"),
             &summary.drum,
@@ -549,6 +579,9 @@ pub fn markdown(s: &Summary) -> String {
         2 * super::stats::BATCHES
     );
     repose_lines(&mut m, s);
+    if let Some(mill) = &s.mill {
+        super::mill::lines(&mut m, mill);
+    }
     let by_bed = match &s.regime.by_shape {
         // (`+ 0.0`: a zero printed without a minus sign.)
         Some(shape) => format!(
@@ -576,6 +609,7 @@ type SnapshotPass = (Vec<(f64, f64)>, Vec<SnapshotResult>, LayerAccumulator);
 fn snapshots(
     dir: &Path,
     drum: &Drum,
+    densities: &[f64],
     options: &AnalyzeOptions,
     (from, end): (f64, f64),
 ) -> Result<SnapshotPass, AnalysisError> {
@@ -611,6 +645,7 @@ fn snapshots(
             fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
             centroid: sum / weight,
             co_rotation: drum.co_rotation(&snap),
+            charge: super::charge::shape(drum, &snap, densities),
         });
     }
     Ok((mixing, results, layer))
@@ -643,12 +678,29 @@ fn torque_check(
 /// The flow regime by the Froude number and by the shape of the surface.
 fn regime(drum: &Drum, results: &[SnapshotResult]) -> Regime {
     let fits: Vec<&SurfaceFit> = results.iter().filter_map(|r| r.fit.as_ref()).collect();
+    // Over the fits that give the value (a fit of a cataracting bed may have no thirds).
     let mean_of = |f: &dyn Fn(&SurfaceFit) -> f64| {
-        fits.iter().map(|s| f(s)).sum::<f64>() / fits.len().max(1) as f64
+        let x: Vec<f64> = fits
+            .iter()
+            .map(|s| f(s))
+            .filter(|x| x.is_finite())
+            .collect();
+        x.iter().sum::<f64>() / x.len().max(1) as f64
     };
     let co_rotation =
         results.iter().map(|r| r.co_rotation).sum::<f64>() / results.len().max(1) as f64;
-    let airborne = mean_of(&|s| s.airborne_fraction);
+    // In flight by the snapshots' contact counts where they have them (a lifter mill's
+    // cataract is not above a fitted surface), else above the surface.
+    let flying: Vec<f64> = results
+        .iter()
+        .filter_map(|r| r.charge.as_ref().map(|c| c.in_flight))
+        .filter(|x| x.is_finite())
+        .collect();
+    let airborne = if !flying.is_empty() && flying.len() == results.len() {
+        flying.iter().sum::<f64>() / flying.len() as f64
+    } else {
+        mean_of(&|s| s.airborne_fraction)
+    };
     let curvature = mean_of(&|s| (s.upper_third_degrees - s.lower_third_degrees).abs());
     Regime {
         froude: drum.froude(),

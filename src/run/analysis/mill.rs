@@ -1,0 +1,223 @@
+//! What a mill engineer reads first, over the steady window: the charge's shape (toe,
+//! shoulder, head, impact toe, dynamic angle: [`super::charge`]) with its statistics, the
+//! filling and speed, and the net power from the drive beside Morrell's C-model
+//! ([`super::morrell`]) at the same mill, filling and speed, with the power per unit mass.
+
+use super::charge::ChargeShape;
+use super::drum::Drum;
+use super::morrell;
+use super::stats::BoxStats;
+use crate::base::format::sig;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write;
+use std::path::Path;
+
+/// The bed porosity a filling J is stated at (Austin, Klimpel & Luckie 1984).
+pub const POROSITY: f64 = 0.4;
+
+/// The charge over the window (angles in degrees, Morrell's convention).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Mill {
+    pub snapshots: usize,
+    pub toe: BoxStats,
+    pub shoulder: BoxStats,
+    pub head: BoxStats,
+    pub head_height: BoxStats,
+    pub dynamic_angle: BoxStats,
+    /// The mean centre of mass in the section `(h, v)` from the axis, m.
+    pub centre_of_mass: [f64; 2],
+    /// `None` when too few particles were in flight in every snapshot.
+    pub impact_toe: Option<BoxStats>,
+    /// `None` for snapshots without contact counts.
+    pub in_flight: Option<BoxStats>,
+    /// The charge's bulk volume at porosity [`POROSITY`] over the drum's `pi R^2 L`.
+    pub filling: f64,
+    /// The speed over Morrell's critical speed `42.3 / sqrt(D)` rpm.
+    pub speed_fraction: f64,
+    /// The mean drive power over the window, W, and per kg of charge.
+    pub power: Option<f64>,
+    pub power_per_mass: Option<f64>,
+    /// Morrell's C-model at this mill, filling and speed: toe and shoulder (degrees) and net
+    /// power (W); `None` outside the fillings and speeds it was fitted to.
+    pub morrell: Option<[f64; 3]>,
+}
+
+/// The window's charge, from each snapshot's shape; `solid_volume` the charge's, m^3, and
+/// `power` the window's mean drive power, W.
+pub fn summarize(
+    drum: &Drum,
+    shapes: &[ChargeShape],
+    solid_volume: f64,
+    power: Option<f64>,
+) -> Option<Mill> {
+    let stats = |f: &dyn Fn(&ChargeShape) -> Option<f64>| {
+        let x: Vec<f64> = shapes
+            .iter()
+            .filter_map(f)
+            .filter(|x| x.is_finite())
+            .collect();
+        BoxStats::of(&x)
+    };
+    let filling = solid_volume
+        / (1.0 - POROSITY)
+        / (std::f64::consts::PI * drum.radius.powi(2) * drum.length);
+    let speed_fraction = drum.rpm() / (60.0 * morrell::critical_speed(drum.radius));
+    // Morrell's fits span lab to industrial mills at J about 0.1-0.5 and 50-90% of critical.
+    let in_range = (0.05..=0.55).contains(&filling) && (0.4..=0.95).contains(&speed_fraction);
+    let morrell = in_range.then(|| {
+        let mill = morrell::Mill {
+            radius: drum.radius,
+            length: drum.length,
+            density: drum.charge_mass / (solid_volume / (1.0 - POROSITY)),
+        };
+        let p = morrell::power(&mill, filling, speed_fraction);
+        // Morrell's toe and shoulder are read from the rising side's horizontal as here.
+        [p.toe.to_degrees(), p.shoulder.to_degrees(), p.net()]
+    });
+    let (toe, shoulder) = window_toe_and_shoulder(shapes)?;
+    Some(Mill {
+        snapshots: shapes.len(),
+        toe,
+        shoulder,
+        head: stats(&|c| Some(c.head))?,
+        head_height: stats(&|c| Some(c.head_height))?,
+        dynamic_angle: stats(&|c| Some(c.dynamic_angle))?,
+        centre_of_mass: [0, 1]
+            .map(|k| shapes.iter().map(|c| c.centre_of_mass[k]).sum::<f64>() / shapes.len() as f64),
+        impact_toe: stats(&|c| c.impact_toe),
+        in_flight: stats(&|c| Some(c.in_flight)),
+        filling,
+        speed_fraction,
+        power,
+        power_per_mass: power.map(|p| p / drum.charge_mass),
+        morrell,
+    })
+}
+
+/// The batches the window's snapshots are split into for the toe's and shoulder's standard
+/// errors (consecutive, so that each is a mean over a stretch of the window).
+pub const BATCHES: usize = 5;
+
+/// The toe and shoulder of the window: read from the shell band's mean profile over the
+/// window's snapshots (the mean of the profiles of [`BATCHES`] consecutive batches), with the
+/// spread of the batches' readings for the standard error (none with fewer than two
+/// snapshots a batch).
+fn window_toe_and_shoulder(shapes: &[ChargeShape]) -> Option<(BoxStats, BoxStats)> {
+    let mean_profile = |s: &[ChargeShape]| -> Option<Vec<f64>> {
+        let mut sum = vec![0.0; s.first()?.band.len()];
+        for c in s {
+            for (a, b) in sum.iter_mut().zip(&c.band) {
+                *a += b;
+            }
+        }
+        Some(sum)
+    };
+    let whole = super::charge::toe_and_shoulder(&mean_profile(shapes)?)?;
+    let per = shapes.len() / BATCHES;
+    let batches: Vec<(f64, f64)> = if per >= 2 {
+        shapes
+            .chunks(per)
+            .take(BATCHES)
+            .filter_map(|b| super::charge::toe_and_shoulder(&mean_profile(b)?))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let with = |value: f64, of: &dyn Fn(&(f64, f64)) -> f64| {
+        let mut b = BoxStats::of(&[value])?;
+        b.samples = shapes.len();
+        if batches.len() >= 2 {
+            let x: Vec<f64> = batches.iter().map(of).collect();
+            let (_, sd) = super::stats::mean_std(&x);
+            b.mean_std_error = Some(sd / (x.len() as f64).sqrt());
+        }
+        Some(b)
+    };
+    Some((with(whole.0, &|b| b.0)?, with(whole.1, &|b| b.1)?))
+}
+
+/// `charge.csv`: each window snapshot's shape.
+pub fn write_csv(dir: &Path, shapes: &[ChargeShape]) -> std::io::Result<()> {
+    let mut s = String::from(
+        "t,toe_deg,shoulder_deg,head_deg,head_height_over_r,impact_toe_deg,com_h,com_v,dynamic_angle_deg,in_flight\n",
+    );
+    for c in shapes {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            c.t,
+            c.toe,
+            c.shoulder,
+            c.head,
+            c.head_height,
+            c.impact_toe.map_or(String::new(), |a| a.to_string()),
+            c.centre_of_mass[0],
+            c.centre_of_mass[1],
+            c.dynamic_angle,
+            c.in_flight
+        );
+    }
+    std::fs::write(dir.join("charge.csv"), s)
+}
+
+/// A mean with its standard error, to the error's digits ("231.4 +- 0.6 deg").
+fn with_error(b: &BoxStats, unit: &str) -> String {
+    match b.mean_std_error {
+        Some(e) if e > 0.0 => {
+            let digits = (-(e.log10().floor()) + 1.0).max(0.0) as usize;
+            format!("{:.*} +- {:.*}{unit}", digits, b.mean, digits, e)
+        }
+        _ => format!(
+            "{}{unit} (no standard error: fewer than {} snapshots)",
+            sig(b.mean),
+            2 * super::stats::BATCHES
+        ),
+    }
+}
+
+/// The mill's lines of the summary.
+pub fn lines(m: &mut String, mill: &Mill) {
+    let _ = writeln!(
+        m,
+        "Charge shape over {} snapshots (Morrell's angles: at the axis, from the horizontal on the rising side, turning with the mill): bulk toe {}, shoulder {}, head {} at {} of the radius above the axis, dynamic angle {} from the vertical.",
+        mill.snapshots,
+        with_error(&mill.toe, " deg"),
+        with_error(&mill.shoulder, " deg"),
+        with_error(&mill.head, " deg"),
+        sig(mill.head_height.mean),
+        with_error(&mill.dynamic_angle, " deg"),
+    );
+    let flight = match (&mill.impact_toe, &mill.in_flight) {
+        (Some(toe), Some(f)) => format!(
+            "impact toe {} ({}% of the charge in flight)",
+            with_error(toe, " deg"),
+            sig(100.0 * f.mean)
+        ),
+        (None, Some(f)) => format!(
+            "no impact toe (fewer than {} particles in flight; {}% of the charge)",
+            super::charge::MIN_IN_FLIGHT,
+            sig(100.0 * f.mean)
+        ),
+        _ => "no impact toe (the snapshots hold no contact counts)".into(),
+    };
+    let _ = writeln!(m, "Cataract: {flight}.\n");
+    let power = match (mill.power, mill.power_per_mass) {
+        (Some(p), Some(q)) => format!("net power {} W ({} W/kg of charge)", sig(p), sig(q)),
+        _ => "no drive power in the time series".into(),
+    };
+    let model = match mill.morrell {
+        Some([toe, shoulder, p]) => format!(
+            "Morrell's C-model at this mill, filling and speed: toe {} deg, shoulder {} deg, net power {} W",
+            sig(toe),
+            sig(shoulder),
+            sig(p)
+        ),
+        None => "Morrell's C-model not compared (outside the fillings 0.05-0.55 and speeds 40-95% of critical it was fitted to)".into(),
+    };
+    let _ = writeln!(
+        m,
+        "Mill: filling J = {} (bulk volume at porosity {POROSITY} over pi R^2 L), {}% of critical speed; {power}. {model}.\n",
+        sig(mill.filling),
+        sig(100.0 * mill.speed_fraction),
+    );
+}
