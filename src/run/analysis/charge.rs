@@ -23,8 +23,9 @@
 //! - **Head**: the highest point of the charge, the 99th percentile of the centres' height
 //!   above the axis, as a share of the radius and as the angle of the particle there.
 //! - **Impact toe**: the median angle at which the particles in flight (touching no particle
-//!   and no wall, by the snapshot's contact counts, and off the bulk charge: beyond the chord
-//!   from the toe to the shoulder, [`beyond_the_bed`]) reach the shell on their parabolas; it
+//!   and no wall, by the snapshot's contact counts, and off the bulk charge: two diameters
+//!   beyond the chord from the toe to the shoulder, [`beyond_the_bed`]) reach the shell on
+//!   their parabolas; it
 //!   ignores the bed in between, so it is where the stream would strike the shell, the far end
 //!   of where it lands. With fewer than [`MIN_IN_FLIGHT`] in flight it is not given.
 //! - **Centre of mass** and **dynamic angle**: the mass-weighted centroid in the section and
@@ -246,9 +247,9 @@ fn flight(
     (share, Some(unwrapped[unwrapped.len() / 2]))
 }
 
-/// Whether the section point `x` lies off the bulk charge: on the other side of the chord from
-/// the toe to the shoulder than the shell's arc between them (the charge en masse lies against
-/// that arc, below the chord, as the power models since Bond's assume). A particle that
+/// Whether the section point `x` lies off the bulk charge: more than two mean diameters beyond
+/// the chord from the toe to the shoulder, on the other side of it than the shell's arc between
+/// them (the charge en masse lies against that arc, below the chord). A particle that
 /// touches nothing inside the bed is between two collisions of an agitated bed, not in the
 /// cataract.
 pub fn beyond_the_bed(drum: &Drum, x: [f64; 2], turning: f64, (toe, shoulder): (f64, f64)) -> bool {
@@ -262,7 +263,11 @@ pub fn beyond_the_bed(drum: &Drum, x: [f64; 2], turning: f64, (toe, shoulder): (
     let (a, b) = (point(toe), point(shoulder));
     let middle = point(0.5 * (toe + shoulder + 360.0));
     let side = |p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-    side(x) * side(middle) < 0.0
+    let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
+    // Its distance beyond the chord, away from the arc: more than two mean diameters, past
+    // the particles that saltate on a rolling bed's surface.
+    let beyond = -side(x) * side(middle).signum() / chord;
+    beyond > 4.0 * drum.mean_radius
 }
 
 /// Where the parabola from `x` with velocity `u` under gravity `g` (along -v) first reaches

@@ -76,47 +76,8 @@ pub fn charge_shape(
         .draw()
         .map_err(|x| e(&x))?;
     let scale = f64::from(size - 100) / (2.0 * r);
-    let (e_h, e_v) = drum.section_axes();
-    let turning = drum.omega;
-    let flying = |i: usize| {
-        let d = snapshot.position[i] - drum.centre;
-        snapshot.coordination.get(i) == Some(&0)
-            && snapshot.wall_contacts.get(i) == Some(&0)
-            && super::charge::beyond_the_bed(
-                drum,
-                [d.dot(e_h), d.dot(e_v)],
-                turning,
-                (mill.toe.mean, mill.shoulder.mean),
-            )
-    };
-    let (bed, flight) = (RGBColor(90, 90, 90), COLOURS[1]);
-    let mut in_flight = 0;
-    for (i, x) in snapshot.position.iter().enumerate() {
-        let d = *x - drum.centre;
-        let p = [d.dot(e_h), d.dot(e_v)];
-        let pixels = (snapshot.radius[i] * scale).max(1.0) as i32;
-        let colour = if flying(i) { flight } else { bed };
-        if flying(i) {
-            in_flight += 1;
-            let u = snapshot.velocity[i];
-            let path_of = parabola(
-                drum,
-                p,
-                [u.dot(e_h), u.dot(e_v)],
-                drum.radius - snapshot.radius[i],
-            );
-            chart
-                .draw_series(std::iter::once(PathElement::new(path_of, flight.mix(0.35))))
-                .map_err(|x| e(&x))?;
-        }
-        chart
-            .draw_series(std::iter::once(Circle::new(
-                (p[0], p[1]),
-                pixels,
-                colour.mix(0.55).filled(),
-            )))
-            .map_err(|x| e(&x))?;
-    }
+    let in_flight = particles(&mut chart, drum, snapshot, mill, scale).map_err(|x| e(&x))?;
+    let (bed, flight) = (BED, FLIGHT);
     for line in outline {
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -261,4 +222,65 @@ fn features(
         swatch: Swatch::Text,
     });
     Ok(entries)
+}
+
+/// The colours of the particles in the bed and in flight.
+const BED: RGBColor = RGBColor(90, 90, 90);
+const FLIGHT: RGBColor = COLOURS[1];
+
+/// Draws the snapshot's particles (`scale` pixels per metre), those in flight with their
+/// parabolas to the shell; returns how many are in flight.
+fn particles(
+    chart: &mut ChartContext<
+        '_,
+        BitMapBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    drum: &Drum,
+    snapshot: &Snapshot,
+    mill: &Mill,
+    scale: f64,
+) -> Result<usize, String> {
+    let (e_h, e_v) = drum.section_axes();
+    let turning = drum.omega;
+    let flying = |i: usize| {
+        let d = snapshot.position[i] - drum.centre;
+        snapshot.coordination.get(i) == Some(&0)
+            && snapshot.wall_contacts.get(i) == Some(&0)
+            && super::charge::beyond_the_bed(
+                drum,
+                [d.dot(e_h), d.dot(e_v)],
+                turning,
+                (mill.toe.mean, mill.shoulder.mean),
+            )
+    };
+    let (bed, flight) = (BED, FLIGHT);
+    let mut in_flight = 0;
+    for (i, x) in snapshot.position.iter().enumerate() {
+        let d = *x - drum.centre;
+        let p = [d.dot(e_h), d.dot(e_v)];
+        let pixels = (snapshot.radius[i] * scale).max(1.0) as i32;
+        let colour = if flying(i) { flight } else { bed };
+        if flying(i) {
+            in_flight += 1;
+            let u = snapshot.velocity[i];
+            let path_of = parabola(
+                drum,
+                p,
+                [u.dot(e_h), u.dot(e_v)],
+                drum.radius - snapshot.radius[i],
+            );
+            chart
+                .draw_series(std::iter::once(PathElement::new(path_of, flight.mix(0.35))))
+                .map_err(|x| x.to_string())?;
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (p[0], p[1]),
+                pixels,
+                colour.mix(0.55).filled(),
+            )))
+            .map_err(|x| x.to_string())?;
+    }
+    Ok(in_flight)
 }

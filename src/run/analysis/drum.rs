@@ -170,8 +170,13 @@ impl Drum {
     /// The torque gravity exerts on the charge about the axis, N m: at steady state the
     /// particles exert this on the drum (SPEC section 9, `T = M g x_c`).
     pub fn gravity_torque(&self, centroid: Vec3) -> f64 {
+        self.gravity_torque_of(centroid, self.charge_mass)
+    }
+
+    /// As [`Drum::gravity_torque`] for a charge of `mass` (a continuous drum's hold-up).
+    pub fn gravity_torque_of(&self, centroid: Vec3, mass: f64) -> f64 {
         (centroid - self.centre)
-            .cross(self.charge_mass * self.gravity)
+            .cross(mass * self.gravity)
             .dot(self.axis)
     }
 

@@ -160,27 +160,33 @@ pub fn write_csv(dir: &Path, shapes: &[ChargeShape]) -> std::io::Result<()> {
     std::fs::write(dir.join("charge.csv"), s)
 }
 
-/// A mean with its standard error, to the error's digits ("231.4 +- 0.6 deg").
+/// A mean with its standard error, to the error's digits ("231.4 +- 0.6 deg"), or the mean
+/// alone.
 fn with_error(b: &BoxStats, unit: &str) -> String {
     match b.mean_std_error {
         Some(e) if e > 0.0 => {
             let digits = (-(e.log10().floor()) + 1.0).max(0.0) as usize;
             format!("{:.*} +- {:.*}{unit}", digits, b.mean, digits, e)
         }
-        _ => format!(
-            "{}{unit} (no standard error: fewer than {} snapshots)",
-            sig(b.mean),
-            2 * super::stats::BATCHES
-        ),
+        _ => format!("{}{unit}", sig(b.mean)),
     }
 }
 
 /// The mill's lines of the summary.
 pub fn lines(m: &mut String, mill: &Mill) {
+    let errors = if mill.toe.mean_std_error.is_some() {
+        "mean +- standard error"
+    } else {
+        "means; no standard errors: too few snapshots"
+    };
     let _ = writeln!(
         m,
-        "Charge shape over {} snapshots (Morrell's angles: at the axis, from the horizontal on the rising side, turning with the mill): bulk toe {}, shoulder {}, head {} at {} of the radius above the axis, dynamic angle {} from the vertical.",
-        mill.snapshots,
+        "Charge shape over {} ({errors}; Morrell's angles: at the axis, from the horizontal on the rising side, turning with the mill): bulk toe {}, shoulder {}, head {} at {} of the radius above the axis, dynamic angle {} from the vertical.",
+        if mill.snapshots == 1 {
+            "1 snapshot".to_string()
+        } else {
+            format!("{} snapshots", mill.snapshots)
+        },
         with_error(&mill.toe, " deg"),
         with_error(&mill.shoulder, " deg"),
         with_error(&mill.head, " deg"),

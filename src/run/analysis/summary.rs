@@ -66,7 +66,8 @@ pub struct Repose {
 pub struct TorqueCheck {
     /// Time-averaged torque the particles exert on the drum, N m.
     pub measured: f64,
-    /// `(x_c - a) x M g` along the axis, from the mean centroid of the snapshots, N m.
+    /// `(x_c - a) x M g` along the axis, the mean over the window's snapshots of each one's
+    /// charge M (the particles in the drum then) and centroid x_c, N m.
     pub predicted: f64,
     pub relative_difference: f64,
     /// Mean charge centroid in the section, `(h, v)` from the axis, m.
@@ -146,6 +147,8 @@ struct SnapshotResult {
     fit: Option<SurfaceFit>,
     fit_at_ends: Option<SurfaceFit>,
     centroid: Vec3,
+    /// The charge's mass in the snapshot, kg.
+    mass: f64,
     co_rotation: f64,
     charge: Option<super::charge::ChargeShape>,
 }
@@ -261,19 +264,7 @@ fn analyze_scene(
     let torque = series.column("torque");
     let torque_check = torque.and_then(|t| torque_check(&drum, t, &in_window, &results));
     let regime = regime(&drum, &results);
-    let shapes: Vec<_> = results.iter().filter_map(|r| r.charge.clone()).collect();
-    super::mill::write_csv(dir, &shapes)
-        .map_err(|e| AnalysisError::io(&dir.join("charge.csv"), e))?;
-    let solid: f64 = scene
-        .particles
-        .iter()
-        .map(|p| crate::engine::material::sphere_volume(p.radius))
-        .sum();
-    let power = observables
-        .iter()
-        .find(|o| o.name == "power")
-        .map(|o| o.stats.mean);
-    let mill = super::mill::summarize(&drum, &shapes, solid, power);
+    let mill = mill_summary(dir, scene, &drum, &results, &observables)?;
     let residence_path = dir.join("residence.csv");
     let residence = if residence_path.exists() {
         super::rtd::analyse(&residence_path)?
@@ -302,6 +293,30 @@ fn analyze_scene(
         window_snapshots: results.len(),
         mill,
     })
+}
+
+/// The mill's summary from the window's charge shapes (written to `charge.csv`), the charge
+/// and the mean drive power.
+fn mill_summary(
+    dir: &Path,
+    scene: &crate::io::scene::Scene,
+    drum: &Drum,
+    results: &[SnapshotResult],
+    observables: &[Observable],
+) -> Result<Option<super::mill::Mill>, AnalysisError> {
+    let shapes: Vec<_> = results.iter().filter_map(|r| r.charge.clone()).collect();
+    super::mill::write_csv(dir, &shapes)
+        .map_err(|e| AnalysisError::io(&dir.join("charge.csv"), e))?;
+    let solid: f64 = scene
+        .particles
+        .iter()
+        .map(|p| crate::engine::material::sphere_volume(p.radius))
+        .sum();
+    let power = observables
+        .iter()
+        .find(|o| o.name == "power")
+        .map(|o| o.stats.mean);
+    Ok(super::mill::summarize(drum, &shapes, solid, power))
 }
 
 /// Per-revolution means of the surface angle, then their mean and spread.
@@ -477,6 +492,18 @@ pub fn write_plots(
     let scene = load_scene(dir, options.case.as_deref())?;
     super::liner::plots(&out, dir, &scene.walls, &summary.drum)?;
     super::spectra::plots(&out, dir)?;
+    section_figures(&out, dir, summary, options, &scene)
+}
+
+/// The cross-section and charge-shape figures, of the chosen snapshot.
+fn section_figures(
+    out: &Path,
+    dir: &Path,
+    summary: &Summary,
+    options: &AnalyzeOptions,
+    scene: &crate::io::scene::Scene,
+) -> Result<(), AnalysisError> {
+    use super::plots;
     let list = snapshot::list(dir)?;
     let chosen = match options.section_at {
         Some(t) => list
@@ -630,10 +657,17 @@ fn snapshots(
         if ts < from || ts > end {
             continue;
         }
-        let (mut weight, mut sum) = (0.0, Vec3::ZERO);
-        for (x, r) in snap.position.iter().zip(&snap.radius) {
-            weight += r.powi(3);
-            sum += r.powi(3) * *x;
+        // The charge in the drum now (a continuous drum's hold-up changes): each particle's
+        // mass from its material's density.
+        let (mut mass, mut sum) = (0.0, Vec3::ZERO);
+        for (i, (x, r)) in snap.position.iter().zip(&snap.radius).enumerate() {
+            let material = snap.material.get(i).copied().unwrap_or(0);
+            let m = crate::engine::material::sphere_mass(
+                densities.get(material as usize).copied().unwrap_or(0.0),
+                *r,
+            );
+            mass += m;
+            sum += m * *x;
         }
         let fit = fit_surface(&drum.section(&snap, margin), &options.surface);
         if let Some(f) = &fit {
@@ -643,9 +677,14 @@ fn snapshots(
             t: ts,
             fit,
             fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
-            centroid: sum / weight,
+            centroid: if mass > 0.0 { sum / mass } else { drum.centre },
+            mass,
             co_rotation: drum.co_rotation(&snap),
-            charge: super::charge::shape(drum, &snap, densities),
+            // The charge's shape once the drum turns at speed (before, a bed settling or
+            // falling has none).
+            charge: (ts >= drum.start)
+                .then(|| super::charge::shape(drum, &snap, densities))
+                .flatten(),
         });
     }
     Ok((mixing, results, layer))
@@ -664,7 +703,16 @@ fn torque_check(
     }
     let measured = mean_std(&in_window.iter().map(|&k| torque[k]).collect::<Vec<_>>()).0;
     let centroid = results.iter().map(|r| r.centroid).sum::<Vec3>() / results.len() as f64;
-    let predicted = drum.gravity_torque(centroid);
+    // Each snapshot's charge (its hold-up: a continuous drum's changes) times its centroid's
+    // arm, averaged; none for an empty drum.
+    let predicted = results
+        .iter()
+        .map(|r| drum.gravity_torque_of(r.centroid, r.mass))
+        .sum::<f64>()
+        / results.len() as f64;
+    if results.iter().all(|r| r.mass <= 0.0) {
+        return None;
+    }
     let (e_h, e_v) = drum.section_axes();
     let d = centroid - drum.centre;
     Some(TorqueCheck {
@@ -767,13 +815,13 @@ fn repose_lines(m: &mut String, s: &Summary) {
     if let Some(c) = &s.torque_check {
         let _ = writeln!(
             m,
-            "Torque check: measured {:.5} N m, M g x_c {:.5} N m ({:+.2}%); centroid at h = {:.4} m, \
-             v = {:.4} m from the axis.\n",
-            c.measured,
-            c.predicted,
+            "Torque check: measured {} N m, M g x_c {} N m ({:+.2}%); centroid at h = {} m, \
+             v = {} m from the axis.\n",
+            sig(c.measured),
+            sig(c.predicted),
             100.0 * c.relative_difference,
-            c.centroid[0],
-            c.centroid[1]
+            sig(c.centroid[0]),
+            sig(c.centroid[1])
         );
     }
 }
