@@ -54,27 +54,13 @@ pub fn charge_shape(
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (left, right) = root.split_horizontally(size);
     let r = 1.05 * drum.radius;
-    let mut chart = ChartBuilder::on(&left)
-        .caption(
-            format!("Charge shape, cross-section at t = {} s", sig(snapshot.t)),
-            ("sans-serif", 20),
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-r..r, -r..r)
-        .map_err(|x| e(&x))?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE.mix(0.0))
-        .x_desc("across the axis, horizontal (m)")
-        .y_desc("up from the mill axis (m)")
-        .x_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
-        .y_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .draw()
-        .map_err(|x| e(&x))?;
+    let mut chart = super::plots::section_chart(
+        &left,
+        format!("Charge shape, cross-section at t = {} s", sig(snapshot.t)),
+        r,
+        "up from the mill axis (m)",
+    )
+    .map_err(|x| e(&x))?;
     let scale = f64::from(size - 100) / (2.0 * r);
     let in_flight = particles(&mut chart, drum, snapshot, mill, scale).map_err(|x| e(&x))?;
     let (bed, flight) = (BED, FLIGHT);
@@ -125,11 +111,7 @@ pub fn charge_shape(
 /// Draws the window's features (toe, shoulder, impact toe, Morrell's toe and shoulder, head,
 /// centre of mass) and returns their legend entries.
 fn features(
-    chart: &mut ChartContext<
-        '_,
-        BitMapBackend<'_>,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut super::plots::SectionChart<'_, '_>,
     drum: &Drum,
     mill: &Mill,
 ) -> Result<Vec<Entry>, String> {
@@ -231,11 +213,7 @@ const FLIGHT: RGBColor = COLOURS[1];
 /// Draws the snapshot's particles (`scale` pixels per metre), those in flight with their
 /// parabolas to the shell; returns how many are in flight.
 fn particles(
-    chart: &mut ChartContext<
-        '_,
-        BitMapBackend<'_>,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut super::plots::SectionChart<'_, '_>,
     drum: &Drum,
     snapshot: &Snapshot,
     mill: &Mill,

@@ -305,24 +305,8 @@ pub fn section(
         ),
     };
     let r = 1.05 * drum.radius;
-    let mut chart = ChartBuilder::on(&left)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-r..r, -r..r)
-        .map_err(|x| e(&x))?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE.mix(0.0))
-        .x_desc("across the axis, horizontal (m)")
-        .y_desc("up from the drum axis (m)")
-        .x_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
-        .y_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .draw()
-        .map_err(|x| e(&x))?;
+    let mut chart =
+        section_chart(&left, title, r, "up from the drum axis (m)").map_err(|x| e(&x))?;
     // Pixels per metre, for drawing beads at their size.
     let scale = f64::from(size - 100) / (2.0 * r);
     let (e_h, e_v) = drum.section_axes();
@@ -368,6 +352,42 @@ pub fn section(
         ))
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
+}
+
+/// A drum's cross-section chart on `area`: square, `r` either side of the axis, in metres.
+pub(crate) type SectionChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Builds a [`SectionChart`] with its caption `title`, its axes drawn and labelled (`up` the
+/// vertical axis's label).
+pub(crate) fn section_chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: String,
+    r: f64,
+    up: &str,
+) -> Result<SectionChart<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-r..r, -r..r)
+        .map_err(|x| x.to_string())?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE.mix(0.0))
+        .x_desc("across the axis, horizontal (m)")
+        .y_desc(up)
+        .x_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
+        .y_label_formatter(&|v| crate::base::plot::tick(*v, false, 2.0 * r))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| x.to_string())?;
+    Ok(chart)
 }
 
 /// The section's legend: the beads of each tag, the walls, the fitted surface if any.
