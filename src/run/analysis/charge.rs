@@ -15,7 +15,7 @@
 //!   against it. The particles with centres in the band from two mean diameters inside the
 //!   liner's innermost point (the lifter tops) to the shell add their volumes to bins about
 //!   the axis, each [`BIN_DEGREES`] or one mean diameter at the shell if wider; a bin is in the
-//!   bed when it holds at least half the volume of the fullest tenth of the bins, and the arc
+//!   bed when it holds at least half the mean volume of the fullest tenth of the bins, and the arc
 //!   is the run of such bins (gaps of one bin bridged, as a lifter's passing leaves) through
 //!   the fullest bin of the lower half, each end where the profile crosses half full
 //!   (linearly between bin centres). The window's toe and shoulder are read from the
@@ -25,7 +25,8 @@
 //! - **Impact toe**: the median angle at which the particles in flight (touching no particle
 //!   and no wall, by the snapshot's contact counts, and off the bulk charge: two diameters
 //!   beyond the chord from the toe to the shoulder, [`beyond_the_bed`]) reach the shell on
-//!   their parabolas; it
+//!   their parabolas (a factory's feed, falling within two diameters of its footprint, is
+//!   not the cataract: [`Feed`]); it
 //!   ignores the bed in between, so it is where the stream would strike the shell, the far end
 //!   of where it lands. With fewer than [`MIN_IN_FLIGHT`] in flight it is not given.
 //! - **Centre of mass** and **dynamic angle**: the mass-weighted centroid in the section and
@@ -66,6 +67,34 @@ pub struct ChargeShape {
     pub in_flight: f64,
 }
 
+/// Where a factory feeds the drum, in the section's horizontal and along the axis from the
+/// drum's centre, m: a particle falling there is the feed, not the cataract.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Feed {
+    pub across: (f64, f64),
+    pub along: (f64, f64),
+}
+
+impl Feed {
+    /// The footprint of `region` (its extent across and along the drum).
+    pub fn of(drum: &Drum, region: &crate::engine::region::Region) -> Self {
+        let (e_h, _) = drum.section_axes();
+        let (h0, h1) = region.extent(e_h);
+        let (a0, a1) = region.extent(drum.axis);
+        let (ch, ca) = (drum.centre.dot(e_h), drum.centre.dot(drum.axis));
+        Self {
+            across: (h0 - ch, h1 - ch),
+            along: (a0 - ca, a1 - ca),
+        }
+    }
+
+    /// Whether the point `(h, along)` lies within `margin` of the footprint.
+    fn holds(&self, h: f64, along: f64, margin: f64) -> bool {
+        (self.across.0 - margin..=self.across.1 + margin).contains(&h)
+            && (self.along.0 - margin..=self.along.1 + margin).contains(&along)
+    }
+}
+
 /// Morrell's angle of the section point `(h, v)`, degrees in [0, 360): from the rising side's
 /// horizontal, turning with the mill (`turning` the sign of its angular speed about the axis,
 /// which is counter-clockwise in `(h, v)`).
@@ -76,10 +105,17 @@ pub fn morrell_angle(h: f64, v: f64, turning: f64) -> f64 {
 
 /// The charge's shape in `snapshot`, with `density` of each material (kg/m^3); `None` for a
 /// snapshot without particles, or without the contact counts (older runs) when needed.
-pub fn shape(drum: &Drum, snapshot: &Snapshot, density: &[f64]) -> Option<ChargeShape> {
+pub fn shape(
+    drum: &Drum,
+    snapshot: &Snapshot,
+    density: &[f64],
+    feed: &[Feed],
+) -> Option<ChargeShape> {
     if snapshot.position.is_empty() {
         return None;
     }
+    let sized = sized_by(drum, snapshot);
+    let drum = &sized;
     let (e_h, e_v) = drum.section_axes();
     let turning = drum.omega;
     let points: Vec<[f64; 2]> = snapshot
@@ -106,7 +142,7 @@ pub fn shape(drum: &Drum, snapshot: &Snapshot, density: &[f64]) -> Option<Charge
     }
     let com = [com[0] / total, com[1] / total];
     let dynamic_angle = (turning.signum() * com[0]).atan2(-com[1]).to_degrees();
-    let (in_flight, impact_toe) = flight(drum, snapshot, &points, turning, (toe, shoulder));
+    let (in_flight, impact_toe) = flight(drum, snapshot, &points, feed, (toe, shoulder));
     Some(ChargeShape {
         t: snapshot.t,
         band,
@@ -142,13 +178,26 @@ fn band(drum: &Drum, points: &[[f64; 2]], radii: &[f64], turning: f64) -> Vec<f6
     volume
 }
 
+/// `drum` with the mean radius of `snapshot`'s particles where the run started empty (a
+/// continuous drum's), for the band's width and bins.
+pub fn sized_by(drum: &Drum, snapshot: &Snapshot) -> Drum {
+    let mut d = *drum;
+    if d.mean_radius <= 0.0 && !snapshot.radius.is_empty() {
+        d.mean_radius = snapshot.radius.iter().sum::<f64>() / snapshot.radius.len() as f64;
+    }
+    d
+}
+
 /// The bulk toe and shoulder of a shell band's profile (see the module's notes).
 pub fn toe_and_shoulder(band: &[f64]) -> Option<(f64, f64)> {
     let bins = band.len();
     let width = 360.0 / bins as f64;
+    // "Full": the mean of the fullest tenth of the bins (at least one), so that a small bed
+    // covering fewer bins than that still has its bed bins.
     let mut sorted = band.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let full = sorted[bins - bins / 10 - 1];
+    sorted.sort_by(|a, b| b.total_cmp(a));
+    let top = (bins / 10).max(1);
+    let full = sorted[..top].iter().sum::<f64>() / top as f64;
     if full <= 0.0 {
         return None;
     }
@@ -210,9 +259,10 @@ fn flight(
     drum: &Drum,
     snapshot: &Snapshot,
     points: &[[f64; 2]],
-    turning: f64,
+    feed: &[Feed],
     (toe, shoulder): (f64, f64),
 ) -> (f64, Option<f64>) {
+    let turning = drum.omega;
     if snapshot.coordination.len() != points.len() || snapshot.wall_contacts.len() != points.len() {
         return (f64::NAN, None);
     }
@@ -224,6 +274,13 @@ fn flight(
         if snapshot.coordination[i] > 0
             || snapshot.wall_contacts[i] > 0
             || !beyond_the_bed(drum, [h, v], turning, (toe, shoulder))
+        {
+            continue;
+        }
+        let along = (snapshot.position[i] - drum.centre).dot(drum.axis);
+        if feed
+            .iter()
+            .any(|f| f.holds(h, along, 4.0 * drum.mean_radius))
         {
             continue;
         }
@@ -349,7 +406,7 @@ mod tests {
     #[test]
     fn the_toe_and_shoulder_of_a_segment_are_its_chord_ends() {
         for (toe, shoulder) in [(225.0, 45.0), (240.0, 30.0), (210.0, 60.0)] {
-            let c = shape(&drum(), &segment(toe, shoulder), &[1.0]).unwrap();
+            let c = shape(&drum(), &segment(toe, shoulder), &[1.0], &[]).unwrap();
             // Within a bin: the arc's ends are read to the bin they fall in.
             let bin = 360.0 / bins(&drum()) as f64;
             assert!((c.toe - toe).abs() <= bin, "{toe}: {c:?}");
@@ -362,7 +419,7 @@ mod tests {
         // The half disc beyond the chord from 225 to 45 degrees: its centroid lies 4 r / 3 pi
         // from the centre (r = 0.246 m, the lattice's edge) along the arc's middle, 315
         // degrees: 45 degrees from the downward vertical, towards the rising side.
-        let c = shape(&drum(), &segment(225.0, 45.0), &[1.0]).unwrap();
+        let c = shape(&drum(), &segment(225.0, 45.0), &[1.0], &[]).unwrap();
         let d = 4.0 * 0.246 / (3.0 * std::f64::consts::PI);
         let [h, v] = c.centre_of_mass;
         // The lattice's 8 mm cells: within half a cell.
@@ -373,7 +430,7 @@ mod tests {
         turned.omega = -4.4;
         let mut mirrored = segment(225.0, 45.0);
         mirrored.position.iter_mut().for_each(|x| x.x = -x.x);
-        let m = shape(&turned, &mirrored, &[1.0]).unwrap();
+        let m = shape(&turned, &mirrored, &[1.0], &[]).unwrap();
         assert_eq!((m.toe, m.shoulder), (c.toe, c.shoulder));
         assert!((m.dynamic_angle - c.dynamic_angle).abs() < 1e-9);
     }
@@ -392,5 +449,32 @@ mod tests {
         assert!(p[0] < 0.0, "{p:?}");
         // From outside: none.
         assert!(landing([0.3, 0.0], [0.0, 0.0], 9.81, 0.24).is_none());
+    }
+    #[test]
+    fn particles_in_flight_off_the_bed_count_and_a_feed_does_not() {
+        // The half-disc bed touching, and 20 particles touching nothing high on the far side.
+        let mut s = segment(225.0, 45.0);
+        let bed = s.position.len();
+        for k in 0..20 {
+            s.position
+                .push(Vec3::new(-0.1 + 0.002 * k as f64, 0.12, 0.0));
+            s.velocity.push(Vec3::new(-1.0, 0.0, 0.0));
+            s.radius.push(0.004);
+            s.tag.push(0);
+        }
+        let n = s.position.len();
+        s.coordination = (0..n).map(|i| u32::from(i < bed)).collect();
+        s.wall_contacts = vec![0; n];
+        s.material = vec![0; n];
+        let c = shape(&drum(), &s, &[1.0], &[]).unwrap();
+        assert_eq!(c.in_flight, 20.0 / n as f64);
+        assert!(c.impact_toe.is_some_and(|a| a > 90.0 && a < 270.0), "{c:?}");
+        // A factory's footprint over them: the feed, not the cataract.
+        let feed = Feed {
+            across: (-0.11, -0.05),
+            along: (-0.01, 0.01),
+        };
+        let fed = shape(&drum(), &s, &[1.0], &[feed]).unwrap();
+        assert_eq!((fed.in_flight, fed.impact_toe), (0.0, None));
     }
 }

@@ -62,7 +62,8 @@ pub fn charge_shape(
     )
     .map_err(|x| e(&x))?;
     let scale = f64::from(size - 100) / (2.0 * r);
-    let in_flight = particles(&mut chart, drum, snapshot, mill, scale).map_err(|x| e(&x))?;
+    let sized = super::charge::sized_by(drum, snapshot);
+    let in_flight = particles(&mut chart, &sized, snapshot, mill, scale).map_err(|x| e(&x))?;
     let (bed, flight) = (BED, FLIGHT);
     for line in outline {
         chart

@@ -42,12 +42,12 @@ pub struct Mill {
     pub morrell: Option<[f64; 3]>,
 }
 
-/// The window's charge, from each snapshot's shape; `solid_volume` the charge's, m^3, and
-/// `power` the window's mean drive power, W.
+/// The window's charge, from each snapshot's shape; `solid_volume` and `mass` the charge's in
+/// the drum (m^3, kg), and `power` the window's mean drive power, W.
 pub fn summarize(
     drum: &Drum,
     shapes: &[ChargeShape],
-    solid_volume: f64,
+    (solid_volume, mass): (f64, f64),
     power: Option<f64>,
 ) -> Option<Mill> {
     let stats = |f: &dyn Fn(&ChargeShape) -> Option<f64>| {
@@ -68,7 +68,7 @@ pub fn summarize(
         let mill = morrell::Mill {
             radius: drum.radius,
             length: drum.length,
-            density: drum.charge_mass / (solid_volume / (1.0 - POROSITY)),
+            density: mass / (solid_volume / (1.0 - POROSITY)),
         };
         let p = morrell::power(&mill, filling, speed_fraction);
         // Morrell's toe and shoulder are read from the rising side's horizontal as here.
@@ -89,7 +89,7 @@ pub fn summarize(
         filling,
         speed_fraction,
         power,
-        power_per_mass: power.map(|p| p / drum.charge_mass),
+        power_per_mass: power.filter(|_| mass > 0.0).map(|p| p / mass),
         morrell,
     })
 }
@@ -104,8 +104,11 @@ pub const BATCHES: usize = 5;
 /// snapshots a batch).
 fn window_toe_and_shoulder(shapes: &[ChargeShape]) -> Option<(BoxStats, BoxStats)> {
     let mean_profile = |s: &[ChargeShape]| -> Option<Vec<f64>> {
-        let mut sum = vec![0.0; s.first()?.band.len()];
-        for c in s {
+        let bins = s.first()?.band.len();
+        let mut sum = vec![0.0; bins];
+        // (A continuous drum's snapshots may differ in their bins, sized by their particles:
+        // only those of the first's are summed.)
+        for c in s.iter().filter(|c| c.band.len() == bins) {
             for (a, b) in sum.iter_mut().zip(&c.band) {
                 *a += b;
             }

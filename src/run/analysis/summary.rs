@@ -147,8 +147,9 @@ struct SnapshotResult {
     fit: Option<SurfaceFit>,
     fit_at_ends: Option<SurfaceFit>,
     centroid: Vec3,
-    /// The charge's mass in the snapshot, kg.
+    /// The charge's mass and solid volume in the snapshot, kg and m^3.
     mass: f64,
+    volume: f64,
     co_rotation: f64,
     charge: Option<super::charge::ChargeShape>,
 }
@@ -242,10 +243,9 @@ fn analyze_scene(
 
     // Snapshots: surface, centroid, mixing.
     let margin = 2.0 * drum.mean_radius;
-    let densities: Vec<f64> = (0..scene.materials.len())
-        .map(|m| scene.density(m as u16))
-        .collect();
-    let (mixing, results, layer) = snapshots(dir, &drum, &densities, options, (from, end))?;
+    let (densities, feed) = materials_and_feed(scene, &drum);
+    let (mixing, results, layer) =
+        snapshots(dir, &drum, (&densities, &feed), options, (from, end))?;
     let snapshot_count = snapshot::list(dir)?.len();
     write_surface(dir, &results)?;
     let layer = (!results.is_empty()).then(|| layer.profile());
@@ -264,7 +264,7 @@ fn analyze_scene(
     let torque = series.column("torque");
     let torque_check = torque.and_then(|t| torque_check(&drum, t, &in_window, &results));
     let regime = regime(&drum, &results);
-    let mill = mill_summary(dir, scene, &drum, &results, &observables)?;
+    let mill = mill_summary(dir, &drum, &results, &observables)?;
     let residence_path = dir.join("residence.csv");
     let residence = if residence_path.exists() {
         super::rtd::analyse(&residence_path)?
@@ -295,11 +295,29 @@ fn analyze_scene(
     })
 }
 
+/// Each material's density, and where the factories feed the drum (for the charge's shape).
+fn materials_and_feed(
+    scene: &crate::io::scene::Scene,
+    drum: &Drum,
+) -> (Vec<f64>, Vec<super::charge::Feed>) {
+    let densities: Vec<f64> = (0..scene.materials.len())
+        .map(|m| scene.density(m as u16))
+        .collect();
+    let feed: Vec<super::charge::Feed> = crate::features::flow::of(scene)
+        .map(|f| {
+            f.factories
+                .iter()
+                .map(|k| super::charge::Feed::of(drum, &k.region))
+                .collect()
+        })
+        .unwrap_or_default();
+    (densities, feed)
+}
+
 /// The mill's summary from the window's charge shapes (written to `charge.csv`), the charge
-/// and the mean drive power.
+/// in the drum over the window and the mean drive power.
 fn mill_summary(
     dir: &Path,
-    scene: &crate::io::scene::Scene,
     drum: &Drum,
     results: &[SnapshotResult],
     observables: &[Observable],
@@ -307,16 +325,15 @@ fn mill_summary(
     let shapes: Vec<_> = results.iter().filter_map(|r| r.charge.clone()).collect();
     super::mill::write_csv(dir, &shapes)
         .map_err(|e| AnalysisError::io(&dir.join("charge.csv"), e))?;
-    let solid: f64 = scene
-        .particles
-        .iter()
-        .map(|p| crate::engine::material::sphere_volume(p.radius))
-        .sum();
+    // The charge in the drum over the window (a continuous drum's hold-up).
+    let n = results.len().max(1) as f64;
+    let mass = results.iter().map(|r| r.mass).sum::<f64>() / n;
+    let volume = results.iter().map(|r| r.volume).sum::<f64>() / n;
     let power = observables
         .iter()
         .find(|o| o.name == "power")
         .map(|o| o.stats.mean);
-    Ok(super::mill::summarize(drum, &shapes, solid, power))
+    Ok(super::mill::summarize(drum, &shapes, (volume, mass), power))
 }
 
 /// Per-revolution means of the surface angle, then their mean and spread.
@@ -636,7 +653,7 @@ type SnapshotPass = (Vec<(f64, f64)>, Vec<SnapshotResult>, LayerAccumulator);
 fn snapshots(
     dir: &Path,
     drum: &Drum,
-    densities: &[f64],
+    (densities, feed): (&[f64], &[super::charge::Feed]),
     options: &AnalyzeOptions,
     (from, end): (f64, f64),
 ) -> Result<SnapshotPass, AnalysisError> {
@@ -660,6 +677,11 @@ fn snapshots(
         // The charge in the drum now (a continuous drum's hold-up changes): each particle's
         // mass from its material's density.
         let (mut mass, mut sum) = (0.0, Vec3::ZERO);
+        let volume: f64 = snap
+            .radius
+            .iter()
+            .map(|&r| crate::engine::material::sphere_volume(r))
+            .sum();
         for (i, (x, r)) in snap.position.iter().zip(&snap.radius).enumerate() {
             let material = snap.material.get(i).copied().unwrap_or(0);
             let m = crate::engine::material::sphere_mass(
@@ -679,11 +701,12 @@ fn snapshots(
             fit_at_ends: fit_surface(&drum.section_at_ends(&snap, margin), &options.surface),
             centroid: if mass > 0.0 { sum / mass } else { drum.centre },
             mass,
+            volume,
             co_rotation: drum.co_rotation(&snap),
             // The charge's shape once the drum turns at speed (before, a bed settling or
             // falling has none).
             charge: (ts >= drum.start)
-                .then(|| super::charge::shape(drum, &snap, densities))
+                .then(|| super::charge::shape(drum, &snap, densities, feed))
                 .flatten(),
         });
     }
