@@ -333,3 +333,35 @@ fn a_factory_counts_before_its_spheres_exist_and_stays_in_the_domain() {
         "ball meets ball through the stand-ins"
     );
 }
+
+#[test]
+fn a_continuous_drum_that_nothing_has_left_says_so() {
+    // The shipped continuous drum's first 0.6 s: the feed has entered, nothing has reached
+    // the dam; the summary says how many are inside and since when, instead of nothing.
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let case = repo.join("cases/continuous-drum.toml");
+    let text = std::fs::read_to_string(&case)
+        .unwrap()
+        .replace("duration = 40.0", "duration = 0.6")
+        .replace("vtk_every = 33333 ", "vtk_every = 6667 ");
+    let scene = tumble::api::load_str(&text, &case).unwrap();
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("continuous-early");
+    let _ = std::fs::remove_dir_all(&out);
+    tumble::api::run(&scene, &out, 2, |_| {}).unwrap();
+    let options = tumble::api::AnalyzeOptions {
+        case: Some(case),
+        ..Default::default()
+    };
+    let s = tumble::api::analyze(&out, &options).unwrap();
+    let o = s.outflow.as_ref().expect("the outflow of flow.csv");
+    assert_eq!(o.removed, 0);
+    assert!(o.inserted > 0 && o.in_system == o.inserted, "{o:?}");
+    let md = tumble::api::analysis::summary::markdown(&s);
+    assert!(
+        md.contains(&format!(
+            "Residence times: none of the {} spheres inserted by t = 0.6 s",
+            o.inserted
+        )),
+        "{md}"
+    );
+}

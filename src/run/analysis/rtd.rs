@@ -113,6 +113,69 @@ pub fn write_csv(dir: &Path, rtd: &Rtd) -> Result<(), AnalysisError> {
     crate::base::files::write_atomic(&path, s.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
 }
 
+/// How far a run's outflow got: from the last row of its `flow.csv`, the spheres inserted and
+/// removed, those still in the drum, and when the first entered and the row was written. The
+/// residence times of those still inside are cut off (censored) at their time in the drum so
+/// far: while any remain, the distribution of those that left is of the early leavers only.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Outflow {
+    pub inserted: u64,
+    pub removed: u64,
+    pub in_system: u64,
+    /// The first row with a sphere inserted, and the last row, s.
+    pub first_entry: f64,
+    pub end: f64,
+}
+
+/// The outflow of `dir/flow.csv`, `None` without one (or without a row inserting a sphere).
+pub fn outflow(dir: &Path) -> Result<Option<Outflow>, AnalysisError> {
+    let path = dir.join("flow.csv");
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(AnalysisError::io(&path, e)),
+    };
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return Ok(None);
+    };
+    let names: Vec<&str> = header.split(',').collect();
+    let bad = |line: usize| AnalysisError::Format {
+        file: path.clone(),
+        line,
+        problem: "a value is not a number".into(),
+    };
+    let (mut first, mut last) = (None, None);
+    for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let values: Vec<f64> = line
+            .split(',')
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad(k + 2))?;
+        let sum = |prefix: &str| -> f64 {
+            names
+                .iter()
+                .zip(&values)
+                .filter(|(n, _)| n.starts_with(prefix))
+                .map(|(_, v)| v)
+                .sum()
+        };
+        let at = |name: &str| names.iter().position(|n| *n == name).map(|i| values[i]);
+        let (t, inserted) = (at("t").unwrap_or(f64::NAN), sum("inserted_"));
+        if first.is_none() && inserted > 0.0 {
+            first = Some(t);
+        }
+        last = Some(Outflow {
+            inserted: inserted as u64,
+            removed: sum("removed_") as u64,
+            in_system: at("in_system").unwrap_or(0.0) as u64,
+            first_entry: first.unwrap_or(f64::NAN),
+            end: t,
+        });
+    }
+    Ok(last.filter(|o| o.inserted > 0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -130,5 +193,22 @@ mod tests {
         assert!((area - 1.0).abs() < 1e-12);
         assert_eq!(r.curve[1].3, 1.0);
         assert!(of(&[1.0]).is_none());
+    }
+
+    #[test]
+    fn the_outflow_is_read_from_the_last_row_of_flow_csv() {
+        let dir = std::env::temp_dir().join(format!("tumble-outflow-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("flow.csv"),
+            "t,inserted_a,inserted_b,mass_kg_a,removed_out,in_system\n\
+             0.5,0,0,0,0,0\n1.0,3,1,0.1,0,4\n16.0,900,704,2.0,26,1578\n",
+        )
+        .unwrap();
+        let o = outflow(&dir).unwrap().unwrap();
+        assert_eq!((o.inserted, o.removed, o.in_system), (1604, 26, 1578));
+        assert_eq!((o.first_entry, o.end), (1.0, 16.0));
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(outflow(&dir).unwrap(), None);
     }
 }

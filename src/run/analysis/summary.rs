@@ -118,6 +118,9 @@ pub struct Summary {
     /// left through ([`super::rtd`]).
     #[serde(default)]
     pub residence: Option<super::rtd::Rtd>,
+    /// How far the outflow got, for a run with factories (`flow.csv`).
+    #[serde(default)]
+    pub outflow: Option<super::rtd::Outflow>,
     /// The particle snapshots of the run (none when `[simulation] vtk_every = 0`: the
     /// angle, the layer, the mixing and the section figure need them).
     #[serde(default)]
@@ -289,6 +292,7 @@ fn analyze_scene(
         regime,
         layer,
         residence,
+        outflow: super::rtd::outflow(dir)?,
         snapshots: snapshot_count,
         window_snapshots: results.len(),
         mill,
@@ -858,6 +862,59 @@ fn counted(n: usize, word: &str) -> String {
 }
 
 /// The flowing layer's, the residence times' and the mixing's lines of the summary.
+/// The residence times, and how far the outflow got: a distribution cut off while spheres
+/// remain is said to be, and a run that nothing has left yet says so.
+fn residence_lines(m: &mut String, s: &Summary) {
+    if let Some(r) = &s.residence {
+        let _ = writeln!(
+            m,
+            "Residence times (`residence.csv`; distribution `rtd.csv`, `plots/rtd.png`): {} \
+             left; mean {} s, variance {} s^2 (standard deviation {} s), from {} s to {} s.\n",
+            counted(r.count, "sphere"),
+            sig(r.mean),
+            sig(r.variance),
+            sig(r.variance.sqrt()),
+            sig(r.min),
+            sig(r.max)
+        );
+    }
+    let Some(o) = &s.outflow else {
+        return;
+    };
+    if o.in_system == 0 {
+        return;
+    }
+    let cut = o.end - o.first_entry;
+    let _ = match &s.residence {
+        Some(_) => writeln!(
+            m,
+            "The distribution is cut off: {} of {} inserted were still in the drum at t = {} s, \
+             their residence times longer than their {} s or less inside so far; the moments \
+             above are of those that left early, below the whole feed's while the rest remain \
+             (run until the hold-up's spheres have left).\n",
+            o.in_system,
+            o.inserted,
+            sig(o.end),
+            sig(cut)
+        ),
+        None => writeln!(
+            m,
+            "Residence times: {} of the {} spheres inserted by t = {} s (the first at t = {} s) \
+             had left: too few for a distribution, the residence time being longer than the {} s \
+             the first has been inside. Run longer.\n",
+            if o.removed == 0 {
+                "none".to_string()
+            } else {
+                o.removed.to_string()
+            },
+            o.inserted,
+            sig(o.end),
+            sig(o.first_entry),
+            sig(cut)
+        ),
+    };
+}
+
 fn flow_lines(m: &mut String, s: &Summary) {
     if let Some(l) = &s.layer {
         let top = l.depth.iter().position(|&d| d >= 0.0);
@@ -873,19 +930,7 @@ fn flow_lines(m: &mut String, s: &Summary) {
             top.map_or("-".to_string(), |k| format!("{:.4} m/s", l.velocity[k])),
         );
     }
-    if let Some(r) = &s.residence {
-        let _ = writeln!(
-            m,
-            "Residence times (`residence.csv`; distribution `rtd.csv`, `plots/rtd.png`): {} spheres \
-             left; mean {} s, variance {} s^2 (standard deviation {} s), from {} s to {} s.\n",
-            r.count,
-            sig(r.mean),
-            sig(r.variance),
-            sig(r.variance.sqrt()),
-            sig(r.min),
-            sig(r.max)
-        );
-    }
+    residence_lines(m, s);
     if let (Some(first), Some(last)) = (s.mixing.first(), s.mixing.last()) {
         let _ = writeln!(
             m,
