@@ -364,4 +364,7 @@ fn a_continuous_drum_that_nothing_has_left_says_so() {
         )),
         "{md}"
     );
+    // The hold-up and discharge against time are plotted.
+    tumble::api::analysis::summary::write_plots(&out, &s, &options).unwrap();
+    assert!(out.join("plots/flow.png").exists());
 }

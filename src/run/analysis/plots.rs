@@ -98,6 +98,41 @@ pub fn time_series(
     render(&figure, dir).map_err(|e| plot_error(&dir.join(name), e))
 }
 
+/// `dir/flow.png`: a run's hold-up (spheres in the drum), the spheres fed in and those
+/// discharged against time, from its `flow.csv` (factories' `inserted_*` and outlets'
+/// `removed_*` columns summed).
+pub fn flow(dir: &Path, flow: &Series) -> Result<(), AnalysisError> {
+    let t = flow.time();
+    let sum = |prefix: &str| -> Vec<(f64, f64)> {
+        (0..t.len())
+            .map(|i| {
+                let total = flow
+                    .names
+                    .iter()
+                    .zip(&flow.columns)
+                    .filter(|(n, _)| n.starts_with(prefix))
+                    .map(|(_, c)| c[i])
+                    .sum();
+                (t[i], total)
+            })
+            .collect()
+    };
+    let mut figure = Figure::new(
+        "flow",
+        "Hold-up and discharge",
+        "time t (s)",
+        "number of spheres",
+    )
+    .with(Line::new("discharged", sum("removed_"), Style::Line).coloured(1));
+    if let Some(x) = flow.column("in_system") {
+        let held = t.iter().copied().zip(x.iter().copied()).collect();
+        figure = figure.with(Line::new("in the drum (hold-up)", held, Style::Line).coloured(2));
+    }
+    // Dashed and on top: it lies on the hold-up until the first sphere leaves.
+    figure = figure.with(Line::new("fed in", sum("inserted_"), Style::Dashed).coloured(0));
+    render(&figure, dir).map_err(|e| plot_error(&dir.join("flow"), e))
+}
+
 /// `dir/mixing.png`: the Lacey index of every snapshot against time, the window shaded.
 pub fn mixing(dir: &Path, points: &[(f64, f64)], window: [f64; 2]) -> Result<(), AnalysisError> {
     let figure = Figure::new(

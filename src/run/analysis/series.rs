@@ -16,7 +16,15 @@ impl Series {
     /// Reads `dir/timeseries.csv`. A last line without its newline (a run killed mid-write) is
     /// left out; any other unreadable value is an error naming the line and column.
     pub fn read(dir: &Path) -> Result<Self, AnalysisError> {
-        let path = dir.join("timeseries.csv");
+        let mut series = Self::read_csv(&dir.join("timeseries.csv"))?;
+        series.units = Self::units(dir, &series.names);
+        Ok(series)
+    }
+
+    /// Reads a CSV of numbered columns with a header (`flow.csv`), its units unknown, as
+    /// [`Series::read`] reads `timeseries.csv`.
+    pub fn read_csv(path: &Path) -> Result<Self, AnalysisError> {
+        let path = path.to_path_buf();
         let text = std::fs::read_to_string(&path).map_err(|e| AnalysisError::io(&path, e))?;
         let mut lines = text.split_inclusive('\n');
         let header = lines.next().ok_or_else(|| AnalysisError::Format {
@@ -47,10 +55,9 @@ impl Series {
                 columns[c].push(x);
             }
         }
-        let units = Self::units(dir, &names);
         Ok(Self {
+            units: vec![String::new(); names.len()],
             names,
-            units,
             columns,
         })
     }

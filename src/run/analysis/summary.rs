@@ -510,6 +510,9 @@ pub fn write_plots(
     if let Some(r) = &summary.residence {
         plots::residence(&out, r)?;
     }
+    if summary.outflow.is_some() {
+        plots::flow(&out, &Series::read_csv(&dir.join("flow.csv"))?)?;
+    }
     let scene = load_scene(dir, options.case.as_deref())?;
     super::liner::plots(&out, dir, &scene.walls, &summary.drum)?;
     super::spectra::plots(&out, dir)?;
