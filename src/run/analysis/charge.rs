@@ -103,6 +103,13 @@ pub fn morrell_angle(h: f64, v: f64, turning: f64) -> f64 {
     if a < 0.0 { a + 360.0 } else { a }
 }
 
+/// The section point `(h, v)` on the circle of `radius` at Morrell angle `degrees` (the
+/// inverse of [`morrell_angle`]).
+pub fn on_circle(degrees: f64, radius: f64, turning: f64) -> [f64; 2] {
+    let a = degrees.to_radians();
+    [turning.signum() * radius * a.cos(), radius * a.sin()]
+}
+
 /// The charge's shape in `snapshot`, with `density` of each material (kg/m^3); `None` for a
 /// snapshot without particles, or without the contact counts (older runs) when needed.
 pub fn shape(
@@ -310,13 +317,7 @@ fn flight(
 /// touches nothing inside the bed is between two collisions of an agitated bed, not in the
 /// cataract.
 pub fn beyond_the_bed(drum: &Drum, x: [f64; 2], turning: f64, (toe, shoulder): (f64, f64)) -> bool {
-    let point = |degrees: f64| {
-        let a = degrees.to_radians();
-        [
-            turning.signum() * drum.radius * a.cos(),
-            drum.radius * a.sin(),
-        ]
-    };
+    let point = |degrees: f64| on_circle(degrees, drum.radius, turning);
     let (a, b) = (point(toe), point(shoulder));
     let middle = point(0.5 * (toe + shoulder + 360.0));
     let side = |p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);

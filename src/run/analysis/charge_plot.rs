@@ -15,8 +15,8 @@ use std::path::Path;
 
 /// The point of the circle of `radius` at Morrell angle `degrees`, in the section.
 fn at(degrees: f64, radius: f64, turning: f64) -> (f64, f64) {
-    let a = degrees.to_radians();
-    (turning.signum() * radius * a.cos(), radius * a.sin())
+    let [h, v] = super::charge::on_circle(degrees, radius, turning);
+    (h, v)
 }
 
 /// The parabola of a particle in flight from its place to where it reaches the shell.
