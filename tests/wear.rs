@@ -234,3 +234,87 @@ fn wear_needs_liner_loads_its_keys_and_a_known_part() {
     let loads = LinerLoads::new(&s.walls, &[0]).with_wear(wear_of(&s));
     assert!(!loads.columns(0).iter().any(|c| c.name.starts_with("wear")));
 }
+
+#[test]
+fn a_sticking_contact_whose_undamped_spring_oscillates_wears_nothing() {
+    // A bead launched at v0 without spin on the plate with friction mu: it slides, friction
+    // spinning it up, until it rolls. The contact point's slip speed v - a w (the branch
+    // a = R - dn, SPEC section 2; I = 2/5 m R^2) falls at mu g (1 + 5 a^2 / (2 R^2)), so it
+    // slips s = v0^2 / (2 mu g (1 + 5 a^2 / 2 R^2)) (v0^2 / 7 mu g at a = R), less half of
+    // what the tangential spring holds when it sticks (xi = mu m g / k_t, DDt's
+    // k_t = 16/3 G* sqrt(R dn)): the spring took up xi over its first steps while the slip
+    // speed was v0, lengthening the slide by xi / 2 v0, and keeps xi as elastic stretch. After
+    // that the undamped spring (DDt, eta_t = 0) keeps swinging about the rolling contact,
+    // elastically: Archard's volume is k m g s / H and stops growing (with |v_t| dt it grew
+    // without end: issue 40, +8.8% after 0.5 s).
+    let dir = scratch("archard-stick");
+    let file = plate(&dir);
+    let (v0, mu, dt) = (0.3, 0.3, 1e-5);
+    let z = R - static_overlap();
+    let particles = format!("positions = [[-0.01, -0.006, {z}]]\nvelocities = [[{v0}, 0, 0]]");
+    let plain = case(&file, G, "\"archard\"", &particles);
+    let text = plain
+        .replace(
+            "tangential = \"none\"",
+            "tangential = \"ddt\"\nhistory = \"vector\"",
+        )
+        .replace(
+            "restitution = 0.5",
+            &format!("restitution = 0.5\nfriction = {mu}"),
+        );
+    assert_ne!(text, plain);
+    let s = scene(&text);
+    let mut sim = s.simulation().unwrap();
+    sim.set_contact_records(true);
+    let mut loads = LinerLoads::new(sim.walls(), &[0]).with_wear(wear_of(&s));
+    let worn = |loads: &LinerLoads| -> f64 {
+        let columns = loads.columns(0);
+        let c = columns.iter().find(|c| c.name == "wear_volume_archard");
+        c.map_or(f64::NAN, |c| c.values.iter().sum())
+    };
+    let t_s = 2.0 * v0 / (7.0 * mu * G);
+    let (rolling, end) = ((2.0 * t_s / dt) as u64, (6.0 * t_s / dt) as u64);
+    let mut at_rolling = 0.0;
+    for step in 1..=end {
+        sim.step();
+        loads.add_step(&sim, step);
+        if step == rolling {
+            at_rolling = worn(&loads);
+        }
+    }
+    let a = R - static_overlap();
+    let g_star = 1.0 / (2.0 * (2.0 - NU) * (1.0 + NU) * (1.0 / E + 1.0 / E_WALL));
+    let k_t = 16.0 / 3.0 * g_star * (R * static_overlap()).sqrt();
+    let (xi, stop) = (mu * mass() * G / k_t, 1.0 + 2.5 * a * a / (R * R));
+    // The premises: it rolls at v0 (1 - 1 / stop) (5/7 v0 at a = R), to the swing of the
+    // undamped spring, mu g / omega_t with omega_t = sqrt(k_t stop / m): 1.1% here, bound 2%;
+    // and the contact point still swings (its speed is not zero).
+    let (v, w) = (
+        sim.particles().velocity[0].x,
+        sim.particles().angular_velocity[0].y,
+    );
+    let rolling_speed = v0 * (1.0 - 1.0 / stop);
+    assert!(
+        (v / rolling_speed - 1.0).abs() < 0.02,
+        "v = {v}, rolls at {rolling_speed}"
+    );
+    assert!(
+        (v - a * w).abs() > 1e-4 * v0,
+        "the spring swings: v - a w = {}",
+        v - a * w
+    );
+    let total = worn(&loads);
+    assert_eq!(
+        total, at_rolling,
+        "Archard's volume grew while the contact stuck"
+    );
+    // Tolerance 1e-3: the slide ends within a step, v0 dt / s = 7e-4, and the take-up is
+    // estimated to first order.
+    let slip = v0 * v0 / (2.0 * mu * G * stop) - xi / 2.0;
+    let expected = K_ARCHARD * mass() * G * slip / HARDNESS;
+    assert!(
+        (total / expected - 1.0).abs() < 1e-3,
+        "{total:e} m^3 vs k F s / H = {expected:e} ({:+.2e})",
+        total / expected - 1.0
+    );
+}

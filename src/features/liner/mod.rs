@@ -275,6 +275,7 @@ impl LinerLoads {
                     normal_force: f_n,
                     normal: c.normal,
                     velocity: c.velocity,
+                    slip: c.slip,
                     began: c.began,
                     mass: p.mass[c.particle],
                     dt,

@@ -40,6 +40,9 @@ pub struct WearContact {
     pub normal: Vec3,
     /// Velocity of the particle's contact point relative to the wall's surface, m/s.
     pub velocity: Vec3,
+    /// How far the contact point slid over the wall in the step, m: the tangential motion
+    /// less what the tangential spring took up (zero while the contact sticks).
+    pub slip: Vec3,
     /// The contact began at this step (SPEC section 7).
     pub began: bool,
     /// The particle's mass, kg.

@@ -42,6 +42,11 @@ pub struct WallContactRecord {
     pub normal: Vec3,
     pub overlap: f64,
     pub velocity: Vec3,
+    /// How far the contact point slid over the wall in the step, m: the tangential motion
+    /// `v_t dt` less what the tangential spring took up elastically (the part of the trial
+    /// displacement that the Coulomb limit cut off). Zero while the contact sticks, however the
+    /// spring oscillates; `v_t dt` for a law without a spring.
+    pub slip: Vec3,
 }
 
 /// A particle-particle contact that began at the last force evaluation (the pair was apart at

@@ -519,6 +519,11 @@ fn wall_hits<M: ContactLaw>(
             wall: true,
             dt: ctx.dt,
         };
+        let spring_before = if ctx.record {
+            M::displacement(&history)
+        } else {
+            Vec3::ZERO
+        };
         let mut loads = pair.contact(&c, &mut history);
         if hit.share != 1.0 {
             loads.scale(hit.share);
@@ -545,7 +550,10 @@ fn wall_hits<M: ContactLaw>(
                 (i, w),
                 &hit,
                 loads.force,
-                c.velocity,
+                (
+                    c.velocity,
+                    slip(&c, spring_before, M::displacement(&history)),
+                ),
                 began,
             );
         }
@@ -569,7 +577,7 @@ pub(super) fn push_record(
     (i, w): (usize, usize),
     hit: &WallHit,
     force: Vec3,
-    velocity: Vec3,
+    (velocity, slip): (Vec3, Vec3),
     began: bool,
 ) {
     records.push(WallContactRecord {
@@ -582,5 +590,15 @@ pub(super) fn push_record(
         normal: hit.normal,
         overlap: hit.overlap,
         velocity,
+        slip,
     });
+}
+
+/// The slip of contact `c` over its step ([`WallContactRecord::slip`]), from the tangential
+/// spring before and after the step: `P (v_t dt + d_before - d_after)`, with `P` the
+/// projection onto the contact's tangent plane. For every history correction this is the trial
+/// displacement less the stored one, which the Coulomb limit cut off.
+pub(super) fn slip(c: &Contact, before: Vec3, after: Vec3) -> Vec3 {
+    let moved = c.velocity * c.dt + before - after;
+    moved - moved.dot(c.normal) * c.normal
 }

@@ -1,7 +1,9 @@
 //! Archard sliding wear (Archard 1953, J. Appl. Phys. 24: 981-988): the volume a surface
 //! loses sliding a distance `ds` under a normal load `F_n` is `dV = k F_n ds / H`, with `k`
 //! the dimensionless wear coefficient and `H` the hardness of the worn surface. Per contact
-//! and step, `ds = |v_t| dt`, the slip of the particle's contact point over the wall.
+//! and step, `ds` is the slip of the particle's contact point over the wall: `|v_t| dt` less
+//! what the tangential spring took up elastically, so that a sticking contact whose undamped
+//! spring keeps oscillating wears nothing (with `|v_t| dt` it wore without end).
 
 use crate::engine::contact::part::{Key, ModelError, Range, Values};
 use crate::features::wear::{WearContact, WearInfo, WearPart, required};
@@ -37,7 +39,7 @@ pub const HARDNESS: Key = Key {
 impl WearPart for Archard {
     const INFO: WearInfo = WearInfo {
         name: "archard",
-        summary: "Archard sliding wear dV = k F_n |v_t| dt / H",
+        summary: "Archard sliding wear dV = k F_n ds / H over the slip ds",
         column: "wear_volume_archard",
         pair_keys: &[COEFFICIENT, HARDNESS],
     };
@@ -49,8 +51,7 @@ impl WearPart for Archard {
     }
 
     fn volume(&self, c: &WearContact) -> f64 {
-        let v_t = c.velocity - c.velocity.dot(c.normal) * c.normal;
-        self.k_over_h * c.normal_force.max(0.0) * v_t.length() * c.dt
+        self.k_over_h * c.normal_force.max(0.0) * c.slip.length()
     }
 }
 
@@ -65,13 +66,14 @@ mod tests {
         let c = WearContact {
             normal_force: 3.0,
             normal: Vec3::NEG_Z,
-            // 0.4 m/s along x (the normal part is not slip).
+            // Moving at 0.7 m/s: only the slip wears.
             velocity: Vec3::new(0.4, 0.0, 0.7),
+            slip: Vec3::new(3e-6, 4e-6, 0.0),
             began: false,
             mass: 1.0,
             dt: 1e-5,
         };
-        let expected = 1e-4 * 3.0 * 0.4 * 1e-5 / 2e9;
+        let expected = 1e-4 * 3.0 * 5e-6 / 2e9;
         assert!((a.volume(&c) - expected).abs() <= 1e-15 * expected);
         let pulling = WearContact {
             normal_force: -1.0,
