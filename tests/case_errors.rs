@@ -460,7 +460,7 @@ fn allowed_starting_overlaps_beyond_the_guard_are_refused_naming_the_limit() {
     let e = rejection(&text).to_string();
     for says in [
         "a starting overlap exceeds [simulation] max_overlap_ratio = 0.3",
-        "0.400 of the smaller radius",
+        "0.4 of the smaller radius",
         "raise [simulation] max_overlap_ratio",
     ] {
         assert!(e.contains(says), "{e}");
@@ -482,10 +482,120 @@ fn spheres_at_one_centre_are_refused_with_their_ids() {
         "particle 0",
         "particle 1",
         "at the same centre",
-        "2.000 of the smaller radius",
+        "(2 of the smaller radius)",
         "remove one",
     ] {
         assert!(e.contains(says), "{says} not in {e}");
     }
     assert!(!e.contains("dt"), "{e}");
+}
+
+#[test]
+fn quantities_may_be_written_with_their_units() {
+    // Each edit: the value with its unit, and the same value as the bare number in the key's
+    // unit, computed here from the units' definitions (1 mm = 1e-3 m, 1 us = 1e-6 s, 1 MPa =
+    // 1e6 Pa, 1 g/cm^3 = 1e3 kg/m^3, 1 rad/s = 60 / (2 pi) rpm).
+    let rpm = 3.0 * (60.0 / (2.0 * std::f64::consts::PI));
+    let edits: Vec<(&str, String, String)> = vec![
+        (
+            "dt = 1e-5",
+            "dt = \"10 us\"".into(),
+            format!("dt = {:?}", 10.0 * 1e-6),
+        ),
+        (
+            "duration = 0.05",
+            "duration = \"50ms\"".into(),
+            format!("duration = {:?}", 50.0 * 1e-3),
+        ),
+        (
+            "youngs_modulus = 5e7",
+            "youngs_modulus = \"50 MPa\"".into(),
+            format!("youngs_modulus = {:?}", 50.0 * 1e6),
+        ),
+        (
+            "density = 2500.0",
+            "density = \"2.5 g/cm^3\"".into(),
+            format!("density = {:?}", 2.5 * 1e3),
+        ),
+        (
+            "length = 0.03",
+            "length = \"30 mm\"".into(),
+            format!("length = {:?}", 30.0 * 1e-3),
+        ),
+        (
+            "rotation = { rpm = 30 }",
+            "rotation = { rpm = \"3 rad/s\" }".into(),
+            format!("rotation = {{ rpm = {rpm:?} }}"),
+        ),
+        (
+            "radius = 0.004",
+            "radius = \"4 mm\"".into(),
+            format!("radius = {:?}", 4.0 * 1e-3),
+        ),
+    ];
+    let (mut with_units, mut bare) = (BASE.to_string(), BASE.to_string());
+    for (from, unit, number) in &edits {
+        assert_eq!(BASE.matches(from).count(), 1, "{from}");
+        with_units = with_units.replacen(from, unit, 1);
+        bare = bare.replacen(from, number, 1);
+    }
+    // A wall shape's key and a plug-in section's key.
+    with_units = with_units.replacen("radius = 0.06", "radius = \"6 cm\"", 1)
+        + "\n[impact_spectra]\nfrom = \"20 ms\"\n";
+    bare = bare.replacen("radius = 0.06", &format!("radius = {:?}", 6.0 * 1e-2), 1)
+        + &format!("\n[impact_spectra]\nfrom = {:?}\n", 20.0 * 1e-3);
+    let (a, b) = (scene(&with_units), scene(&bare));
+    assert_eq!(format!("{:?}", a.particles), format!("{:?}", b.particles));
+    assert_eq!(format!("{:?}", a.walls), format!("{:?}", b.walls));
+    assert_eq!(format!("{:?}", a.plugins), format!("{:?}", b.plugins));
+    assert_eq!((a.dt, a.duration), (b.dt, b.duration));
+    assert_eq!(format!("{:?}", a.materials), format!("{:?}", b.materials));
+    assert_ne!(format!("{:?}", a.walls), format!("{:?}", scene(BASE).walls));
+    // A unit of the wrong kind, or one not known, names the key, its line and the fix.
+    rejected(
+        &edit("radius = 0.004", "radius = \"4 kg\""),
+        &[
+            "inline.toml:",
+            "`particles[0].radius`",
+            "\"4 kg\" is a mass; this key is a length in m",
+            "write it in one of m, cm, mm",
+        ],
+    );
+    rejected(
+        &edit("dt = 1e-5", "dt = \"1e-5 sec\""),
+        &[
+            "`simulation.dt`",
+            "`sec` is not a unit tumble knows",
+            "s, ms, us",
+        ],
+    );
+}
+
+#[test]
+fn a_particle_size_that_looks_like_millimetres_is_named_first() {
+    // 4 "m" beads in the 120 mm drum: the fill is refused, and the likely cause comes first.
+    let m = rejected(
+        &edit("radius = 0.004", "radius = 4"),
+        &[
+            "`particles[0].radius`: 4 is 4 m",
+            "write \"4 mm\" (or 0.004)",
+        ],
+    );
+    let (hint, fill) = (m.find("4 is 4 m"), m.find("would fill"));
+    assert!(hint < fill && fill.is_some(), "{m}");
+    // A case that holds them is warned: ten 0.5 m boulders in a 6 m drum 3 m long.
+    let big = BASE
+        .replace("radius = 0.06", "radius = 3")
+        .replace("length = 0.03", "length = 3")
+        .replace("0.015]", "1.5]")
+        .replace("count = 40\nradius = 0.004", "count = 10\nradius = 0.5");
+    let s = scene(&big);
+    let warned: Vec<_> = s
+        .warnings
+        .iter()
+        .filter(|w| w.contains("0.5 is 0.5 m"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{:?}", s.warnings);
+    assert!(warned[0].contains("\"0.5 mm\" (or 5e-4)"), "{}", warned[0]);
+    assert!(scene(BASE).warnings.iter().all(|w| !w.contains("metres")));
 }

@@ -36,8 +36,34 @@ pub fn sig(x: f64) -> String {
     }
 }
 
+/// `x` (positive) rounded down to three significant digits, for a limit a person copies:
+/// `set dt <= 1.23e-5` for a limit of 1.2378e-5 (what [`sig`] would round up to 1.238e-5, just
+/// above it).
+pub fn sig_below(x: f64) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return sig(x);
+    }
+    let unit = 10f64.powf(x.log10().floor() - 2.0);
+    sig((x / unit).floor() * unit)
+}
+
+/// A point as `[x, y, z]`, each coordinate by [`sig`].
+pub fn point(p: crate::Vec3) -> String {
+    format!("[{}, {}, {}]", sig(p.x), sig(p.y), sig(p.z))
+}
+
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn a_limit_rounds_down() {
+        assert_eq!(sig_below(1.2378e-5), "1.23e-5");
+        assert_eq!(sig_below(0.0049999), "0.00499");
+        assert_eq!(sig_below(250.0), "250");
+        assert_eq!(sig_below(f64::INFINITY), "-");
+    }
+
     #[test]
     fn significant_digits() {
         for (x, s) in [

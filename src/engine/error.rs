@@ -44,12 +44,15 @@ pub enum RunError {
         time: f64,
     },
     #[error(
-        "the particles' kinetic plus potential energy grew by {growth:.3e} J ({percent:.0}% of \
-         the {scale:.3e} J they could ever release) by step {step} (t = {time:.6} s), with no \
+        "the particles' kinetic plus potential energy grew by {g} J ({percent:.0}% of \
+         the {e} J they could ever release) by step {step} (t = {t} s), with no \
          moving wall or external load to supply it. Likely cause: the integrator gains energy \
          at this time step (forward Euler does at every contact) or dt is too large for the \
          stiffness. Fix: lower [simulation] dt or use integrator = \"velocity_verlet\"; the \
-         last checkpoint before this one stays"
+         last checkpoint before this one stays",
+        g = crate::base::format::sig(*.growth),
+        e = crate::base::format::sig(*.scale),
+        t = crate::base::format::sig(*.time)
     )]
     EnergyGrowth {
         growth: f64,

@@ -94,8 +94,9 @@ pub struct Fill {
 pub enum FillError {
     #[error(
         "placed only {placed} of {requested} spheres after {attempts} random tries (the last 50000 all failed): the region \
-         (volume clear of the walls {volume:.4e} m^3) would reach a solid fraction, with the spheres already in it, of {fraction:.2}, and random \
-         insertion jams near 0.3. Fill in layers instead (method = \"layers\"), enlarge the region, or lower count"
+         (volume clear of the walls {v} m^3) would reach a solid fraction, with the spheres already in it, of {fraction:.2}, and random \
+         insertion jams near 0.3. Fill in layers instead (method = \"layers\"), enlarge the region, or lower count",
+        v = crate::base::format::sig(*.volume)
     )]
     Jammed {
         placed: usize,
@@ -113,12 +114,18 @@ pub enum FillError {
         requested: usize,
         layers: usize,
     },
-    #[error("the region is too small to hold even one sphere of radius {radius}")]
+    #[error(
+        "the region is too small to hold even one sphere of radius {r} m",
+        r = crate::base::format::sig(*.radius)
+    )]
     TooThin { radius: f64 },
     #[error(
-        "{requested} spheres of mean radius {radius:.3e} m would fill {fraction:.3} of the region \
-         (volume clear of the walls {volume:.4e} m^3), beyond random close packing (0.64). Enlarge the region or \
-         lower count"
+        "{requested} spheres of mean radius {r} m would fill {f} of the region \
+         (volume clear of the walls {v} m^3), beyond random close packing (0.64). Enlarge the region or \
+         lower count",
+        r = crate::base::format::sig(*.radius),
+        f = crate::base::format::sig(*.fraction),
+        v = crate::base::format::sig(*.volume)
     )]
     Impossible {
         requested: usize,
@@ -132,8 +139,9 @@ pub enum FillError {
     )]
     TooMany { requested: usize },
     #[error(
-        "the target's solid volume {target:.4e} m^3 is less than half of one sphere's. Fix: raise \
-         the filling or mass, or give smaller sizes"
+        "the target's solid volume {t} m^3 is less than half of one sphere's. Fix: raise \
+         the filling or mass, or give smaller sizes",
+        t = crate::base::format::sig(*.target)
     )]
     BelowOne { target: f64 },
 }

@@ -335,9 +335,9 @@ impl Modifier for MediaWear {
     fn report(&self) -> Vec<String> {
         let lost: f64 = self.state.worn.values().map(|w| w.1).sum();
         vec![format!(
-            "media wear: {} balls lost {:.3e} m^3",
+            "media wear: {} balls lost {} m^3",
             self.state.worn.len(),
-            lost
+            crate::base::format::sig(lost)
         )]
     }
 }

@@ -237,10 +237,10 @@ fn wear_interval(
         let u = profile::displacements(v, idx, &depth, into, spec.acceleration);
         let moved = profile::apply(v, idx, &u).map_err(|e| {
             RunError::Campaign(format!(
-                "interval {k}, wall {}: {e}. Fix: lower [wear_campaign] acceleration to {:.3e} or \
+                "interval {k}, wall {}: {e}. Fix: lower [wear_campaign] acceleration to {} or \
                  less, or make the intervals shorter",
                 wall.name,
-                e.smaller_factor(spec.acceleration)
+                crate::base::format::sig_below(e.smaller_factor(spec.acceleration))
             ))
         })?;
         // As the STL keeps them (single precision), so that a campaign resumed from the file

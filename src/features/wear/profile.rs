@@ -27,8 +27,10 @@ pub enum ProfileError {
     )]
     Inverted { triangle: usize, degrees: f64 },
     #[error(
-        "the wear step would move vertex {vertex} by {moved:.3e} m, more than half its shortest \
-         edge ({edge:.3e} m; the vertex furthest over that limit)"
+        "the wear step would move vertex {vertex} by {m} m, more than half its shortest \
+         edge ({e} m; the vertex furthest over that limit)",
+        m = crate::base::format::sig(*.moved),
+        e = crate::base::format::sig(*.edge)
     )]
     TooFar {
         vertex: usize,

@@ -27,6 +27,7 @@ mod schema;
 mod shapes;
 mod sizes;
 mod steps;
+mod units;
 mod validate;
 mod walls;
 mod wear;
@@ -39,6 +40,7 @@ pub use steps::{
     MAX_DT_FRACTION_OF_CRITICAL, MAX_DT_FRACTION_OF_RAYLEIGH, MAX_TRAVEL_PER_STEP,
     MIN_STEPS_PER_CONTACT,
 };
+pub use units::read_converted;
 pub use validate::build_scene;
 
 use std::path::Path;
@@ -47,7 +49,8 @@ use std::path::Path;
 /// The plug-ins' sections ([`crate::features`]) are left out: [`load_str`] reads them.
 pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
     use serde::Deserialize;
-    let parsed = toml::de::DeTable::parse(text).and_then(|mut root| {
+    let (converted, problems) = units::convert(text);
+    let parsed = toml::de::DeTable::parse(&converted).and_then(|mut root| {
         let table = std::mem::take(root.get_mut());
         *root.get_mut() = table
             .into_iter()
@@ -55,13 +58,22 @@ pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
             .collect();
         CaseFile::deserialize(toml::de::Deserializer::from(root))
     });
+    if !problems.is_empty() {
+        return Err(CaseError {
+            file: file.to_path_buf(),
+            problems,
+        });
+    }
     parsed.map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let line = e.span().map(|s| {
+            converted[..s.start.min(converted.len())]
+                .matches('\n')
+                .count()
+                + 1
+        });
         let key = e
             .span()
-            .map(|s| key_string(&path_at(text, s.start)))
+            .map(|s| key_string(&path_at(&converted, s.start)))
             .unwrap_or_default();
         let mut message = toml_type_message(e.message());
         if !key.contains('.') && message.starts_with("unknown field") {

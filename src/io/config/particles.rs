@@ -6,6 +6,7 @@ use super::regions::fill_region;
 use super::schema::*;
 use crate::Vec3;
 use crate::base::case_errors::read_fix;
+use crate::base::format::{point, sig};
 use crate::engine::insert::{self, Fill, FillMethod, TagRule};
 use crate::engine::material::Material;
 use crate::engine::neighbor::{NeighborList, NeighborSettings};
@@ -755,20 +756,20 @@ pub(super) fn initial_overlaps(
         let (message, fix) = match o.with {
             Ok(w) => (
                 format!(
-                    "a sphere at {:?} (radius {}) starts overlapping wall \"{}\" by {:.3e} m ({:.1}% of its radius)",
-                    p.position.to_array(),
-                    p.radius,
+                    "a sphere at {} (radius {}) starts overlapping wall \"{}\" by {} m ({:.1}% of its radius)",
+                    point(p.position),
+                    sig(p.radius),
                     walls[w].name,
-                    o.overlap,
+                    sig(o.overlap),
                     100.0 * o.overlap / p.radius
                 ),
                 "move it clear of the wall, or set [simulation] allow_initial_overlap = true",
             ),
             Err(j) => (
                 format!(
-                    "spheres at {:?} and {:?} start overlapping",
-                    p.position.to_array(),
-                    particles[j].position.to_array()
+                    "spheres at {} and {} start overlapping",
+                    point(p.position),
+                    point(particles[j].position)
                 ),
                 "move them apart, or set [simulation] allow_initial_overlap = true",
             ),
@@ -809,8 +810,8 @@ pub(super) fn overlaps_beyond_the_guard(
             let q = &particles[j];
             // A contact needs a direction from one centre to the other.
             let same = (q.position - p.position).length() <= 1e-9 * p.radius.min(q.radius);
-            let at = q.position.to_array();
-            (format!("particle {j} (ids count from 0) at {at:?}"), same)
+            let at = point(q.position);
+            (format!("particle {j} (ids count from 0) at {at}"), same)
         }
     };
     let fix = match same {
@@ -827,17 +828,17 @@ pub(super) fn overlaps_beyond_the_guard(
         k!["particles", group_of[i]],
         format!(
             "{} [simulation] max_overlap_ratio = {limit}, which stops the run at its first \
-             step: the worst, particle {i} at {:?} (radius {}) with {with}{}, by {:.3e} m \
-             ({:.3} of the smaller radius)",
+             step: the worst, particle {i} at {} (radius {}) with {with}{}, by {} m \
+             ({} of the smaller radius)",
             match found.len() {
                 1 => "a starting overlap exceeds".to_string(),
                 n => format!("{n} starting overlaps exceed"),
             },
-            p.position.to_array(),
-            p.radius,
+            point(p.position),
+            sig(p.radius),
             if same { ", at the same centre" } else { "" },
-            worst.overlap,
-            worst.ratio
+            sig(worst.overlap),
+            sig(worst.ratio)
         ),
         fix,
     );

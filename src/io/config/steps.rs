@@ -5,6 +5,7 @@ use super::model::*;
 use super::problems::Problems;
 use super::schema::*;
 use crate::Vec3;
+use crate::base::format::{sig, sig_below};
 use crate::engine::contact::select::BuiltLaws;
 use crate::engine::kinematics::Motion;
 use crate::engine::material::Material;
@@ -42,7 +43,8 @@ pub(super) fn simulation_values(pr: &mut Problems, sim: &SimulationSection) -> (
         pr.fix(
             k!["simulation", "dt"],
             format!(
-                "duration / dt = {steps:.3e} steps, more than any run can take ({MAX_STEPS:.0e})"
+                "duration / dt = {} steps, more than any run can take ({MAX_STEPS:.0e})",
+                sig(steps)
             ),
             "raise dt to the stable limit `tumble check` reports, or shorten duration",
         );
@@ -93,25 +95,28 @@ pub(super) fn time_step(
         .min(critical.map_or(f64::INFINITY, |c| MAX_DT_FRACTION_OF_CRITICAL * c.time));
     if sim.dt > limit && !sim.allow_large_dt {
         let rayleigh_text = rayleigh.map_or("not used (linear spring)".to_string(), |t| {
-            format!("{t:.4e} s")
+            format!("{} s", sig(t))
         });
         let part_text = critical.map_or(String::new(), |c| {
             format!(
-                ", shortest critical step of a part h_c = {:.4e} s ({}; limit {MAX_DT_FRACTION_OF_CRITICAL} h_c)",
-                c.time,
+                ", shortest critical step of a part h_c = {} s ({}; limit {MAX_DT_FRACTION_OF_CRITICAL} h_c)",
+                sig(c.time),
                 c.describe(materials),
             )
         });
         pr.fix(
             k!["simulation", "dt"],
             format!(
-                "dt = {:.4e} s is above the stable limit {limit:.4e} s: Rayleigh time t_R = {rayleigh_text} \
-                 (limit {MAX_DT_FRACTION_OF_RAYLEIGH} t_R), shortest elastic contact time t_c = {contact_time:.4e} s at an impact speed of \
-                 {impact_velocity:.3} m/s{} (limit t_c/{MIN_STEPS_PER_CONTACT}){part_text}",
-                sim.dt,
+                "dt = {} s is above the stable limit {} s: Rayleigh time t_R = {rayleigh_text} \
+                 (limit {MAX_DT_FRACTION_OF_RAYLEIGH} t_R), shortest elastic contact time t_c = {} s at an impact speed of \
+                 {} m/s{} (limit t_c/{MIN_STEPS_PER_CONTACT}){part_text}",
+                sig(sim.dt),
+                sig(limit),
+                sig(contact_time),
+                sig(impact_velocity),
                 if estimated { " (estimated; set [simulation] impact_velocity)" } else { "" }
             ),
-            format!("set dt <= {limit:.3e}, lower youngs_modulus, or set allow_large_dt = true if you know better"),
+            format!("set dt <= {}, lower youngs_modulus, or set allow_large_dt = true if you know better", sig_below(limit)),
         );
     }
     let radius_min = &meeting.radius_min;
@@ -123,18 +128,18 @@ pub(super) fn time_step(
         pr.fix(
             k!["simulation", "dt"],
             format!(
-                "at {impact_velocity:.3} m/s a particle moves {travel:.3e} m per step, {} radii of the smallest \
-                 sphere ({r_smallest:.3e} m; limit {:.0}% of a radius): it could pass through a thin wall without \
+                "at {} m/s a particle moves {} m per step, {} radii of the smallest \
+                 sphere ({} m; limit {:.0}% of a radius): it could pass through a thin wall without \
                  touching it",
-                match travel / r_smallest {
-                    x if x < 1e4 => format!("{x:.3}"),
-                    x => format!("{x:.3e}"),
-                },
+                sig(impact_velocity),
+                sig(travel),
+                sig(travel / r_smallest),
+                sig(r_smallest),
                 100.0 * MAX_TRAVEL_PER_STEP
             ),
             format!(
-                "set dt <= {:.3e}, or allow_large_dt = true if no wall is thin",
-                MAX_TRAVEL_PER_STEP * r_smallest / impact_velocity
+                "set dt <= {}, or allow_large_dt = true if no wall is thin",
+                sig_below(MAX_TRAVEL_PER_STEP * r_smallest / impact_velocity)
             ),
         );
     }
@@ -173,11 +178,12 @@ pub(super) fn integrator_warnings(
                     " or integrator = \"velocity_verlet\""
                 };
             warnings.push(format!(
-                "pair {pair}: an isolated impact at {impact_velocity:.3} m/s rebounds with e = {e_dt:.4} when integrated \
-                 with {:?} at dt = {:.3e} s, against e = {e:.4} for the exact contact law{}. \
+                "pair {pair}: an isolated impact at {} m/s rebounds with e = {e_dt:.4} when integrated \
+                 with {:?} at dt = {} s, against e = {e:.4} for the exact contact law{}. \
                  Fix: a smaller dt (the contact lasts {:.1} steps){or_verlet}",
+                sig(impact_velocity),
                 sim.integrator,
-                sim.dt,
+                sig(sim.dt),
                 if e_dt > 1.0 { ": every collision gains energy" } else { "" },
                 summary.steps.contact_time / sim.dt
             ));

@@ -140,9 +140,10 @@ fn placement(
 /// stage that later ones build on stops the validation with every problem found so far.
 pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
     let mut pr = Problems::new(text);
+    let hints = super::units::millimetre_hints(case, text);
     let fail = |list: Vec<CaseProblem>| CaseError {
         file: file.to_path_buf(),
-        problems: list,
+        problems: hints.iter().cloned().chain(list).collect(),
     };
     let sim = &case.simulation;
     let mut b = read_bodies(&mut pr, case, (text, file));
@@ -216,7 +217,18 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         end_wall,
         shell_walls,
         time_step,
-        warnings: b.warnings,
+        warnings: hints
+            .iter()
+            .map(|h| {
+                format!(
+                    "`{}`: {}; {}",
+                    h.key,
+                    h.message,
+                    h.fix.as_deref().unwrap_or("")
+                )
+            })
+            .chain(b.warnings)
+            .collect(),
         notes: pr.notes,
     })
 }

@@ -4,6 +4,7 @@ use super::KeySeg;
 use super::problems::{Materials, Problems};
 use super::schema::*;
 use crate::Vec3;
+use crate::base::format::{point, sig};
 use crate::base::section::Section;
 use crate::engine::kinematics::{Motion, Rotation};
 use crate::engine::particles::ParticleInit;
@@ -68,13 +69,13 @@ pub(super) fn mesh_placement(
             if across > 1e4 {
                 pr.fix(
                     k!["wall", i, "scale"],
-                    format!("the mesh is {across:.3e} particle diameters across ({:.4e} m): a unit mix-up?", m.info().size()),
+                    format!("the mesh is {} particle diameters across ({} m): a unit mix-up?", sig(across), sig(m.info().size())),
                     "if the STL is in millimetres set scale = 0.001 (or allow_unusual_scale = true if it is right)",
                 );
             } else if across < 0.5 {
                 pr.fix(
                     k!["wall", i, "scale"],
-                    format!("the mesh is {across:.3e} particle diameters across ({:.4e} m): a unit mix-up?", m.info().size()),
+                    format!("the mesh is {} particle diameters across ({} m): a unit mix-up?", sig(across), sig(m.info().size())),
                     "if the STL is in metres but scaled, check scale (or allow_unusual_scale = true if it is right)",
                 );
             } else if let Some((a, b)) = w.swept_bounds() {
@@ -82,7 +83,7 @@ pub(super) fn mesh_placement(
                 if gap > m.info().size() + (hi - lo).length() {
                     pr.fix(
                         k!["wall", i, "translate"],
-                        format!("the mesh lies {gap:.4e} m away from every particle (mesh {:?} .. {:?})", a.to_array(), b.to_array()),
+                        format!("the mesh lies {} m away from every particle (mesh {} .. {})", sig(gap), point(a), point(b)),
                         "check translate, rotate and scale (or allow_unusual_scale = true if it is right)",
                     );
                 }
