@@ -369,3 +369,90 @@ fn a_fill_by_mass_places_that_mass_and_bad_targets_are_refused() {
         assert!(e.to_string().contains(words), "{key}: {e}");
     }
 }
+
+#[test]
+fn a_patch_missing_from_an_stl_is_named_as_an_opening_the_balls_pass() {
+    // The shipped ball mill's shell with its triangles within 8 degrees of -67.5 degrees (midway
+    // between the lifters at -90 and -45, where the charge lies) taken out: a gap 42 mm wide
+    // and the mill's length, which the 10 mm balls pass. `check` names it: its wall, its
+    // edges (the two long sides; the short ones lie on the end walls) and where (the end
+    // walls' rims across the gap are open too, but beyond them is the outside). The whole
+    // shell, whose rims meet the end walls, has none, and neither has the shell with one
+    // triangle out (a sliver 7.9 mm wide, narrower than a ball).
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let case = repo.join("cases/ball-mill.toml");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let openings = |scene: &tumble::api::Scene| -> Vec<String> {
+        let found = scene.warnings.iter().filter(|w| w.contains("opening"));
+        found.cloned().collect()
+    };
+    let shipped = tumble::api::load_str(&text, &case).unwrap();
+    assert!(openings(&shipped).is_empty(), "{:?}", shipped.warnings);
+    let shell = tumble::api::wall::stl::read(&repo.join("geometry/ball-mill-shell.stl")).unwrap();
+    let centroid = |t: &[Vec3; 3]| (t[0] + t[1] + t[2]) / 3.0;
+    let angle = |t: &[Vec3; 3]| centroid(t).y.atan2(centroid(t).x).to_degrees();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fill-walls-holed");
+    std::fs::create_dir_all(&dir).unwrap();
+    let from = "file = \"../geometry/ball-mill-shell.stl\"";
+    assert_eq!(text.matches(from).count(), 1);
+    let with_shell = |name: &str, keep: &dyn Fn(&[Vec3; 3]) -> bool| {
+        let kept: Vec<[Vec3; 3]> = shell.iter().copied().filter(|t| keep(t)).collect();
+        let path = dir.join(name);
+        tumble::api::wall::stl::write(&path, &kept).unwrap();
+        let to = format!("file = \"{}\"", path.display());
+        (
+            kept.len(),
+            tumble::api::load_str(&text.replace(from, &to), &case).unwrap(),
+        )
+    };
+    let (kept, scene) = with_shell("patch.stl", &|t| (angle(t) + 67.5).abs() > 8.0);
+    assert!(shell.len() - kept >= 8, "{} of {}", kept, shell.len());
+    let found = openings(&scene);
+    assert_eq!(found.len(), 1, "{:?}", scene.warnings);
+    let w = &found[0];
+    for says in [
+        "in the mesh wall \"shell\" (2 boundary edges",
+        "spheres of radius 0.01 m pass through it",
+    ] {
+        assert!(w.contains(says), "{says} not in {w}");
+    }
+    // Across: the gap's diagonal, its 0.1 m length by its 16 degrees of the 0.15 m circle.
+    let chord = 2.0 * 0.15 * (8f64).to_radians().sin();
+    let across: f64 = w[w.find("an opening ").unwrap() + 11..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (across - 0.1f64.hypot(chord)).abs() < 0.05 * chord,
+        "{across} m, {w}"
+    );
+    // Where: half way along, at -67.5 degrees on the shell.
+    let at = &w[w.find(" at [").unwrap() + 5..];
+    let xyz: Vec<f64> = at[..at.find(']').unwrap()]
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let degrees = xyz[1].atan2(xyz[0]).to_degrees();
+    assert!(xyz[2].abs() < 1e-3 && (degrees + 67.5).abs() < 1.0, "{w}");
+    // One triangle out: beside a lifter's foot (the lowest two, either side of the bar at -90
+    // degrees: 9.7 mm wide) and in the middle of the gap between lifters.
+    let lowest = shell
+        .iter()
+        .map(|t| centroid(t).y)
+        .fold(f64::INFINITY, f64::min);
+    let (kept, sliver) = with_shell("sliver.stl", &|t| centroid(t).y != lowest);
+    assert_eq!(kept, shell.len() - 2);
+    assert!(openings(&sliver).is_empty(), "{:?}", sliver.warnings);
+    let middle = (0..shell.len())
+        .min_by(|&a, &b| {
+            (angle(&shell[a]) + 67.5)
+                .abs()
+                .total_cmp(&(angle(&shell[b]) + 67.5).abs())
+        })
+        .unwrap();
+    let (kept, one) = with_shell("one.stl", &|t| *t != shell[middle]);
+    assert_eq!(kept, shell.len() - 1);
+    assert!(openings(&one).is_empty(), "{:?}", one.warnings);
+}

@@ -33,7 +33,11 @@ pub const KIND: Kind = Kind {
         summary: "Grinding media wear: each ball of `materials` shrinks by the Archard volume \
                   A k F_n \\|v_t\\| dt / H of each of its contacts every step, its mass and \
                   inertia with it: `media/balls.csv` (each worn ball at the end) and \
-                  `media/wear.csv` (the media's mass over time).",
+                  `media/wear.csv` (the media's mass over time). `\\|v_t\\| dt` is the contact \
+                  point's whole tangential motion: unlike the liner's `archard` part, which \
+                  counts only the slip, it also counts the elastic swing of an undamped \
+                  tangential spring as sliding, so give the pairs tangential damping or a \
+                  Mindlin law when the media wear matters.",
         keys: &[
             SectionKey {
                 name: "materials",

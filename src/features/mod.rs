@@ -125,7 +125,7 @@ pub fn sections() -> Vec<&'static SectionInfo> {
 
 /// The case text `text` of file `file` as a table.
 fn document(text: &str, file: &Path) -> Result<toml::Table, CaseError> {
-    crate::io::config::read_converted(text)
+    toml::from_str(text)
         .map_err(|e| CaseError::single(file, format!("cannot read the case file: {e}")))
 }
 

@@ -476,6 +476,21 @@ impl MeshShape {
         self.mesh.indices()
     }
 
+    /// The edges of one triangle only (the mesh's rim, and the rims of its holes), as their
+    /// two vertices' indices and the third vertex of their triangle.
+    pub fn boundary_edges(&self) -> Vec<[u32; 3]> {
+        let mut out = Vec::new();
+        for (t, ids) in self.indices().iter().enumerate() {
+            let local = [(0, 1, 2), (1, 2, 0), (0, 2, 1)];
+            for (k, &(a, b, c)) in local.iter().enumerate() {
+                if self.edge_owners(self.triangle_edges[t][k]).len() == 1 {
+                    out.push([ids[a], ids[b], ids[c]]);
+                }
+            }
+        }
+        out
+    }
+
     fn edge_owners(&self, e: u32) -> &[u32] {
         &self.edge_owners[self.edge_owner_start[e as usize] as usize
             ..self.edge_owner_start[e as usize + 1] as usize]

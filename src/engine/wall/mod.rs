@@ -7,6 +7,7 @@
 //! wall's body frame: the sphere is moved into it, never the wall.
 
 pub mod exact_load;
+pub mod holes;
 pub mod shape;
 pub mod stl;
 pub mod zones;

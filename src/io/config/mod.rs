@@ -40,7 +40,6 @@ pub use steps::{
     MAX_DT_FRACTION_OF_CRITICAL, MAX_DT_FRACTION_OF_RAYLEIGH, MAX_TRAVEL_PER_STEP,
     MIN_STEPS_PER_CONTACT,
 };
-pub use units::read_converted;
 pub use validate::build_scene;
 
 use std::path::Path;
@@ -109,5 +108,6 @@ pub fn load(path: &Path) -> Result<crate::io::scene::Scene, CaseError> {
 pub fn load_str(text: &str, file: &Path) -> Result<crate::io::scene::Scene, CaseError> {
     let case = parse(text, file)?;
     let scene = build_scene(&case, text, file)?;
-    crate::features::read_sections(scene, text, file)
+    // The plug-ins read their sections with the quantities converted (the lines unchanged).
+    crate::features::read_sections(scene, &units::convert(text).0, file)
 }

@@ -217,12 +217,6 @@ pub fn convert(text: &str) -> (std::borrow::Cow<'_, str>, Vec<CaseProblem>) {
     (out.into(), walk.problems)
 }
 
-/// Case-file text as a table, its quantities converted ([`convert`]; the problems are
-/// [`super::parse`]'s to report).
-pub fn read_converted(text: &str) -> Result<toml::Table, toml::de::Error> {
-    toml::from_str(&convert(text).0)
-}
-
 struct Walk<'a> {
     text: &'a str,
     path: Vec<KeySeg>,

@@ -101,10 +101,12 @@ fn inserting(
         seed: sim.seed,
         shapes: &shapes,
     };
-    crate::features::read_with_bodies(text, file, &bodies).unwrap_or_else(|found| {
-        pr.list.extend(found);
-        Vec::new()
-    })
+    crate::features::read_with_bodies(&super::units::convert(text).0, file, &bodies).unwrap_or_else(
+        |found| {
+            pr.list.extend(found);
+            Vec::new()
+        },
+    )
 }
 
 /// Where the bodies sit and what the outputs name: the initial overlaps, the domain with the
@@ -157,6 +159,8 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         .copied()
         .chain(b.inserting.iter().flat_map(|p| p.stand_ins()))
         .collect();
+    b.warnings
+        .extend(super::walls::hole_warnings(&b.walls, &everyone));
     let meeting = pair_uses(&mut pr, &b.materials.list, &b.pairs, &everyone, &b.walls);
     if !pr.list.is_empty() {
         return Err(fail(pr.list));

@@ -191,3 +191,37 @@ pub(super) fn wall_motion(pr: &mut Problems, i: usize, w: &WallEntry, shape: &Sh
         ramp: r.ramp,
     })
 }
+
+/// The openings of the mesh walls that a sphere of `particles` can pass through
+/// ([`crate::engine::wall::holes`]), each as a warning naming the wall, where and how wide.
+pub(super) fn hole_warnings(walls: &[Wall], particles: &[ParticleInit]) -> Vec<String> {
+    let r_min = particles
+        .iter()
+        .map(|p| p.radius)
+        .fold(f64::INFINITY, f64::min);
+    if !r_min.is_finite() {
+        return Vec::new();
+    }
+    crate::engine::wall::holes::holes(walls, r_min)
+        .into_iter()
+        .map(|h| {
+            let names: Vec<String> = h
+                .walls
+                .iter()
+                .map(|&w| format!("\"{}\"", walls[w].name))
+                .collect();
+            format!(
+                "an opening {} m across at {} in the mesh {} {} ({} boundary edges that no other \
+                 wall closes): spheres of radius {} m pass through it, and a run loses those that \
+                 reach it (\"left the domain\"). If it is not meant (triangles missing from the \
+                 STL), mend the mesh; an opening the particles should not reach needs no change",
+                sig(h.across),
+                point(h.at),
+                if names.len() == 1 { "wall" } else { "walls" },
+                names.join(", "),
+                h.edges,
+                sig(r_min),
+            )
+        })
+        .collect()
+}

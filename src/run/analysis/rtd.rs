@@ -23,30 +23,7 @@ pub struct Rtd {
 
 /// The residence times in `path` (`residence.csv`), or an error naming the file and line.
 pub fn read_times(path: &Path) -> Result<Vec<f64>, AnalysisError> {
-    let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))?;
-    let mut lines = text.lines().enumerate();
-    let column = lines
-        .next()
-        .and_then(|(_, h)| h.split(',').position(|c| c == "residence_time"))
-        .ok_or_else(|| AnalysisError::Format {
-            file: path.to_path_buf(),
-            line: 1,
-            problem: "no residence_time column: not a residence.csv of tumble run".into(),
-        })?;
-    lines
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| {
-            l.split(',')
-                .nth(column)
-                .and_then(|v| v.trim().parse::<f64>().ok())
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| AnalysisError::Format {
-                    file: path.to_path_buf(),
-                    line: i + 1,
-                    problem: "the residence_time is missing or not a number".into(),
-                })
-        })
-        .collect()
+    read_column(path, "residence_time")
 }
 
 /// The distribution of the residence times in `path`; `None` when fewer than two spheres
@@ -125,6 +102,9 @@ pub struct Outflow {
     /// The first row with a sphere inserted, and the last row, s.
     pub first_entry: f64,
     pub end: f64,
+    /// The distribution with those still inside counted as censored ([`censored`]), while
+    /// any remain and some have left.
+    pub censored: Option<Censored>,
 }
 
 /// The outflow of `dir/flow.csv`, `None` without one (or without a row inserting a sphere).
@@ -171,9 +151,177 @@ pub fn outflow(dir: &Path) -> Result<Option<Outflow>, AnalysisError> {
             in_system: at("in_system").unwrap_or(0.0) as u64,
             first_entry: first.unwrap_or(f64::NAN),
             end: t,
+            censored: None,
         });
     }
     Ok(last.filter(|o| o.inserted > 0))
+}
+
+/// The residence-time distribution with the spheres still inside counted as censored: the
+/// Kaplan-Meier product-limit estimate (Kaplan & Meier 1958, *J. Am. Stat. Assoc.* 53: 457-481)
+/// of the survival `S(t) = 1 - F(t)`, the share of the feed still inside after a time `t` in
+/// it, `S(t) = prod_{t_i <= t} (1 - d_i / n_i)` over the distinct residence times `t_i` of the
+/// spheres that left (`d_i` of them at `t_i`, `n_i` at risk: those that left at `t_i` or later
+/// or have been inside at least `t_i`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Censored {
+    /// Spheres that left, and those still inside (censored at their time inside so far).
+    pub events: usize,
+    pub censored: usize,
+    /// The longest residence time that left, s: the estimate holds up to it.
+    pub horizon: f64,
+    /// The time by which half the feed has left, s, when `S` falls to 0.5 by `horizon`.
+    pub median: Option<f64>,
+    /// The mean residence time restricted to `horizon`, `int_0^horizon S dt`, s: a lower bound
+    /// of the mean while `S(horizon) > 0`.
+    pub restricted_mean: f64,
+    /// `S` just after `horizon`.
+    pub surviving: f64,
+}
+
+/// The Kaplan-Meier estimate from the residence times `events` of the spheres that left and
+/// the times inside so far `censored` of those still inside, with its steps `(t_i, S(t_i))`;
+/// `None` without any event.
+pub fn kaplan_meier(events: &[f64], censored: &[f64]) -> Option<(Censored, Vec<(f64, f64)>)> {
+    let mut times: Vec<f64> = events.to_vec();
+    times.sort_by(f64::total_cmp);
+    let mut lasting: Vec<f64> = censored.to_vec();
+    lasting.sort_by(f64::total_cmp);
+    let horizon = *times.last()?;
+    let (mut steps, mut s, mut area, mut before) = (Vec::new(), 1.0, 0.0, 0.0);
+    let mut i = 0;
+    while i < times.len() {
+        let t = times[i];
+        let d = times[i..].iter().take_while(|&&x| x == t).count();
+        // At risk at t: the events at t or later and the censored times at t or later (a
+        // sphere inside for exactly t had not left before t).
+        let at_risk = (times.len() - i) + lasting.len() - lasting.partition_point(|&c| c < t);
+        area += s * (t - before);
+        s *= 1.0 - d as f64 / at_risk as f64;
+        steps.push((t, s));
+        before = t;
+        i += d;
+    }
+    let median = steps.iter().find(|&&(_, v)| v <= 0.5).map(|&(t, _)| t);
+    let summary = Censored {
+        events: times.len(),
+        censored: lasting.len(),
+        horizon,
+        median,
+        restricted_mean: area,
+        surviving: s,
+    };
+    Some((summary, steps))
+}
+
+/// The censored distribution of run `dir`: the residence times of `residence.csv`, and the times
+/// inside of the spheres still in the drum at the last row of `flow.csv` (each entered at the
+/// first row counting it, the initial bed at 0; those that left are matched to the entries at
+/// or after their own entry time). `None` without both files or without anyone inside.
+pub fn censored(dir: &Path) -> Result<Option<(Censored, Vec<(f64, f64)>)>, AnalysisError> {
+    let (flow, residence) = (dir.join("flow.csv"), dir.join("residence.csv"));
+    if !flow.exists() || !residence.exists() {
+        return Ok(None);
+    }
+    let rows = read_flow(&flow)?;
+    let Some(&(end, _, _)) = rows.last() else {
+        return Ok(None);
+    };
+    let mut entries = Vec::new();
+    let mut counted = 0.0;
+    for (k, &(t, inserted, in_system)) in rows.iter().enumerate() {
+        if k == 0 {
+            // The initial bed: inside at the first row and not inserted.
+            let bed = (in_system - inserted).max(0.0) as usize;
+            entries.extend(std::iter::repeat_n(0.0, bed));
+        }
+        entries.extend(std::iter::repeat_n(
+            t,
+            (inserted - counted).max(0.0) as usize,
+        ));
+        counted = inserted.max(counted);
+    }
+    let mut left = read_column(&residence, "entry_time")?;
+    left.sort_by(f64::total_cmp);
+    let mut taken = vec![false; entries.len()];
+    let mut from = 0;
+    for e in left {
+        // The first entry row at or after the sphere's own entry (entries are in time order).
+        while from < entries.len() && (taken[from] || entries[from] < e - 1e-9 * end.max(1.0)) {
+            from += 1;
+        }
+        if from < entries.len() {
+            taken[from] = true;
+        }
+    }
+    let inside: Vec<f64> = entries
+        .iter()
+        .zip(&taken)
+        .filter(|(_, t)| !**t)
+        .map(|(&e, _)| end - e)
+        .collect();
+    if inside.is_empty() {
+        return Ok(None);
+    }
+    Ok(kaplan_meier(&read_times(&residence)?, &inside))
+}
+
+/// `(t, inserted, in_system)` of every row of a `flow.csv`, inserted summed over the factories.
+fn read_flow(path: &Path) -> Result<Vec<(f64, f64, f64)>, AnalysisError> {
+    let t = read_column(path, "t")?;
+    let in_system = read_column(path, "in_system")?;
+    let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))?;
+    let header = text.lines().next().unwrap_or_default();
+    let mut inserted = vec![0.0; t.len()];
+    for name in header.split(',').filter(|n| n.starts_with("inserted_")) {
+        for (sum, v) in inserted.iter_mut().zip(read_column(path, name)?) {
+            *sum += v;
+        }
+    }
+    Ok(t.into_iter()
+        .zip(inserted)
+        .zip(in_system)
+        .map(|((t, i), n)| (t, i, n))
+        .collect())
+}
+
+/// The column `name` of the CSV file `path`, every row a number.
+fn read_column(path: &Path, name: &str) -> Result<Vec<f64>, AnalysisError> {
+    let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))?;
+    let mut lines = text.lines().enumerate();
+    let column = lines
+        .next()
+        .and_then(|(_, h)| h.split(',').position(|c| c == name))
+        .ok_or_else(|| AnalysisError::Format {
+            file: path.to_path_buf(),
+            line: 1,
+            problem: format!("no {name} column"),
+        })?;
+    lines
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            l.split(',')
+                .nth(column)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| AnalysisError::Format {
+                    file: path.to_path_buf(),
+                    line: i + 1,
+                    problem: format!("the {name} is missing or not a number"),
+                })
+        })
+        .collect()
+}
+
+/// `dir/rtd-censored.csv`: the Kaplan-Meier steps.
+pub fn write_censored_csv(dir: &Path, steps: &[(f64, f64)]) -> Result<(), AnalysisError> {
+    use std::fmt::Write;
+    let mut s = String::from("t_s,S,F\n");
+    for (t, v) in steps {
+        let _ = writeln!(s, "{t:e},{v:e},{:e}", 1.0 - v);
+    }
+    let path = dir.join("rtd-censored.csv");
+    crate::base::files::write_atomic(&path, s.as_bytes()).map_err(|e| AnalysisError::io(&path, e))
 }
 
 #[cfg(test)]
@@ -193,6 +341,61 @@ mod tests {
         assert!((area - 1.0).abs() < 1e-12);
         assert_eq!(r.curve[1].3, 1.0);
         assert!(of(&[1.0]).is_none());
+    }
+
+    #[test]
+    fn the_product_limit_estimate_of_a_worked_example() {
+        // Left at 3, 5, 6, 6 and 8; still inside after 4, 6 and 9. At risk: all 8 at 3; 6 at 5
+        // (the 4 censored before); 5 at 6 (6, 6, 8 and the censored 6 and 9: inside for 6 it
+        // had not left before 6); 2 at 8 (8 and 9). S = 7/8, * 5/6, * 3/5, * 1/2.
+        let (c, steps) = kaplan_meier(&[3.0, 5.0, 6.0, 6.0, 8.0], &[4.0, 6.0, 9.0]).unwrap();
+        let s = [
+            7.0 / 8.0,
+            7.0 / 8.0 * 5.0 / 6.0,
+            7.0 / 8.0 * 5.0 / 6.0 * 3.0 / 5.0,
+        ];
+        let at8 = s[2] * 0.5;
+        let expected = [(3.0, s[0]), (5.0, s[1]), (6.0, s[2]), (8.0, at8)];
+        for ((t, v), (te, ve)) in steps.iter().zip(expected) {
+            assert_eq!(*t, te);
+            assert!((v - ve).abs() < 1e-15, "S({t}) = {v}, expected {ve}");
+        }
+        assert_eq!((c.events, c.censored, c.horizon), (5, 3, 8.0));
+        assert_eq!(c.median, Some(6.0));
+        // int_0^8 S dt: 3 * 1 + 2 * s0 + 1 * s1 + 2 * s2.
+        let mean = 3.0 + 2.0 * s[0] + s[1] + 2.0 * s[2];
+        assert!((c.restricted_mean - mean).abs() < 1e-14);
+        assert!((c.surviving - at8).abs() < 1e-15);
+        // Nobody censored: S falls to 0 at the last time and the restricted mean is the mean.
+        let (c, _) = kaplan_meier(&[1.0, 2.0, 3.0, 4.0], &[]).unwrap();
+        assert_eq!((c.surviving, c.restricted_mean), (0.0, 2.5));
+        assert!(kaplan_meier(&[], &[1.0]).is_none());
+    }
+
+    #[test]
+    fn the_spheres_still_inside_are_censored_at_their_time_inside() {
+        // A bed of 2 at t = 0, 3 inserted by 1 s and 1 more by 2 s; at 4 s one of the bed (entry
+        // 0, residence 3.5) and one inserted at 1 s (residence 2) have left: inside for 4, 3, 3
+        // and 2 s are the other four.
+        let dir = std::env::temp_dir().join(format!("tumble-censored-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("flow.csv"),
+            "t,inserted_a,removed_out,in_system\n0,0,0,2\n1,3,0,5\n2,4,0,6\n4,4,2,4\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("residence.csv"),
+            "id,tag,material,radius,outlet,entry_time,exit_time,residence_time\n\
+             0,0,0,1e-3,out,0,3.5,3.5\n3,0,0,1e-3,out,0.99,2.99,2\n",
+        )
+        .unwrap();
+        let (c, steps) = censored(&dir).unwrap().unwrap();
+        // At 2 s: all 6 at risk (inside 4, 3, 3, 2 count at 2); at 3.5: the event and the one
+        // inside 4 s.
+        assert_eq!((c.events, c.censored), (2, 4));
+        assert_eq!(steps, vec![(2.0, 5.0 / 6.0), (3.5, 5.0 / 6.0 * 0.5)]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

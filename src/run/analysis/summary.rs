@@ -277,6 +277,13 @@ fn analyze_scene(
     if let Some(r) = &residence {
         super::rtd::write_csv(dir, r)?;
     }
+    let mut outflow = super::rtd::outflow(dir)?;
+    if let Some(o) = outflow.as_mut().filter(|o| o.in_system > 0) {
+        if let Some((c, steps)) = super::rtd::censored(dir)? {
+            super::rtd::write_censored_csv(dir, &steps)?;
+            o.censored = Some(c);
+        }
+    }
     Ok(Summary {
         run: dir.display().to_string(),
         rpm: drum.rpm(),
@@ -292,7 +299,7 @@ fn analyze_scene(
         regime,
         layer,
         residence,
-        outflow: super::rtd::outflow(dir)?,
+        outflow,
         snapshots: snapshot_count,
         window_snapshots: results.len(),
         mill,
@@ -894,11 +901,12 @@ fn residence_lines(m: &mut String, s: &Summary) {
             "The distribution is cut off: {} of {} inserted were still in the drum at t = {} s, \
              their residence times longer than their {} s or less inside so far; the moments \
              above are of those that left early, below the whole feed's while the rest remain \
-             (run until the hold-up's spheres have left).\n",
+             (run until the hold-up's spheres have left).{}\n",
             o.in_system,
             o.inserted,
             sig(o.end),
-            sig(cut)
+            sig(cut),
+            o.censored.as_ref().map_or(String::new(), censored_line)
         ),
         None => writeln!(
             m,
@@ -916,6 +924,23 @@ fn residence_lines(m: &mut String, s: &Summary) {
             sig(cut)
         ),
     };
+}
+
+/// The Kaplan-Meier reading of a cut-off distribution, for [`residence_lines`].
+fn censored_line(c: &super::rtd::Censored) -> String {
+    format!(
+        " Counting those still inside as censored at their time inside so far (Kaplan-Meier, \
+         `rtd-censored.csv`): {} of the feed leaves within {} s, the longest residence time \
+         seen; {}; the mean residence time is at least {} s (the mean restricted to {} s).",
+        format!("{}%", sig(100.0 * (1.0 - c.surviving))),
+        sig(c.horizon),
+        c.median.map_or(
+            format!("the median is beyond {} s", sig(c.horizon)),
+            |t| format!("the median is {} s", sig(t))
+        ),
+        sig(c.restricted_mean),
+        sig(c.horizon)
+    )
 }
 
 fn flow_lines(m: &mut String, s: &Summary) {
