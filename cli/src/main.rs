@@ -436,9 +436,9 @@ fn mesh_command(what: MeshCommand) -> ExitCode {
         println!("wrote {} ({} triangles)", path.display(), triangles.len());
     }
     println!(
-        "faceting error (sagitta) {:.3e} m = {:.4}% of the radius",
-        faceting_error(diameter, segments),
-        100.0 * faceting_error(diameter, segments) / (0.5 * diameter)
+        "faceting error (sagitta) {} m = {}% of the radius",
+        tumble::api::format::sig(faceting_error(diameter, segments)),
+        tumble::api::format::sig(100.0 * faceting_error(diameter, segments) / (0.5 * diameter))
     );
     ExitCode::SUCCESS
 }
@@ -994,11 +994,11 @@ fn run_command(args: RunArgs, ranks: &ranks::Ranks) -> ExitCode {
     let bar = progress_bar(steps, quiet);
     if !quiet {
         eprintln!(
-            "tumble: {} spheres, {} walls, {} steps of {:.3e} s, {} thread{} -> {}",
+            "tumble: {} spheres, {} walls, {} steps of {} s, {} thread{} -> {}",
             scene.particles.len(),
             scene.walls.len(),
             steps,
-            scene.dt,
+            tumble::api::format::sig(scene.dt),
             threads,
             if threads == 1 { "" } else { "s" },
             out.display()
@@ -1240,10 +1240,10 @@ fn run_outcome(
     }
     if !end.quiet {
         eprintln!(
-            "done: {} steps in {} ({:.3e} particle-steps/s), {} neighbour list builds, model {}{}",
+            "done: {} steps in {} ({} particle-steps/s), {} neighbour list builds, model {}{}",
             summary.steps,
             format_duration(summary.wall_seconds),
-            summary.particle_steps_per_second(),
+            tumble::api::format::sig(summary.particle_steps_per_second()),
             summary.neighbor_builds,
             summary.model,
             checkpoint_cost(&summary),

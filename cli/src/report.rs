@@ -4,6 +4,7 @@ use std::fmt::Write;
 use tumble::api::Motion;
 use tumble::api::Scene;
 use tumble::api::contact::part::{Axis, Key, KeyKind, Values};
+use tumble::api::format::{point, sig};
 use tumble::api::material::{sphere_inertia, sphere_mass};
 use tumble::api::wall::Shape;
 
@@ -87,10 +88,10 @@ pub fn check_report(scene: &Scene) -> String {
     let _ = writeln!(s, "{}", model_lines(scene));
     let _ = writeln!(
         s,
-        "integrator: {:?}; dt = {:.4e} s; duration = {} s ({} steps); output every {} steps{}",
+        "integrator: {:?}; dt = {} s; duration = {} s ({} steps); output every {} steps{}",
         scene.integrator,
-        scene.dt,
-        scene.duration,
+        sig(scene.dt),
+        sig(scene.duration),
         scene.steps(),
         scene.output_every,
         if scene.vtk_every > 0 {
@@ -131,14 +132,14 @@ pub fn check_report(scene: &Scene) -> String {
         let m_lo = sphere_mass(rho, lo);
         let _ = writeln!(
             s,
-            "  {}: {} spheres, radius {:.4e} .. {:.4e} m, mass {:.4e} kg (smallest), inertia {:.4e} kg m^2, total mass {:.4e} kg",
+            "  {}: {} spheres, radius {} .. {} m, mass {} kg (smallest), inertia {} kg m^2, total mass {} kg",
             mat.name,
             radii.len(),
-            lo,
-            hi,
-            m_lo,
-            sphere_inertia(m_lo, lo),
-            total
+            sig(lo),
+            sig(hi),
+            sig(m_lo),
+            sig(sphere_inertia(m_lo, lo)),
+            sig(total)
         );
     }
 
@@ -165,19 +166,19 @@ pub fn check_report(scene: &Scene) -> String {
         });
         let _ = writeln!(
             s,
-            "  {} - {}: {keys} (realised restitution {:.4}{at_dt}), stiffness {:.4e}, damping {:.4e} [{}], elastic contact time {:.4e} s",
+            "  {} - {}: {keys} (realised restitution {:.4}{at_dt}), stiffness {}, damping {} [{}], elastic contact time {} s",
             scene.materials[a].name,
             scene.materials[b].name,
             p.realised_restitution,
-            p.stiffness,
-            p.damping,
+            sig(p.stiffness),
+            sig(p.damping),
             p.damping_meaning,
-            p.steps.contact_time
+            sig(p.steps.contact_time)
         );
         let steps: Vec<String> = p
             .steps
             .each()
-            .map(|(axis, h)| format!("{} {h:.4e} s", axis_name(axis)))
+            .map(|(axis, h)| format!("{} {} s", axis_name(axis), sig(h)))
             .collect();
         if !steps.is_empty() {
             let _ = writeln!(s, "    critical steps: {}", steps.join(", "));
@@ -190,7 +191,8 @@ pub fn check_report(scene: &Scene) -> String {
         Some(t) => {
             let _ = writeln!(
                 s,
-                "  Rayleigh time t_R = {t:.4e} s (dt = {:.3} t_R)",
+                "  Rayleigh time t_R = {} s (dt = {:.3} t_R)",
+                sig(t),
                 scene.dt / t
             );
         }
@@ -200,24 +202,24 @@ pub fn check_report(scene: &Scene) -> String {
     }
     let _ = writeln!(
         s,
-        "  shortest contact time t_c = {:.4e} s ({:.1} steps per contact)",
-        ts.contact_time,
+        "  shortest contact time t_c = {} s ({:.1} steps per contact)",
+        sig(ts.contact_time),
         ts.contact_time / scene.dt
     );
     if let Some(c) = &ts.critical {
         let _ = writeln!(
             s,
-            "  shortest critical step h_c = {:.4e} s: {} (dt = {:.3} h_c)",
-            c.time,
+            "  shortest critical step h_c = {} s: {} (dt = {:.3} h_c)",
+            sig(c.time),
             c.describe(&scene.materials),
             scene.dt / c.time
         );
     }
     let _ = writeln!(
         s,
-        "  stable limit {:.4e} s; dt = {:.4e} s is {}",
-        ts.limit,
-        scene.dt,
+        "  stable limit {} s; dt = {} s is {}",
+        sig(ts.limit),
+        sig(scene.dt),
         if scene.dt <= ts.limit {
             "within it"
         } else {
@@ -258,7 +260,7 @@ pub fn check_report(scene: &Scene) -> String {
                 i.vertices,
                 point(i.bbox_min),
                 point(i.bbox_max),
-                tumble::api::format::sig(i.smallest_edge),
+                sig(i.smallest_edge),
                 if i.closed() {
                     "closed".to_string()
                 } else if i.unwelded_edges > 0 {
@@ -304,24 +306,18 @@ fn plugin_lines(scene: &Scene) -> String {
         let _ = writeln!(
             s,
             "wear campaign: {} intervals of {} s after a lead-in of {} s, acceleration {:e} (each \
-             interval stands for {:.3e} s of wear)",
+             interval stands for {} s of wear)",
             c.intervals,
             c.interval,
             c.from,
             c.acceleration,
-            c.interval * c.acceleration
+            sig(c.interval * c.acceleration)
         );
     }
     for p in &scene.plugins {
         let _ = writeln!(s, "{}", p.describe());
     }
     s
-}
-
-/// A point as `[x, y, z]` with each coordinate's significant digits.
-fn point(x: tumble::api::Vec3) -> String {
-    let [a, b, c] = x.to_array().map(tumble::api::format::sig);
-    format!("[{a}, {b}, {c}]")
 }
 
 #[cfg(test)]

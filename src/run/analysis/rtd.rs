@@ -179,10 +179,13 @@ pub struct Censored {
     pub surviving: f64,
 }
 
+/// The steps `(t_i, S(t_i))` of a Kaplan-Meier estimate.
+pub type Steps = Vec<(f64, f64)>;
+
 /// The Kaplan-Meier estimate from the residence times `events` of the spheres that left and
 /// the times inside so far `censored` of those still inside, with its steps `(t_i, S(t_i))`;
 /// `None` without any event.
-pub fn kaplan_meier(events: &[f64], censored: &[f64]) -> Option<(Censored, Vec<(f64, f64)>)> {
+pub fn kaplan_meier(events: &[f64], censored: &[f64]) -> Option<(Censored, Steps)> {
     let mut times: Vec<f64> = events.to_vec();
     times.sort_by(f64::total_cmp);
     let mut lasting: Vec<f64> = censored.to_vec();
@@ -218,7 +221,7 @@ pub fn kaplan_meier(events: &[f64], censored: &[f64]) -> Option<(Censored, Vec<(
 /// inside of the spheres still in the drum at the last row of `flow.csv` (each entered at the
 /// first row counting it, the initial bed at 0; those that left are matched to the entries at
 /// or after their own entry time). `None` without both files or without anyone inside.
-pub fn censored(dir: &Path) -> Result<Option<(Censored, Vec<(f64, f64)>)>, AnalysisError> {
+pub fn censored(dir: &Path) -> Result<Option<(Censored, Steps)>, AnalysisError> {
     let (flow, residence) = (dir.join("flow.csv"), dir.join("residence.csv"));
     if !flow.exists() || !residence.exists() {
         return Ok(None);

@@ -278,11 +278,15 @@ fn analyze_scene(
         super::rtd::write_csv(dir, r)?;
     }
     let mut outflow = super::rtd::outflow(dir)?;
-    if let Some(o) = outflow.as_mut().filter(|o| o.in_system > 0) {
-        if let Some((c, steps)) = super::rtd::censored(dir)? {
-            super::rtd::write_censored_csv(dir, &steps)?;
-            o.censored = Some(c);
-        }
+    let remain = outflow.as_ref().is_some_and(|o| o.in_system > 0);
+    let cut_off = if remain {
+        super::rtd::censored(dir)?
+    } else {
+        None
+    };
+    if let (Some(o), Some((c, steps))) = (outflow.as_mut(), cut_off) {
+        super::rtd::write_censored_csv(dir, &steps)?;
+        o.censored = Some(c);
     }
     Ok(Summary {
         run: dir.display().to_string(),
@@ -928,11 +932,11 @@ fn residence_lines(m: &mut String, s: &Summary) {
 
 /// The Kaplan-Meier reading of a cut-off distribution, for [`residence_lines`].
 fn censored_line(c: &super::rtd::Censored) -> String {
+    let share = sig(100.0 * (1.0 - c.surviving));
     format!(
         " Counting those still inside as censored at their time inside so far (Kaplan-Meier, \
-         `rtd-censored.csv`): {} of the feed leaves within {} s, the longest residence time \
+         `rtd-censored.csv`): {share}% of the feed leaves within {} s, the longest residence time \
          seen; {}; the mean residence time is at least {} s (the mean restricted to {} s).",
-        format!("{}%", sig(100.0 * (1.0 - c.surviving))),
         sig(c.horizon),
         c.median.map_or(
             format!("the median is beyond {} s", sig(c.horizon)),
