@@ -317,3 +317,75 @@ fn a_modifier_that_runs_undivided_is_refused_across_ranks_with_its_reason() {
     let none = plugins(&s, Path::new("unused"), vec![]);
     assert!(none.check_ranks().is_ok());
 }
+
+/// The small drum (`tests/cases/small-drum.toml`: 40 beads filled at rest, the drum at 30 RPM
+/// from t = 0) with a pour-and-settle stage, for `duration` s, a checkpoint at its end. The
+/// bound, 1e-5 J a bead (0.17 m/s), is reached by about 0.2 s: the beads keep rolling to and
+/// fro in the still drum (no rolling resistance) and take about a second to reach the default
+/// m g d / 1000 (5e-8 J).
+fn settling(duration: f64) -> String {
+    include_str!("cases/small-drum.toml")
+        .replace("duration = 0.05", &format!("duration = {duration}"))
+        + "\n[settle]\nkinetic_energy = 1e-5\nat_most = 0.3\n\n[output]\ncheckpoint_every = 1000000\n"
+}
+
+#[test]
+fn the_drive_waits_for_the_charge_to_settle_and_a_resume_keeps_the_wait() {
+    let whole = scratch("modifiers", "settle-whole");
+    let s = scene(&settling(0.4));
+    tumble::api::run(&s, &whole, 1, |_| {}).unwrap();
+    let settle = std::fs::read_to_string(whole.join("settle.csv")).unwrap();
+    let row: Vec<&str> = settle.lines().nth(1).unwrap().split(',').collect();
+    let (t_s, energy, bound): (f64, f64, f64) = (
+        row[0].parse().unwrap(),
+        row[1].parse().unwrap(),
+        row[2].parse().unwrap(),
+    );
+    // It settled by the bound, after the bed's fall time sqrt(2 H / g) and before at_most.
+    let heights: Vec<f64> = s.particles.iter().map(|p| p.position.y).collect();
+    let h = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let fall = (2.0 * h / 9.81).sqrt();
+    assert!(row[3] == "true" && energy <= bound, "{settle}");
+    assert!(
+        t_s >= fall && t_s < 0.3,
+        "settled at {t_s} s, fall time {fall} s"
+    );
+    // The drum stood still until then and turned at 30 RPM (0.5 rev/s, no ramp) after.
+    let series = std::fs::read_to_string(whole.join("timeseries.csv")).unwrap();
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (t, rev) = (0, header.iter().position(|&c| c == "revolutions").unwrap());
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    for r in rows.iter().filter(|r| r[t] <= t_s) {
+        assert_eq!(r[rev], 0.0, "turning at t = {} s before it settled", r[t]);
+    }
+    let last = rows.last().unwrap();
+    let expected = 0.5 * (last[t] - t_s);
+    assert!(
+        (last[rev] - expected).abs() < 1e-9,
+        "{} revolutions, expected {expected}",
+        last[rev]
+    );
+    // Resumed from a checkpoint before it settled, and from one after: the same bytes.
+    for cut in [0.1, ((t_s + 0.05) * 100.0).round() / 100.0] {
+        let out = scratch("modifiers", &format!("settle-cut-{cut}"));
+        let ending = RunOptions {
+            final_checkpoint: true,
+            ..RunOptions::default()
+        };
+        tumble::api::run_with(&scene(&settling(cut)), &out, &ending, |_| {}).unwrap();
+        let resume = RunOptions {
+            resume: true,
+            ..RunOptions::default()
+        };
+        tumble::api::run_with(&s, &out, &resume, |_| {}).unwrap();
+        for file in ["timeseries.csv", "final.csv", "settle.csv"] {
+            let a = std::fs::read(whole.join(file)).unwrap();
+            let b = std::fs::read(out.join(file)).unwrap();
+            assert!(a == b, "{file} differs after a resume from t = {cut} s");
+        }
+    }
+}

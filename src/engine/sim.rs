@@ -446,6 +446,19 @@ impl Simulation {
         self.kernel.stored_displacements(&self.neighbors)
     }
 
+    /// Moves the start of every wall's rotation (the drive) later by `by` seconds (earlier
+    /// for a negative `by`), the walls placed at the current time under the new motion: a
+    /// pour-and-settle stage holds the drive until the charge has come to rest.
+    pub fn delay_drive(&mut self, by: f64) {
+        for w in &mut self.walls {
+            if let crate::engine::kinematics::Motion::Rotating(r) = &mut w.motion {
+                r.start += by;
+            }
+        }
+        let t = self.time();
+        self.set_wall_time(t);
+    }
+
     fn set_wall_time(&mut self, t: f64) {
         for w in &mut self.walls {
             w.set_time(t);

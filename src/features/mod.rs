@@ -102,6 +102,7 @@ register_kinds! {
     region_stats,
     residence,
     media_wear,
+    settle,
 }
 
 /// The plug-in of type `T` among `plugins`, if there is one: a feature that builds on

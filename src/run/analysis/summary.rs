@@ -205,12 +205,59 @@ fn steady_window(
     (half, Some(note))
 }
 
+/// The residence-time distribution of run `dir` (`rtd.csv`) and how far its outflow got, with
+/// the censored estimate while spheres remain (`rtd-censored.csv`).
+fn residence_of(
+    dir: &Path,
+) -> Result<(Option<super::rtd::Rtd>, Option<super::rtd::Outflow>), AnalysisError> {
+    let residence_path = dir.join("residence.csv");
+    let residence = if residence_path.exists() {
+        super::rtd::analyse(&residence_path)?
+    } else {
+        None
+    };
+    if let Some(r) = &residence {
+        super::rtd::write_csv(dir, r)?;
+    }
+    let mut outflow = super::rtd::outflow(dir)?;
+    let remain = outflow.as_ref().is_some_and(|o| o.in_system > 0);
+    let cut_off = if remain {
+        super::rtd::censored(dir)?
+    } else {
+        None
+    };
+    if let (Some(o), Some((c, steps))) = (outflow.as_mut(), cut_off) {
+        super::rtd::write_censored_csv(dir, &steps)?;
+        o.censored = Some(c);
+    }
+    Ok((residence, outflow))
+}
+
+/// When a run with `[settle]` found its charge at rest, from its `settle.csv`.
+fn settled_at(dir: &Path) -> Result<Option<f64>, AnalysisError> {
+    let path = dir.join("settle.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(None);
+    };
+    let value = text.lines().nth(1).and_then(|l| l.split(',').next());
+    value
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .map(Some)
+        .ok_or_else(|| AnalysisError::Format {
+            file: path.clone(),
+            line: 2,
+            problem: "no settled time in the first column".into(),
+        })
+}
+
 fn analyze_scene(
     dir: &Path,
     scene: &crate::io::scene::Scene,
     options: &AnalyzeOptions,
 ) -> Result<Summary, AnalysisError> {
-    let drum = Drum::of(scene)?;
+    let mut drum = Drum::of(scene)?;
+    // A run that settled before its drive (`[settle]`) started turning that much later.
+    drum.start += settled_at(dir)?.unwrap_or(0.0);
     let series = Series::read(dir)?;
     let t = series.time();
     let revolution = std::f64::consts::TAU / drum.omega.abs();
@@ -268,26 +315,7 @@ fn analyze_scene(
     let torque_check = torque.and_then(|t| torque_check(&drum, t, &in_window, &results));
     let regime = regime(&drum, &results);
     let mill = mill_summary(dir, &drum, &results, &observables)?;
-    let residence_path = dir.join("residence.csv");
-    let residence = if residence_path.exists() {
-        super::rtd::analyse(&residence_path)?
-    } else {
-        None
-    };
-    if let Some(r) = &residence {
-        super::rtd::write_csv(dir, r)?;
-    }
-    let mut outflow = super::rtd::outflow(dir)?;
-    let remain = outflow.as_ref().is_some_and(|o| o.in_system > 0);
-    let cut_off = if remain {
-        super::rtd::censored(dir)?
-    } else {
-        None
-    };
-    if let (Some(o), Some((c, steps))) = (outflow.as_mut(), cut_off) {
-        super::rtd::write_censored_csv(dir, &steps)?;
-        o.censored = Some(c);
-    }
+    let (residence, outflow) = residence_of(dir)?;
     Ok(Summary {
         run: dir.display().to_string(),
         rpm: drum.rpm(),
