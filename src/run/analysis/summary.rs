@@ -622,6 +622,13 @@ fn opt(x: Option<f64>) -> String {
 }
 
 /// A standard error, or why there is none.
+/// `+- e (standard error)`, or why there is none: `(no standard error: one revolution)`.
+fn plus_minus(e: Option<f64>, why: &str) -> String {
+    e.map_or(format!("(no standard error: {why})"), |v| {
+        format!("+- {v:.2} (standard error)")
+    })
+}
+
 fn error_or_why(x: Option<f64>, why: &str) -> String {
     x.map_or(format!("- ({why})"), |v| format!("{v:.2}"))
 }
@@ -839,17 +846,16 @@ fn repose_lines(m: &mut String, s: &Summary) {
         Some(r) => {
             let _ = writeln!(
                 m,
-                "Upper dynamic angle of repose: **{:.2} deg** +- {} (standard error; spread \
-                 between revolutions {:.2}, between single snapshots {}), {} over {} \
-                 revolutions; beads within {:.4} m of the end walls left out, line fitted over \
+                "Upper dynamic angle of repose: **{:.2} deg** {} (spread between revolutions \
+                 {}, between single snapshots {}), {} over {}; beads within {:.4} m of the end walls left out, line fitted over \
                  the central {:.0}% of the chord (every snapshot's surface: `surface.csv`).\n",
                 r.mean_degrees,
-                error_or_why(r.std_error_degrees, "one revolution"),
+                plus_minus(r.std_error_degrees, "one revolution"),
                 error_or_why(r.revolution_std_dev_degrees, "one revolution"),
                 r.snapshot_std_dev_degrees
                     .map_or("-".into(), |s| format!("{s:.2}")),
                 counted(r.snapshots, "snapshot"),
-                r.revolutions.len(),
+                counted(r.revolutions.len(), "revolution"),
                 r.end_margin,
                 100.0 * r.central_fraction
             );
@@ -875,10 +881,10 @@ fn repose_lines(m: &mut String, s: &Summary) {
         let _ = writeln!(
             m,
             "The same from the beads within {:.4} m of the end walls only (as seen through a \
-             transparent end wall): {:.2} deg +- {}.\n",
+             transparent end wall): {:.2} deg {}.\n",
             -r.end_margin,
             r.mean_degrees,
-            error_or_why(r.std_error_degrees, "one revolution")
+            plus_minus(r.std_error_degrees, "one revolution")
         );
     }
     if let Some(c) = &s.torque_check {
