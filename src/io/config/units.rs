@@ -166,6 +166,12 @@ fn declared_unit(path: &[&str], wall_kind: Option<&str>) -> Option<&'static str>
             .and_then(|k| k.keys.keys.iter().find(|s| s.name == *key))
             .map(|s| s.unit),
         ["model" | "pair", key] => part_key_unit(key),
+        // The regions of the observers that count in them (features::zones).
+        [_, "regions", key] => Some(match *key {
+            "min" | "max" | "centre" | "radius" | "length" => "m",
+            "angle" => "degree",
+            _ => return None,
+        }),
         [section, key] => crate::features::sections()
             .into_iter()
             .find(|s| s.name == *section)
@@ -405,6 +411,23 @@ mod tests {
         // A mesh's rotation is in degrees.
         let degrees = num(&t["wall"][1]["rotate"]["degrees"]);
         assert_eq!(degrees, 0.5 * (1.0 / (PI / 180.0)));
+    }
+
+    #[test]
+    fn the_regions_of_an_observer_take_units_too() {
+        let (t, problems) = converted(
+            "[region_statistics]\nregions = [{ name = \"toe\", kind = \"sector\", \
+             centre = [0, 0, \"1 cm\"], radius = [\"50 mm\", 0.1], angle = [\"0.5 rad\", 90], \
+             length = \"64 mm\" }]\n",
+        );
+        assert!(problems.is_empty(), "{problems:?}");
+        let r = &t["region_statistics"]["regions"][0];
+        let num = |v: &toml::Value| v.as_float().unwrap();
+        assert_eq!(num(&r["centre"][2]), 1.0 * 1e-2);
+        assert_eq!(num(&r["radius"][0]), 50.0 * 1e-3);
+        assert_eq!(num(&r["angle"][0]), 0.5 * (1.0 / (PI / 180.0)));
+        assert_eq!(num(&r["length"]), 64.0 * 1e-3);
+        assert_eq!(r["name"].as_str(), Some("toe"));
     }
 
     #[test]
