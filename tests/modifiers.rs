@@ -389,3 +389,44 @@ fn the_drive_waits_for_the_charge_to_settle_and_a_resume_keeps_the_wait() {
         }
     }
 }
+
+#[test]
+fn the_drive_waits_for_a_factory_s_pour_to_land() {
+    // The small drum with a factory pouring 400 beads/s for 0.15 s from above its bed: the
+    // charge cannot settle before a fall time after the last bead came in.
+    let out = scratch("modifiers", "settle-pour");
+    let text = settling(0.5).replace(
+        "kinetic_energy = 1e-5\nat_most = 0.3",
+        "kinetic_energy = 1e-5\nat_most = 0.45",
+    ) + "\n[[factory]]\nname = \"feed\"\nmaterial = \"beads\"\nrate = 400\nend = 0.15\n\
+           region = { kind = \"box\", min = [-0.02, 0.02, -0.01], max = [0.02, 0.04, 0.01] }\n\
+           radius = 0.004\n";
+    let s = scene(&text);
+    tumble::api::run(&s, &out, 1, |_| {}).unwrap();
+    let settle = std::fs::read_to_string(out.join("settle.csv")).unwrap();
+    let t_s: f64 = settle
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let flow = std::fs::read_to_string(out.join("flow.csv")).unwrap();
+    let mut rows = flow.lines().skip(1).map(|l| {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        (v[0], v[1])
+    });
+    let first = rows.next().unwrap();
+    let (last_in, _) = rows.fold(first, |(t, n), (u, m)| if m > n { (u, m) } else { (t, n) });
+    let heights: Vec<f64> = s.particles.iter().map(|p| p.position.y).collect();
+    let h = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let fall = (2.0 * h / 9.81).sqrt();
+    assert!(last_in > 0.1, "the feed ran until {last_in} s");
+    assert!(
+        t_s >= last_in - 1e-3 + fall,
+        "settled at {t_s} s, last bead in by {last_in} s, fall {fall} s"
+    );
+}

@@ -1,7 +1,8 @@
 //! `[settle]`: pour and settle before the drive starts. The walls' rotations wait until the
 //! particles have fallen and come to rest: the mean kinetic energy per particle (translation
 //! and spin) below `kinetic_energy`, and not before the fall time of the bed's height under
-//! gravity, `sqrt(2 H / g)` (a fill placed at rest has no kinetic energy before it falls). At
+//! gravity, `sqrt(2 H / g)` (a fill placed at rest has no kinetic energy before it falls),
+//! counted from the last time the number of particles changed (a factory pouring). At
 //! `at_most` seconds the drive starts whatever the charge does, and the run says so. Each
 //! rotation's `start` then counts from the moment the charge settled. `settle.csv` records
 //! when, for the analyses (their window starts from the drive).
@@ -26,9 +27,9 @@ pub const KIND: Kind = Kind {
         summary: "Pour and settle before the drive: every wall's rotation waits until the \
                   particles' mean kinetic energy (translation and spin) falls below \
                   `kinetic_energy`, not before the fall time sqrt(2 H / g) of the bed's height \
-                  H and at most until `at_most`; each rotation's `start` then counts from that \
-                  moment. `settle.csv` says when; `tumble analyze` starts its window from the \
-                  drive.",
+                  H (after the last sphere a factory inserted, or an outlet removed) and at \
+                  most until `at_most`; each rotation's `start` then counts from that moment. \
+                  `settle.csv` says when; `tumble analyze` starts its window from the drive.",
         keys: &[
             SectionKey {
                 name: "kinetic_energy",
@@ -142,6 +143,9 @@ impl Configured for Asked {
 struct State {
     /// When the charge settled (or `at_most` passed), and its mean kinetic energy then.
     settled: Option<(f64, f64)>,
+    /// The number of particles at the last step, and when it last changed, s.
+    count: Option<usize>,
+    changed: f64,
 }
 
 struct Settle {
@@ -153,7 +157,7 @@ struct Settle {
     applied: bool,
 }
 
-const STATE: u32 = 1;
+const STATE: u32 = 2;
 
 /// The particles' mean kinetic energy, translation and spin, J.
 fn mean_kinetic_energy(sim: &Simulation) -> f64 {
@@ -226,7 +230,19 @@ impl Modifier for Settle {
 
     fn end_of_step(&mut self, sim: &mut Simulation, _info: &StepInfo<'_>) -> Result<(), RunError> {
         let t = sim.time();
-        if self.state.settled.is_some() || t < self.asked.fall {
+        if self.state.settled.is_some() {
+            return Ok(());
+        }
+        // A factory pouring (or an outlet taking) spheres: the bed settles a fall time after
+        // the last of them.
+        let count = sim.particles().len();
+        if self.state.count != Some(count) {
+            if self.state.count.is_some() {
+                self.state.changed = t;
+            }
+            self.state.count = Some(count);
+        }
+        if t < self.state.changed + self.asked.fall {
             return Ok(());
         }
         let energy = mean_kinetic_energy(sim);
