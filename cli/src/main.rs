@@ -1233,7 +1233,12 @@ fn run_outcome(
         eprintln!("warning: {skipped}; resumed from {}", from.display());
     }
     for line in &summary.flow {
-        eprintln!("warning: {line}");
+        // A modifier's report line is a warning unless it says it is a note.
+        if line.starts_with("note: ") {
+            eprintln!("{line}");
+        } else {
+            eprintln!("warning: {line}");
+        }
     }
     if let Some(c) = &summary.stopped {
         return stopped(end.case, end.out, c);

@@ -105,7 +105,8 @@ pub trait Modifier {
     }
 
     /// What the user should know of what it did (a factory that fell behind its rate), a
-    /// line each, for the run's last report.
+    /// line each, for the run's last report: a warning, or information when the line starts
+    /// with `note: `.
     fn report(&self) -> Vec<String> {
         Vec::new()
     }

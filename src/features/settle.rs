@@ -267,7 +267,7 @@ impl Modifier for Settle {
     fn report(&self) -> Vec<String> {
         vec![match self.state.settled {
             Some((t, e)) if e <= self.asked.bound => format!(
-                "settle: the charge settled at t = {} s (mean kinetic energy {} J, bound {} J); \
+                "note: settle: the charge settled at t = {} s (mean kinetic energy {} J, bound {} J); \
                  the drive's rotations count their start from there",
                 sig(t),
                 sig(e),
