@@ -23,7 +23,8 @@ pub struct Rtd {
 
 /// The residence times in `path` (`residence.csv`), or an error naming the file and line.
 pub fn read_times(path: &Path) -> Result<Vec<f64>, AnalysisError> {
-    read_column(path, "residence_time")
+    let [times] = read_columns(path, ["residence_time"])?;
+    Ok(times)
 }
 
 /// The distribution of the residence times in `path`; `None` when fewer than two spheres
@@ -109,52 +110,59 @@ pub struct Outflow {
 
 /// The outflow of `dir/flow.csv`, `None` without one (or without a row inserting a sphere).
 pub fn outflow(dir: &Path) -> Result<Option<Outflow>, AnalysisError> {
-    let path = dir.join("flow.csv");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(AnalysisError::io(&path, e)),
-    };
-    let mut lines = text.lines();
-    let Some(header) = lines.next() else {
+    let Some(rows) = flow_rows(&dir.join("flow.csv"))? else {
         return Ok(None);
     };
-    let names: Vec<&str> = header.split(',').collect();
-    let bad = |line: usize| AnalysisError::Format {
-        file: path.clone(),
-        line,
-        problem: "a value is not a number".into(),
-    };
-    let (mut first, mut last) = (None, None);
-    for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let values: Vec<f64> = line
-            .split(',')
-            .map(|v| v.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| bad(k + 2))?;
-        let sum = |prefix: &str| -> f64 {
-            names
-                .iter()
-                .zip(&values)
-                .filter(|(n, _)| n.starts_with(prefix))
-                .map(|(_, v)| v)
-                .sum()
-        };
-        let at = |name: &str| names.iter().position(|n| *n == name).map(|i| values[i]);
-        let (t, inserted) = (at("t").unwrap_or(f64::NAN), sum("inserted_"));
-        if first.is_none() && inserted > 0.0 {
-            first = Some(t);
-        }
-        last = Some(Outflow {
-            inserted: inserted as u64,
-            removed: sum("removed_") as u64,
-            in_system: at("in_system").unwrap_or(0.0) as u64,
-            first_entry: first.unwrap_or(f64::NAN),
-            end: t,
-            censored: None,
-        });
+    let first = rows.iter().find(|r| r.inserted > 0.0).map(|r| r.t);
+    Ok(rows.last().filter(|r| r.inserted > 0.0).map(|r| Outflow {
+        inserted: r.inserted as u64,
+        removed: r.removed as u64,
+        in_system: r.in_system as u64,
+        first_entry: first.unwrap_or(f64::NAN),
+        end: r.t,
+        censored: None,
+    }))
+}
+
+/// One row of `flow.csv`, the factories' insertions and the outlets' removals summed.
+struct FlowRow {
+    t: f64,
+    inserted: f64,
+    removed: f64,
+    in_system: f64,
+}
+
+/// The rows of the `flow.csv` at `path` (read as [`super::series::Series::read_csv`] reads
+/// it), `None` without the file.
+fn flow_rows(path: &Path) -> Result<Option<Vec<FlowRow>>, AnalysisError> {
+    if !path.exists() {
+        return Ok(None);
     }
-    Ok(last.filter(|o| o.inserted > 0))
+    let series = super::series::Series::read_csv(path)?;
+    let rows = series.time().len();
+    let sum = |prefix: &str| -> Vec<f64> {
+        let mut total = vec![0.0; rows];
+        let named = series.names.iter().zip(&series.columns);
+        for (_, column) in named.filter(|(n, _)| n.starts_with(prefix)) {
+            total.iter_mut().zip(column).for_each(|(s, v)| *s += v);
+        }
+        total
+    };
+    let (inserted, removed) = (sum("inserted_"), sum("removed_"));
+    let in_system = series
+        .column("in_system")
+        .map_or(vec![0.0; rows], <[f64]>::to_vec);
+    let t = series.time();
+    Ok(Some(
+        (0..rows)
+            .map(|k| FlowRow {
+                t: t[k],
+                inserted: inserted[k],
+                removed: removed[k],
+                in_system: in_system[k],
+            })
+            .collect(),
+    ))
 }
 
 /// The residence-time distribution with the spheres still inside counted as censored: the
@@ -226,25 +234,23 @@ pub fn censored(dir: &Path) -> Result<Option<(Censored, Steps)>, AnalysisError> 
     if !flow.exists() || !residence.exists() {
         return Ok(None);
     }
-    let rows = read_flow(&flow)?;
-    let Some(&(end, _, _)) = rows.last() else {
+    let rows = flow_rows(&flow)?.unwrap_or_default();
+    let Some(end) = rows.last().map(|r| r.t) else {
         return Ok(None);
     };
     let mut entries = Vec::new();
     let mut counted = 0.0;
-    for (k, &(t, inserted, in_system)) in rows.iter().enumerate() {
+    for (k, r) in rows.iter().enumerate() {
         if k == 0 {
             // The initial bed: inside at the first row and not inserted.
-            let bed = (in_system - inserted).max(0.0) as usize;
+            let bed = (r.in_system - r.inserted).max(0.0) as usize;
             entries.extend(std::iter::repeat_n(0.0, bed));
         }
-        entries.extend(std::iter::repeat_n(
-            t,
-            (inserted - counted).max(0.0) as usize,
-        ));
-        counted = inserted.max(counted);
+        let new = (r.inserted - counted).max(0.0) as usize;
+        entries.extend(std::iter::repeat_n(r.t, new));
+        counted = r.inserted.max(counted);
     }
-    let mut left = read_column(&residence, "entry_time")?;
+    let [mut left, times] = read_columns(&residence, ["entry_time", "residence_time"])?;
     left.sort_by(f64::total_cmp);
     let mut taken = vec![false; entries.len()];
     let mut from = 0;
@@ -266,54 +272,48 @@ pub fn censored(dir: &Path) -> Result<Option<(Censored, Steps)>, AnalysisError> 
     if inside.is_empty() {
         return Ok(None);
     }
-    Ok(kaplan_meier(&read_times(&residence)?, &inside))
+    Ok(kaplan_meier(&times, &inside))
 }
 
-/// `(t, inserted, in_system)` of every row of a `flow.csv`, inserted summed over the factories.
-fn read_flow(path: &Path) -> Result<Vec<(f64, f64, f64)>, AnalysisError> {
-    let t = read_column(path, "t")?;
-    let in_system = read_column(path, "in_system")?;
-    let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))?;
-    let header = text.lines().next().unwrap_or_default();
-    let mut inserted = vec![0.0; t.len()];
-    for name in header.split(',').filter(|n| n.starts_with("inserted_")) {
-        for (sum, v) in inserted.iter_mut().zip(read_column(path, name)?) {
-            *sum += v;
-        }
-    }
-    Ok(t.into_iter()
-        .zip(inserted)
-        .zip(in_system)
-        .map(|((t, i), n)| (t, i, n))
-        .collect())
-}
-
-/// The column `name` of the CSV file `path`, every row a number.
-fn read_column(path: &Path, name: &str) -> Result<Vec<f64>, AnalysisError> {
+/// The columns `names` of the CSV file `path` (which may hold other columns of text), every
+/// row a number in each, read in one pass.
+fn read_columns<const N: usize>(
+    path: &Path,
+    names: [&str; N],
+) -> Result<[Vec<f64>; N], AnalysisError> {
     let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))?;
     let mut lines = text.lines().enumerate();
-    let column = lines
-        .next()
-        .and_then(|(_, h)| h.split(',').position(|c| c == name))
-        .ok_or_else(|| AnalysisError::Format {
-            file: path.to_path_buf(),
-            line: 1,
-            problem: format!("no {name} column"),
-        })?;
-    lines
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| {
-            l.split(',')
-                .nth(column)
-                .and_then(|v| v.trim().parse::<f64>().ok())
+    let header: Vec<&str> = lines.next().map_or(vec![], |(_, h)| h.split(',').collect());
+    let mut at = [0; N];
+    for (slot, name) in at.iter_mut().zip(names) {
+        *slot = header
+            .iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| AnalysisError::Format {
+                file: path.to_path_buf(),
+                line: 1,
+                problem: format!(
+                    "no {name} column: not a {} of tumble run",
+                    path.file_name().map_or("".into(), |f| f.to_string_lossy())
+                ),
+            })?;
+    }
+    let mut out: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+    for (i, l) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let values: Vec<&str> = l.split(',').collect();
+        for ((column, &c), name) in out.iter_mut().zip(&at).zip(names) {
+            let v = values.get(c).and_then(|v| v.trim().parse::<f64>().ok());
+            let v = v
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| AnalysisError::Format {
                     file: path.to_path_buf(),
                     line: i + 1,
                     problem: format!("the {name} is missing or not a number"),
-                })
-        })
-        .collect()
+                })?;
+            column.push(v);
+        }
+    }
+    Ok(out)
 }
 
 /// `dir/rtd-censored.csv`: the Kaplan-Meier steps.
