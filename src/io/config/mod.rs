@@ -44,9 +44,14 @@ pub use validate::build_scene;
 
 use std::path::Path;
 
-/// Parses case-file text. `file` is only used in messages (and to resolve relative paths).
-/// The plug-ins' sections ([`crate::features`]) are left out: [`load_str`] reads them.
-pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
+/// Parses case-file text, returning it too with its quantities converted to the keys' units
+/// ([`units::convert`]: the same lines), which the plug-ins' sections are read from. `file` is
+/// only used in messages (and to resolve relative paths). The plug-ins' sections
+/// ([`crate::features`]) are left out: [`load_str`] reads them.
+pub fn parse<'t>(
+    text: &'t str,
+    file: &Path,
+) -> Result<(CaseFile, std::borrow::Cow<'t, str>), CaseError> {
     use serde::Deserialize;
     let (converted, problems) = units::convert(text);
     let parsed = toml::de::DeTable::parse(&converted).and_then(|mut root| {
@@ -63,7 +68,7 @@ pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
             problems,
         });
     }
-    parsed.map_err(|e| {
+    let case = parsed.map_err(|e| {
         let line = e.span().map(|s| {
             converted[..s.start.min(converted.len())]
                 .matches('\n')
@@ -93,7 +98,8 @@ pub fn parse(text: &str, file: &Path) -> Result<CaseFile, CaseError> {
                 ),
             }],
         }
-    })
+    })?;
+    Ok((case, converted))
 }
 
 /// Reads, parses and validates a case file.
@@ -106,8 +112,8 @@ pub fn load(path: &Path) -> Result<crate::io::scene::Scene, CaseError> {
 /// Parses and validates case-file text; relative paths in it are resolved against `file`'s
 /// folder.
 pub fn load_str(text: &str, file: &Path) -> Result<crate::io::scene::Scene, CaseError> {
-    let case = parse(text, file)?;
-    let scene = build_scene(&case, text, file)?;
+    let (case, converted) = parse(text, file)?;
+    let scene = build_scene(&case, (text, &converted), file)?;
     // The plug-ins read their sections with the quantities converted (the lines unchanged).
-    crate::features::read_sections(scene, &units::convert(text).0, file)
+    crate::features::read_sections(scene, &converted, file)
 }

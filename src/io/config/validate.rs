@@ -101,12 +101,10 @@ fn inserting(
         seed: sim.seed,
         shapes: &shapes,
     };
-    crate::features::read_with_bodies(&super::units::convert(text).0, file, &bodies).unwrap_or_else(
-        |found| {
-            pr.list.extend(found);
-            Vec::new()
-        },
-    )
+    crate::features::read_with_bodies(text, file, &bodies).unwrap_or_else(|found| {
+        pr.list.extend(found);
+        Vec::new()
+    })
 }
 
 /// Where the bodies sit and what the outputs name: the initial overlaps, the domain with the
@@ -140,7 +138,13 @@ fn placement(
 /// Builds and validates the scene of a parsed case file. `text` is the file's text (for line
 /// numbers), `file` its path (for messages and relative paths). The stages run in order; a
 /// stage that later ones build on stops the validation with every problem found so far.
-pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, CaseError> {
+/// `text` is the case file as written, `converted` the same with its quantities in the keys'
+/// units (the plug-ins read their sections from it).
+pub fn build_scene(
+    case: &CaseFile,
+    (text, converted): (&str, &str),
+    file: &Path,
+) -> Result<Scene, CaseError> {
     let mut pr = Problems::new(text);
     let hints = super::units::millimetre_hints(case, text);
     let fail = |list: Vec<CaseProblem>| CaseError {
@@ -148,7 +152,7 @@ pub fn build_scene(case: &CaseFile, text: &str, file: &Path) -> Result<Scene, Ca
         problems: hints.iter().cloned().chain(list).collect(),
     };
     let sim = &case.simulation;
-    let mut b = read_bodies(&mut pr, case, (text, file));
+    let mut b = read_bodies(&mut pr, case, (converted, file));
     if !pr.list.is_empty() {
         return Err(fail(pr.list));
     }
