@@ -165,13 +165,7 @@ fn mean_kinetic_energy(sim: &Simulation) -> f64 {
     if p.is_empty() {
         return 0.0;
     }
-    let total: f64 = (0..p.len())
-        .map(|k| {
-            let spin = p.angular_velocity[k].length_squared() / p.inv_inertia[k];
-            0.5 * (p.mass[k] * p.velocity[k].length_squared() + spin)
-        })
-        .sum();
-    total / p.len() as f64
+    p.kinetic_energy() / p.len() as f64
 }
 
 impl Settle {
